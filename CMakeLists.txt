@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(etsdre VERSION 0.1.0 DESCRIPTION "Event-triggered SDRE H-infinity tracking control" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ETSDRE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ETSDRE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(BUILD_SHARED_LIBS "Build shared libraries (needed for model plugins)" ON)
+
+include(GNUInstallDirs)
+# Installed binaries find the installed libraries.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(LAPACK REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+# Public headers are included as <etsdre/<module>/<file>.h>. In the build tree this
+# prefix is a directory of symbolic links to the source folders; installed, it is a copy.
+set(ETSDRE_BUILD_INCLUDE ${CMAKE_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${ETSDRE_BUILD_INCLUDE}/etsdre)
+foreach(module models synthesis verify)
+  if(NOT EXISTS ${ETSDRE_BUILD_INCLUDE}/etsdre/${module})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${module} ${ETSDRE_BUILD_INCLUDE}/etsdre/${module} SYMBOLIC)
+  endif()
+endforeach()
+configure_file(cmake/version.h.in ${ETSDRE_BUILD_INCLUDE}/etsdre/version.h @ONLY)
+
+set(ETSDRE_WARNINGS -Wall -Wextra -Wno-unused-parameter)
+include(cmake/EtsdreHelpers.cmake)
+include(cmake/EtsdrePlugin.cmake)
+
+add_subdirectory(models)
+add_subdirectory(synthesis)
+add_subdirectory(verify)
+add_subdirectory(apps)
+
+if(ETSDRE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(ETSDRE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()
+
+# ---- install / export: find_package(etsdre) for outside projects and model plugins ----
+include(CMakePackageConfigHelpers)
+install(EXPORT etsdreTargets NAMESPACE etsdre:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
+configure_package_config_file(cmake/etsdreConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/etsdreConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/etsdreConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/etsdreConfig.cmake ${CMAKE_BINARY_DIR}/etsdreConfigVersion.cmake
+  cmake/EtsdrePlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
+install(FILES ${ETSDRE_BUILD_INCLUDE}/etsdre/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/etsdre)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/etsdre/scenarios)

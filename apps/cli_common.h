@@ -1,0 +1,42 @@
+// etsdre/apps/cli_common.h — what every subcommand of the `etsdre` executable shares:
+// the exit-status contract (0 ok, 2 bad input, 3 numerical verdict) and output folders.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace etsdre::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitVerdict = 3;
+
+/// Bad input: unreadable file, unknown key, wrong type or dimension, out-of-range value.
+/// The message names the file, the key and what was expected. Exit status 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// A numerical verdict the user must see (no stabilizing solution, infeasible gamma,
+/// optimizer failed). Exit status 3.
+struct VerdictError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// A subcommand registers its options on `app` and returns the action to run when chosen.
+/// The action returns the exit status (or throws one of the errors above).
+using Action = std::function<int()>;
+using Registrar = Action (*)(CLI::App& app);
+
+/// `--out DIR`, or ./etsdre-out/<sub>-<timestamp>/ when empty. Creates the folder.
+std::filesystem::path ResolveOutDir(const std::string& out, const std::string& sub);
+
+/// Writes `text` to `path` atomically (temporary file + rename), so that no partial file is
+/// ever left looking complete.
+void WriteFileAtomic(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace etsdre::cli

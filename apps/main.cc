@@ -1,0 +1,53 @@
+// The `etsdre` executable: one CLI11 subcommand per file (cmd_*.cc), registered below.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <vector>
+
+#include "cli_common.h"
+#include "etsdre/version.h"
+
+namespace etsdre::cli {
+// Each cmd_*.cc defines one of these.
+Action RegisterCare(CLI::App& app);
+}  // namespace etsdre::cli
+
+int main(int argc, char** argv) {
+  using namespace etsdre::cli;
+  CLI::App app{"etsdre " ETSDRE_VERSION
+               " — event-triggered SDRE H-infinity tracking control of nonlinear plants"};
+  app.set_version_flag("--version", std::string("etsdre ") + ETSDRE_VERSION);
+  app.require_subcommand(1);
+
+  const std::vector<Registrar> registrars = {&RegisterCare};
+  std::vector<std::pair<CLI::App*, Action>> actions;
+  for (Registrar r : registrars) {
+    const size_t before = app.get_subcommands({}).size();
+    Action a = r(app);
+    actions.emplace_back(app.get_subcommands({})[before], std::move(a));
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+  try {
+    for (auto& [sub, action] : actions)
+      if (sub->parsed()) return action();
+  } catch (const InputError& e) {
+    std::cerr << "etsdre: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const VerdictError& e) {
+    std::cerr << "etsdre: verdict: " << e.what() << "\n";
+    return kExitVerdict;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "etsdre: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "etsdre: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return kExitOk;
+}

@@ -1,0 +1,33 @@
+# etsdre_add_module(NAME <name> DIR <folder> DEPS <public deps...>)
+# One library per top-level folder: every .cc in the folder (recursively) is compiled in,
+# every .h is installed under include/etsdre/<folder>/.
+function(etsdre_add_module)
+  cmake_parse_arguments(M "" "NAME;DIR" "DEPS;PRIVATE_DEPS" ${ARGN})
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${M_DIR}/*.cc)
+  file(GLOB_RECURSE hdrs CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/${M_DIR} ${CMAKE_SOURCE_DIR}/${M_DIR}/*.h)
+  if(NOT srcs)
+    # A module whose sources have not landed yet is a header-only interface library.
+    add_library(etsdre_${M_NAME} INTERFACE)
+    add_library(etsdre::${M_NAME} ALIAS etsdre_${M_NAME})
+    target_include_directories(etsdre_${M_NAME} INTERFACE
+      $<BUILD_INTERFACE:${ETSDRE_BUILD_INCLUDE}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_link_libraries(etsdre_${M_NAME} INTERFACE ${M_DEPS})
+    install(TARGETS etsdre_${M_NAME} EXPORT etsdreTargets)
+    return()
+  endif()
+  add_library(etsdre_${M_NAME} ${srcs})
+  add_library(etsdre::${M_NAME} ALIAS etsdre_${M_NAME})
+  set_target_properties(etsdre_${M_NAME} PROPERTIES EXPORT_NAME ${M_NAME})
+  target_include_directories(etsdre_${M_NAME} PUBLIC
+    $<BUILD_INTERFACE:${ETSDRE_BUILD_INCLUDE}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(etsdre_${M_NAME} PRIVATE ${ETSDRE_WARNINGS})
+  target_compile_features(etsdre_${M_NAME} PUBLIC cxx_std_20)
+  target_link_libraries(etsdre_${M_NAME} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+  install(TARGETS etsdre_${M_NAME} EXPORT etsdreTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  foreach(h ${hdrs})
+    get_filename_component(d ${h} DIRECTORY)
+    install(FILES ${CMAKE_SOURCE_DIR}/${M_DIR}/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/etsdre/${M_DIR}/${d})
+  endforeach()
+endfunction()

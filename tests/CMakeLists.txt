@@ -1,0 +1,23 @@
+# One GoogleTest executable per tests/*_test.cc, discovered by ctest.
+include(GoogleTest)
+find_library(SLICOT_LIBRARY slicot REQUIRED)
+file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(src ${test_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/test_utilities.cc)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${ETSDRE_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    ETSDRE_BINARY_DIR="${CMAKE_BINARY_DIR}" ETSDRE_CLI="$<TARGET_FILE:etsdre>")
+  target_link_libraries(${name} PRIVATE etsdre::verify etsdre::synthesis etsdre::models
+    GTest::gtest_main GTest::gmock ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} NLopt::nlopt PkgConfig::IPOPT)
+  add_dependencies(${name} etsdre)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+# Tests that drive whole programs (CLI, install + find_package consumer, plugins).
+file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.sh)
+foreach(s ${script_tests})
+  get_filename_component(name ${s} NAME_WE)
+  add_test(NAME script.${name} COMMAND bash ${s} ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR} $<TARGET_FILE:etsdre>)
+  set_tests_properties(script.${name} PROPERTIES TIMEOUT 900)
+endforeach()
