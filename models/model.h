@@ -42,7 +42,7 @@ using MatOut = Eigen::Ref<Eigen::MatrixXd>;
 
 class Model {
  public:
-  virtual ~Model() = default;
+  virtual ~Model();  // out of line (model.cc): anchors the vtable in libetsdre_models
 
   /// Registry name ("rov", "pendulum", "vanderpol", or a plugin's name).
   virtual std::string name() const = 0;
@@ -59,6 +59,10 @@ class Model {
   /// A copy of this model with other parameter values (same names; unknown names are an
   /// error thrown as std::invalid_argument naming the parameter).
   virtual std::unique_ptr<Model> WithParameters(const ParameterSet& p) const = 0;
+  /// Parameters that describe an operating condition, not an uncertain physical property
+  /// (the ROV's forward speed v, held constant by another loop). Robustness studies such as
+  /// the Monte Carlo of Fig. 6 keep them at their nominal values. Empty by default.
+  virtual std::vector<std::string> fixed_parameters() const { return {}; }
 
   /// f(x): the drift (u = 0, w = 0), including the constant b2 w0 part.
   virtual void Drift(const VecRef& x, VecOut f) const = 0;
@@ -74,7 +78,11 @@ class Model {
   /// Names of the SDC factorizations, index k in Sdc(). Always at least one; the generic
   /// Gauss-Legendre factorization F(x) = int_0^1 df/dx(s x) ds is always offered as "generic".
   virtual std::vector<std::string> factorization_names() const = 0;
-  int num_factorizations() const { return static_cast<int>(factorization_names().size()); }
+  /// Number of factorizations. Virtual so that implementations can answer without allocating
+  /// (AutoDiffModel does); the default counts factorization_names().
+  virtual int num_factorizations() const {
+    return static_cast<int>(factorization_names().size());
+  }
   /// F_k(x), n x n, with F_k(x) x = f(x) - b2(x) w0.
   virtual void Sdc(int k, const VecRef& x, MatOut F) const = 0;
 

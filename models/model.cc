@@ -1,0 +1,7 @@
+#include "etsdre/models/model.h"
+
+namespace etsdre {
+
+Model::~Model() = default;
+
+}  // namespace etsdre
