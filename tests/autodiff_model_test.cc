@@ -1,0 +1,294 @@
+// Properties every model must have, checked for every built-in model and every factorization:
+// the SDC identity, autodiff Jacobians against finite differences, F_k(0) = df/dx(0), the
+// generic Gauss-Legendre factorization, convex mixtures, parameters and argument checks.
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "etsdre/models/autodiff_model.h"
+#include "etsdre/models/cubic_1d.h"
+#include "etsdre/models/registry.h"
+#include "etsdre/models/rov.h"
+#include "etsdre/models/sdc_mixture.h"
+#include "model_test_checks.h"
+
+namespace etsdre {
+namespace {
+
+using testing::FiniteDifferenceJacobian;
+using testing::SampleStates;
+using testing::SdcIdentityError;
+
+class model : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override { model_ = CreateModel(GetParam()); }
+  Eigen::VectorXd RandomVector(int size, std::mt19937_64& rng) const {
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    Eigen::VectorXd v(size);
+    for (int i = 0; i < size; ++i) v[i] = u(rng);
+    return v;
+  }
+  std::unique_ptr<Model> model_;
+};
+
+TEST_P(model, DimensionsAndNamesAreConsistent) {
+  const Model& m = *model_;
+  EXPECT_EQ(m.name(), GetParam());
+  EXPECT_EQ(static_cast<int>(m.state_names().size()), m.num_states());
+  EXPECT_EQ(static_cast<int>(m.input_names().size()), m.num_inputs());
+  EXPECT_EQ(static_cast<int>(m.input_bounds().size()), m.num_inputs());
+  const auto names = m.factorization_names();
+  ASSERT_GE(names.size(), 2u) << "a hand-written factorization plus generic";
+  EXPECT_EQ(names.back(), "generic");
+  EXPECT_EQ(m.num_factorizations(), static_cast<int>(names.size()));
+  for (size_t k = 0; k < names.size(); ++k) EXPECT_EQ(m.FactorizationIndex(names[k]), int(k));
+  EXPECT_EQ(m.FactorizationIndex("no_such"), -1);
+}
+
+TEST_P(model, EveryFactorizationReproducesTheDrift) {
+  const Model& m = *model_;
+  std::mt19937_64 rng(20240601);
+  const auto states = SampleStates(m, 500, 11);
+  for (int k = 0; k < m.num_factorizations(); ++k) {
+    double worst = 0;
+    for (const auto& x : states) {
+      const Eigen::VectorXd u = RandomVector(m.num_inputs(), rng);
+      const Eigen::VectorXd w = RandomVector(m.num_disturbances(), rng);
+      const double err = SdcIdentityError(m, k, x, u, w);
+      worst = std::max(worst, err);
+      ASSERT_LE(err, 1e-12) << m.factorization_names()[k] << " at x = " << x.transpose();
+    }
+    RecordProperty(m.factorization_names()[k] + "_worst_relative_error", std::to_string(worst));
+  }
+}
+
+TEST_P(model, DriftJacobianMatchesCentralDifferences) {
+  const Model& m = *model_;
+  const int n = m.num_states();
+  Eigen::MatrixXd J(n, n);
+  // Skips the origin: the ROV's |w| w and |q| q are C1 but not C2 at w = 0, q = 0, where central
+  // differences have an O(h) error (J(0) is checked analytically in rov_test.cc).
+  const auto states = SampleStates(m, 100, 12);
+  for (size_t i = 1; i < states.size(); ++i) {
+    const Eigen::VectorXd& x = states[i];
+    m.DriftJacobian(x, J);
+    const Eigen::MatrixXd Jfd = FiniteDifferenceJacobian(m, x);
+    const double scale = 1.0 + J.cwiseAbs().maxCoeff();
+    EXPECT_LE((J - Jfd).cwiseAbs().maxCoeff(), 1e-7 * scale) << "x = " << x.transpose();
+  }
+}
+
+TEST_P(model, EveryFactorizationAtTheOriginIsTheLinearization) {
+  // F_k(eps d) d = f(eps d)/eps -> J(0) d for every direction d, so F_k(0) = df/dx(0).
+  const Model& m = *model_;
+  const int n = m.num_states();
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd J(n, n), F(n, n);
+  m.DriftJacobian(zero, J);
+  for (int k = 0; k < m.num_factorizations(); ++k) {
+    m.Sdc(k, zero, F);
+    EXPECT_LE((F - J).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + J.cwiseAbs().maxCoeff()))
+        << m.factorization_names()[k] << "\nF(0) =\n" << F << "\nJ(0) =\n" << J;
+  }
+}
+
+TEST_P(model, ConvexMixturesOfFactorizationsAreValid) {
+  const Model& m = *model_;
+  const int n = m.num_states(), K = m.num_factorizations();
+  std::mt19937_64 rng(99);
+  std::exponential_distribution<double> e(1.0);
+  Eigen::MatrixXd F(n, n), work(n, n), Fk(n, n);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd weights(K);
+    for (int k = 0; k < K; ++k) weights[k] = e(rng);
+    weights /= weights.sum();  // uniform on the simplex
+    for (const auto& x : SampleStates(m, 20, 100 + trial)) {
+      MixedSdc(m, weights, x, F, work);
+      Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(n, n);
+      for (int k = 0; k < K; ++k) {
+        m.Sdc(k, x, Fk);
+        expected += weights[k] * Fk;
+      }
+      EXPECT_LE((F - expected).cwiseAbs().maxCoeff(), 1e-13 * (1 + expected.cwiseAbs().maxCoeff()));
+      // The mixture satisfies the identity: f - b2 w0 = F x.
+      Eigen::VectorXd f(n), w0(m.num_disturbances());
+      Eigen::MatrixXd b2(n, m.num_disturbances());
+      m.Drift(x, f);
+      m.DisturbanceMatrix(x, b2);
+      m.ConstantDisturbance(w0);
+      const Eigen::VectorXd r = F * x + b2 * w0 - f;
+      const double scale = 1 + (F.cwiseAbs() * x.cwiseAbs()).maxCoeff() + f.cwiseAbs().maxCoeff();
+      EXPECT_LE(r.cwiseAbs().maxCoeff(), 1e-12 * scale) << "x = " << x.transpose();
+    }
+  }
+}
+
+TEST_P(model, MixtureWeightsOffTheSimplexAreRejected) {
+  const Model& m = *model_;
+  const int n = m.num_states(), K = m.num_factorizations();
+  Eigen::MatrixXd F(n, n), work(n, n);
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd w = Eigen::VectorXd::Constant(K, 1.0);  // sums to K != 1
+  EXPECT_THROW(MixedSdc(m, w, x, F, work), std::invalid_argument);
+  w = Eigen::VectorXd::Zero(K);
+  w[0] = 1.5;
+  w[1] = -0.5;
+  EXPECT_THROW(MixedSdc(m, w, x, F, work), std::invalid_argument);
+  EXPECT_THROW(MixedSdc(m, Eigen::VectorXd::Ones(K + 1) / (K + 1), x, F, work),
+               std::invalid_argument);
+  EXPECT_THROW(SdcWeights(m, "no_such"), std::invalid_argument);
+  const Eigen::VectorXd generic = SdcWeights(m, "generic");
+  EXPECT_EQ(generic[K - 1], 1.0);
+  EXPECT_EQ(generic.sum(), 1.0);
+  const std::string first = m.factorization_names()[0];
+  const Eigen::VectorXd half = SdcWeights(m, {{first, 0.5}, {"generic", 0.5}});
+  EXPECT_EQ(half[0], 0.5);
+  EXPECT_THROW(SdcWeights(m, {{first, 0.5}, {first, 0.5}}), std::invalid_argument);
+}
+
+TEST_P(model, WithParametersChangesBehaviourAndRejectsUnknownNames) {
+  const Model& m = *model_;
+  const int n = m.num_states();
+  ParameterSet unknown;
+  unknown.Set("no_such_parameter", 1.0);
+  try {
+    m.WithParameters(unknown);
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_parameter"), std::string::npos) << e.what();
+  }
+  if (m.parameters().size() == 0) return;  // cubic_1d has none
+  // Scaling every nonzero parameter by 1.1 changes f at a generic state.
+  ParameterSet p = m.parameters();
+  for (const auto& [name, value] : m.parameters().values()) p.Set(name, 1.1 * value);
+  const auto changed = m.WithParameters(p);
+  for (const auto& [name, value] : m.parameters().values())
+    EXPECT_DOUBLE_EQ(changed->parameters().Get(name), 1.1 * value) << name;
+  EXPECT_EQ(changed->name(), m.name());
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(n, 0.3, 0.7), f0(n), f1(n);
+  m.Drift(x, f0);
+  changed->Drift(x, f1);
+  EXPECT_GT((f1 - f0).norm(), 1e-6);
+  // The copy is valid too.
+  EXPECT_LE(SdcIdentityError(*changed, 0, x, Eigen::VectorXd::Zero(m.num_inputs()),
+                             Eigen::VectorXd::Zero(m.num_disturbances())),
+            1e-12);
+}
+
+TEST_P(model, BadArgumentsThrow) {
+  const Model& m = *model_;
+  const int n = m.num_states();
+  Eigen::MatrixXd F(n, n);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), f(n);
+  EXPECT_THROW(m.Sdc(-1, x, F), std::out_of_range);
+  EXPECT_THROW(m.Sdc(m.num_factorizations(), x, F), std::out_of_range);
+  Eigen::VectorXd too_long = Eigen::VectorXd::Zero(n + 1);
+  EXPECT_THROW(m.Drift(too_long, f), std::invalid_argument);
+  Eigen::MatrixXd wrong(n + 1, n);
+  EXPECT_THROW(m.DriftJacobian(x, wrong), std::invalid_argument);
+}
+
+INSTANTIATE_TEST_SUITE_P(builtin, model, ::testing::ValuesIn(BuiltinModelNames()),
+                         [](const auto& info) { return info.param; });
+
+// ---- the generic factorization itself ----
+
+// Test functors (member templates are not allowed in local classes).
+struct Shifted {  // xdot = 1 - x: the origin is not an equilibrium
+  static constexpr int kStates = 1, kInputs = 0, kDisturbances = 0;
+  static std::string Name() { return "shifted"; }
+  static std::vector<std::string> StateNames() { return {"x"}; }
+  static ParameterSet DefaultParameters() { return {}; }
+  explicit Shifted(const ParameterSet&) {}
+  template <typename T>
+  void Drift(const T* x, T* f) const {
+    f[0] = T(1.0) - x[0];
+  }
+};
+
+struct Minimal {  // only the required members: xdot = -x^3 + u, one unbounded input
+  static constexpr int kStates = 1, kInputs = 1, kDisturbances = 0;
+  static std::string Name() { return "minimal"; }
+  static std::vector<std::string> StateNames() { return {"x"}; }
+  static ParameterSet DefaultParameters() { return {}; }
+  explicit Minimal(const ParameterSet&) {}
+  template <typename T>
+  void Drift(const T* x, T* f) const {
+    f[0] = -x[0] * x[0] * x[0];
+  }
+  template <typename T>
+  void InputMatrix(const T*, T* b1) const {
+    b1[0] = T(1.0);
+  }
+};
+
+
+TEST(modelgeneric, GaussLegendreRuleIntegratesPolynomialsExactly) {
+  for (int n : {1, 2, 5, 10, 20}) {
+    std::vector<double> s, w;
+    internal::GaussLegendreUnitInterval(n, &s, &w);
+    for (int degree = 0; degree < 2 * n; ++degree) {
+      double integral = 0;
+      for (int i = 0; i < n; ++i) integral += w[i] * std::pow(s[i], degree);
+      EXPECT_NEAR(integral, 1.0 / (degree + 1), 1e-14) << "n = " << n << " degree " << degree;
+    }
+  }
+}
+
+TEST(modelgeneric, QuadratureHasConvergedAtTheDefaultNodeCount) {
+  // The default (10 nodes) agrees with 30 nodes to rounding on the ROV at |theta| <= 1.5.
+  AutoDiffModelOptions fine;
+  fine.quadrature_nodes = 30;
+  const AutoDiffModel<Rov> coarse_model, fine_model(ParameterSet(), fine);
+  const int k = coarse_model.FactorizationIndex("generic");
+  Eigen::Matrix4d Fc, Ff;
+  for (const auto& x : SampleStates(coarse_model, 200, 5)) {
+    coarse_model.Sdc(k, x, Fc);
+    fine_model.Sdc(k, x, Ff);
+    EXPECT_LE((Fc - Ff).cwiseAbs().maxCoeff(), 1e-13 * (1 + Ff.cwiseAbs().maxCoeff()));
+  }
+}
+
+TEST(modelgeneric, InvalidOptionsAndNonEquilibriaAreRejected) {
+  AutoDiffModelOptions bad;
+  bad.quadrature_nodes = 0;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("quadrature_nodes"), std::string::npos);
+  EXPECT_THROW(AutoDiffModel<Rov>(ParameterSet(), bad), std::invalid_argument);
+
+  EXPECT_THROW(AutoDiffModel<Shifted>{}, std::invalid_argument);
+}
+
+TEST(modelgeneric, OptionalMembersHaveDefaults) {
+  static_assert(ModelFunctor<Minimal>);
+  static_assert(!ModelFunctor<int>);
+  const AutoDiffModel<Minimal> m;
+  EXPECT_EQ(m.factorization_names(), std::vector<std::string>{"generic"});
+  EXPECT_EQ(m.input_names(), std::vector<std::string>{"u1"});
+  EXPECT_FALSE(m.input_bounds()[0].bounded());
+  EXPECT_TRUE(m.fixed_parameters().empty());
+  Eigen::Matrix<double, 1, 1> F;
+  Eigen::VectorXd x(1);
+  x << 1.7;
+  m.Sdc(0, x, F);
+  EXPECT_NEAR(F(0, 0), -x[0] * x[0], 1e-14);  // int_0^1 -3 s^2 x^2 ds = -x^2
+}
+
+TEST(modelgeneric, Cubic1dIsTheScalarCubic) {
+  const auto m = CreateModel("cubic_1d");
+  EXPECT_EQ(m->num_inputs(), 0);
+  EXPECT_EQ(m->num_disturbances(), 0);
+  Eigen::VectorXd x(1), f(1);
+  for (double v : {-1.5, -1.0, 0.0, 0.3, 1.0, 2.0}) {
+    x << v;
+    m->Drift(x, f);
+    EXPECT_DOUBLE_EQ(f[0], -v + v * v * v);
+  }
+}
+
+}  // namespace
+}  // namespace etsdre
