@@ -1,0 +1,74 @@
+// The model registry: built-in names, overrides, errors, and models from scenario YAML nodes.
+
+#include <functional>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "etsdre/models/registry.h"
+#include "test_utilities.h"
+
+namespace etsdre {
+namespace {
+
+std::string MessageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "<no std::invalid_argument thrown>";
+}
+
+TEST(modelregistry, BuiltinsAreCreatedByName) {
+  const std::vector<std::string> expected = {"rov", "pendulum", "vanderpol", "vanderpol_reversed",
+                                             "cubic_1d"};
+  EXPECT_EQ(BuiltinModelNames(), expected);
+  for (const auto& name : expected) {
+    const auto m = CreateModel(name);
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->name(), name);
+  }
+}
+
+TEST(modelregistry, UnknownNameListsTheKnownOnes) {
+  const std::string msg = MessageOf([] { CreateModel("submarine"); });
+  EXPECT_NE(msg.find("submarine"), std::string::npos) << msg;
+  for (const auto& name : BuiltinModelNames()) EXPECT_NE(msg.find(name), std::string::npos) << msg;
+}
+
+TEST(modelregistry, OverridesAreAppliedAndUnknownParametersRejected) {
+  ParameterSet p;
+  p.Set("mu", 2.5);
+  EXPECT_EQ(CreateModel("vanderpol", &p)->parameters().Get("mu"), 2.5);
+  p.Set("nu", 1.0);
+  const std::string msg = MessageOf([&] { CreateModel("vanderpol", &p); });
+  EXPECT_NE(msg.find("'nu'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("mu"), std::string::npos) << "lists the known parameters: " << msg;
+}
+
+TEST(modelregistry, ModelsFromScenarioYaml) {
+  EXPECT_EQ(CreateModelFromYaml(YAML::Load("rov"), "model")->name(), "rov");
+  const auto m = CreateModelFromYaml(YAML::Load("{name: rov, parameters: {m: 31.0, v: 2.0}}"), "model");
+  EXPECT_EQ(m->parameters().Get("m"), 31.0);
+  const auto from_file = CreateModelFromYaml(
+      YAML::Load("{name: rov, parameters_file: rov.yaml, parameters: {W: 300}}"), "model",
+      testing::SourcePath("models/data"));
+  EXPECT_EQ(from_file->parameters().Get("W"), 300.0);
+  EXPECT_EQ(from_file->parameters().Get("B0"), 306.0);
+
+  std::string msg = MessageOf([] {
+    CreateModelFromYaml(YAML::Load("{name: rov, parameters: {mass: 31.0}}"), "scenario.model");
+  });
+  EXPECT_NE(msg.find("scenario.model"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("mass"), std::string::npos) << msg;
+  msg = MessageOf([] { CreateModelFromYaml(YAML::Load("{name: rov, plugin: x.so}"), "model"); });
+  EXPECT_NE(msg.find("exactly one"), std::string::npos) << msg;
+  msg = MessageOf([] { CreateModelFromYaml(YAML::Load("{nmae: rov}"), "model"); });
+  EXPECT_NE(msg.find("nmae"), std::string::npos) << msg;
+  msg = MessageOf([] { CreateModelFromYaml(YAML::Load("{plugin: /no/such/libx.so}"), "model"); });
+  EXPECT_NE(msg.find("/no/such/libx.so"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace etsdre
