@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Installs the build tree into a temporary prefix, builds tests/consumer (an outside project
+# doing find_package(etsdre) and linking etsdre::models and etsdre::synthesis) against it, and
+# runs it on the installed ROV parameter file.
+# Usage: bash install_consumer.sh SRC_DIR BUILD_DIR ETSDRE_EXE
+set -euo pipefail
+SRC=$(cd "$1" && pwd)
+BUILD=$(cd "$2" && pwd)
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/etsdre-consumer.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "install_consumer: FAIL: $*" >&2; exit 1; }
+
+PREFIX=$TMP/prefix
+cmake --install "$BUILD" --prefix "$PREFIX" >"$TMP/install.log" 2>&1 || { cat "$TMP/install.log"; fail "cmake --install"; }
+for f in include/etsdre/version.h include/etsdre/models/model.h include/etsdre/models/autodiff_model.h \
+         include/etsdre/models/registry.h include/etsdre/models/plugin.h share/etsdre/models/rov.yaml; do
+  [ -f "$PREFIX/$f" ] || fail "not installed: $f"
+done
+CONFIG=$(find "$PREFIX" -name etsdreConfig.cmake | head -n1)
+[ -n "$CONFIG" ] || fail "etsdreConfig.cmake not installed"
+
+cmake -S "$SRC/tests/consumer" -B "$TMP/consumer" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$PREFIX" >"$TMP/configure.log" 2>&1 || { cat "$TMP/configure.log"; fail "configure"; }
+cmake --build "$TMP/consumer" --target etsdre_consumer -j2 >"$TMP/build.log" 2>&1 || { cat "$TMP/build.log"; fail "build"; }
+
+EXE=$TMP/consumer/etsdre_consumer
+# The consumer must use the installed library, not the build tree's.
+ldd "$EXE" | grep -q "libetsdre_models.so => $PREFIX/" || { ldd "$EXE"; fail "libetsdre_models not resolved from the prefix"; }
+
+OUT=$("$EXE" "$PREFIX/share/etsdre/models/rov.yaml") || fail "consumer exited with $?: $OUT"
+echo "$OUT"
+echo "$OUT" | grep -q "model=rov states=4 inputs=1 factorizations=3 parameters=23 " || fail "unexpected output"
+echo "install_consumer: OK"

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs the build tree into a temporary prefix, builds the user-model example
+# (examples/user_model, find_package(etsdre) + etsdre_add_model_plugin) and a wrong-ABI plugin
+# (tests/consumer) against it, then runs plugin_test on them. Fails if any plugin test is
+# skipped, so it cannot pass without the plugin actually loading.
+# Usage: bash plugin.sh SRC_DIR BUILD_DIR ETSDRE_EXE
+set -euo pipefail
+SRC=$(cd "$1" && pwd)
+BUILD=$(cd "$2" && pwd)
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/etsdre-plugin.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "plugin: FAIL: $*" >&2; exit 1; }
+
+TEST_EXE=$BUILD/tests/plugin_test
+[ -x "$TEST_EXE" ] || fail "$TEST_EXE not built"
+PREFIX=$TMP/prefix
+cmake --install "$BUILD" --prefix "$PREFIX" >"$TMP/install.log" 2>&1 || { cat "$TMP/install.log"; fail "cmake --install"; }
+
+build() {  # build SOURCE_DIR BINARY_DIR TARGET
+  cmake -S "$1" -B "$2" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$PREFIX" \
+    >"$2.configure.log" 2>&1 || { cat "$2.configure.log"; fail "configure $1"; }
+  cmake --build "$2" --target "$3" -j2 >"$2.build.log" 2>&1 || { cat "$2.build.log"; fail "build $1"; }
+}
+build "$SRC/examples/user_model" "$TMP/user_model" mass_spring_damper
+build "$SRC/tests/consumer" "$TMP/consumer" bad_abi_plugin
+
+PLUGIN=$TMP/user_model/libmass_spring_damper.so
+BAD=$TMP/consumer/libbad_abi_plugin.so
+[ -f "$PLUGIN" ] || fail "$PLUGIN not built"
+[ -f "$BAD" ] || fail "$BAD not built"
+nm -D --defined-only "$PLUGIN" | grep -q " etsdre_model_plugin_entry$" || fail "entry symbol not exported"
+
+OUT=$(ETSDRE_TEST_PLUGIN="$PLUGIN" ETSDRE_TEST_BAD_ABI_PLUGIN="$BAD" "$TEST_EXE" --gtest_filter='plugin.*' 2>&1) \
+  || { echo "$OUT"; fail "plugin_test failed"; }
+echo "$OUT"
+if echo "$OUT" | grep -q "\[  SKIPPED \]"; then fail "a plugin test was skipped"; fi
+echo "$OUT" | grep -q "\[       OK \] plugin.UserModelLoadsAndIsAValidModel" || fail "user plugin test did not run"
+echo "$OUT" | grep -q "\[       OK \] plugin.WrongAbiVersionIsRejected" || fail "ABI test did not run"
+echo "plugin: OK"
