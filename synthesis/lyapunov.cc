@@ -1,0 +1,206 @@
+#include "lyapunov.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+extern "C" {
+void dgees_(const char* jobvs, const char* sort, int (*select)(const double*, const double*),
+            const int* n, double* a, const int* lda, int* sdim, double* wr, double* wi, double* vs,
+            const int* ldvs, double* work, const int* lwork, int* bwork, int* info, std::size_t,
+            std::size_t);
+void dtrsyl_(const char* trana, const char* tranb, const int* isgn, const int* m, const int* n,
+             const double* a, const int* lda, const double* b, const int* ldb, double* c,
+             const int* ldc, double* scale, int* info, std::size_t, std::size_t);
+}
+
+namespace etsdre {
+namespace internal {
+
+void SchurWorkspace::Resize(int n) {
+  T.resize(n, n);
+  U.resize(n, n);
+  wr_.resize(std::max(n, 1));
+  wi_.resize(std::max(n, 1));
+  // Workspace query.
+  double query = 0;
+  int lwork = -1, sdim = 0, info = 0, ld = std::max(n, 1);
+  dgees_("V", "N", nullptr, &n, T.data(), &ld, &sdim, wr_.data(), wi_.data(), U.data(), &ld, &query,
+         &lwork, &bwork_dummy_, &info, 1, 1);
+  work_.resize(std::max<int>(static_cast<int>(query), std::max(1, 3 * n)));
+}
+
+bool SchurWorkspace::Compute(const Eigen::Ref<const Eigen::MatrixXd>& M) {
+  const int n = static_cast<int>(M.rows());
+  T = M;
+  int ld = std::max(n, 1), sdim = 0, info = 0, lwork = static_cast<int>(work_.size());
+  dgees_("V", "N", nullptr, &n, T.data(), &ld, &sdim, wr_.data(), wi_.data(), U.data(), &ld,
+         work_.data(), &lwork, &bwork_dummy_, &info, 1, 1);
+  return info == 0;
+}
+
+bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
+                    double singular_pivot_tolerance) {
+  const Eigen::Index N = M.rows();
+  if (N == 0) return true;
+  const double scale = M.cwiseAbs().maxCoeff();
+  if (!(scale > 0) || !std::isfinite(scale)) return false;
+  const double tiny = singular_pivot_tolerance * scale;
+  for (Eigen::Index k = 0; k < N; ++k) {
+    Eigen::Index p = 0;
+    const double pivot = M.col(k).tail(N - k).cwiseAbs().maxCoeff(&p);
+    if (!(pivot > tiny)) return false;
+    p += k;
+    if (p != k) {
+      M.row(k).swap(M.row(p));
+      std::swap(b(k), b(p));
+    }
+    const Eigen::Index r = N - k - 1;
+    if (r == 0) break;
+    M.col(k).tail(r) /= M(k, k);
+    M.bottomRightCorner(r, r).noalias() -= M.col(k).tail(r) * M.row(k).tail(r);
+    b.tail(r) -= M.col(k).tail(r) * b(k);
+  }
+  for (Eigen::Index k = N - 1; k >= 0; --k) {
+    const Eigen::Index r = N - k - 1;
+    b(k) = (b(k) - M.row(k).tail(r).dot(b.tail(r))) / M(k, k);
+  }
+  return b.allFinite();
+}
+
+namespace {
+/// Solves T_a^T Y + Y T_b = -Ct for Y (Ct overwritten by Y); T_a, T_b quasi-triangular.
+bool QuasiTriangularSylvester(const Eigen::MatrixXd& Ta, const Eigen::MatrixXd& Tb,
+                              Eigen::MatrixXd& Ct) {
+  const int m = static_cast<int>(Ta.rows()), n = static_cast<int>(Tb.rows());
+  const int isgn = 1, lda = std::max(m, 1), ldb = std::max(n, 1), ldc = std::max(m, 1);
+  double scale = 1.0;
+  int info = 0;
+  Ct = -Ct;
+  dtrsyl_("T", "N", &isgn, &m, &n, Ta.data(), &lda, Tb.data(), &ldb, Ct.data(), &ldc, &scale, &info,
+          1, 1);
+  if (info < 0 || !(scale > 0)) return false;
+  // info == 1: A and -B have close eigenvalues; the perturbed solution is rejected.
+  if (info == 1) return false;
+  if (scale != 1.0) Ct /= scale;
+  return Ct.allFinite();
+}
+}  // namespace
+}  // namespace internal
+
+LyapunovSolver::LyapunovSolver(int n, const LinearMatrixEquationOptions& options)
+    : options_(options) {
+  Resize(n);
+}
+
+void LyapunovSolver::Resize(int n) {
+  n_ = n;
+  const int N = n * (n + 1) / 2;
+  kronecker_ = N <= options_.kronecker_max_unknowns;
+  index_.assign(static_cast<std::size_t>(n) * n, 0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int lo = std::min(i, j), hi = std::max(i, j);
+      index_[static_cast<std::size_t>(j) * n + i] = hi * (hi + 1) / 2 + lo;
+    }
+  if (kronecker_) {
+    M_.resize(N, N);
+    z_.resize(N);
+    schur_.Resize(0);
+  } else {
+    M_.resize(0, 0);
+    z_.resize(0);
+    tmp_.resize(n, n);
+    Y_.resize(n, n);
+    schur_.Resize(n);
+  }
+}
+
+bool LyapunovSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                           const Eigen::Ref<const Eigen::MatrixXd>& C,
+                           Eigen::Ref<Eigen::MatrixXd> X) {
+  const int n = n_;
+  if (!kronecker_) {
+    if (!schur_.Compute(A)) return false;
+    tmp_.noalias() = schur_.U.transpose() * C;
+    Y_.noalias() = tmp_ * schur_.U;
+    if (!internal::QuasiTriangularSylvester(schur_.T, schur_.T, Y_)) return false;
+    tmp_.noalias() = schur_.U * Y_;
+    X.noalias() = tmp_ * schur_.U.transpose();
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < j; ++i) X(i, j) = X(j, i) = 0.5 * (X(i, j) + X(j, i));
+    return X.allFinite();
+  }
+  // Row (i, j), i <= j, of (A^T X)_ij + (X A)_ij = sum_k A_ki X_kj + sum_k X_ik A_kj.
+  M_.setZero();
+  const auto idx = [&](int i, int j) { return index_[static_cast<std::size_t>(j) * n + i]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i <= j; ++i) {
+      const int r = idx(i, j);
+      for (int k = 0; k < n; ++k) {
+        M_(r, idx(k, j)) += A(k, i);
+        M_(r, idx(i, k)) += A(k, j);
+      }
+      z_(r) = -C(i, j);
+    }
+  if (!internal::LuSolveInPlace(M_, z_, options_.singular_pivot_tolerance)) return false;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i <= j; ++i) X(i, j) = X(j, i) = z_(idx(i, j));
+  return true;
+}
+
+SylvesterSolver::SylvesterSolver(int n, int m, const LinearMatrixEquationOptions& options)
+    : options_(options) {
+  Resize(n, m);
+}
+
+void SylvesterSolver::Resize(int n, int m) {
+  n_ = n;
+  m_ = m;
+  const int N = n * m;
+  kronecker_ = N <= options_.kronecker_max_unknowns;
+  if (kronecker_) {
+    M_.resize(N, N);
+    z_.resize(N);
+    schur_a_.Resize(0);
+    schur_b_.Resize(0);
+  } else {
+    M_.resize(0, 0);
+    z_.resize(0);
+    tmp_.resize(n, m);
+    Y_.resize(n, m);
+    schur_a_.Resize(n);
+    schur_b_.Resize(m);
+  }
+}
+
+bool SylvesterSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                            const Eigen::Ref<const Eigen::MatrixXd>& B,
+                            const Eigen::Ref<const Eigen::MatrixXd>& C,
+                            Eigen::Ref<Eigen::MatrixXd> X) {
+  const int n = n_, m = m_;
+  if (!kronecker_) {
+    if (!schur_a_.Compute(A) || !schur_b_.Compute(B)) return false;
+    tmp_.noalias() = schur_a_.U.transpose() * C;
+    Y_.noalias() = tmp_ * schur_b_.U;
+    if (!internal::QuasiTriangularSylvester(schur_a_.T, schur_b_.T, Y_)) return false;
+    tmp_.noalias() = schur_a_.U * Y_;
+    X.noalias() = tmp_ * schur_b_.U.transpose();
+    return X.allFinite();
+  }
+  // Unknown X(i, j) at j n + i; row (i, j): sum_k A_ki X_kj + sum_l X_il B_lj.
+  M_.setZero();
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int r = j * n + i;
+      for (int k = 0; k < n; ++k) M_(r, j * n + k) += A(k, i);
+      for (int l = 0; l < m; ++l) M_(r, l * n + i) += B(l, j);
+      z_(r) = -C(i, j);
+    }
+  if (!internal::LuSolveInPlace(M_, z_, options_.singular_pivot_tolerance)) return false;
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) X(i, j) = z_(j * n + i);
+  return true;
+}
+
+}  // namespace etsdre

@@ -1,0 +1,92 @@
+// etsdre/synthesis/lyapunov.h — small dense Lyapunov and Sylvester solvers that allocate only
+// when constructed, so that the per-sample Riccati solve (Newton-Kleinman) never touches the heap.
+//
+//   etsdre::LyapunovSolver lyap(n);   // allocates the workspace once
+//   lyap.Solve(A, C, X);              // A^T X + X A + C = 0, X symmetric; allocation-free
+//   etsdre::SylvesterSolver syl(n, m);
+//   syl.Solve(A, B, C, X);            // A^T X + X B + C = 0, X n x m; allocation-free
+//
+// Up to `kronecker_max_unknowns` unknowns the equation is solved as one dense linear system
+// (the symmetric Kronecker form with n(n+1)/2 unknowns for Lyapunov, n m unknowns for Sylvester)
+// by LU with partial pivoting in a preallocated matrix; above, by Bartels-Stewart (real Schur
+// forms by LAPACK dgees, the quasi-triangular equation by dtrsyl). Pitfall: the sign convention
+// is "+ C = 0", the form in which Newton-Kleinman and the tracking-Riccati blocks are written.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace etsdre {
+
+/// Options shared by LyapunovSolver and SylvesterSolver.
+struct LinearMatrixEquationOptions {
+  /// Crossover: equations with at most this many unknowns are solved in Kronecker form (dense LU,
+  /// O(N^3) in the number N of unknowns); larger ones by Bartels-Stewart (O(n^3)). 36 = a 8 x 8
+  /// Lyapunov equation; measured in benchmarks/riccati_benchmark.cc (see docs/riccati.md).
+  int kronecker_max_unknowns = 36;
+  /// A Kronecker-form pivot below this fraction of the largest coefficient means the equation is
+  /// singular (A has eigenvalues with lambda_i + mu_j ~ 0).
+  double singular_pivot_tolerance = 1e-14;
+};
+
+namespace internal {
+/// Real Schur factorization workspace (LAPACK dgees without ordering).
+class SchurWorkspace {
+ public:
+  void Resize(int n);
+  /// M = U T U^T. Returns false when the QR algorithm failed.
+  bool Compute(const Eigen::Ref<const Eigen::MatrixXd>& M);
+  Eigen::MatrixXd T, U;
+
+ private:
+  Eigen::VectorXd wr_, wi_, work_;
+  int bwork_dummy_ = 0;
+};
+
+/// Solves M z = b in place by LU with partial pivoting (M is overwritten). False when singular.
+bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
+                    double singular_pivot_tolerance);
+}  // namespace internal
+
+/// Solves A^T X + X A + C = 0 for the symmetric X (C symmetric: the Kronecker path reads its
+/// upper triangle, Bartels-Stewart all of it).
+class LyapunovSolver {
+ public:
+  explicit LyapunovSolver(int n = 0, const LinearMatrixEquationOptions& options = {});
+  /// Allocates for size n (the only member that allocates).
+  void Resize(int n);
+  int size() const { return n_; }
+  /// False when the equation is singular or the Schur factorization failed (X is then undefined).
+  bool Solve(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& C,
+             Eigen::Ref<Eigen::MatrixXd> X);
+  bool uses_kronecker() const { return kronecker_; }
+
+ private:
+  LinearMatrixEquationOptions options_;
+  int n_ = 0;
+  bool kronecker_ = true;
+  std::vector<int> index_;  // packed index of (i, j), i <= j
+  Eigen::MatrixXd M_, tmp_, Y_;
+  Eigen::VectorXd z_;
+  internal::SchurWorkspace schur_;
+};
+
+/// Solves A^T X + X B + C = 0 for X (A n x n, B m x m, C and X n x m).
+class SylvesterSolver {
+ public:
+  explicit SylvesterSolver(int n = 0, int m = 0, const LinearMatrixEquationOptions& options = {});
+  void Resize(int n, int m);
+  bool Solve(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+             const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> X);
+
+ private:
+  LinearMatrixEquationOptions options_;
+  int n_ = 0, m_ = 0;
+  bool kronecker_ = true;
+  Eigen::MatrixXd M_, tmp_, Y_;
+  Eigen::VectorXd z_;
+  internal::SchurWorkspace schur_a_, schur_b_;
+};
+
+}  // namespace etsdre

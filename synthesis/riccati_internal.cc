@@ -1,0 +1,204 @@
+#include "riccati_internal.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <limits>
+
+#include <Eigen/SVD>
+
+namespace etsdre::internal {
+
+std::string Format(const char* fmt, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  return buf;
+}
+
+CandidateChecker::CandidateChecker(int n) { Resize(n); }
+
+void CandidateChecker::Resize(int n) {
+  closed_loop.resize(n, n);
+  AtP_.resize(n, n);
+  GP_.resize(n, n);
+  PGP_.resize(n, n);
+  res_.resize(n, n);
+  schur_ = Eigen::RealSchur<Eigen::MatrixXd>(n);
+  eig_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(n);
+}
+
+double CandidateChecker::RelativeResidual(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& G,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& P, int rows) {
+  AtP_.noalias() = A.transpose() * P;
+  for (Eigen::Index j = 0; j < AtP_.cols(); ++j)  // A^T P + P A = A^T P + (A^T P)^T, in place
+    for (Eigen::Index i = 0; i <= j; ++i) AtP_(i, j) = AtP_(j, i) = AtP_(i, j) + AtP_(j, i);
+  GP_.noalias() = G * P;
+  PGP_.noalias() = P * GP_;
+  res_ = AtP_ - PGP_ + Q;
+  const double den = Q.topRows(rows).norm() + AtP_.topRows(rows).norm() + PGP_.topRows(rows).norm();
+  const double num = res_.topRows(rows).norm();
+  return den > 0 ? num / den : num;
+}
+
+double CandidateChecker::MaxRealEigenvalue(const Eigen::Ref<const Eigen::MatrixXd>& M) {
+  const Eigen::Index n = M.rows();
+  if (n == 0) return -std::numeric_limits<double>::infinity();
+  schur_.compute(M, /*computeU=*/false);
+  if (schur_.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::MatrixXd& T = schur_.matrixT();
+  double best = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (i + 1 < n && T(i + 1, i) != 0.0) {  // 2 x 2 block: a complex pair with Re = trace / 2
+      best = std::max(best, 0.5 * (T(i, i) + T(i + 1, i + 1)));
+      ++i;
+    } else {
+      best = std::max(best, T(i, i));
+    }
+  }
+  return best;
+}
+
+double CandidateChecker::MinEigenvalue(const Eigen::Ref<const Eigen::MatrixXd>& P) {
+  if (P.rows() == 0) return 0;
+  eig_.compute(P, Eigen::EigenvaluesOnly);
+  if (eig_.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
+  return eig_.eigenvalues()(0);
+}
+
+RiccatiStatus Judge(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptions& o,
+                    std::string* message) {
+  if (!m.finite || std::isnan(m.residual_rel) || std::isnan(m.max_real) || std::isnan(m.min_eig)) {
+    *message = "the computed P has non-finite entries or an eigenvalue iteration failed";
+    return RiccatiStatus::kIllConditioned;
+  }
+  if (!(m.residual_rel <= o.max_residual_rel)) {
+    *message = Format("relative residual %.3e exceeds max_residual_rel = %.3e", m.residual_rel,
+                      o.max_residual_rel);
+    return RiccatiStatus::kResidualTooLarge;
+  }
+  if (!(m.max_real < -o.hurwitz_tolerance * std::max(1.0, m.closed_loop_norm))) {
+    *message = Format("the computed P is not stabilizing: max Re(lambda(A - G P)) = %.6e",
+                      m.max_real);
+    return RiccatiStatus::kIllConditioned;
+  }
+  if (has_b2 && !(m.min_eig >= -o.psd_tolerance * std::max(1.0, m.p_norm))) {
+    *message = Format(
+        "the stabilizing solution is indefinite (lambda_min(P) = %.6e): gamma is below gamma*",
+        m.min_eig);
+    return RiccatiStatus::kIndefinite;
+  }
+  return RiccatiStatus::kOk;
+}
+
+CandidateMetrics Evaluate(CandidateChecker* checker, const Eigen::Ref<const Eigen::MatrixXd>& A,
+                          const Eigen::Ref<const Eigen::MatrixXd>& G,
+                          const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                          const Eigen::Ref<const Eigen::MatrixXd>& P) {
+  CandidateMetrics m;
+  m.finite = P.allFinite();
+  if (!m.finite) return m;
+  const int n = static_cast<int>(P.rows());
+  m.residual_rel = checker->RelativeResidual(A, G, Q, P, n);
+  checker->closed_loop.noalias() = -G * P;
+  checker->closed_loop += A;
+  m.closed_loop_norm = checker->closed_loop.norm();
+  m.max_real = checker->MaxRealEigenvalue(checker->closed_loop);
+  m.min_eig = checker->MinEigenvalue(P);
+  m.p_norm = P.norm();
+  return m;
+}
+
+void ApplyVerdict(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptions& o,
+                  GameRiccatiSummary* s) {
+  s->residual_rel = m.residual_rel;
+  s->max_real_closed_loop = m.max_real;
+  s->min_eig_P = m.min_eig;
+  s->status = Judge(m, has_b2, o, &s->message);
+  if (s->ok()) s->message = "ok";
+}
+
+const char* NewtonKleinman::ToString(Outcome o) {
+  switch (o) {
+    case Outcome::kConverged: return "converged";
+    case Outcome::kSingular: return "singular Lyapunov equation (A - G P_k has lambda_i + lambda_j = 0)";
+    case Outcome::kNonFinite: return "non-finite iterate";
+    case Outcome::kMaxIterations: return "no convergence within max_newton_iterations";
+  }
+  return "?";
+}
+
+NewtonKleinman::NewtonKleinman(int n, const LinearMatrixEquationOptions& o) : lyap_(0, o) {
+  Resize(n);
+}
+
+void NewtonKleinman::Resize(int n) {
+  Ak_.resize(n, n);
+  GP_.resize(n, n);
+  C_.resize(n, n);
+  X_.resize(n, n);
+  lyap_.Resize(n);
+}
+
+NewtonKleinman::Outcome NewtonKleinman::Run(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                            const Eigen::Ref<const Eigen::MatrixXd>& G,
+                                            const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                            int max_iterations, double step_tolerance,
+                                            Eigen::Ref<Eigen::MatrixXd> P, int* iterations) {
+  *iterations = 0;
+  for (int k = 1; k <= max_iterations; ++k) {
+    *iterations = k;
+    GP_.noalias() = G * P;
+    Ak_ = A - GP_;                 // A_k = A - G P_k
+    C_.noalias() = P * GP_;        // Q + P_k G P_k
+    C_ += Q;
+    if (!lyap_.Solve(Ak_, C_, X_)) return Outcome::kSingular;
+    if (!X_.allFinite()) return Outcome::kNonFinite;
+    const double step = (X_ - P).norm();
+    P = X_;
+    if (step <= step_tolerance * X_.norm()) return Outcome::kConverged;
+  }
+  return Outcome::kMaxIterations;
+}
+
+bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tol,
+                            std::complex<double>* mode) {
+  const Eigen::Index n = A.rows();
+  if (n == 0) return false;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A, /*computeEigenvectors=*/false);
+  if (es.info() != Eigen::Success) return false;
+  Eigen::MatrixXd AB(n, n + B.cols());
+  AB << A, B;
+  const double scale = std::max(1.0, AB.norm());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const std::complex<double> lambda = es.eigenvalues()(i);
+    if (lambda.real() < -tol * std::max(1.0, A.norm())) continue;
+    Eigen::MatrixXcd M = AB.cast<std::complex<double>>();
+    M.leftCols(n).diagonal().array() -= lambda;
+    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+    if (svd.singularValues()(n - 1) <= tol * scale) {
+      *mode = lambda;
+      return true;
+    }
+  }
+  return false;
+}
+
+void SymmetrizeInPlace(Eigen::Ref<Eigen::MatrixXd> M) {
+  for (Eigen::Index j = 0; j < M.cols(); ++j)
+    for (Eigen::Index i = 0; i < j; ++i) M(i, j) = M(j, i) = 0.5 * (M(i, j) + M(j, i));
+}
+
+double MaxAsymmetry(const Eigen::Ref<const Eigen::MatrixXd>& M) {
+  double worst = 0;
+  for (Eigen::Index j = 0; j < M.cols(); ++j)
+    for (Eigen::Index i = 0; i < j; ++i) worst = std::max(worst, std::abs(M(i, j) - M(j, i)));
+  return worst;
+}
+
+}  // namespace etsdre::internal

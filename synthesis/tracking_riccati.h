@@ -1,0 +1,97 @@
+// etsdre/synthesis/tracking_riccati.h — the game Riccati equation of the reference-exosystem
+// (tracking) form, paper (5)-(6), solved block by block, warm-started and allocation-free.
+//
+// The augmented state X = [x; xd] (plant na, reference nd) has
+//   A = [[Aa, Aad], [0, Ad]],  B1 = [B1a; 0],  B2 = [B2a; 0],  Qtilde = blkdiag(Qa, 0),
+// with Ad (the reference block, e.g. -alpha I, alpha = 1e-4) Hurwitz but close to the axis. With
+// G11 = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T the stabilizing P = [[P11, P12], [P12^T, P22]] is
+//   P11: the game ARE  Aa^T P11 + P11 Aa - P11 G11 P11 + Qa = 0 (stabilizing),
+//   P12: the Sylvester equation (Aa - G11 P11)^T P12 + P12 Ad + P11 Aad = 0,
+//   P22: the Lyapunov equation Ad^T P22 + P22 Ad + Aad^T P12 + P12^T Aad - P12^T G11 P12 = 0,
+// and A - G P = [[Aa - G11 P11, Aad - G11 P12], [0, Ad]]. Consumers: the control
+// K = R^-1 B1^T P = R^-1 B1a^T [P11 P12] and the event trigger need P11 and P12 only; the
+// Lyapunov function V = X^T P X needs P22 too.
+//
+// Admissibility, checked on every Solve (any failure is a status, never a silent bad P):
+//   * Ad Hurwitz (else "not_stabilizable": the reference modes are uncontrollable);
+//   * Aa - G11 P11 Hurwitz (then A - G P is Hurwitz);
+//   * residual_rel of the full (na + nd) equation <= max_residual_rel (first block row only when
+//     compute_p22 = false);
+//   * with a B2 term (q > 0, gamma finite): the full P >= 0 (P11 >= 0 only when compute_p22 = false).
+//
+//   etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2);          // allocates here only
+//   for (each sample) {
+//     const auto& s = solver.Solve(Aa, Aad, Ad, B1a, B2a, Qa, R, gamma);
+//     if (!s.ok()) { ... s.message ... }   // P11(), P12(), P22() must not be used
+//   }
+// The first Solve (and any after ResetWarmStart) uses the Schur path for P11; later ones run
+// Newton-Kleinman from the last admissible P11 and fall back to Schur on failure (that fallback
+// allocates; the warm path does not).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "game_riccati.h"
+#include "lyapunov.h"
+#include "riccati_internal.h"
+
+namespace etsdre {
+
+class TrackingRiccatiSolver {
+ public:
+  /// na plant states, nd reference states, m control inputs, q disturbance inputs (q may be 0).
+  TrackingRiccatiSolver(int na, int nd, int m, int q, const GameRiccatiOptions& options = {});
+
+  /// Solves for P11, P12 (and P22 when options.compute_p22, the default). See the file comment.
+  const GameRiccatiSummary& Solve(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& Aad,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& B1a,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& B2a,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& Qa,
+                                  const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma);
+
+  const Eigen::MatrixXd& P11() const { return P11_; }
+  const Eigen::MatrixXd& P12() const { return P12_; }
+  /// Valid after Solve when options.compute_p22 (default true), else zero.
+  const Eigen::MatrixXd& P22() const { return P22_; }
+  /// The assembled (na + nd) x (na + nd) P (P22 block zero when compute_p22 = false).
+  const Eigen::MatrixXd& P() const { return P_; }
+  /// G11 = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T of the last Solve.
+  const Eigen::MatrixXd& G11() const { return G11_; }
+  const GameRiccatiSummary& summary() const { return summary_; }
+  /// The next Solve starts cold (Schur for P11).
+  void ResetWarmStart() { warm_ = false; }
+  bool warm() const { return warm_; }
+  const GameRiccatiOptions& options() const { return options_; }
+
+ private:
+  bool ValidateInputs(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Aad,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Ad,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B1a,
+                      const Eigen::Ref<const Eigen::MatrixXd>& B2a,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Qa,
+                      const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma);
+  /// Warm Newton for P11 from the last admissible one; false (with *reason) when it fails.
+  bool SolveP11ByNewton(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
+                        const Eigen::Ref<const Eigen::MatrixXd>& Qa, const char** reason);
+  double ClosedLoopMaxReal11(const Eigen::Ref<const Eigen::MatrixXd>& Aa);
+  double MaxRealAd(const Eigen::Ref<const Eigen::MatrixXd>& Ad);
+
+  int na_, nd_, m_, q_;
+  GameRiccatiOptions options_;
+  GameRiccatiSummary summary_;
+  bool warm_ = false;
+  Eigen::MatrixXd P11_, P12_, P22_, P_, warm_P11_;
+  Eigen::MatrixXd G11_, W_, C12_, C22_, GP12_, T22_;
+  Eigen::MatrixXd A_, G_, Q_;  // the assembled full equation (constant zero blocks set once)
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  internal::NewtonKleinman newton_;
+  SylvesterSolver sylvester_;
+  LyapunovSolver lyapunov_d_;
+  internal::CandidateChecker check_a_, check_d_, check_full_;
+};
+
+}  // namespace etsdre
