@@ -25,9 +25,10 @@ cmake --build "$TMP/consumer" --target etsdre_consumer -j2 >"$TMP/build.log" 2>&
 
 EXE=$TMP/consumer/etsdre_consumer
 # The consumer must use the installed library, not the build tree's.
-ldd "$EXE" | grep -q "libetsdre_models.so => $PREFIX/" || { ldd "$EXE"; fail "libetsdre_models not resolved from the prefix"; }
+ldd "$EXE" >"$TMP/ldd.txt"
+grep -qF "libetsdre_models.so => $PREFIX/" "$TMP/ldd.txt" || { cat "$TMP/ldd.txt"; fail "libetsdre_models not resolved from the prefix"; }
 
 OUT=$("$EXE" "$PREFIX/share/etsdre/models/rov.yaml") || fail "consumer exited with $?: $OUT"
 echo "$OUT"
-echo "$OUT" | grep -q "model=rov states=4 inputs=1 factorizations=3 parameters=23 " || fail "unexpected output"
+grep -q "model=rov states=4 inputs=1 factorizations=3 parameters=23 " <<<"$OUT" || fail "unexpected output"
 echo "install_consumer: OK"

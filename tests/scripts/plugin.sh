@@ -28,12 +28,14 @@ PLUGIN=$TMP/user_model/libmass_spring_damper.so
 BAD=$TMP/consumer/libbad_abi_plugin.so
 [ -f "$PLUGIN" ] || fail "$PLUGIN not built"
 [ -f "$BAD" ] || fail "$BAD not built"
-nm -D --defined-only "$PLUGIN" | grep -q " etsdre_model_plugin_entry$" || fail "entry symbol not exported"
+nm -D --defined-only "$PLUGIN" >"$TMP/symbols.txt"
+grep -q " etsdre_model_plugin_entry$" "$TMP/symbols.txt" || fail "entry symbol not exported"
 
 OUT=$(ETSDRE_TEST_PLUGIN="$PLUGIN" ETSDRE_TEST_BAD_ABI_PLUGIN="$BAD" "$TEST_EXE" --gtest_filter='plugin.*' 2>&1) \
   || { echo "$OUT"; fail "plugin_test failed"; }
 echo "$OUT"
-if echo "$OUT" | grep -q "\[  SKIPPED \]"; then fail "a plugin test was skipped"; fi
-echo "$OUT" | grep -q "\[       OK \] plugin.UserModelLoadsAndIsAValidModel" || fail "user plugin test did not run"
-echo "$OUT" | grep -q "\[       OK \] plugin.WrongAbiVersionIsRejected" || fail "ABI test did not run"
+echo "$OUT" >"$TMP/plugin_test.txt"
+if grep -q "\[  SKIPPED \]" "$TMP/plugin_test.txt"; then fail "a plugin test was skipped"; fi
+grep -q "\[       OK \] plugin.UserModelLoadsAndIsAValidModel" "$TMP/plugin_test.txt" || fail "user plugin test did not run"
+grep -q "\[       OK \] plugin.WrongAbiVersionIsRejected" "$TMP/plugin_test.txt" || fail "ABI test did not run"
 echo "plugin: OK"
