@@ -2,6 +2,7 @@
 // the SDC identity, autodiff Jacobians against finite differences, F_k(0) = df/dx(0), the
 // generic Gauss-Legendre factorization, convex mixtures, parameters and argument checks.
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <string>
@@ -61,7 +62,9 @@ TEST_P(model, EveryFactorizationReproducesTheDrift) {
       worst = std::max(worst, err);
       ASSERT_LE(err, 1e-12) << m.factorization_names()[k] << " at x = " << x.transpose();
     }
-    RecordProperty(m.factorization_names()[k] + "_worst_relative_error", std::to_string(worst));
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", worst);
+    RecordProperty(m.factorization_names()[k] + "_worst_relative_error", buf);
   }
 }
 
