@@ -37,3 +37,36 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& text)
 }
 
 }  // namespace etsdre::cli
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "etsdre/version.h"
+
+namespace etsdre::cli {
+
+std::filesystem::path FindDataFile(const std::string& relative) {
+  std::vector<std::filesystem::path> roots;
+  if (const char* env = std::getenv("ETSDRE_DATA_DIR")) roots.emplace_back(env);
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) roots.push_back(exe.parent_path().parent_path() / "share" / "etsdre");
+  roots.emplace_back(ETSDRE_SOURCE_DIR);
+  for (const auto& r : roots)
+    if (std::filesystem::exists(r / relative)) return r / relative;
+  throw InputError("cannot find the shipped file '" + relative +
+                   "' (set ETSDRE_DATA_DIR to the folder holding scenarios/)");
+}
+
+std::function<void(int, int)> TerminalProgress(const std::string& label) {
+  if (!isatty(fileno(stderr))) return {};
+  return [label](int done, int total) {
+    std::fprintf(stderr, "\r%s: %d/%d", label.c_str(), done, total);
+    if (done >= total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  };
+}
+
+}  // namespace etsdre::cli

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <vector>
 #include <stdexcept>
 #include <string>
 
@@ -38,5 +39,17 @@ std::filesystem::path ResolveOutDir(const std::string& out, const std::string& s
 /// Writes `text` to `path` atomically (temporary file + rename), so that no partial file is
 /// ever left looking complete.
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace etsdre::cli
+
+namespace etsdre::cli {
+
+/// Finds a shipped data file (e.g. "scenarios/rov-paper.yaml"): $ETSDRE_DATA_DIR, then the
+/// install tree (<prefix>/share/etsdre), then the source tree the binary was built from.
+std::filesystem::path FindDataFile(const std::string& relative);
+
+/// A progress reporter for long batches: rewrites one line on a terminal (stderr), prints
+/// nothing when stderr is not a terminal.
+std::function<void(int, int)> TerminalProgress(const std::string& label);
 
 }  // namespace etsdre::cli

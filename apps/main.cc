@@ -10,6 +10,9 @@
 namespace etsdre::cli {
 // Each cmd_*.cc defines one of these.
 Action RegisterCare(CLI::App& app);
+Action RegisterSimulate(CLI::App& app);
+Action RegisterMontecarlo(CLI::App& app);
+Action RegisterReproduce(CLI::App& app);
 }  // namespace etsdre::cli
 
 int main(int argc, char** argv) {
@@ -19,7 +22,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("etsdre ") + ETSDRE_VERSION);
   app.require_subcommand(1);
 
-  const std::vector<Registrar> registrars = {&RegisterCare};
+  const std::vector<Registrar> registrars = {&RegisterCare, &RegisterSimulate, &RegisterMontecarlo, &RegisterReproduce};
   std::vector<std::pair<CLI::App*, Action>> actions;
   for (Registrar r : registrars) {
     const size_t before = app.get_subcommands({}).size();

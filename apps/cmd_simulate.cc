@@ -1,0 +1,49 @@
+// `etsdre simulate SCENARIO.yaml [--set key=value]... --out DIR`: one closed-loop run.
+#include <iostream>
+
+#include "cli_common.h"
+#include "run_output.h"
+
+namespace etsdre::cli {
+
+Action RegisterSimulate(CLI::App& app) {
+  auto* sub = app.add_subcommand("simulate", "One closed-loop run of a scenario: summary.json, "
+                                             "trajectory.csv, samples.csv and plots");
+  struct Opts {
+    std::string scenario, out;
+    std::vector<std::string> sets;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("scenario", o->scenario, "Scenario YAML file")->required();
+  sub->add_option("--set", o->sets, "Override a scenario key: --set controller.sigma=0.5")
+      ->type_name("KEY=VALUE");
+  sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/simulate-<timestamp>/)");
+  return [o]() -> int {
+    const Scenario s = LoadScenario(o->scenario, o->sets);
+    BuiltLoop b;
+    try {
+      b = BuildLoop(s);
+    } catch (const ScenarioError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw VerdictError(o->scenario + ": " + e.what());
+    }
+    const RunResult r = RunClosedLoop(b.spec);
+    const auto dir = ResolveOutDir(o->out, "simulate");
+    std::string plot_error;
+    if (!WriteRunOutputs(dir, s, b, r, &plot_error))
+      std::cerr << "etsdre: warning: " << plot_error << "\n";
+    std::cout << "simulate: " << s.resolved["name"].as<std::string>() << ": " << r.status << ": "
+              << r.message << "\n"
+              << "simulate: gamma used " << b.gamma
+              << (b.gamma_auto ? " (auto: (1 + margin) gamma*(X0))" : "") << "; outputs in "
+              << dir.string() << "\n";
+    if (r.status != "ok") {
+      std::cerr << "etsdre: verdict: " << r.status << ": " << r.message << "\n";
+      return kExitVerdict;
+    }
+    return kExitOk;
+  };
+}
+
+}  // namespace etsdre::cli

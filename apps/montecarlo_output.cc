@@ -1,0 +1,86 @@
+#include "montecarlo_output.h"
+
+#include <sstream>
+
+#include "cli_common.h"
+#include "run_output.h"
+
+namespace etsdre::cli {
+
+MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const Scenario& s,
+                                         const BuiltLoop& b, const RunResult& nominal,
+                                         const std::vector<MonteCarloRun>& runs,
+                                         const MonteCarloOptions& o, std::string* plot_error) {
+  const MonteCarloSummary sum = Summarize(runs);
+  // runs.csv: one row per run.
+  std::ostringstream csv;
+  csv << "run,seed";
+  if (!runs.empty())
+    for (const auto& [name, v] : runs.front().parameters.values()) csv << "," << name;
+  csv << ",mse,cost,transmissions,reduction_percent,tracked,infeasible_samples,status\n";
+  for (const MonteCarloRun& r : runs) {
+    csv << r.index << "," << r.seed;
+    for (const auto& [name, v] : r.parameters.values()) csv << "," << Csv(v);
+    csv << "," << Csv(r.result.mse) << "," << Csv(r.result.cost) << "," << r.result.transmissions
+        << "," << Csv(r.result.reduction_percent) << "," << (r.result.tracked_at_end ? 1 : 0) << ","
+        << r.result.infeasible.size() << "," << r.result.status << "\n";
+  }
+  WriteFileAtomic(dir / "runs.csv", csv.str());
+  // Tracked-state overlay: one data block per run (gnuplot 'index').
+  bool plotted = false;
+  if (!runs.empty() && !runs.front().result.rows.empty()) {
+    const auto& cols = runs.front().result.columns;
+    int state_col = -1, ref_col = -1;
+    for (size_t i = 0; i < cols.size(); ++i)
+      if (cols[i].rfind("ref_", 0) == 0) {
+        ref_col = static_cast<int>(i);
+        for (size_t k = 0; k < cols.size(); ++k)
+          if (cols[k] == cols[i].substr(4)) state_col = static_cast<int>(k);
+        break;
+      }
+    if (state_col >= 0) {
+      std::ostringstream data;
+      for (const MonteCarloRun& r : runs) {
+        for (const auto& row : r.result.rows) data << Csv(row[0]) << " " << Csv(row[state_col]) << "\n";
+        data << "\n\n";
+      }
+      WriteFileAtomic(dir / "overlay.dat", data.str());
+      std::ostringstream ref;
+      for (const auto& row : runs.front().result.rows) ref << Csv(row[0]) << " " << Csv(row[ref_col]) << "\n";
+      WriteFileAtomic(dir / "reference.dat", ref.str());
+      const bool rov = b.design->name() == "rov";
+      std::ostringstream gp;
+      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output 'montecarlo.png'\n"
+         << "set grid\nset xlabel 't [s]'\nset ylabel '" << (rov ? "depth z [m]" : cols[state_col]) << "'\n"
+         << (rov ? "set yrange [*:*] reverse\n" : "")
+         << "set title '" << runs.size() << " plants, parameters uniform in [" << 1 - o.spread
+         << " p, " << 1 + o.spread << " p] (seed " << o.seed << ")'\n"
+         << "plot for [i=0:" << runs.size() - 1
+         << "] 'overlay.dat' index i using 1:2 with lines lc rgb '#80404080' notitle, "
+         << "'reference.dat' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
+      plotted = RunGnuplot(dir, "montecarlo", gp.str(), plot_error);
+    }
+  }
+  nlohmann::json j;
+  j["runs"] = sum.runs;
+  j["ok"] = sum.ok;
+  j["tracked"] = sum.tracked;
+  j["with_infeasible"] = sum.with_infeasible;
+  j["mean_mse"] = Number(sum.mean_mse);
+  j["nominal_mse"] = Number(nominal.mse);
+  j["nominal_status"] = nominal.status;
+  j["mean_reduction_percent"] = Number(sum.mean_reduction_percent);
+  j["mean_cost"] = Number(sum.mean_cost);
+  j["spread"] = o.spread;
+  j["seed"] = o.seed;
+  j["gamma_used"] = Number(b.gamma);
+  j["fixed_parameters"] = b.plant->fixed_parameters();
+  j["common_factor_groups"] = o.common_factor_groups;
+  j["plot"] = plotted ? "montecarlo.png" : "";
+  j["status"] = "ok";
+  j["scenario"] = YamlToJson(s.resolved);
+  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  return sum;
+}
+
+}  // namespace etsdre::cli

@@ -1,0 +1,195 @@
+#include "run_output.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "cli_common.h"
+
+namespace etsdre::cli {
+
+nlohmann::json YamlToJson(const YAML::Node& node) {
+  using nlohmann::json;
+  switch (node.Type()) {
+    case YAML::NodeType::Map: {
+      json j = json::object();
+      for (const auto& kv : node) j[kv.first.as<std::string>()] = YamlToJson(kv.second);
+      return j;
+    }
+    case YAML::NodeType::Sequence: {
+      json j = json::array();
+      for (const auto& x : node) j.push_back(YamlToJson(x));
+      return j;
+    }
+    case YAML::NodeType::Scalar: {
+      const std::string s = node.as<std::string>();
+      if (s == "true") return true;
+      if (s == "false") return false;
+      char* end = nullptr;
+      const double v = std::strtod(s.c_str(), &end);
+      if (end && *end == '\0' && !s.empty() && std::isfinite(v)) return v;
+      return s;
+    }
+    default:
+      return nullptr;
+  }
+}
+
+nlohmann::json Number(double v) {
+  if (std::isfinite(v)) return v;
+  return nullptr;
+}
+
+std::string Csv(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResult& r) {
+  nlohmann::json j;
+  j["status"] = r.status;
+  j["message"] = r.message;
+  j["model"] = b.design->name();
+  j["samples"] = r.samples;
+  j["transmissions"] = r.transmissions;
+  j["reduction_percent"] = Number(r.reduction_percent);
+  j["cost"] = Number(r.cost);
+  j["cost_u"] = Number(r.cost_u);
+  j["mse"] = Number(r.mse);
+  j["t_end"] = Number(r.t_end);
+  nlohmann::json maxin = nlohmann::json::array();
+  for (double v : r.max_abs_input) maxin.push_back(Number(v));
+  j["max_abs_input"] = maxin;
+  if (b.design->name() == "rov" && !r.max_abs_input.empty())
+    j["max_abs_fin_deg"] = Number(r.max_abs_input[0] * 180.0 / M_PI);
+  j["gamma_used"] = Number(b.gamma);
+  j["gamma_auto"] = b.gamma_auto;
+  j["gamma_star_initial"] = Number(b.gamma_star_initial);
+  j["gamma_max_used"] = Number(r.gamma_max_used);
+  j["gamma_star_max"] = Number(r.gamma_star_max);
+  j["infeasible_samples"] = r.infeasible.size();
+  nlohmann::json inf = nlohmann::json::array();
+  for (const InfeasibleSample& x : r.infeasible)
+    inf.push_back({{"t", x.t}, {"status", x.status}, {"action", x.action}, {"gamma", Number(x.gamma)}});
+  j["infeasible"] = inf;
+  j["tracked_at_end"] = r.tracked_at_end;
+  j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);
+  j["seconds"] = r.seconds;
+  j["rhs_evaluations"] = r.rhs_evaluations;
+  j["scenario"] = YamlToJson(s.resolved);
+  return j;
+}
+
+std::string TrajectoryCsv(const RunResult& r) {
+  std::ostringstream os;
+  for (size_t i = 0; i < r.columns.size(); ++i) os << (i ? "," : "") << r.columns[i];
+  os << "\n";
+  for (const auto& row : r.rows) {
+    for (size_t i = 0; i < row.size(); ++i) os << (i ? "," : "") << Csv(row[i]);
+    os << "\n";
+  }
+  return os.str();
+}
+
+std::string SamplesCsv(const RunResult& r) {
+  std::ostringstream os;
+  os << "t,eta,transmitted";
+  for (int j = 0; j < r.candidates.rows(); ++j) os << ",candidate_" << j;
+  os << ",gamma_star\n";
+  for (size_t i = 0; i < r.sample_time.size(); ++i) {
+    os << Csv(r.sample_time[i]) << "," << Csv(r.eta[i]) << "," << int(r.transmitted[i]);
+    for (int j = 0; j < r.candidates.rows(); ++j) os << "," << Csv(r.candidates(j, i));
+    os << "," << (std::isfinite(r.gamma_star[i]) ? Csv(r.gamma_star[i]) : "nan") << "\n";
+  }
+  return os.str();
+}
+
+bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
+                const std::string& script, std::string* error) {
+  const std::filesystem::path gp = dir / (name + ".gp");
+  WriteFileAtomic(gp, script);
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot '" + name + ".gp' 2>'" + name + ".gnuplot.log'";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    if (error) *error = "gnuplot failed on " + gp.string() + " (see " + name + ".gnuplot.log)";
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::remove(dir / (name + ".gnuplot.log"), ec);
+  return true;
+}
+
+namespace {
+
+int Column(const RunResult& r, const std::string& name) {
+  for (size_t i = 0; i < r.columns.size(); ++i)
+    if (r.columns[i] == name) return static_cast<int>(i) + 1;  // gnuplot is 1-based
+  return -1;
+}
+
+}  // namespace
+
+bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const BuiltLoop& b,
+                     const RunResult& r, std::string* plot_error) {
+  WriteFileAtomic(dir / "trajectory.csv", TrajectoryCsv(r));
+  WriteFileAtomic(dir / "samples.csv", SamplesCsv(r));
+  bool ok = true;
+  if (!r.rows.empty()) {
+    const Model& m = *b.design;
+    const bool rov = m.name() == "rov";
+    const std::string head =
+        "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\n"
+        "set datafile separator ','\nset key outside right top\nset grid\n"
+        "set xlabel 't [s]'\n";
+    // Tracked states and their references.
+    std::ostringstream track;
+    track << head << "set output 'tracking.png'\n";
+    track << "set title '" << s.resolved["name"].as<std::string>() << ": tracked states and reference'\n";
+    if (rov) track << "set ylabel 'depth z [m]'\nset yrange [*:*] reverse\n";
+    std::string plots;
+    for (size_t i = 0; i < r.columns.size(); ++i) {
+      const std::string& c = r.columns[i];
+      if (c.rfind("ref_", 0) == 0) {
+        const std::string st = c.substr(4);
+        const int sc = Column(r, st) > 0 ? Column(r, st) : Column(r, "actuator_" + st);
+        if (sc > 0)
+          plots += std::string(plots.empty() ? "plot " : ", ") + "'trajectory.csv' using 1:" +
+                   std::to_string(sc) + " skip 1 with lines lw 2 title '" + st + "', '' using 1:" +
+                   std::to_string(i + 1) + " skip 1 with lines dt 2 lw 2 title '" + st + " reference'";
+      }
+    }
+    if (!plots.empty()) {
+      track << plots << "\n";
+      ok = RunGnuplot(dir, "tracking", track.str(), plot_error) && ok;
+    }
+    // Applied inputs (degrees for the ROV's fin).
+    std::ostringstream in;
+    in << head << "set output 'input.png'\nset title 'applied input'\n";
+    in << (rov ? "set ylabel 'fin angle [deg]'\n" : "set ylabel 'input'\n");
+    std::string ip;
+    for (size_t i = 0; i < r.columns.size(); ++i)
+      if (r.columns[i].rfind("applied_", 0) == 0)
+        ip += std::string(ip.empty() ? "plot " : ", ") + "'trajectory.csv' using 1:($" +
+              std::to_string(i + 1) + (rov ? "*180/pi" : "") + ") skip 1 with lines lw 2 title '" +
+              r.columns[i].substr(8) + "'";
+    if (!ip.empty()) {
+      in << ip << "\n";
+      ok = RunGnuplot(dir, "input", in.str(), plot_error) && ok;
+    }
+    // eta at the samples with the transmission instants.
+    std::ostringstream eta;
+    eta << head << "set output 'eta.png'\nset title 'trigger condition eta (11) at the samples; transmissions marked'\n"
+        << "set ylabel 'eta'\nset style fill solid\n"
+        << "plot 'samples.csv' using 1:2 skip 1 with linespoints pt 7 ps 0.4 title 'eta', "
+        << "'' using 1:($3 > 0 ? $2 : 1/0) skip 1 with points pt 6 ps 1.2 lc rgb 'red' title 'transmitted'\n";
+    ok = RunGnuplot(dir, "eta", eta.str(), plot_error) && ok;
+  }
+  nlohmann::json j = SummaryJson(s, b, r);
+  if (!ok && plot_error) j["plot_error"] = *plot_error;
+  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  return ok;
+}
+
+}  // namespace etsdre::cli

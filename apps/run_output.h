@@ -1,0 +1,42 @@
+// What `etsdre simulate` (and the commands built on it) write for one run:
+// summary.json, trajectory.csv, samples.csv and the PNG plots, all via atomic writes.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/simulation.h"
+
+namespace etsdre::cli {
+
+/// YAML tree to JSON (numbers stay numbers, "inf" stays a string).
+nlohmann::json YamlToJson(const YAML::Node& node);
+
+/// A finite double, or null for NaN/inf (JSON has neither).
+nlohmann::json Number(double v);
+
+/// summary.json content: metrics, status, gamma bookkeeping, the resolved scenario.
+nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResult& r);
+
+/// trajectory.csv text (header + one row per output instant).
+std::string TrajectoryCsv(const RunResult& r);
+/// samples.csv text: t, eta, transmitted, candidate(s), gamma*.
+std::string SamplesCsv(const RunResult& r);
+
+/// Writes summary.json, trajectory.csv, samples.csv and the plots into dir.
+/// `title` labels the plots. Returns false (and a reason) if plotting failed.
+bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const BuiltLoop& b,
+                     const RunResult& r, std::string* plot_error);
+
+/// Runs gnuplot on a script written to dir/<name>.gp. Returns false with the reason.
+bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
+                const std::string& script, std::string* error);
+
+/// Value formatted for CSV with full precision.
+std::string Csv(double v);
+
+}  // namespace etsdre::cli
