@@ -459,19 +459,19 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
 void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::string& source) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ScenarioError("--set '" + assignment + "': expected key=value with a dotted key");
+    throw ScenarioError(source + ": --set '" + assignment + "': expected key=value with a dotted key");
   const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {
-    if (p.empty()) throw ScenarioError("--set '" + assignment + "': empty component in key '" + key + "'");
+    if (p.empty()) throw ScenarioError(source + ": --set '" + assignment + "': empty component in key '" + key + "'");
     parts.push_back(p);
   }
   YAML::Node parsed;
   try {
     parsed = YAML::Load(value);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError("--set '" + assignment + "': value is not valid YAML: " + e.what());
+    throw ScenarioError(source + ": --set '" + assignment + "': value is not valid YAML: " + e.what());
   }
   // Walk with explicit node copies (yaml-cpp nodes are references).
   std::vector<YAML::Node> chain{root};

@@ -1,0 +1,292 @@
+// The closed loop: trigger mathematics along real runs, agreement with the periodic baseline,
+// reproducibility, integration accuracy, the infeasible-SDRE policies, the shipped scenarios.
+#include <cmath>
+#include <filesystem>
+
+#include <Eigen/Cholesky>
+#include <gtest/gtest.h>
+
+#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/simulation.h"
+#include "etsdre/synthesis/tracking_form.h"
+#include "etsdre/synthesis/tracking_riccati.h"
+#include "etsdre/verify/monte_carlo.h"
+#include "test_utilities.h"
+
+namespace etsdre {
+namespace {
+
+using etsdre::testing::SourcePath;
+
+Scenario Paper(const std::vector<std::string>& sets = {}) {
+  return LoadScenario(SourcePath("scenarios/rov-paper.yaml"), sets);
+}
+
+RunResult RunPaper(const Scenario& s) {
+  BuiltLoop b = BuildLoop(s);
+  return RunClosedLoop(b.spec);
+}
+
+TEST(ClosedLoop, PaperScenarioRunsAndCountsAreConsistent) {
+  const RunResult r = RunPaper(Paper());
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_EQ(r.samples, 225);
+  EXPECT_EQ(r.sample_time.size(), 225u);
+  int tx = 0;
+  for (char c : r.transmitted) tx += c;
+  EXPECT_EQ(tx, r.transmissions);
+  EXPECT_EQ(r.transmitted[0], 1);  // the first sample always transmits
+  EXPECT_NEAR(r.reduction_percent, 100.0 * (1.0 - r.transmissions / 225.0), 1e-12);
+  EXPECT_GT(r.reduction_percent, 0.0);
+  EXPECT_LT(r.reduction_percent, 100.0);
+  EXPECT_TRUE(std::isfinite(r.cost) && r.cost > 0);
+  EXPECT_LE(r.max_abs_input[0], 45.0 * M_PI / 180.0 + 1e-15);  // sat(u) never exceeds the bound
+  EXPECT_DOUBLE_EQ(r.t_end, 45.0);
+  // Rows: t = 0, 0.02, ..., 45 (2251 rows), each with every column.
+  EXPECT_EQ(r.rows.size(), 2251u);
+  for (const auto& row : r.rows) ASSERT_EQ(row.size(), r.columns.size());
+  // Transmission flags in the trajectory equal the per-sample record.
+  const int txcol = static_cast<int>(r.columns.size()) - 1;
+  int tx_rows = 0;
+  for (const auto& row : r.rows) tx_rows += row[txcol] > 0.5;
+  EXPECT_EQ(tx_rows, r.transmissions);
+}
+
+TEST(ClosedLoop, PeriodicTransmitsEverySample) {
+  const RunResult r = RunPaper(Paper({"controller.trigger=periodic"}));
+  ASSERT_EQ(r.status, "ok") << r.message;
+  EXPECT_EQ(r.transmissions, r.samples);
+  EXPECT_EQ(r.reduction_percent, 0.0);
+}
+
+// Up to the first sample at which the event-triggered loop holds, it has transmitted every
+// candidate, so its trajectory must equal the periodic baseline's exactly.
+TEST(ClosedLoop, EventAndPeriodicAgreeUntilTheFirstHold) {
+  const RunResult ev = RunPaper(Paper({"controller.sigma=0.35"}));
+  const RunResult pe = RunPaper(Paper({"controller.trigger=periodic"}));
+  size_t first_hold = 0;
+  while (first_hold < ev.transmitted.size() && ev.transmitted[first_hold]) ++first_hold;
+  ASSERT_GT(first_hold, 0u);
+  ASSERT_LT(first_hold, ev.transmitted.size());
+  const double t_hold = ev.sample_time[first_hold];
+  size_t compared = 0;
+  // Every column before the first hold; at the hold instant itself the states (t, w, q, z,
+  // theta, fin angle) still agree while the commands part.
+  for (size_t k = 0; k < ev.rows.size() && ev.rows[k][0] <= t_hold + 1e-12; ++k, ++compared) {
+    const bool at_hold = ev.rows[k][0] > t_hold - 1e-12;
+    const size_t ncols = at_hold ? 6 : ev.rows[k].size() - 2;  // all but eta and transmitted
+    for (size_t c = 0; c < ncols; ++c)
+      ASSERT_EQ(ev.rows[k][c], pe.rows[k][c]) << "row " << k << " column " << ev.columns[c];
+  }
+  EXPECT_GT(compared, 0u);
+  for (size_t i = 0; i <= first_hold; ++i) EXPECT_EQ(ev.candidates(0, i), pe.candidates(0, i));
+  EXPECT_NE(ev.rows.back()[5], pe.rows.back()[5]);
+  // After the first hold the runs differ.
+  EXPECT_NE(ev.rows.back()[3], pe.rows.back()[3]);
+}
+
+TEST(ClosedLoop, ReproducibleBitForBit) {
+  const RunResult a = RunPaper(Paper());
+  const RunResult b = RunPaper(Paper());
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (size_t k = 0; k < a.rows.size(); ++k) ASSERT_EQ(a.rows[k], b.rows[k]);
+  EXPECT_EQ(a.cost, b.cost);
+}
+
+// Theorem 1 with Remark 4: at every sample where the loop holds (eta < 0), the frozen-P
+// Lyapunov derivative of V = X^T P X along the design model with the held input and D = 0,
+// computed on the full (na + nd) matrices, satisfies Vdot <= -sigma X^T M X - 2 gamma^-2
+// |B2^T P X|^2 (the paper's (13) adds the worst-case disturbance, hence the last term).
+TEST(ClosedLoop, LyapunovDecreaseAtHeldSamples) {
+  Scenario s = Paper({"controller.sigma=0.5"});
+  BuiltLoop b = BuildLoop(s);
+  const RunResult r = RunClosedLoop(b.spec);
+  ASSERT_EQ(r.status, "ok");
+  const LoopSpec& L = b.spec;
+  TrackingForm form(*L.design, L.reference, L.sdc_weights, L.augment_input, L.alpha);
+  GameRiccatiOptions ro = L.controller.riccati;
+  ro.compute_p22 = true;
+  TrackingRiccatiSolver solver(form.na(), form.nd(), form.m(), form.q(), ro);
+  const int n = L.design->num_states(), na = form.na(), nd = form.nd();
+  const double gamma = b.gamma, sigma = L.controller.sigma;
+  Eigen::VectorXd held = Eigen::VectorXd::Zero(1);
+  int checked = 0;
+  // Rebuild the sampled states from the trajectory rows (rows at every sample instant).
+  const double T = L.simulation.sampling_time;
+  for (size_t i = 0; i < r.sample_time.size(); ++i) {
+    const double t = r.sample_time[i];
+    const size_t row = static_cast<size_t>(std::lround(t / L.simulation.output_dt));
+    ASSERT_NEAR(r.rows[row][0], t, 1e-9);
+    Eigen::VectorXd x(n), u(1), zd(nd);
+    for (int k = 0; k < n; ++k) x(k) = r.rows[row][1 + k];
+    u(0) = r.rows[row][1 + n];
+    zd = L.reference.StateAt(t);
+    form.Evaluate(x, u);
+    const GameRiccatiSummary& sm =
+        solver.Solve(form.Aa(), form.Aad(), form.Ad(), form.B1a(), form.B2a(), L.Qa, L.R, gamma);
+    ASSERT_TRUE(sm.ok()) << sm.BriefReport();
+    if (!r.transmitted[i] && i > 0) {
+      const Eigen::MatrixXd A = form.FullA(), B1 = form.FullB1(), B2 = form.FullB2();
+      const Eigen::MatrixXd& P = solver.P();
+      Eigen::VectorXd X(na + nd);
+      Eigen::VectorXd xi(na);
+      xi << x, u;
+      X << xi - form.Hd() * zd, zd;
+      const double disc = std::exp(-L.alpha * t);
+      X *= disc;
+      const Eigen::VectorXd Uh = disc * held;
+      const Eigen::MatrixXd K = L.R.llt().solve(B1.transpose() * P);
+      Eigen::MatrixXd Qt = Eigen::MatrixXd::Zero(na + nd, na + nd);
+      Qt.topLeftCorner(na, na) = L.Qa;
+      const Eigen::MatrixXd M =
+          Qt + K.transpose() * L.R * K - P * B2 * B2.transpose() * P / (gamma * gamma);
+      const double vdot = 2.0 * X.dot(P * (A * X + B1 * Uh));
+      const double bound =
+          -sigma * X.dot(M * X) - 2.0 * (B2.transpose() * P * X).squaredNorm() / (gamma * gamma);
+      EXPECT_LE(vdot, bound + 1e-9 * (1 + std::abs(bound))) << "t = " << t;
+      // And eta, recomputed here, is the slack: eta = Vdot_paper + sigma X^T M X < 0.
+      EXPECT_NEAR(r.eta[i], vdot + 2.0 * (B2.transpose() * P * X).squaredNorm() / (gamma * gamma) +
+                                sigma * X.dot(M * X),
+                  1e-7 * (1 + std::abs(r.eta[i])));
+      ++checked;
+    }
+    if (r.transmitted[i]) held = r.candidates.col(i);
+    (void)T;
+  }
+  EXPECT_GT(checked, 20);
+}
+
+// V(X(iT)) = X^T P(X) X along a nominal (disturbance-free) event-triggered run of the
+// pendulum decreases from sample to sample up to the sampled-data slack: never grows by more
+// than 1 % of its value, and falls by two orders of magnitude over the run.
+TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
+  Scenario s = LoadScenario(SourcePath("scenarios/pendulum.yaml"),
+                            {"reference=[]", "controller.Q={theta: 20, omega: 1}", "simulation.t_final=6"});
+  BuiltLoop b = BuildLoop(s);
+  const RunResult r = RunClosedLoop(b.spec);
+  ASSERT_EQ(r.status, "ok") << r.message;
+  const LoopSpec& L = b.spec;
+  TrackingForm form(*L.design, L.reference, L.sdc_weights, L.augment_input, L.alpha);
+  TrackingRiccatiSolver solver(form.na(), form.nd(), form.m(), form.q(), L.controller.riccati);
+  std::vector<double> V;
+  for (size_t i = 0; i < r.sample_time.size(); ++i) {
+    const double t = r.sample_time[i];
+    const auto& row = r.rows[static_cast<size_t>(std::lround(t / L.simulation.output_dt))];
+    Eigen::VectorXd x(2), u(1), xi(3);
+    x << row[1], row[2];
+    u << row[3];
+    xi << x, u;
+    form.Evaluate(x, u);
+    ASSERT_TRUE(solver.Solve(form.Aa(), form.Aad(), form.Ad(), form.B1a(), form.B2a(), L.Qa, L.R, b.gamma).ok());
+    const double disc = std::exp(-L.alpha * t);
+    V.push_back(disc * disc * xi.dot(solver.P11() * xi));
+  }
+  int increases = 0;
+  for (size_t i = 1; i < V.size(); ++i) {
+    EXPECT_LE(V[i], V[i - 1] * 1.01 + 1e-12) << "sample " << i;
+    increases += V[i] > V[i - 1];
+  }
+  EXPECT_LT(V.back(), 1e-2 * V.front());
+  EXPECT_LT(r.transmissions, r.samples);
+}
+
+// The plant integration meets the spec's accuracy: tightening the tolerances 100x moves the
+// final state by less than 1e-8 relative.
+TEST(ClosedLoop, IntegrationAccuracy) {
+  const RunResult a = RunPaper(Paper({"controller.trigger=periodic"}));
+  const RunResult b = RunPaper(Paper({"controller.trigger=periodic", "simulation.rtol=1e-12", "simulation.atol=1e-14"}));
+  ASSERT_EQ(a.status, "ok");
+  ASSERT_EQ(b.status, "ok");
+  for (size_t c = 1; c <= 5; ++c) {
+    const double x = a.rows.back()[c], y = b.rows.back()[c];
+    EXPECT_NEAR(x, y, 1e-8 * (1 + std::abs(y))) << a.columns[c];
+  }
+  EXPECT_NEAR(a.cost, b.cost, 1e-8 * b.cost);
+}
+
+TEST(ClosedLoop, PrintedGammaIsInfeasibleAndPoliciesReport) {
+  // gamma = 1 as printed: no admissible solution at the first sample; `fail` stops there.
+  const RunResult f = RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=fail"}));
+  EXPECT_EQ(f.status, "infeasible");
+  EXPECT_NE(f.message.find("t = 0 s"), std::string::npos) << f.message;
+  EXPECT_NE(f.message.find("z="), std::string::npos) << f.message;  // the state is named
+  ASSERT_EQ(f.infeasible.size(), 1u);
+  EXPECT_EQ(f.infeasible[0].action, "failed");
+  // `hold` cannot hold at the first sample either.
+  EXPECT_EQ(RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=hold"})).status, "infeasible");
+  // `raise_gamma` solves every sample at (1 + margin) gamma*(X).
+  const RunResult g = RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=raise_gamma"}));
+  ASSERT_EQ(g.status, "ok") << g.message;
+  EXPECT_EQ(static_cast<int>(g.infeasible.size()), g.samples);
+  for (const auto& s : g.infeasible) {
+    EXPECT_EQ(s.action, "raised_gamma");
+    EXPECT_GT(s.gamma, 5.0);  // gamma*(X) is about 5.1 for the paper's ROV
+  }
+}
+
+TEST(ClosedLoop, HoldPolicyKeepsTheLastGain) {
+  // Slightly above gamma*(X0) ~ 5.09: admissible at the start, not everywhere along the run.
+  const RunResult h = RunPaper(Paper({"controller.gamma=5.2", "controller.on_infeasible=hold",
+                                 "controller.trigger=periodic"}));
+  ASSERT_FALSE(h.infeasible.empty());
+  for (const auto& s : h.infeasible) EXPECT_EQ(s.action, "held");
+  EXPECT_EQ(h.infeasible.front().status == "indefinite" || h.infeasible.front().status == "imaginary_axis", true)
+      << h.infeasible.front().status;
+}
+
+TEST(ClosedLoop, ShippedScenariosRun) {
+  for (const auto& entry : std::filesystem::directory_iterator(SourcePath("scenarios"))) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const Scenario s = LoadScenario(entry.path().string());
+    BuiltLoop b = BuildLoop(s);
+    const RunResult r = RunClosedLoop(b.spec);
+    EXPECT_EQ(r.status, "ok") << r.message;
+    EXPECT_TRUE(r.tracked_at_end || entry.path().stem() == "rov-fig7") << r.max_tracking_error_window;
+  }
+}
+
+// Monte Carlo: runs depend on (seed, index) only, never on the thread count.
+TEST(MonteCarlo, DeterministicAcrossThreadCounts) {
+  const Scenario s = Paper({"simulation.output_dt=0"});
+  const BuiltLoop b = BuildLoop(s);
+  MonteCarloOptions o;
+  o.runs = 6;
+  o.seed = 42;
+  o.output_dt = 0;
+  o.threads = 1;
+  const auto one = RunMonteCarlo(b, o);
+  o.threads = 2;
+  const auto two = RunMonteCarlo(b, o);
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].seed, two[i].seed);
+    EXPECT_EQ(one[i].result.cost, two[i].result.cost);
+    EXPECT_EQ(one[i].result.transmissions, two[i].result.transmissions);
+    EXPECT_EQ(one[i].parameters.values(), two[i].parameters.values());
+  }
+  // Draws respect the spread, keep zeros and the fixed forward speed.
+  for (const auto& run : one)
+    for (const auto& [name, v] : run.parameters.values()) {
+      const double p = b.plant->parameters().Get(name);
+      if (name == "v" || p == 0) {
+        EXPECT_EQ(v, p) << name;
+      } else {
+        EXPECT_GE(v / p, 0.5) << name;
+        EXPECT_LE(v / p, 1.5) << name;
+      }
+    }
+}
+
+TEST(MonteCarlo, CommonFactorGroups) {
+  const ParameterSet nominal{{"a", 2.0}, {"b", 3.0}, {"c", 5.0}};
+  const ParameterSet p = DrawParameters(nominal, {}, 0.5, 7, {{"a", "c"}});
+  EXPECT_NEAR(p.Get("a") / 2.0, p.Get("c") / 5.0, 1e-15);
+  const ParameterSet q = DrawParameters(nominal, {}, 0.5, 7);
+  EXPECT_EQ(p.Get("a"), q.Get("a"));  // the lead's own draw
+  EXPECT_EQ(p.Get("b"), q.Get("b"));  // the others are untouched
+  EXPECT_THROW(DrawParameters(nominal, {}, 0.5, 7, {{"a", "zz"}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace etsdre
