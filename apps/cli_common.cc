@@ -1,10 +1,29 @@
 #include "cli_common.h"
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <fstream>
 
 namespace etsdre::cli {
+namespace {
+std::vector<std::pair<int, Registrar>>& Registry() {
+  static std::vector<std::pair<int, Registrar>> r;
+  return r;
+}
+}  // namespace
+
+SubcommandRegistration::SubcommandRegistration(int order, Registrar r) {
+  Registry().emplace_back(order, r);
+}
+
+std::vector<Registrar> RegisteredSubcommands() {
+  auto r = Registry();
+  std::stable_sort(r.begin(), r.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Registrar> out;
+  for (const auto& [o, f] : r) out.push_back(f);
+  return out;
+}
 
 std::filesystem::path ResolveOutDir(const std::string& out, const std::string& sub) {
   std::filesystem::path dir;

@@ -7,6 +7,7 @@
 #include <vector>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -32,6 +33,15 @@ struct VerdictError : std::runtime_error {
 /// The action returns the exit status (or throws one of the errors above).
 using Action = std::function<int()>;
 using Registrar = Action (*)(CLI::App& app);
+
+/// Subcommands register themselves from their own file, so adding one never touches main.cc:
+///   static const SubcommandRegistration kReg{30, &RegisterTune};
+/// `order` sorts them in `etsdre --help`.
+struct SubcommandRegistration {
+  SubcommandRegistration(int order, Registrar r);
+};
+/// The registered subcommands, sorted by order.
+std::vector<Registrar> RegisteredSubcommands();
 
 /// `--out DIR`, or ./etsdre-out/<sub>-<timestamp>/ when empty. Creates the folder.
 std::filesystem::path ResolveOutDir(const std::string& out, const std::string& sub);

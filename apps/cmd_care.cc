@@ -178,4 +178,6 @@ Action RegisterCare(CLI::App& app) {
   return [file, method]() { return RunCare(*file, *method); };
 }
 
+static const SubcommandRegistration kRegistration{10, &RegisterCare};
+
 }  // namespace etsdre::cli

@@ -64,4 +64,6 @@ Action RegisterMontecarlo(CLI::App& app) {
   };
 }
 
+static const SubcommandRegistration kRegistration{60, &RegisterMontecarlo};
+
 }  // namespace etsdre::cli

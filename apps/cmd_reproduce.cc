@@ -389,4 +389,6 @@ Action RegisterReproduce(CLI::App& app) {
   };
 }
 
+static const SubcommandRegistration kRegistration{30, &RegisterReproduce};
+
 }  // namespace etsdre::cli

@@ -46,4 +46,6 @@ Action RegisterSimulate(CLI::App& app) {
   };
 }
 
+static const SubcommandRegistration kRegistration{20, &RegisterSimulate};
+
 }  // namespace etsdre::cli

@@ -1,4 +1,5 @@
-// The `etsdre` executable: one CLI11 subcommand per file (cmd_*.cc), registered below.
+// The `etsdre` executable: one CLI11 subcommand per file (cmd_*.cc), each registering itself
+// with a SubcommandRegistration (cli_common.h).
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -7,14 +8,6 @@
 #include "cli_common.h"
 #include "etsdre/version.h"
 
-namespace etsdre::cli {
-// Each cmd_*.cc defines one of these.
-Action RegisterCare(CLI::App& app);
-Action RegisterSimulate(CLI::App& app);
-Action RegisterMontecarlo(CLI::App& app);
-Action RegisterReproduce(CLI::App& app);
-}  // namespace etsdre::cli
-
 int main(int argc, char** argv) {
   using namespace etsdre::cli;
   CLI::App app{"etsdre " ETSDRE_VERSION
@@ -22,7 +15,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("etsdre ") + ETSDRE_VERSION);
   app.require_subcommand(1);
 
-  const std::vector<Registrar> registrars = {&RegisterCare, &RegisterSimulate, &RegisterMontecarlo, &RegisterReproduce};
+  const std::vector<Registrar> registrars = RegisteredSubcommands();
   std::vector<std::pair<CLI::App*, Action>> actions;
   for (Registrar r : registrars) {
     const size_t before = app.get_subcommands({}).size();
