@@ -105,7 +105,8 @@ GammaStarResult FindGammaStar(const GameRiccatiProblem& p, const GammaStarOption
     return r;
   }
   GammaStarResult r = FindSmallestAdmissibleGamma(admissible, go, hint);
-  if (!r.found && last.status == RiccatiStatus::kInvalidInput) r.message = last.message;
+  if (!r.found && r.solves > 0 && last.status == RiccatiStatus::kInvalidInput)
+    r.message = last.message;
   return r;
 }
 
@@ -135,7 +136,7 @@ GammaStarResult FindGammaStar(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
     return r;
   }
   GammaStarResult r = FindSmallestAdmissibleGamma(admissible, go, hint);
-  if (!r.found && solver.summary().status == RiccatiStatus::kInvalidInput)
+  if (!r.found && r.solves > 0 && solver.summary().status == RiccatiStatus::kInvalidInput)
     r.message = solver.summary().message;
   return r;
 }

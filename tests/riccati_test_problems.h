@@ -95,7 +95,8 @@ struct TrackingProblem {
 /// ROV-like: plant block (w, q, z, theta) driven by the fin angle u (5th state, first-order
 /// actuator), B1 = e5, B2 = [I2; 0] (disturbances on w and q), reference block -1e-4 I4 with a
 /// coupling block, Qa = 10 c c^T (depth error) plus a small weight on the other states.
-inline TrackingProblem RovLikeProblem(std::uint64_t seed = 1, double gamma = 10) {
+/// gamma* is 14..21 for seeds 1..11 (the same for block (1,1) alone and for the full P >= 0).
+inline TrackingProblem RovLikeProblem(std::uint64_t seed = 1, double gamma = 40) {
   std::mt19937_64 rng(seed);
   TrackingProblem t;
   t.Aa.resize(5, 5);

@@ -1,0 +1,206 @@
+// Tests of synthesis/tracking_riccati.h on the ROV-like tracking form (reference modes at -1e-4):
+// agreement with the full 9-state Schur solve and with SLICOT, residual of the full equation,
+// warm-started sequences, every admissibility check.
+#include "etsdre/synthesis/tracking_riccati.h"
+
+#include <gtest/gtest.h>
+
+#include "etsdre/synthesis/gamma_star.h"
+#include "riccati_test_problems.h"
+#include "slicot.h"
+
+namespace etsdre {
+namespace {
+
+using testing::RovLikeProblem;
+using testing::TrackingProblem;
+
+const GameRiccatiSummary& SolveTracking(TrackingRiccatiSolver& s, const TrackingProblem& t) {
+  return s.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma);
+}
+
+double RelDiff(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y) {
+  return (X - Y).norm() / Y.norm();
+}
+
+TEST(TrackingRiccati, AgreesWithFullSchurAndSlicotOnRovLikeProblem) {
+  for (double gamma : {double(INFINITY), 40.0, 25.0}) {
+    SCOPED_TRACE(gamma);
+    const TrackingProblem t = RovLikeProblem(1, gamma);
+    TrackingRiccatiSolver solver(5, 4, 1, 2);
+    const GameRiccatiSummary& s = SolveTracking(solver, t);
+    ASSERT_TRUE(s.ok()) << s.BriefReport();
+    EXPECT_EQ(s.method, RiccatiMethod::kStructured);
+    const GameRiccatiProblem full = t.Full();
+    // The structured P solves the full 9 x 9 equation.
+    EXPECT_LE(testing::IndependentResidual(full, solver.P()), 1e-12);
+    EXPECT_LE(s.residual_rel, 1e-12);
+    EXPECT_LT(testing::MaxRealEig(testing::ClosedLoop(full, solver.P())), 0.0);
+    EXPECT_NEAR(s.max_real_closed_loop, -1e-4, 1e-12);  // the reference modes
+    // Full Schur solve of the same equation.
+    Eigen::MatrixXd P;
+    const GameRiccatiSummary sf = SolveGameRiccati(full, {}, &P);
+    ASSERT_TRUE(sf.ok()) << sf.BriefReport();
+    EXPECT_LE(RelDiff(solver.P(), P), 1e-8);
+    EXPECT_LE(RelDiff(solver.P11(), P.topLeftCorner(5, 5)), 1e-9);
+    EXPECT_LE(RelDiff(solver.P12(), P.topRightCorner(5, 4)), 1e-8);
+    EXPECT_LE(RelDiff(solver.P22(), P.bottomRightCorner(4, 4)), 1e-8);
+    // SLICOT SB02MD on the full equation.
+    Eigen::MatrixXd X;
+    testing::SlicotCare slicot(9);
+    ASSERT_EQ(slicot.Solve(full.A, GameRiccatiG(full), full.Q, &X), 0);
+    EXPECT_LE(RelDiff(solver.P(), X), 1e-8);
+    // P22 is large (reference modes close to the axis): about 1 / (2e-4) times the coupling.
+    EXPECT_GT(solver.P22().norm(), 10 * solver.P11().norm());
+  }
+}
+
+TEST(TrackingRiccati, WarmStartedSequenceStaysOnTheNewtonPath) {
+  TrackingProblem t = RovLikeProblem(2, 40.0);
+  TrackingRiccatiSolver solver(5, 4, 1, 2);
+  std::mt19937_64 rng(3);
+  int max_iterations = 0;
+  for (int k = 0; k < 300; ++k) {
+    const GameRiccatiSummary& s = SolveTracking(solver, t);
+    ASSERT_TRUE(s.ok()) << k << ": " << s.BriefReport();
+    EXPECT_FALSE(s.fell_back) << k;
+    if (k > 0) max_iterations = std::max(max_iterations, s.iterations);
+    if (k % 50 == 0) {
+      Eigen::MatrixXd P;
+      ASSERT_TRUE(SolveGameRiccati(t.Full(), {}, &P).ok());
+      EXPECT_LE(RelDiff(solver.P(), P), 1e-8) << k;
+      EXPECT_LE(testing::IndependentResidual(t.Full(), solver.P()), 1e-12) << k;
+    }
+    testing::RandomWalkStep(&t, rng);
+  }
+  EXPECT_LE(max_iterations, 4);
+  EXPECT_TRUE(solver.warm());
+}
+
+TEST(TrackingRiccati, NewtonFailureFallsBackToSchur) {
+  TrackingProblem t = RovLikeProblem(4, 40.0);
+  GameRiccatiOptions o;
+  o.max_newton_iterations = 1;
+  o.newton_step_tolerance = 1e-300;  // Newton can never "converge": forces the fallback
+  TrackingRiccatiSolver solver(5, 4, 1, 2, o);
+  ASSERT_TRUE(SolveTracking(solver, t).ok());
+  EXPECT_FALSE(solver.summary().fell_back);  // cold: Schur directly
+  const GameRiccatiSummary& s = SolveTracking(solver, t);
+  ASSERT_TRUE(s.ok()) << s.BriefReport();
+  EXPECT_TRUE(s.fell_back);
+  o.newton_fallback_to_schur = false;
+  TrackingRiccatiSolver strict(5, 4, 1, 2, o);
+  ASSERT_TRUE(SolveTracking(strict, t).ok());
+  EXPECT_EQ(SolveTracking(strict, t).status, RiccatiStatus::kNoConvergence);
+  strict.ResetWarmStart();
+  EXPECT_TRUE(SolveTracking(strict, t).ok());
+}
+
+TEST(TrackingRiccati, InfeasibleGammaIsReportedAndKeepsTheWarmStart) {
+  TrackingProblem t = RovLikeProblem(5, 40.0);
+  TrackingRiccatiSolver solver(5, 4, 1, 2);
+  ASSERT_TRUE(SolveTracking(solver, t).ok());
+  const Eigen::MatrixXd P11 = solver.P11();
+  t.gamma = 0.05;  // far below gamma*
+  const GameRiccatiSummary& s = SolveTracking(solver, t);
+  EXPECT_FALSE(s.ok());
+  EXPECT_TRUE(s.status == RiccatiStatus::kImaginaryAxis || s.status == RiccatiStatus::kIndefinite)
+      << s.BriefReport();
+  t.gamma = 40.0;
+  const GameRiccatiSummary& s2 = SolveTracking(solver, t);
+  ASSERT_TRUE(s2.ok());
+  EXPECT_FALSE(s2.fell_back);  // warm start from the last admissible P11
+  EXPECT_LE(RelDiff(solver.P11(), P11), 1e-12);
+}
+
+TEST(TrackingRiccati, FullPMustBePositiveSemidefinite) {
+  // Between the gamma* of block (1,1) alone and the gamma* of the full P >= 0 check (if they
+  // differ) the structured solve must say "indefinite"; at least, just below the full gamma*
+  // it fails and just above it succeeds.
+  const TrackingProblem t = RovLikeProblem(6);
+  GammaStarOptions go;
+  go.relative_tolerance = 1e-6;
+  const GammaStarResult g = FindGammaStar(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, go, {});
+  ASSERT_TRUE(g.found) << g.message;
+  TrackingRiccatiSolver solver(5, 4, 1, 2);
+  EXPECT_TRUE(solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, g.gamma_star * 1.001).ok());
+  solver.ResetWarmStart();
+  EXPECT_FALSE(solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, g.gamma_star * 0.999).ok());
+}
+
+TEST(TrackingRiccati, ReferenceBlockMustBeHurwitz) {
+  TrackingProblem t = RovLikeProblem(7);
+  TrackingRiccatiSolver solver(5, 4, 1, 2);
+  t.Ad(1, 1) = 1e-6;
+  EXPECT_EQ(SolveTracking(solver, t).status, RiccatiStatus::kNotStabilizable);
+  t.Ad = Eigen::MatrixXd::Zero(4, 4);
+  t.Ad(0, 1) = 1;
+  t.Ad(1, 0) = -1;  // a rotation: eigenvalues +-i, not triangular
+  t.Ad(2, 2) = t.Ad(3, 3) = -1;
+  EXPECT_EQ(SolveTracking(solver, t).status, RiccatiStatus::kNotStabilizable);
+  EXPECT_NE(solver.summary().message.find("Ad is not Hurwitz"), std::string::npos);
+}
+
+TEST(TrackingRiccati, NonTriangularReferenceBlockAndNoDisturbance) {
+  TrackingProblem t = RovLikeProblem(8, INFINITY);
+  t.Ad << -1e-4, 0.5, 0, 0, -0.5, -1e-4, 0, 0, 0, 0, -0.2, 0, 0, 0, 0.1, -0.3;
+  t.B2a.resize(5, 0);
+  TrackingRiccatiSolver solver(5, 4, 1, 0);
+  ASSERT_TRUE(SolveTracking(solver, t).ok()) << solver.summary().BriefReport();
+  Eigen::MatrixXd P;
+  ASSERT_TRUE(SolveGameRiccati(t.Full(), {}, &P).ok());
+  EXPECT_LE(RelDiff(solver.P(), P), 1e-8);
+}
+
+TEST(TrackingRiccati, WithoutP22OnlyTheFirstBlockRowIsChecked) {
+  const TrackingProblem t = RovLikeProblem(9, 40.0);
+  GameRiccatiOptions o;
+  o.compute_p22 = false;
+  TrackingRiccatiSolver solver(5, 4, 1, 2, o);
+  ASSERT_TRUE(SolveTracking(solver, t).ok());
+  EXPECT_EQ(solver.P22().norm(), 0.0);
+  TrackingRiccatiSolver with(5, 4, 1, 2);
+  ASSERT_TRUE(SolveTracking(with, t).ok());
+  EXPECT_LE(RelDiff(solver.P12(), with.P12()), 1e-13);
+  EXPECT_LE(RelDiff(solver.P11(), with.P11()), 1e-13);
+}
+
+TEST(TrackingRiccati, InvalidInputs) {
+  TrackingProblem t = RovLikeProblem(10);
+  TrackingRiccatiSolver solver(5, 4, 1, 2);
+  TrackingProblem bad = t;
+  bad.Qa(0, 1) += 1;
+  EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+  EXPECT_NE(solver.summary().message.find("Qa: expected a symmetric"), std::string::npos);
+  bad = t;
+  bad.R(0, 0) = 0;
+  EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+  bad = t;
+  bad.Aad.resize(5, 3);
+  EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+  EXPECT_NE(solver.summary().message.find("Aad: expected 5 x 4"), std::string::npos);
+  bad = t;
+  bad.Aa(0, 0) = INFINITY;
+  EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+  bad = t;
+  bad.gamma = 0;
+  EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+  EXPECT_TRUE(SolveTracking(solver, t).ok());
+}
+
+TEST(TrackingRiccati, BartelsStewartPathAgreesWithKronecker) {
+  TrackingProblem t = RovLikeProblem(11, 40.0);
+  GameRiccatiOptions o;
+  o.linear_equation.kronecker_max_unknowns = 0;  // every Lyapunov/Sylvester by Bartels-Stewart
+  TrackingRiccatiSolver bs(5, 4, 1, 2, o), kr(5, 4, 1, 2);
+  std::mt19937_64 rng(1);
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_TRUE(SolveTracking(bs, t).ok()) << bs.summary().BriefReport();
+    ASSERT_TRUE(SolveTracking(kr, t).ok());
+    EXPECT_LE(RelDiff(bs.P(), kr.P()), 1e-11);
+    testing::RandomWalkStep(&t, rng);
+  }
+}
+
+}  // namespace
+}  // namespace etsdre
