@@ -79,10 +79,9 @@ ParameterSet MergeParameters(const std::string& model, const ParameterSet& defau
 
 void ThrowSizeMismatch(const std::string& model, const char* what, long got_rows, long got_cols,
                        long want_rows, long want_cols) {
-  throw std::invalid_argument("model '" + model + "': " + what + " is " +
-                              std::to_string(got_rows) + " x " + std::to_string(got_cols) +
-                              ", expected " + std::to_string(want_rows) + " x " +
-                              std::to_string(want_cols));
+  throw std::invalid_argument("model '" + model + "': " + what + " is " + std::to_string(got_rows) +
+                              " x " + std::to_string(got_cols) + ", expected " +
+                              std::to_string(want_rows) + " x " + std::to_string(want_cols));
 }
 
 void ThrowBadFactorization(const std::string& model, int k, int count) {

@@ -73,6 +73,8 @@
 // f(0) = b2(0) w0. The constructor checks this and throws otherwise.
 #pragma once
 
+#include <ceres/jet.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -82,8 +84,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <ceres/jet.h>
 
 #include "etsdre/models/model.h"
 #include "etsdre/models/parameter_set.h"
@@ -135,12 +135,17 @@ concept ModelFunctorBasics = requires(const ParameterSet& p) {
 };
 
 template <typename F, typename T>
-concept HasDrift = requires(const F& f, const T* x, T* out) { f.Drift(x, out); };
+concept HasDrift = requires(const F& f, const T* x, T* out) {
+  f.Drift(x, out);
+};
 template <typename F, typename T>
-concept HasInputMatrix = requires(const F& f, const T* x, T* out) { f.InputMatrix(x, out); };
+concept HasInputMatrix = requires(const F& f, const T* x, T* out) {
+  f.InputMatrix(x, out);
+};
 template <typename F, typename T>
-concept HasDisturbanceMatrix =
-    requires(const F& f, const T* x, T* out) { f.DisturbanceMatrix(x, out); };
+concept HasDisturbanceMatrix = requires(const F& f, const T* x, T* out) {
+  f.DisturbanceMatrix(x, out);
+};
 template <typename F>
 concept HasInputNames = requires {
   { F::InputNames() } -> std::convertible_to<std::vector<std::string>>;
@@ -155,7 +160,9 @@ concept HasSdc = requires(const F& f, const double* x, double* out) {
   f.Sdc(0, x, out);
 };
 template <typename F>
-concept HasConstantDisturbance = requires(const F& f, double* w0) { f.ConstantDisturbance(w0); };
+concept HasConstantDisturbance = requires(const F& f, double* w0) {
+  f.ConstantDisturbance(w0);
+};
 template <typename F>
 concept HasFixedParameters = requires {
   { F::FixedParameters() } -> std::convertible_to<std::vector<std::string>>;
@@ -164,11 +171,11 @@ concept HasFixedParameters = requires {
 /// What AutoDiffModel needs from a functor (see the example at the top of this file).
 template <typename F>
 concept ModelFunctor = ModelFunctorBasics<F> && F::kStates >= 1 && F::kInputs >= 0 &&
-                       F::kDisturbances >= 0 && HasDrift<F, double> &&
-                       HasDrift<F, ceres::Jet<double, F::kStates>> &&
-                       (F::kInputs == 0 || HasInputMatrix<F, double>) &&
-                       (F::kDisturbances == 0 ||
-                        HasDisturbanceMatrix<F, ceres::Jet<double, F::kStates>>);
+                       F::kDisturbances >= 0 &&
+                       HasDrift<F, double>&& HasDrift<F, ceres::Jet<double, F::kStates>> &&
+                       (F::kInputs == 0 || HasInputMatrix<F, double>)&&(
+                           F::kDisturbances == 0 ||
+                           HasDisturbanceMatrix<F, ceres::Jet<double, F::kStates>>);
 
 // ---- the model --------------------------------------------------------------------------------
 
@@ -181,10 +188,12 @@ class AutoDiffModel final : public Model {
                 "DefaultParameters() and a constructor from etsdre::ParameterSet");
   static_assert(Functor::kStates >= 1 && Functor::kInputs >= 0 && Functor::kDisturbances >= 0,
                 "kStates must be >= 1, kInputs and kDisturbances >= 0");
-  static_assert(HasDrift<Functor, double> && HasDrift<Functor, ceres::Jet<double, Functor::kStates>>,
+  static_assert(HasDrift<Functor, double> &&
+                    HasDrift<Functor, ceres::Jet<double, Functor::kStates>>,
                 "a model functor needs `template <typename T> void Drift(const T* x, T* f) const`");
-  static_assert(Functor::kInputs == 0 || HasInputMatrix<Functor, double>,
-                "kInputs > 0 needs `template <typename T> void InputMatrix(const T* x, T* b1) const`");
+  static_assert(
+      Functor::kInputs == 0 || HasInputMatrix<Functor, double>,
+      "kInputs > 0 needs `template <typename T> void InputMatrix(const T* x, T* b1) const`");
   static_assert(Functor::kDisturbances == 0 ||
                     HasDisturbanceMatrix<Functor, ceres::Jet<double, Functor::kStates>>,
                 "kDisturbances > 0 needs `template <typename T> void DisturbanceMatrix(const T* x, "
@@ -201,8 +210,8 @@ class AutoDiffModel final : public Model {
   ///         functor's constructor rejects, or a plant whose origin is not an equilibrium.
   explicit AutoDiffModel(const ParameterSet& overrides = ParameterSet(),
                          const AutoDiffModelOptions& options = AutoDiffModelOptions())
-      : parameters_(internal::MergeParameters(Functor::Name(), Functor::DefaultParameters(),
-                                              overrides)),
+      : parameters_(
+            internal::MergeParameters(Functor::Name(), Functor::DefaultParameters(), overrides)),
         functor_(parameters_),
         options_(options) {
     std::string error;
@@ -353,7 +362,8 @@ class AutoDiffModel final : public Model {
     };
     if (static_cast<int>(Functor::StateNames().size()) != kN)
       fail("StateNames() must have kStates entries");
-    if (static_cast<int>(input_names().size()) != kM) fail("InputNames() must have kInputs entries");
+    if (static_cast<int>(input_names().size()) != kM)
+      fail("InputNames() must have kInputs entries");
     if (static_cast<int>(input_bounds().size()) != kM)
       fail("InputBounds() must have kInputs entries");
     for (const auto& n : hand_names_)

@@ -17,13 +17,12 @@
 // Evaluations never allocate: outputs are caller-allocated Eigen objects of the right size.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/models/parameter_set.h"
 
@@ -80,15 +79,13 @@ class Model {
   virtual std::vector<std::string> factorization_names() const = 0;
   /// Number of factorizations. Virtual so that implementations can answer without allocating
   /// (AutoDiffModel does); the default counts factorization_names().
-  virtual int num_factorizations() const {
-    return static_cast<int>(factorization_names().size());
-  }
+  virtual int num_factorizations() const { return static_cast<int>(factorization_names().size()); }
   /// F_k(x), n x n, with F_k(x) x = f(x) - b2(x) w0.
   virtual void Sdc(int k, const VecRef& x, MatOut F) const = 0;
 
   /// xdot = f(x) + b1(x) u + b2(x) w. Convenience; allocates nothing when the sizes match.
-  void Dynamics(const VecRef& x, const VecRef& u, const VecRef& w, VecOut xdot,
-                MatOut b1_work, MatOut b2_work) const {
+  void Dynamics(const VecRef& x, const VecRef& u, const VecRef& w, VecOut xdot, MatOut b1_work,
+                MatOut b2_work) const {
     Drift(x, xdot);
     if (num_inputs() > 0) {
       InputMatrix(x, b1_work);

@@ -1,9 +1,9 @@
 #include "etsdre/models/parameter_set.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
 #include <stdexcept>
-
-#include <yaml-cpp/yaml.h>
 
 namespace etsdre {
 
@@ -39,8 +39,8 @@ void ParameterSet::UpdateFromYaml(const YAML::Node& node, const std::string& whe
     if (!Has(key)) {
       std::string known;
       for (const auto& [n, v] : values_) known += (known.empty() ? "" : ", ") + n;
-      throw std::invalid_argument(where + ": key '" + key + "': unknown parameter (known: " + known +
-                                  ")");
+      throw std::invalid_argument(where + ": key '" + key +
+                                  "': unknown parameter (known: " + known + ")");
     }
     double value = 0;
     try {

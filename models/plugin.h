@@ -46,11 +46,11 @@ Model* CreatePluginModel(const ParameterSet* overrides) {
 
 /// Exports `FunctorType` (a model functor) as this shared library's etsdre model. Use once per
 /// plugin, at namespace scope in one .cc file.
-#define ETSDRE_MODEL_PLUGIN(FunctorType)                                                     \
-  extern "C" __attribute__((visibility("default"))) const ::etsdre::ModelPluginDescriptor*  \
-  etsdre_model_plugin_entry() {                                                              \
-    static const ::etsdre::ModelPluginDescriptor descriptor{                                 \
-        ETSDRE_MODEL_PLUGIN_ABI_VERSION, ETSDRE_VERSION,                                     \
-        &::etsdre::internal::CreatePluginModel<FunctorType>};                                \
-    return &descriptor;                                                                      \
+#define ETSDRE_MODEL_PLUGIN(FunctorType)                                                   \
+  extern "C" __attribute__((visibility("default"))) const ::etsdre::ModelPluginDescriptor* \
+  etsdre_model_plugin_entry() {                                                            \
+    static const ::etsdre::ModelPluginDescriptor descriptor{                               \
+        ETSDRE_MODEL_PLUGIN_ABI_VERSION, ETSDRE_VERSION,                                   \
+        &::etsdre::internal::CreatePluginModel<FunctorType>};                              \
+    return &descriptor;                                                                    \
   }

@@ -1,13 +1,12 @@
 #include "etsdre/models/registry.h"
 
 #include <dlfcn.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
 #include <utility>
-
-#include <yaml-cpp/yaml.h>
 
 #include "etsdre/models/autodiff_model.h"
 #include "etsdre/models/cubic_1d.h"
@@ -60,9 +59,7 @@ class PluginModel final : public Model {
   std::vector<std::string> input_names() const override { return inner_->input_names(); }
   std::vector<InputBound> input_bounds() const override { return inner_->input_bounds(); }
   const ParameterSet& parameters() const override { return inner_->parameters(); }
-  std::vector<std::string> fixed_parameters() const override {
-    return inner_->fixed_parameters();
-  }
+  std::vector<std::string> fixed_parameters() const override { return inner_->fixed_parameters(); }
   std::unique_ptr<Model> WithParameters(const ParameterSet& p) const override {
     return std::make_unique<PluginModel>(handle_, inner_->WithParameters(p));
   }
@@ -99,8 +96,8 @@ std::vector<std::string> BuiltinModelNames() {
 std::unique_ptr<Model> CreateModel(const std::string& name, const ParameterSet* overrides) {
   for (const auto& [n, factory] : Builtins())
     if (n == name) return factory(overrides ? *overrides : ParameterSet());
-  throw std::invalid_argument("unknown model '" + name + "' (built-in models: " +
-                              Join(BuiltinModelNames()) +
+  throw std::invalid_argument("unknown model '" + name +
+                              "' (built-in models: " + Join(BuiltinModelNames()) +
                               "; a user model is loaded with {plugin: path/libX.so})");
 }
 
@@ -147,7 +144,9 @@ std::unique_ptr<Model> CreateModelFromYaml(const YAML::Node& node, const std::st
                                            const std::string& base_dir) {
   const auto resolve = [&base_dir](const std::string& p) {
     const std::filesystem::path path(p);
-    return base_dir.empty() || path.is_absolute() ? p : (std::filesystem::path(base_dir) / path).string();
+    return base_dir.empty() || path.is_absolute()
+               ? p
+               : (std::filesystem::path(base_dir) / path).string();
   };
   const auto scalar = [&where](const YAML::Node& n, const std::string& key) {
     if (!n.IsScalar())
@@ -156,7 +155,8 @@ std::unique_ptr<Model> CreateModelFromYaml(const YAML::Node& node, const std::st
   };
   if (node.IsScalar()) return CreateModel(node.as<std::string>());
   if (!node.IsMap())
-    throw std::invalid_argument(where + ": expected a model name or a mapping with 'name' or "
+    throw std::invalid_argument(where +
+                                ": expected a model name or a mapping with 'name' or "
                                 "'plugin'");
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();

@@ -31,12 +31,12 @@ Lu2::Lu2(double a11, double a12, double a21, double a22) {
 ParameterSet Rov::DefaultParameters() {
   // Table I (hydrodynamic) and Table II (physical) of the paper; v = 2 m/s (Sec. IV-A).
   return {
-      {"M_qdot", -4.88},   {"M_wdot", -1.93},  {"M_qabsq", -188.0}, {"M_wabsw", 3.18},
-      {"M_vq", -2.0},      {"M_vw", 24.0},     {"Z_qdot", -1.93},   {"Z_wdot", -35.5},
-      {"Z_qabsq", -0.632}, {"Z_wabsw", -131.0}, {"Z_vq", -5.22},    {"Z_vw", -28.6},
-      {"M_vv", -6.15},     {"Z_vv", -6.15},    {"x_G", 0.0},        {"z_G", 0.0196},
-      {"x_B", 0.0},        {"z_B", 0.0},       {"W", 299.0},        {"B0", 306.0},
-      {"m", 30.48},        {"I_yy", 3.45},     {"v", 2.0},
+      {"M_qdot", -4.88},   {"M_wdot", -1.93},   {"M_qabsq", -188.0}, {"M_wabsw", 3.18},
+      {"M_vq", -2.0},      {"M_vw", 24.0},      {"Z_qdot", -1.93},   {"Z_wdot", -35.5},
+      {"Z_qabsq", -0.632}, {"Z_wabsw", -131.0}, {"Z_vq", -5.22},     {"Z_vw", -28.6},
+      {"M_vv", -6.15},     {"Z_vv", -6.15},     {"x_G", 0.0},        {"z_G", 0.0196},
+      {"x_B", 0.0},        {"z_B", 0.0},        {"W", 299.0},        {"B0", 306.0},
+      {"m", 30.48},        {"I_yy", 3.45},      {"v", 2.0},
   };
 }
 
@@ -63,8 +63,9 @@ Rov::Rov(const ParameterSet& p)
   try {
     lu_ = internal::Lu2(m11, m12, m21, m22);
   } catch (const std::invalid_argument&) {
-    throw std::invalid_argument("model 'rov': the mass matrix M = [m - Z_wdot, -m x_G - Z_qdot; "
-                                "-m x_G - M_wdot, I_yy - M_qdot] is singular");
+    throw std::invalid_argument(
+        "model 'rov': the mass matrix M = [m - Z_wdot, -m x_G - Z_qdot; "
+        "-m x_G - M_wdot, I_yy - M_qdot] is singular");
   }
   double b[2] = {v_ * v_ * p.Get("Z_vv"), v_ * v_ * p.Get("M_vv")};
   lu_.Solve(b, b);

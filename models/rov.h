@@ -160,8 +160,8 @@ class Rov {
     rhs[0] = (Z_wabsw_ * abs(w) + Z_vw_ * v_) * w +
              (Z_qabsq_ * abs(q) + Z_vq_ * v_ + m_ * (z_G_ * q + v_)) * q + heave_bias_ * c;
     rhs[1] = (M_wabsw_ * abs(w) + M_vw_ * v_) * w +
-             (M_qabsq_ * abs(q) + M_vq_ * v_ - m_ * (x_G_ * v_ + z_G_ * w)) * q +
-             pitch_bias_ * c - righting_ * s;
+             (M_qabsq_ * abs(q) + M_vq_ * v_ - m_ * (x_G_ * v_ + z_G_ * w)) * q + pitch_bias_ * c -
+             righting_ * s;
   }
 
   double M_wabsw_, M_qabsq_, M_vq_, M_vw_, Z_wabsw_, Z_qabsq_, Z_vq_, Z_vw_;

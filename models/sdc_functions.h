@@ -14,10 +14,8 @@ namespace etsdre {
 /// The scalar (value) part of a double or of a (possibly nested) ceres::Jet.
 inline double ScalarPart(double x) { return x; }
 template <typename J>
-  requires requires(const J& j) { j.a; }
-double ScalarPart(const J& x) {
-  return ScalarPart(x.a);
-}
+requires requires(const J& j) { j.a; }
+double ScalarPart(const J& x) { return ScalarPart(x.a); }
 
 /// |x| below which Sinc and CosM1OverX use their Taylor series (truncation error < 1e-22).
 inline constexpr double kSdcSeriesThreshold = 0.1;

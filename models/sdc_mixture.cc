@@ -82,9 +82,7 @@ Eigen::VectorXd SdcWeights(const Model& model, const std::string& name) {
 }
 
 SdcMixture::SdcMixture(const Model& model, Eigen::VectorXd weights)
-    : model_(&model),
-      weights_(std::move(weights)),
-      work_(model.num_states(), model.num_states()) {
+    : model_(&model), weights_(std::move(weights)), work_(model.num_states(), model.num_states()) {
   RequireValid(model, weights_, kSdcSimplexTolerance);
 }
 

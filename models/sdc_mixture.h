@@ -6,11 +6,10 @@
 // the simplex. Index k follows Model::factorization_names().
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/models/model.h"
 

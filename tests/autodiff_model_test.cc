@@ -1,15 +1,16 @@
 // Properties every model must have, checked for every built-in model and every factorization:
 // the SDC identity, autodiff Jacobians against finite differences, F_k(0) = df/dx(0), the
 // generic Gauss-Legendre factorization, convex mixtures, parameters and argument checks.
+#include "etsdre/models/autodiff_model.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <random>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "etsdre/models/autodiff_model.h"
 #include "etsdre/models/cubic_1d.h"
 #include "etsdre/models/registry.h"
 #include "etsdre/models/rov.h"
@@ -94,7 +95,9 @@ TEST_P(model, EveryFactorizationAtTheOriginIsTheLinearization) {
   for (int k = 0; k < m.num_factorizations(); ++k) {
     m.Sdc(k, zero, F);
     EXPECT_LE((F - J).cwiseAbs().maxCoeff(), 1e-13 * (1.0 + J.cwiseAbs().maxCoeff()))
-        << m.factorization_names()[k] << "\nF(0) =\n" << F << "\nJ(0) =\n" << J;
+        << m.factorization_names()[k] << "\nF(0) =\n"
+        << F << "\nJ(0) =\n"
+        << J;
   }
 }
 
@@ -227,7 +230,6 @@ struct Minimal {  // only the required members: xdot = -x^3 + u, one unbounded i
     b1[0] = T(1.0);
   }
 };
-
 
 TEST(modelgeneric, GaussLegendreRuleIntegratesPolynomialsExactly) {
   for (int n : {1, 2, 5, 10, 20}) {

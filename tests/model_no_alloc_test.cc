@@ -3,11 +3,11 @@
 // and a replaced global operator new that counts every C++ allocation in the process (std::vector,
 // std::string, make_unique, ... in this file or in libetsdre_models).
 #define EIGEN_RUNTIME_NO_MALLOC
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
-
-#include <gtest/gtest.h>
 
 #include "etsdre/models/registry.h"
 #include "etsdre/models/sdc_mixture.h"
@@ -16,16 +16,29 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// GCC cannot see that new and delete below are a matching replacement pair.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
   ++g_allocations;
   if (void* p = std::malloc(size ? size : 1)) return p;
   throw std::bad_alloc();
 }
 void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, std::align_val_t align) {
+  ++g_allocations;
+  const std::size_t a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t align) { return operator new(size, align); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace etsdre {
 namespace {
@@ -86,6 +99,11 @@ TEST(modelnoalloc, TheAllocationCounterWorks) {
   auto* p = new std::vector<int>(100);
   delete p;
   EXPECT_GE(scope.allocations(), 2);
+  // Allocations inside libetsdre_models are counted too (the replacement is process-wide).
+  const auto model = CreateModel("rov");
+  const long before = scope.allocations();
+  EXPECT_EQ(model->factorization_names().size(), 3u);  // builds a vector of strings
+  EXPECT_GT(scope.allocations(), before);
 }
 
 INSTANTIATE_TEST_SUITE_P(builtin, modelnoalloc, ::testing::ValuesIn(BuiltinModelNames()),

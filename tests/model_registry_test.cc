@@ -1,9 +1,9 @@
 // The model registry: built-in names, overrides, errors, and models from scenario YAML nodes.
 
-#include <functional>
-
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+
+#include <functional>
 
 #include "etsdre/models/registry.h"
 #include "test_utilities.h"
@@ -49,7 +49,8 @@ TEST(modelregistry, OverridesAreAppliedAndUnknownParametersRejected) {
 
 TEST(modelregistry, ModelsFromScenarioYaml) {
   EXPECT_EQ(CreateModelFromYaml(YAML::Load("rov"), "model")->name(), "rov");
-  const auto m = CreateModelFromYaml(YAML::Load("{name: rov, parameters: {m: 31.0, v: 2.0}}"), "model");
+  const auto m =
+      CreateModelFromYaml(YAML::Load("{name: rov, parameters: {m: 31.0, v: 2.0}}"), "model");
   EXPECT_EQ(m->parameters().Get("m"), 31.0);
   const auto from_file = CreateModelFromYaml(
       YAML::Load("{name: rov, parameters_file: rov.yaml, parameters: {W: 300}}"), "model",

@@ -2,13 +2,12 @@
 // identity F(x) x + b1 u + b2 (w0 + w) = f(x) + b1 u + b2 w, and finite-difference Jacobians.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/models/model.h"
 

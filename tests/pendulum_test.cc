@@ -1,8 +1,8 @@
 // The torque-limited inverted pendulum: dynamics, its sinc factorization, bounds, parameters.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 #include "etsdre/models/registry.h"
 #include "model_test_checks.h"
@@ -51,8 +51,8 @@ TEST(pendulum, TorqueIsBoundedBelowTheHoldingTorque) {
 }
 
 TEST(pendulum, InvalidParametersAreRejected) {
-  for (const auto& [name, value] :
-       std::vector<std::pair<std::string, double>>{{"m", 0.0}, {"l", -1.0}, {"u_max", 0.0}, {"b", -0.1}}) {
+  for (const auto& [name, value] : std::vector<std::pair<std::string, double>>{
+           {"m", 0.0}, {"l", -1.0}, {"u_max", 0.0}, {"b", -0.1}}) {
     ParameterSet p;
     p.Set(name, value);
     EXPECT_THROW(CreateModel("pendulum", &p), std::invalid_argument) << name;

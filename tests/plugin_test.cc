@@ -3,6 +3,7 @@
 // sets ETSDRE_TEST_PLUGIN and ETSDRE_TEST_BAD_ABI_PLUGIN; without them those tests skip, and
 // the script fails on a skip).
 #include <dlfcn.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -11,8 +12,6 @@
 #include <functional>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "etsdre/models/registry.h"
 #include "model_test_checks.h"
@@ -41,8 +40,9 @@ TEST(plugin, MissingFileIsNamedInTheError) {
 }
 
 TEST(plugin, NonLibraryFileIsNamedInTheError) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("etsdre_not_a_library_" + std::to_string(getpid()) + ".so")).string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("etsdre_not_a_library_" + std::to_string(getpid()) + ".so"))
+                               .string();
   std::ofstream(path) << "not an ELF file\n";
   const std::string msg = MessageOf([&] { LoadModelPlugin(path); });
   std::filesystem::remove(path);

@@ -1,15 +1,16 @@
 // The ROV model against the paper: (17) re-derived independently here, the corrected SDC (18),
 // d1 of (19), the linearization at the origin, Tables I-II and the shipped YAML.
+#include "etsdre/models/rov.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
 #include <cmath>
 #include <numbers>
 #include <random>
 
-#include <Eigen/LU>
-#include <gtest/gtest.h>
-
 #include "etsdre/models/autodiff_model.h"
 #include "etsdre/models/registry.h"
-#include "etsdre/models/rov.h"
 #include "model_test_checks.h"
 #include "test_utilities.h"
 
@@ -19,12 +20,29 @@ namespace {
 /// The parameters as plain fields, read independently of the model code.
 struct P {
   explicit P(const ParameterSet& s)
-      : Mqdot(s.Get("M_qdot")), Mwdot(s.Get("M_wdot")), Mqq(s.Get("M_qabsq")),
-        Mww(s.Get("M_wabsw")), Mvq(s.Get("M_vq")), Mvw(s.Get("M_vw")), Zqdot(s.Get("Z_qdot")),
-        Zwdot(s.Get("Z_wdot")), Zqq(s.Get("Z_qabsq")), Zww(s.Get("Z_wabsw")), Zvq(s.Get("Z_vq")),
-        Zvw(s.Get("Z_vw")), Mvv(s.Get("M_vv")), Zvv(s.Get("Z_vv")), xG(s.Get("x_G")),
-        zG(s.Get("z_G")), xB(s.Get("x_B")), zB(s.Get("z_B")), W(s.Get("W")), B0(s.Get("B0")),
-        m(s.Get("m")), Iyy(s.Get("I_yy")), v(s.Get("v")) {}
+      : Mqdot(s.Get("M_qdot")),
+        Mwdot(s.Get("M_wdot")),
+        Mqq(s.Get("M_qabsq")),
+        Mww(s.Get("M_wabsw")),
+        Mvq(s.Get("M_vq")),
+        Mvw(s.Get("M_vw")),
+        Zqdot(s.Get("Z_qdot")),
+        Zwdot(s.Get("Z_wdot")),
+        Zqq(s.Get("Z_qabsq")),
+        Zww(s.Get("Z_wabsw")),
+        Zvq(s.Get("Z_vq")),
+        Zvw(s.Get("Z_vw")),
+        Mvv(s.Get("M_vv")),
+        Zvv(s.Get("Z_vv")),
+        xG(s.Get("x_G")),
+        zG(s.Get("z_G")),
+        xB(s.Get("x_B")),
+        zB(s.Get("z_B")),
+        W(s.Get("W")),
+        B0(s.Get("B0")),
+        m(s.Get("m")),
+        Iyy(s.Get("I_yy")),
+        v(s.Get("v")) {}
   double Mqdot, Mwdot, Mqq, Mww, Mvq, Mvw, Zqdot, Zwdot, Zqq, Zww, Zvq, Zvw, Mvv, Zvv;
   double xG, zG, xB, zB, W, B0, m, Iyy, v;
 };
@@ -42,9 +60,9 @@ Eigen::Vector4d Equation17(const P& p, const Eigen::Vector4d& x, double u) {
   // Pitch: Iyy qdot + m(xG(v q - wdot) + zG w q) = Mqdot qdot + Mwdot wdot + Mvq v q + Mvw v w
   //          + Mq|q| q|q| + Mw|w| w|w| + Mvv v^2 u - (xG W - xB B0) cos th - (zG W - zB B0) sin th
   const double a21 = -p.m * p.xG - p.Mwdot, a22 = p.Iyy - p.Mqdot;
-  const double r2 = -p.m * p.xG * p.v * q - p.m * p.zG * w * q + p.Mvq * p.v * q +
-                    p.Mvw * p.v * w + p.Mqq * q * std::abs(q) + p.Mww * w * std::abs(w) +
-                    p.Mvv * p.v * p.v * u - (p.xG * p.W - p.xB * p.B0) * std::cos(th) -
+  const double r2 = -p.m * p.xG * p.v * q - p.m * p.zG * w * q + p.Mvq * p.v * q + p.Mvw * p.v * w +
+                    p.Mqq * q * std::abs(q) + p.Mww * w * std::abs(w) + p.Mvv * p.v * p.v * u -
+                    (p.xG * p.W - p.xB * p.B0) * std::cos(th) -
                     (p.zG * p.W - p.zB * p.B0) * std::sin(th);
   const double det = a11 * a22 - a12 * a21;
   Eigen::Vector4d xdot;
@@ -144,10 +162,14 @@ TEST_F(rov, FactorizationsAreTheDocumentedOnes) {
   m->Sdc(0, x, F);
   // Rows 1-2 of "paper": M^-1 [F1' F2'] with F1', F2' of the corrected (18).
   Eigen::Matrix<double, 2, 4> Fp;
-  Fp << p.Zww * std::abs(w) + p.Zvw * p.v, p.Zqq * std::abs(q) + p.Zvq * p.v + p.m * (p.zG * q + p.v),
-      0, (p.W - p.B0) * (std::cos(th) - 1) / th,  //
-      p.Mww * std::abs(w) + p.Mvw * p.v, p.Mqq * std::abs(q) + p.Mvq * p.v - p.m * (p.xG * p.v + p.zG * w),
-      0, ((p.xB * p.B0 - p.xG * p.W) * (std::cos(th) - 1) - (p.zG * p.W - p.zB * p.B0) * std::sin(th)) / th;
+  Fp << p.Zww * std::abs(w) + p.Zvw * p.v,
+      p.Zqq * std::abs(q) + p.Zvq * p.v + p.m * (p.zG * q + p.v), 0,
+      (p.W - p.B0) * (std::cos(th) - 1) / th,  //
+      p.Mww * std::abs(w) + p.Mvw * p.v,
+      p.Mqq * std::abs(q) + p.Mvq * p.v - p.m * (p.xG * p.v + p.zG * w), 0,
+      ((p.xB * p.B0 - p.xG * p.W) * (std::cos(th) - 1) -
+       (p.zG * p.W - p.zB * p.B0) * std::sin(th)) /
+          th;
   const Eigen::Matrix<double, 2, 4> top = M.lu().solve(Fp);
   EXPECT_LE((F.topRows<2>() - top).cwiseAbs().maxCoeff(), 1e-13 * top.cwiseAbs().maxCoeff());
   const Eigen::RowVector4d row3(std::cos(th), 0, 0, -p.v * std::sin(th) / th), row4(0, 1, 0, 0);

@@ -1,6 +1,7 @@
 // The controlled Van der Pol oscillator and the reversed (autonomous) one.
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
 
 #include "etsdre/models/registry.h"
 #include "model_test_checks.h"

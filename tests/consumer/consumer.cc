@@ -1,11 +1,10 @@
 // Creates the ROV through an installed etsdre, optionally with the installed Tables I-II file,
 // checks the SDC identity of every factorization and prints one line the script checks.
+#include <Eigen/Core>
 #include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "etsdre/models/registry.h"
 #include "etsdre/version.h"
@@ -28,10 +27,11 @@ int main(int argc, char** argv) {
       rov->Sdc(k, x, F);
       worst = std::max(worst, (F * x + b2 * d1 - f).cwiseAbs().maxCoeff());
     }
-    std::printf("etsdre %s model=%s states=%d inputs=%d factorizations=%d parameters=%zu "
-                "identity_error=%.3g\n",
-                ETSDRE_VERSION, rov->name().c_str(), rov->num_states(), rov->num_inputs(),
-                rov->num_factorizations(), rov->parameters().size(), worst);
+    std::printf(
+        "etsdre %s model=%s states=%d inputs=%d factorizations=%d parameters=%zu "
+        "identity_error=%.3g\n",
+        ETSDRE_VERSION, rov->name().c_str(), rov->num_states(), rov->num_inputs(),
+        rov->num_factorizations(), rov->parameters().size(), worst);
     return worst < 1e-12 ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "consumer: %s\n", e.what());
