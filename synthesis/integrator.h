@@ -39,13 +39,23 @@ class DormandPrince {
  public:
   DormandPrince(int n, const DormandPrinceOptions& options = {})
       : options_(options), k1_(n), k2_(n), k3_(n), k4_(n), k5_(n), k6_(n), k7_(n), y_(n),
-        ynew_(n), err_(n) {}
+        ynew_(n), err_(n), r2_(n), r3_(n), r4_(n), r5_(n), dense_(n) {}
 
   /// Integrates y' = rhs(t, y, dy) from t0 to t1, in place. Returns false if the step size
   /// underflowed, the step cap was hit or a non-finite value appeared (y is then the last
   /// accepted state and failure_time() the time reached).
   template <class Rhs>
   bool Integrate(Rhs&& rhs, double t0, double t1, Eigen::VectorXd& y) {
+    return Integrate(rhs, t0, t1, y, nullptr, 0, [](double, const Eigen::VectorXd&) {});
+  }
+
+  /// Same, and for each of the `n_out` sorted times `out[i]` strictly inside (t0, t1) calls
+  /// `on_output(t, y(t))` with y(t) from the method's continuous extension of order 4
+  /// (Hairer-Norsett-Wanner I, Sec. II.6, the dense output of DOPRI5), in increasing order,
+  /// without shortening steps to hit them.
+  template <class Rhs, class Out>
+  bool Integrate(Rhs&& rhs, double t0, double t1, Eigen::VectorXd& y, const double* out,
+                 int n_out, Out&& on_output) {
     // Butcher tableau of Dormand-Prince 5(4).
     constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
     constexpr double a21 = 1.0 / 5;
@@ -61,6 +71,8 @@ class DormandPrince {
     constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920,
                      e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
     const double span = t1 - t0;
+    next_out_ = 0;
+    while (next_out_ < n_out && out[next_out_] <= t0) ++next_out_;
     if (!(span > 0)) return span == 0;
     double t = t0;
     rhs(t, y, k1_);
@@ -106,6 +118,7 @@ class DormandPrince {
         continue;
       }
       if (err <= 1.0) {
+        if (next_out_ < n_out && out[next_out_] <= t + hs) DenseOutput(t, hs, y, out, n_out, on_output);
         t = last ? t1 : t + hs;
         y = ynew_;
         k1_ = k7_;  // FSAL
@@ -136,6 +149,26 @@ class DormandPrince {
   const DormandPrinceOptions& options() const { return options_; }
 
  private:
+  // Continuous extension on the accepted step [t, t + h] (y: start, ynew_: end, k1..k7 stages).
+  template <class Out>
+  void DenseOutput(double t, double h, const Eigen::VectorXd& y, const double* out, int n_out,
+                   Out&& on_output) {
+    constexpr double d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700410799.0,
+                     d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
+                     d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
+    // r2 = ynew - y, r3 = h k1 - r2, r4 = r2 - h k7 - r3, r5 = h (d . k).
+    r2_ = ynew_ - y;
+    r3_ = h * k1_ - r2_;
+    r4_ = r2_ - h * k7_ - r3_;
+    r5_ = h * (d1 * k1_ + d3 * k3_ + d4 * k4_ + d5 * k5_ + d6 * k6_ + d7 * k7_);
+    while (next_out_ < n_out && out[next_out_] <= t + h) {
+      const double th = (out[next_out_] - t) / h, th1 = 1.0 - th;
+      dense_ = y + th * (r2_ + th1 * (r3_ + th * (r4_ + th1 * r5_)));
+      on_output(out[next_out_], dense_);
+      ++next_out_;
+    }
+  }
+
   bool Fail(double t) {
     failure_time_ = t;
     h_ = 0;
@@ -171,6 +204,8 @@ class DormandPrince {
 
   DormandPrinceOptions options_;
   Eigen::VectorXd k1_, k2_, k3_, k4_, k5_, k6_, k7_, y_, ynew_, err_;
+  Eigen::VectorXd r2_, r3_, r4_, r5_, dense_;
+  int next_out_ = 0;
   double h_ = 0;
   double err_prev_ = 1e-4;
   double failure_time_ = 0;

@@ -434,8 +434,8 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
   s_out["sampling_time"] = sr.Number("sampling_time", 0.2, positive, "a positive time [s]");
   s_out["t_final"] = sr.Number("t_final", 45.0, positive, "a positive time [s]");
   s_out["output_dt"] = sr.Number("output_dt", 0.02, [](double v) { return v >= 0 && std::isfinite(v); }, "a time >= 0 [s] (0: one row per sample)");
-  s_out["rtol"] = sr.Number("rtol", 1e-10, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
-  s_out["atol"] = sr.Number("atol", 1e-12, positive, "a positive number");
+  s_out["rtol"] = sr.Number("rtol", 1e-9, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
+  s_out["atol"] = sr.Number("atol", 1e-11, positive, "a positive number");
   s_out["tracking_band"] = sr.Number("tracking_band", 0.1, positive, "a positive number");
   s_out["tracking_window"] = sr.Number("tracking_window", 5.0, [](double v) { return v >= 0 && std::isfinite(v); }, "a time >= 0 [s]");
   sr.Finish();

@@ -30,22 +30,21 @@ std::string FormatState(const Eigen::VectorXd& x, const std::vector<std::string>
   return os.str();
 }
 
-// Merges sample, output and jump times into one sorted list (times closer than tol coincide).
+// Merges sample and jump times and t_f into one sorted list (times closer than tol coincide);
+// output instants that coincide with one of them flag it, the others are returned in
+// `interior` (sorted) for the integrator's dense output.
 std::vector<Breakpoint> Breakpoints(const SimulationOptions& o, int samples,
-                                    const std::vector<ReferenceJump>& jumps) {
+                                    const std::vector<ReferenceJump>& jumps,
+                                    std::vector<double>* interior) {
   std::vector<Breakpoint> b;
   const double T = o.sampling_time, tf = o.t_final;
+  const double tol = 1e-9 * std::max(1.0, T);
   for (int i = 0; i < samples; ++i) b.push_back({i * T, i, o.output_dt <= 0});
-  if (o.output_dt > 0) {
-    const long n_out = static_cast<long>(std::floor(tf / o.output_dt + 1e-9));
-    for (long k = 0; k <= n_out; ++k) b.push_back({std::min(k * o.output_dt, tf), -1, true});
-  }
   b.push_back({tf, -1, true});
   for (const ReferenceJump& j : jumps)
     if (j.t < tf) b.push_back({j.t, -1, false});
   std::sort(b.begin(), b.end(), [](const Breakpoint& a, const Breakpoint& c) { return a.t < c.t; });
   std::vector<Breakpoint> merged;
-  const double tol = 1e-9 * std::max(1.0, T);
   for (const Breakpoint& p : b) {
     if (!merged.empty() && std::abs(p.t - merged.back().t) <= tol) {
       Breakpoint& q = merged.back();
@@ -56,6 +55,22 @@ std::vector<Breakpoint> Breakpoints(const SimulationOptions& o, int samples,
       q.output = q.output || p.output;
     } else {
       merged.push_back(p);
+    }
+  }
+  interior->clear();
+  if (o.output_dt > 0) {
+    const long n_out = static_cast<long>(std::floor(tf / o.output_dt + 1e-9));
+    size_t k = 0;
+    for (long i = 0; i <= n_out; ++i) {
+      const double t = std::min(i * o.output_dt, tf);
+      while (k + 1 < merged.size() && merged[k + 1].t < t - tol) ++k;
+      if (std::abs(merged[k].t - t) <= tol) {
+        merged[k].output = true;
+      } else if (k + 1 < merged.size() && std::abs(merged[k + 1].t - t) <= tol) {
+        merged[k + 1].output = true;
+      } else {
+        interior->push_back(t);
+      }
     }
   }
   return merged;
@@ -120,7 +135,9 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   const Eigen::MatrixXd& Fd = spec.reference.Fd();
   const double alpha = spec.alpha;
 
-  // ODE state y = [x (n); u (m, augmented); z_d (nd); J; J_u; SE].
+  // ODE state y = [x (n); u (m, augmented); z_d (nd); J; J_u; SE]. Between breakpoints (samples,
+  // reference jumps, t_f) the right-hand side is smooth up to the saturation kink and the
+  // integrator is never stopped; output rows in between come from its dense output.
   const int iu = n, iz = n + (aug ? m : 0), iJ = iz + nd, ny = iJ + 3;
   Eigen::VectorXd y = Eigen::VectorXd::Zero(ny);
   y.head(n) = spec.x0;
@@ -167,7 +184,9 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   const double T = so.sampling_time, tf = so.t_final;
   const int samples = static_cast<int>(std::ceil(tf / T - 1e-9));
   const std::vector<ReferenceJump> jumps = spec.reference.Jumps();
-  const std::vector<Breakpoint> bps = Breakpoints(so, samples, jumps);
+  std::vector<double> interior_outputs;
+  const std::vector<Breakpoint> bps = Breakpoints(so, samples, jumps, &interior_outputs);
+  size_t next_output = 0;
   size_t next_jump = 0;
 
   r.samples = 0;
@@ -201,18 +220,41 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   const double window_start = tf - so.tracking_window;
   bool stopped = false;
 
-  auto record_metrics_at = [&](double t) {
+  // Metrics and trajectory rows at an instant, from the state `ys` there.
+  auto record_metrics_at = [&](double t, const Eigen::VectorXd& ys) {
     for (int j = 0; j < m; ++j) {
-      const double a = Saturate(aug ? y(iu + j) : held(j), bounds[j]);
+      const double a = Saturate(aug ? ys(iu + j) : held(j), bounds[j]);
       r.max_abs_input[j] = std::max(r.max_abs_input[j], std::abs(a));
     }
     if (t >= window_start - 1e-12) {
-      xi.head(n) = y.head(n);
-      if (aug) xi.tail(m) = y.segment(iu, m);
-      e = xi;
-      if (nd > 0) e.noalias() -= Hd * y.segment(iz, nd);
-      for (int i : tracked) max_err_window = std::max(max_err_window, std::abs(e(i)));
+      for (int i : tracked) {
+        double ref = 0;
+        for (int j = 0; j < nd; ++j) ref += Hd(i, j) * ys(iz + j);
+        max_err_window = std::max(max_err_window, std::abs(ys(i) - ref));
+      }
     }
+  };
+  auto record_row = [&](double t, const Eigen::VectorXd& ys, bool tx) {
+    std::vector<double> row;
+    row.reserve(r.columns.size());
+    row.push_back(t);
+    for (int i = 0; i < n; ++i) row.push_back(ys(i));
+    if (aug)
+      for (int j = 0; j < m; ++j) row.push_back(ys(iu + j));
+    for (int i : tracked) {
+      double ref = 0;
+      for (int j = 0; j < nd; ++j) ref += Hd(i, j) * ys(iz + j);
+      row.push_back(ref);
+    }
+    for (int j = 0; j < m; ++j) row.push_back(Saturate(aug ? ys(iu + j) : held(j), bounds[j]));
+    for (int j = 0; j < m; ++j) row.push_back(held(j));
+    row.push_back(last_eta);
+    row.push_back(tx ? 1.0 : 0.0);
+    r.rows.push_back(std::move(row));
+  };
+  auto on_output = [&](double t, const Eigen::VectorXd& ys) {
+    record_metrics_at(t, ys);
+    if (so.record_trajectory) record_row(t, ys, false);
   };
 
   for (size_t k = 0; k < bps.size() && !stopped; ++k) {
@@ -261,28 +303,14 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
         r.gamma_star_max = std::isnan(r.gamma_star_max) ? d.gamma_star
                                                          : std::max(r.gamma_star_max, d.gamma_star);
     }
-    record_metrics_at(t);
-    if (bp.output && so.record_trajectory) {
-      std::vector<double> row;
-      row.reserve(r.columns.size());
-      row.push_back(t);
-      for (int i = 0; i < n; ++i) row.push_back(y(i));
-      if (aug)
-        for (int j = 0; j < m; ++j) row.push_back(y(iu + j));
-      for (int i : tracked) {
-        double ref = 0;
-        for (int j = 0; j < nd; ++j) ref += Hd(i, j) * y(iz + j);
-        row.push_back(ref);
-      }
-      for (int j = 0; j < m; ++j) row.push_back(Saturate(aug ? y(iu + j) : held(j), bounds[j]));
-      for (int j = 0; j < m; ++j) row.push_back(held(j));
-      row.push_back(last_eta);
-      row.push_back(tx ? 1.0 : 0.0);
-      r.rows.push_back(std::move(row));
-    }
+    record_metrics_at(t, y);
+    if (bp.output && so.record_trajectory) record_row(t, y, tx);
     if (k + 1 == bps.size()) break;
     const double t1 = bps[k + 1].t;
-    if (!dp.Integrate(rhs, t, t1, y)) {
+    const size_t first_out = next_output;
+    while (next_output < interior_outputs.size() && interior_outputs[next_output] < t1) ++next_output;
+    if (!dp.Integrate(rhs, t, t1, y, interior_outputs.data() + first_out,
+                      static_cast<int>(next_output - first_out), on_output)) {
       r.status = "integration_failed";
       std::ostringstream os;
       os << "the plant integration failed at t = " << dp.failure_time()

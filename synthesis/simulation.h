@@ -37,8 +37,9 @@ struct SimulationOptions {
   double t_final = 45.0;
   /// Spacing of trajectory output rows [s] (0: one row per sample). Rows also at t_f.
   double output_dt = 0.02;
-  /// Integrator tolerances (relative accuracy of 1e-8 or better needs rtol <= 1e-9).
-  DormandPrinceOptions integrator{.rtol = 1e-10, .atol = 1e-12};
+  /// Integrator tolerances. rtol = 1e-9 gives a trajectory within 6e-9 relative of a 1e-13
+  /// reference on the paper scenario (tests/closed_loop_test.cc IntegrationAccuracy).
+  DormandPrinceOptions integrator{.rtol = 1e-9, .atol = 1e-11};
   /// |x_i - x_d,i| below this over the last `tracking_window` seconds counts as tracked.
   double tracking_band = 0.1;
   double tracking_window = 5.0;

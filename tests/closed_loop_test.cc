@@ -190,18 +190,24 @@ TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
   EXPECT_LT(r.transmissions, r.samples);
 }
 
-// The plant integration meets the spec's accuracy: tightening the tolerances 100x moves the
-// final state by less than 1e-8 relative.
+// The plant integration meets the spec's accuracy (relative 1e-8 or better): with the default
+// tolerances every state of every output row, and J, agree with a run at rtol = 1e-13 to 1e-8.
 TEST(ClosedLoop, IntegrationAccuracy) {
-  const RunResult a = RunPaper(Paper({"controller.trigger=periodic"}));
-  const RunResult b = RunPaper(Paper({"controller.trigger=periodic", "simulation.rtol=1e-12", "simulation.atol=1e-14"}));
-  ASSERT_EQ(a.status, "ok");
-  ASSERT_EQ(b.status, "ok");
-  for (size_t c = 1; c <= 5; ++c) {
-    const double x = a.rows.back()[c], y = b.rows.back()[c];
-    EXPECT_NEAR(x, y, 1e-8 * (1 + std::abs(y))) << a.columns[c];
+  for (const char* trigger : {"controller.trigger=periodic", "controller.trigger=event"}) {
+    SCOPED_TRACE(trigger);
+    const RunResult a = RunPaper(Paper({trigger}));
+    const RunResult b = RunPaper(Paper({trigger, "simulation.rtol=1e-13", "simulation.atol=1e-15"}));
+    ASSERT_EQ(a.status, "ok");
+    ASSERT_EQ(b.status, "ok");
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    ASSERT_EQ(a.transmissions, b.transmissions);
+    double worst = 0;
+    for (size_t k = 0; k < a.rows.size(); ++k)
+      for (size_t c = 1; c <= 5; ++c)
+        worst = std::max(worst, std::abs(a.rows[k][c] - b.rows[k][c]) / (1 + std::abs(b.rows[k][c])));
+    EXPECT_LT(worst, 1e-8);
+    EXPECT_NEAR(a.cost, b.cost, 1e-8 * b.cost);
   }
-  EXPECT_NEAR(a.cost, b.cost, 1e-8 * b.cost);
 }
 
 TEST(ClosedLoop, PrintedGammaIsInfeasibleAndPoliciesReport) {
