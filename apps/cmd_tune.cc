@@ -1,0 +1,107 @@
+// `etsdre tune SCENARIO.yaml [--set key=value]... --out DIR`: searches the controller
+// parameters named in the scenario's `tune:` section and writes the Pareto front
+// (transmission rate against cost), docs/tuning.md.
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli_common.h"
+#include "tune_output.h"
+#include "etsdre/synthesis/tuning/tuner.h"
+#include "etsdre/verify/monte_carlo.h"
+
+namespace etsdre::cli {
+namespace {
+
+std::function<void(const TuneProgress&)> TuneTerminalProgress() {
+  if (!isatty(fileno(stderr))) return {};
+  return [](const TuneProgress& p) {
+    std::fprintf(stderr, "\rtune: %-12s evaluations %ld/%ld  best %.6g  front %d   ", p.phase.c_str(),
+                 p.evaluations, p.planned, p.best_objective, p.front_size);
+    std::fflush(stderr);
+  };
+}
+
+// The nominal plant's parameters drawn `n` times (Monte Carlo's draw, seeds SplitMix64(seed + i)).
+std::vector<std::shared_ptr<const Model>> RobustPlants(const Scenario& s, const TuneSpec& spec) {
+  std::vector<std::shared_ptr<const Model>> plants;
+  if (spec.robust_plants == 0) return plants;
+  const BuiltLoop b = BuildLoop(s);
+  for (int i = 0; i < spec.robust_plants; ++i) {
+    const ParameterSet p = DrawParameters(b.plant->parameters(), b.plant->fixed_parameters(),
+                                          spec.robust_spread, SplitMix64(spec.robust_seed + i));
+    plants.push_back(std::shared_ptr<const Model>(b.plant->WithParameters(p)));
+  }
+  return plants;
+}
+
+}  // namespace
+
+Action RegisterTune(CLI::App& app) {
+  auto* sub = app.add_subcommand(
+      "tune", "Search sigma, gamma, alpha, Q, R, SDC weights and T (the scenario's tune: section) "
+              "and write the Pareto front of transmission rate against cost");
+  struct Opts {
+    std::string scenario, out;
+    std::vector<std::string> sets;
+    int threads = -1;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("scenario", o->scenario, "Scenario YAML file with a tune: section")->required();
+  sub->add_option("--set", o->sets, "Override a scenario key: --set tune.search.seed=3")
+      ->type_name("KEY=VALUE");
+  sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/tune-<timestamp>/)");
+  sub->add_option("--threads", o->threads, "Worker threads (0: all cores; default: tune.search.threads)");
+  return [o]() -> int {
+    const Scenario s = LoadScenario(o->scenario, o->sets);
+    if (!s.resolved["tune"])
+      throw InputError(o->scenario + ": key 'tune': is required: expected a mapping naming the "
+                       "searched parameters (docs/tuning.md)");
+    const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], o->scenario);
+    TuneOptions opt;
+    opt.threads = o->threads;
+    opt.plants = RobustPlants(s, spec);
+    opt.progress = TuneTerminalProgress();
+    TuneResult r;
+    try {
+      r = Tune(s, spec, opt);
+    } catch (const ScenarioError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw VerdictError(o->scenario + ": " + e.what());
+    }
+    if (opt.progress) std::fprintf(stderr, "\n");
+    const auto dir = ResolveOutDir(o->out, "tune");
+    std::string plot_error;
+    if (!WriteTuneOutputs(dir, s, spec, r, &plot_error))
+      std::cerr << "etsdre: warning: " << plot_error << "\n";
+    std::printf("tune: %s: %zu non-dominated designs from %ld simulations in %.1f s on %d threads (%s)\n",
+                s.resolved["name"].as<std::string>().c_str(), r.front.size(), r.evaluations, r.seconds,
+                r.threads, r.method.c_str());
+    std::printf("tune: %-12s %10s %12s %12s %8s\n", "design", "reduction%", spec.objective.c_str(), "mse", "tx");
+    auto row = [](const TunePoint& p) {
+      std::printf("tune: %-12s %10.2f %12.6g %12.6g %8d%s\n", p.label.c_str(), 100 * (1 - p.eval.rate),
+                  p.eval.objective, p.eval.mse, p.eval.transmissions, p.eval.feasible() ? "" : "  (violates a constraint)");
+    };
+    for (const TunePoint& p : r.references) row(p);
+    for (const TunePoint& p : r.front) row(p);
+    for (const TunePoint& p : r.references) {
+      const auto dom = DominatingPoints(r, p);
+      std::string list;
+      for (const auto& l : dom) list += (list.empty() ? "" : " ") + l;
+      std::printf("tune: %s is dominated by %zu front designs%s%s\n", p.label.c_str(), dom.size(),
+                  dom.empty() ? "" : ": ", list.c_str());
+    }
+    std::printf("tune: outputs in %s\n", dir.string().c_str());
+    if (r.front.empty()) {
+      std::cerr << "etsdre: verdict: no design met the constraints\n";
+      return kExitVerdict;
+    }
+    return kExitOk;
+  };
+}
+
+static const SubcommandRegistration kRegistration{40, &RegisterTune};
+
+}  // namespace etsdre::cli

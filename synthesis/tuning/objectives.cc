@@ -1,0 +1,267 @@
+#include "etsdre/synthesis/tuning/objectives.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+namespace etsdre {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double MaxDiagonal(const Eigen::MatrixXd& M) { return M.diagonal().maxCoeff(); }
+
+// Value of a range at t in [0, 1].
+double FromUnit(const TuneRange& r, double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  if (r.log) return std::exp(std::log(r.lower) + t * (std::log(r.upper) - std::log(r.lower)));
+  return r.lower + t * (r.upper - r.lower);
+}
+double ToUnit(const TuneRange& r, double v) {
+  const double t = r.log ? (std::log(std::max(v, r.lower)) - std::log(r.lower)) /
+                               (std::log(r.upper) - std::log(r.lower))
+                         : (v - r.lower) / (r.upper - r.lower);
+  return std::clamp(t, 0.0, 1.0);
+}
+
+}  // namespace
+
+double RoundSignificant(double v, int digits) {
+  if (v == 0 || !std::isfinite(v)) return v;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return std::strtod(buf, nullptr);
+}
+
+Design DesignFromLoop(const BuiltLoop& b, bool need_ratio) {
+  const LoopSpec& L = b.spec;
+  Design d;
+  d.sigma = L.controller.sigma;
+  d.periodic = L.controller.trigger == TriggerMode::kPeriodic;
+  d.alpha = L.alpha;
+  d.q = MaxDiagonal(L.Qa);
+  d.r = MaxDiagonal(L.R);
+  d.sampling_time = L.simulation.sampling_time;
+  d.weights = L.sdc_weights;
+  if (b.gamma_auto) {
+    d.gamma_ratio = 1.0 + L.controller.gamma_margin;
+  } else if (need_ratio) {
+    const double gs = InitialGammaStar(L);
+    d.gamma_ratio = std::isfinite(gs) && std::isfinite(b.gamma) ? b.gamma / gs : 2.0;
+  } else {
+    d.gamma_ratio = kNaN;  // keep the scenario's absolute gamma
+  }
+  return d;
+}
+
+DesignSpace::DesignSpace(const TuneSpec& spec, const Scenario& scenario, const BuiltLoop& base)
+    : spec_(spec) {
+  base_ = DesignFromLoop(base, spec.gamma_ratio.free || std::isfinite(spec.gamma_ratio.value));
+  fnames_ = base.design->factorization_names();
+  (void)scenario;
+  const std::pair<const char*, std::pair<const TuneRange*, double Design::*>> all[] = {
+      {"sigma", {&spec_.sigma, &Design::sigma}},
+      {"gamma_ratio", {&spec_.gamma_ratio, &Design::gamma_ratio}},
+      {"alpha", {&spec_.alpha, &Design::alpha}},
+      {"Q", {&spec_.Q, &Design::q}},
+      {"R", {&spec_.R, &Design::r}},
+      {"sampling_time", {&spec_.sampling_time, &Design::sampling_time}}};
+  for (const auto& [name, rf] : all) {
+    const auto [range, field] = rf;
+    if (range->free) {
+      coords_.push_back({range, field});
+      names_.push_back(name);
+      base_.*field = std::clamp(base_.*field, range->lower, range->upper);
+    } else if (std::isfinite(range->value)) {
+      base_.*field = range->value;
+    }
+  }
+  if (spec_.free_factorization)
+    for (size_t k = 0; k + 1 < fnames_.size(); ++k) names_.push_back("w_" + fnames_[k]);
+}
+
+Design DesignSpace::Decode(const std::vector<double>& z) const {
+  Design d = base_;
+  size_t i = 0;
+  for (; i < coords_.size(); ++i) d.*(coords_[i].field) = RoundSignificant(FromUnit(*coords_[i].range, z[i]));
+  if (spec_.free_factorization && fnames_.size() > 1) {
+    // Stick breaking: w_k = t_k (1 - w_1 - ... - w_{k-1}), the last weight takes the rest.
+    double rest = 1.0;
+    for (size_t k = 0; k + 1 < fnames_.size(); ++k, ++i) {
+      d.weights[k] = RoundSignificant(std::clamp(z[i], 0.0, 1.0) * rest);
+      rest -= d.weights[k];
+    }
+    d.weights.back() = std::max(0.0, rest);
+  }
+  return d;
+}
+
+std::vector<double> DesignSpace::Encode(const Design& d) const {
+  std::vector<double> z;
+  for (const Coord& c : coords_) z.push_back(ToUnit(*c.range, d.*(c.field)));
+  if (spec_.free_factorization && fnames_.size() > 1) {
+    double rest = 1.0;
+    for (size_t k = 0; k + 1 < fnames_.size(); ++k) {
+      z.push_back(rest > 1e-15 ? std::clamp(d.weights[k] / rest, 0.0, 1.0) : 0.0);
+      rest -= d.weights[k];
+    }
+  }
+  return z;
+}
+
+std::vector<std::pair<std::string, double>> DesignSpace::Columns(const Design& d) const {
+  std::vector<std::pair<std::string, double>> c{{"sigma", d.sigma},
+                                                 {"gamma_ratio", d.gamma_ratio},
+                                                 {"alpha", d.alpha},
+                                                 {"Q", d.q},
+                                                 {"R", d.r},
+                                                 {"sampling_time", d.sampling_time}};
+  for (size_t k = 0; k < fnames_.size(); ++k) c.push_back({"w_" + fnames_[k], d.weights[k]});
+  return c;
+}
+
+Evaluator::Evaluator(const TuneSpec& spec, const BuiltLoop& base,
+                     std::vector<std::shared_ptr<const Model>> extra_plants)
+    : spec_(spec), base_(base) {
+  plants_.push_back(base_.plant);
+  for (auto& p : extra_plants) plants_.push_back(std::move(p));
+  fnames_ = base_.design->factorization_names();
+  Qa0_ = base_.spec.Qa;
+  R0_ = base_.spec.R;
+  q0_ = MaxDiagonal(Qa0_);
+  r0_ = MaxDiagonal(R0_);
+  if (!(q0_ > 0)) throw ScenarioError("tune: the scenario's Q has no positive diagonal entry to scale");
+  const SimulationOptions& so = base_.spec.simulation;
+  baseline_samples_ = std::max(1, static_cast<int>(std::ceil(so.t_final / so.sampling_time - 1e-9)));
+}
+
+bool Evaluator::MakeSpec(const Design& d, LoopSpec* out) const {
+  LoopSpec& L = *out;
+  L = base_.spec;
+  L.controller.sigma = d.sigma;
+  if (d.periodic) L.controller.trigger = TriggerMode::kPeriodic;
+  L.alpha = d.alpha;
+  L.Qa = Qa0_ * (d.q / q0_);
+  L.R = R0_ * (d.r / r0_);
+  if (!d.weights.empty()) L.sdc_weights = d.weights;
+  L.simulation.sampling_time = d.sampling_time;
+  L.simulation.output_dt = 0;
+  L.simulation.record_trajectory = false;
+  if (std::isfinite(d.gamma_ratio)) {
+    // As BuildLoop resolves gamma: auto with gamma_margin = ratio - 1.
+    L.controller.gamma_margin = d.gamma_ratio - 1.0;
+    const double gs = InitialGammaStar(L);
+    if (!std::isfinite(gs)) return false;
+    L.controller.gamma = (1.0 + L.controller.gamma_margin) * gs;
+  }
+  return true;
+}
+
+double HeldInputIntegral(const RunResult& r, const Eigen::MatrixXd& W, double alpha, double T,
+                         double t_final) {
+  double sum = 0;
+  Eigen::VectorXd held = Eigen::VectorXd::Zero(r.candidates.rows());
+  const int n = std::min<int>(r.samples, static_cast<int>(r.transmitted.size()));
+  for (int i = 0; i < n; ++i) {
+    if (r.transmitted[i]) held = r.candidates.col(i);
+    const double a = r.sample_time[i];
+    const double b = i + 1 < n ? r.sample_time[i + 1] : std::min(a + T, t_final);
+    const double w = alpha > 0 ? (std::exp(-2 * alpha * a) - std::exp(-2 * alpha * b)) / (2 * alpha) : b - a;
+    sum += held.dot(W * held) * w;
+  }
+  (void)T;
+  return sum;
+}
+
+Evaluation Evaluator::Score(const LoopSpec& L, const RunResult& r) const {
+  Evaluation e;
+  e.status = r.status;
+  e.cost_design = r.cost;
+  e.mse = r.mse;
+  e.transmissions = r.transmissions;
+  e.samples = r.samples;
+  e.gamma = L.controller.gamma;
+  e.rate = static_cast<double>(r.transmissions) / baseline_samples_;
+  const double tf = L.simulation.t_final;
+  {
+    double mean_abs = 0;
+    for (double v : r.eta) mean_abs += std::abs(v);
+    mean_abs /= std::max<size_t>(1, r.eta.size());
+    const double tau = std::max(mean_abs / 4, 1e-300);
+    double s = r.eta.empty() ? 0 : 1;
+    for (size_t i = 1; i < r.eta.size(); ++i) s += 1 / (1 + std::exp(-std::clamp(r.eta[i] / tau, -700.0, 700.0)));
+    e.smooth_rate = s / baseline_samples_;
+  }
+  if (L.Qa == Qa0_ && L.R == R0_) {
+    e.cost = r.cost;
+  } else {
+    const double q = MaxDiagonal(L.Qa);
+    const double IR = HeldInputIntegral(r, L.R, L.alpha, L.simulation.sampling_time, tf);
+    const double IR0 = HeldInputIntegral(r, R0_, L.alpha, L.simulation.sampling_time, tf);
+    e.cost = (q0_ / q) * (r.cost - IR) + IR0;
+  }
+  e.objective = spec_.objective == "mse" ? e.mse : e.cost;
+  e.infeasible = static_cast<int>(r.infeasible.size());
+  if (r.status != "ok") {
+    // A run that stopped early: violation 10 plus the part of the horizon not reached.
+    e.violation += 10 + std::max(0.0, 1 - r.t_end / tf);
+    e.objective = std::max(e.objective, 1e6);
+  }
+  e.violation += std::max(0, e.infeasible - spec_.max_infeasible);
+  if (spec_.tracked_at_end && !r.tracked_at_end)
+    e.violation += std::max(1e-3, r.max_tracking_error_window / L.simulation.tracking_band - 1);
+  const std::vector<InputBound> bounds = L.plant->input_bounds();
+  for (size_t j = 0; j < bounds.size() && j < r.max_abs_input.size(); ++j) {
+    const double b = std::max(std::abs(bounds[j].lower), std::abs(bounds[j].upper));
+    if (!std::isfinite(b)) continue;
+    const double excess = r.max_abs_input[j] / (spec_.input_bound_fraction * b) - 1;
+    if (excess > 1e-12) e.violation += excess;
+  }
+  return e;
+}
+
+Evaluation Evaluator::Evaluate(const Design& d) const {
+  LoopSpec L;
+  if (!MakeSpec(d, &L)) {
+    Evaluation e;
+    e.status = "no_admissible_gamma";
+    e.violation = 20;
+    e.objective = e.cost = 1e6;
+    return e;
+  }
+  return EvaluateSpec(std::move(L));
+}
+
+Evaluation Evaluator::EvaluateSpec(LoopSpec L) const {
+  Evaluation agg;
+  const bool mean = spec_.robust_aggregate == "mean";
+  for (size_t p = 0; p < plants_.size(); ++p) {
+    if (p > 0) L.plant = plants_[p].get();
+    const Evaluation e = Score(L, RunClosedLoop(L));
+    if (p == 0) {
+      agg = e;
+      continue;
+    }
+    auto combine = [&](double& a, double b) { a = mean ? a + b : std::max(a, b); };
+    combine(agg.objective, e.objective);
+    combine(agg.cost, e.cost);
+    combine(agg.mse, e.mse);
+    combine(agg.rate, e.rate);
+    combine(agg.smooth_rate, e.smooth_rate);
+    agg.infeasible = std::max(agg.infeasible, e.infeasible);
+    agg.violation += e.violation;
+  }
+  if (mean && plants_.size() > 1) {
+    const double k = static_cast<double>(plants_.size());
+    agg.objective /= k;
+    agg.cost /= k;
+    agg.mse /= k;
+    agg.rate /= k;
+    agg.smooth_rate /= k;
+  }
+  return agg;
+}
+
+}  // namespace etsdre

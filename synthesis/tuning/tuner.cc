@@ -1,0 +1,361 @@
+#include "etsdre/synthesis/tuning/tuner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include "etsdre/synthesis/parallel.h"
+#include "etsdre/synthesis/tuning/ipopt_search.h"
+#include "etsdre/synthesis/tuning/nlopt_search.h"
+#include "etsdre/synthesis/tuning/pareto.h"
+
+namespace etsdre {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Sample {
+  std::vector<double> z;
+  Design design;
+  Evaluation eval;
+};
+using Archive = std::vector<Sample>;
+
+// n points of [0, 1]^d, one per stratum in every coordinate, from a seeded 64-bit Mersenne
+// twister (its output sequence is fixed by the standard, so the design is portable).
+std::vector<std::vector<double>> LatinHypercube(int n, int d, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto unit = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::vector<std::vector<double>> z(n, std::vector<double>(d));
+  std::vector<int> perm(n);
+  for (int j = 0; j < d; ++j) {
+    std::iota(perm.begin(), perm.end(), 0);
+    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng() % static_cast<std::uint64_t>(i + 1)]);
+    for (int i = 0; i < n; ++i) z[i][j] = (perm[i] + unit()) / n;
+  }
+  return z;
+}
+
+std::vector<ObjectivePoint> FeasiblePoints(const Archive& a, std::vector<int>* index) {
+  std::vector<ObjectivePoint> p;
+  index->clear();
+  for (int i = 0; i < static_cast<int>(a.size()); ++i)
+    if (a[i].eval.feasible()) {
+      p.push_back({a[i].eval.rate, a[i].eval.objective});
+      index->push_back(i);
+    }
+  return p;
+}
+
+// Warm start of a subproblem: the best feasible design within the budget, else the design
+// with the least penalized objective.
+int StartIndex(const Archive& a, double budget, double scale) {
+  std::vector<int> idx;
+  const std::vector<ObjectivePoint> p = FeasiblePoints(a, &idx);
+  const int b = BestWithinBudget(p, budget);
+  if (b >= 0) return idx[b];
+  int best = 0;
+  double best_v = kInf;
+  for (int i = 0; i < static_cast<int>(a.size()); ++i) {
+    const double v = PenalizedObjective(a[i].eval, budget, scale);
+    if (v < best_v) best_v = v, best = i;
+  }
+  return best;
+}
+
+// Progress shared by the workers (read by the reporting thread).
+class ProgressBoard {
+ public:
+  ProgressBoard(const std::function<void(const TuneProgress&)>& cb, long planned) : cb_(cb) {
+    state_.planned = planned;
+    state_.best_objective = kInf;
+  }
+  void Record(const Evaluation& e) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++state_.evaluations;
+    if (e.feasible()) {
+      points_.push_back({e.rate, e.objective});
+      state_.best_objective = std::min(state_.best_objective, e.objective);
+    }
+  }
+  void Phase(const std::string& p) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    state_.phase = p;
+  }
+  void Report() {
+    if (!cb_) return;
+    TuneProgress s;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (points_.size() != counted_) {
+        front_ = static_cast<int>(ParetoFront(points_).size());
+        counted_ = points_.size();
+      }
+      s = state_;
+      s.front_size = front_;
+    }
+    cb_(s);
+  }
+  long evaluations() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return state_.evaluations;
+  }
+  std::function<void(int, int)> Callback() {
+    return [this](int, int) { Report(); };
+  }
+
+ private:
+  std::function<void(const TuneProgress&)> cb_;
+  std::mutex mutex_;
+  TuneProgress state_;
+  std::vector<ObjectivePoint> points_;
+  size_t counted_ = 0;
+  int front_ = 0;
+};
+
+YAML::Node Matrix(const Eigen::MatrixXd& M) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (int i = 0; i < M.rows(); ++i) {
+    YAML::Node row(YAML::NodeType::Sequence);
+    for (int j = 0; j < M.cols(); ++j) row.push_back(RoundSignificant(M(i, j), 12));
+    row.SetStyle(YAML::EmitterStyle::Flow);
+    n.push_back(row);
+  }
+  return n;
+}
+
+}  // namespace
+
+std::string DesignScenarioYaml(const Scenario& s, const Evaluator& ev, const Design& d,
+                               const std::string& name) {
+  YAML::Node root = YAML::Clone(s.resolved);
+  root.remove("tune");
+  root["name"] = name;
+  root["description"] = "designed by etsdre tune from " + s.source;
+  YAML::Node c = root["controller"];
+  c["sigma"] = d.sigma;
+  c["trigger"] = d.periodic ? "periodic" : "event";
+  if (std::isfinite(d.gamma_ratio)) {
+    c["gamma"] = "auto";
+    c["gamma_margin"] = RoundSignificant(d.gamma_ratio - 1.0, 12);
+  }
+  c["alpha"] = d.alpha;
+  // Q and R scale the scenario's matrices (as Evaluator::MakeSpec does).
+  Eigen::MatrixXd Q, R;
+  {
+    const YAML::Node qn = s.resolved["controller"]["Q"], rn = s.resolved["controller"]["R"];
+    Q.resize(qn.size(), qn.size());
+    for (size_t i = 0; i < qn.size(); ++i)
+      for (size_t j = 0; j < qn.size(); ++j) Q(i, j) = qn[i][j].as<double>();
+    R.resize(rn.size(), rn.size());
+    for (size_t i = 0; i < rn.size(); ++i)
+      for (size_t j = 0; j < rn.size(); ++j) R(i, j) = rn[i][j].as<double>();
+  }
+  c["Q"] = Matrix(Q * (d.q / ev.q0()));
+  c["R"] = Matrix(R * (d.r / ev.r0()));
+  if (!d.weights.empty()) {
+    YAML::Node f(YAML::NodeType::Map);
+    const std::vector<std::string>& names = ev.factorization_names();
+    for (size_t k = 0; k < names.size() && k < d.weights.size(); ++k)
+      if (d.weights[k] > 0) f[names[k]] = d.weights[k];
+    root["model"]["factorization"] = f;
+  }
+  root["simulation"]["sampling_time"] = d.sampling_time;
+  Scenario out{s.source, s.base_dir, root};
+  return ScenarioToYaml(out);
+}
+
+Evaluation EvaluateScenarioText(const std::string& yaml, const Evaluator& ev,
+                                const std::vector<std::shared_ptr<const Model>>&) {
+  // base_dir "." is what `etsdre simulate` uses for a file in the current folder; built-in
+  // models do not depend on it.
+  const Scenario s = LoadScenarioText(yaml, "<tuned>");
+  BuiltLoop b;
+  try {
+    b = BuildLoop(s);
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const std::runtime_error&) {
+    Evaluation e;
+    e.status = "no_admissible_gamma";
+    e.violation = 20;
+    e.objective = e.cost = 1e6;
+    return e;
+  }
+  b.spec.simulation.record_trajectory = false;
+  return ev.EvaluateSpec(b.spec);
+}
+
+TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TuneResult result;
+  const BuiltLoop base = BuildLoop(s);
+  int threads = opt.threads >= 0 ? opt.threads : spec.threads;
+  if (threads <= 0) threads = DefaultThreadCount();
+  result.threads = threads;
+  result.method = spec.method == "ipopt" ? "ipopt (smooth-rate surrogate, FD gradients)"
+                                         : "nlopt " + spec.local;
+  const Evaluator ev(spec, base, opt.plants);
+  const DesignSpace space(spec, s, base);
+  result.parameter_names = space.names();
+  const int d = space.dimension();
+  const int K = spec.points;
+  const long planned = 1 + spec.reference_sigmas.size() + spec.explore + 1 +
+                       static_cast<long>(spec.rounds) * K * spec.local_evaluations + K;
+  ProgressBoard board(opt.progress, planned);
+  const std::string name = s.resolved["name"].as<std::string>();
+
+  // ---- reference designs: the periodic baseline and the reference sigmas ----
+  {
+    board.Phase("references");
+    std::vector<TunePoint> refs(1 + spec.reference_sigmas.size());
+    ParallelFor(static_cast<int>(refs.size()), threads, [&](int i) {
+      Design dd = DesignFromLoop(base, false);
+      std::string label = "periodic";
+      if (i == 0) {
+        dd.periodic = true;
+      } else {
+        dd.sigma = spec.reference_sigmas[i - 1];
+        dd.periodic = false;
+        label = "sigma=" + std::to_string(dd.sigma).substr(0, 4);
+      }
+      TunePoint& p = refs[i];
+      p.label = label;
+      p.design = dd;
+      // The scenario with only sigma / trigger changed (etsdre simulate --set reproduces it).
+      YAML::Node root = YAML::Clone(s.resolved);
+      root.remove("tune");
+      root["name"] = name + "-" + (i == 0 ? std::string("periodic") : "sigma-" + std::to_string(dd.sigma).substr(0, 4));
+      root["controller"]["sigma"] = dd.sigma;
+      root["controller"]["trigger"] = dd.periodic ? "periodic" : "event";
+      p.yaml = ScenarioToYaml(Scenario{s.source, s.base_dir, root});
+      p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
+      board.Record(p.eval);
+    }, board.Callback());
+    result.references = std::move(refs);
+  }
+  const double ref_objective = result.references[0].eval.objective;
+  const double scale = std::isfinite(ref_objective) && ref_objective > 0 ? ref_objective : 1.0;
+
+  // ---- explore ----
+  board.Phase("explore");
+  std::vector<std::vector<double>> zs{space.Encode(space.base())};
+  if (d > 0)
+    for (auto& z : LatinHypercube(spec.explore, d, spec.seed)) zs.push_back(std::move(z));
+  Archive archive(zs.size());
+  ParallelFor(static_cast<int>(zs.size()), threads, [&](int i) {
+    Sample& a = archive[i];
+    a.z = zs[i];
+    a.design = space.Decode(zs[i]);
+    a.eval = ev.Evaluate(a.design);
+    board.Record(a.eval);
+  }, board.Callback());
+
+  // ---- epsilon-constraint sweeps ----
+  std::vector<double> budgets(K);
+  for (int k = 0; k < K; ++k)
+    budgets[k] = K == 1 ? spec.max_rate
+                        : spec.min_rate * std::pow(spec.max_rate / spec.min_rate, static_cast<double>(k) / (K - 1));
+  for (int round = 0; round < spec.rounds && d > 0; ++round) {
+    board.Phase("sweep " + std::to_string(round + 1) + "/" + std::to_string(spec.rounds));
+    std::vector<Archive> local(K);
+    const double step = 0.1 / (1 << round);
+    auto recorder = [&](Archive& into) {
+      return [&](const std::vector<double>& z) {
+        Sample a{z, space.Decode(z), {}};
+        a.eval = ev.Evaluate(a.design);
+        board.Record(a.eval);
+        into.push_back(a);
+        return a.eval;
+      };
+    };
+    if (spec.method == "nlopt") {
+      ParallelFor(K, threads, [&](int k) {
+        const std::vector<double> z0 = archive[StartIndex(archive, budgets[k], scale)].z;
+        LocalPolishOptions o;
+        o.method = spec.local;
+        o.budget = budgets[k];
+        o.cost_scale = scale;
+        o.step = step;
+        o.max_evaluations = spec.local_evaluations;
+        NloptPolish(recorder(local[k]), z0, o);
+      }, board.Callback());
+    } else {
+      for (int k = 0; k < K; ++k) {
+        const std::vector<double> z0 = archive[StartIndex(archive, budgets[k], scale)].z;
+        SmoothProblem p;
+        p.dimension = d;
+        p.constraints = 2;
+        p.batch = [&, k](const std::vector<std::vector<double>>& batch) {
+          std::vector<Sample> out(batch.size());
+          ParallelFor(static_cast<int>(batch.size()), threads, [&](int i) {
+            out[i].z = batch[i];
+            out[i].design = space.Decode(batch[i]);
+            out[i].eval = ev.Evaluate(out[i].design);
+            board.Record(out[i].eval);
+          }, board.Callback());
+          std::vector<std::vector<double>> v;
+          for (Sample& a : out) {
+            const Evaluation& e = a.eval;
+            v.push_back({std::min(e.objective / scale, 1e3), e.smooth_rate - budgets[k], e.violation});
+            local[k].push_back(std::move(a));
+          }
+          return v;
+        };
+        IpoptSearchOptions io;
+        io.max_iterations = std::max(1, spec.local_evaluations / (d + 1));
+        IpoptMinimize(p, z0, io);
+      }
+    }
+    for (Archive& a : local)
+      for (Sample& x : a) archive.push_back(std::move(x));
+  }
+
+  // ---- epsilon-solutions, written and re-evaluated from their text, filtered ----
+  board.Phase("front");
+  std::vector<int> idx;
+  const std::vector<ObjectivePoint> fp = FeasiblePoints(archive, &idx);
+  std::vector<int> chosen;
+  {
+    std::set<int> seen;
+    for (int k = 0; k < K; ++k) {
+      const int b = BestWithinBudget(fp, budgets[k]);
+      if (b >= 0 && seen.insert(idx[b]).second) chosen.push_back(idx[b]);
+    }
+  }
+  std::vector<TunePoint> cand(chosen.size());
+  ParallelFor(static_cast<int>(cand.size()), threads, [&](int i) {
+    TunePoint& p = cand[i];
+    p.design = archive[chosen[i]].design;
+    p.yaml = DesignScenarioYaml(s, ev, p.design, name + "-pareto");
+    p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
+    board.Record(p.eval);
+  }, board.Callback());
+  std::vector<ObjectivePoint> cp;
+  std::vector<int> cidx;
+  for (int i = 0; i < static_cast<int>(cand.size()); ++i)
+    if (cand[i].eval.feasible()) {
+      cp.push_back({cand[i].eval.rate, cand[i].eval.objective});
+      cidx.push_back(i);
+    }
+  for (int j : ParetoFront(cp)) {
+    TunePoint p = cand[cidx[j]];
+    char label[32];
+    std::snprintf(label, sizeof label, "pareto-%02d", static_cast<int>(result.front.size()) + 1);
+    p.label = label;
+    p.yaml = DesignScenarioYaml(s, ev, p.design, name + "-" + label);
+    result.front.push_back(std::move(p));
+  }
+  board.Report();
+  result.evaluations = board.evaluations();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace etsdre

@@ -1,0 +1,178 @@
+// The tuner on small problems: the cost measured with the scenario's weights (checked through
+// the (Q, R, gamma) -> (cQ, cR, sqrt(c) gamma) invariance of the loop), optima found that a
+// brute-force grid establishes independently, a non-dominated front that does not depend on
+// the thread count, and front scenarios that reproduce their points exactly when rerun.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/tuning/objectives.h"
+#include "etsdre/synthesis/tuning/pareto.h"
+#include "etsdre/synthesis/tuning/tuner.h"
+
+namespace etsdre {
+namespace {
+
+// The paper's ROV with a shorter horizon and one step (75 samples, a few ms per run).
+const char* kRov = R"(name: rov-small
+model: {name: rov, factorization: paper}
+plant: {initial_state: [0.5, 0, -1, 0], initial_input: [0]}
+reference:
+  - {state: z, type: steps, initial: -1.5, steps: [{t: 6, by: -1}]}
+controller: {Q: 10, R: 10, alpha: 1.0e-4, gamma: auto, gamma_margin: 1.0, sigma: 0.35,
+             trigger: TRIGGER, saturation: augment, on_infeasible: raise_gamma}
+simulation: {sampling_time: 0.2, t_final: 15, output_dt: 0.05}
+)";
+
+Scenario Rov(const std::string& trigger, const std::string& tune) {
+  std::string text = kRov;
+  text.replace(text.find("TRIGGER"), 7, trigger);
+  return LoadScenarioText(text + tune, "rov-small.yaml");
+}
+
+TEST(TuningObjectives, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
+  const Scenario s = Rov("event", "");
+  const BuiltLoop b = BuildLoop(s);
+  const TuneSpec spec;
+  const Evaluator ev(spec, b);
+  Design d = DesignFromLoop(b, true);
+  const Evaluation base = ev.Evaluate(d);
+  ASSERT_EQ(base.status, "ok");
+  EXPECT_EQ(base.cost, base.cost_design);  // scenario weights: J as the run reports it
+  // (Q, R) -> (c Q, c R) with gamma relative to gamma* is the same loop (P -> c P, K and eta/c
+  // unchanged): same transmissions, and the same J with the scenario's weights, although the
+  // run's own J is c times larger.
+  for (double c : {0.05, 7.3}) {
+    Design dc = d;
+    dc.q *= c;
+    dc.r *= c;
+    const Evaluation e = ev.Evaluate(dc);
+    EXPECT_EQ(e.transmissions, base.transmissions) << c;
+    EXPECT_NEAR(e.cost, base.cost, 1e-6 * base.cost) << c;
+    EXPECT_NEAR(e.cost_design, c * base.cost_design, 1e-6 * c * base.cost_design) << c;
+  }
+  // A different ratio Q/R, reached in two ways: J with the scenario's weights agrees while
+  // neither design's weights are the scenario's.
+  Design d1 = d, d2 = d;
+  d1.q = 40, d1.r = 10;
+  d2.q = 10, d2.r = 2.5;
+  const Evaluation e1 = ev.Evaluate(d1), e2 = ev.Evaluate(d2);
+  EXPECT_EQ(e1.transmissions, e2.transmissions);
+  EXPECT_NEAR(e1.cost, e2.cost, 1e-6 * e1.cost);
+  EXPECT_GT(std::abs(e1.cost_design - e1.cost), 1e-3 * e1.cost);
+}
+
+TEST(TuningSearch, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
+  // Periodic trigger: J(Q) with R fixed is smooth; a 121-point grid in log Q refined by
+  // golden section gives the optimum independently of the tuner.
+  const Scenario s = Rov("periodic",
+                         "tune: {parameters: {Q: {min: 0.3, max: 3000}}, front: {points: 1},"
+                         " search: {explore: 16, local: cobyla, local_evaluations: 60, rounds: 2, threads: 2},"
+                         " reference_sigmas: []}\n");
+  const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], s.source);
+  const BuiltLoop b = BuildLoop(s);
+  const Evaluator ev(spec, b);
+  Design d = DesignFromLoop(b, true);
+  auto J = [&](double logq) {
+    d.q = std::exp(logq);
+    return ev.Evaluate(d).cost;
+  };
+  const double lo = std::log(0.3), hi = std::log(3000.0);
+  int best = 0;
+  std::vector<double> grid(121);
+  for (int i = 0; i <= 120; ++i) {
+    grid[i] = J(lo + (hi - lo) * i / 120);
+    if (grid[i] < grid[best]) best = i;
+  }
+  ASSERT_GT(best, 0);
+  ASSERT_LT(best, 120);  // an interior optimum
+  double a = lo + (hi - lo) * (best - 1) / 120, c = lo + (hi - lo) * (best + 1) / 120;
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  for (int it = 0; it < 40; ++it) {
+    const double x1 = c - g * (c - a), x2 = a + g * (c - a);
+    if (J(x1) < J(x2)) {
+      c = x2;
+    } else {
+      a = x1;
+    }
+  }
+  const double J_star = J((a + c) / 2), q_star = std::exp((a + c) / 2);
+
+  const TuneResult r = Tune(s, spec);
+  ASSERT_EQ(r.front.size(), 1u);
+  const TunePoint& p = r.front[0];
+  EXPECT_LE(p.eval.cost, J_star * (1 + 1e-4)) << "J* = " << J_star << " at Q = " << q_star;
+  EXPECT_NEAR(std::log(p.design.q), std::log(q_star), 0.05) << "Q* = " << q_star;
+  EXPECT_EQ(p.eval.transmissions, p.eval.samples);
+}
+
+TEST(TuningSearch, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
+  // Event trigger, sigma and gamma/gamma* free: for a transmission budget, the tuner's design
+  // must be at least as good as the best of a 12 x 12 grid that meets the budget.
+  const Scenario s = Rov("event",
+                         "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10}},"
+                         " front: {points: 1, max_rate: 0.3},"
+                         " search: {explore: 48, local: cobyla, local_evaluations: 50, rounds: 2, threads: 2},"
+                         " reference_sigmas: []}\n");
+  const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], s.source);
+  const BuiltLoop b = BuildLoop(s);
+  const Evaluator ev(spec, b);
+  const DesignSpace space(spec, s, b);
+  double grid_best = INFINITY;
+  for (int i = 0; i < 12; ++i)
+    for (int j = 0; j < 12; ++j) {
+      const Evaluation e = ev.Evaluate(space.Decode({(i + 0.5) / 12, (j + 0.5) / 12}));
+      if (e.feasible() && e.rate <= 0.3) grid_best = std::min(grid_best, e.cost);
+    }
+  ASSERT_TRUE(std::isfinite(grid_best));
+  const TuneResult r = Tune(s, spec);
+  ASSERT_EQ(r.front.size(), 1u);
+  EXPECT_LE(r.front[0].eval.rate, 0.3);
+  EXPECT_LE(r.front[0].eval.cost, grid_best);
+}
+
+TEST(TuningSearch, FrontIsNonDominatedThreadIndependentAndReproducible) {
+  const std::string tune =
+      "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10},"
+      " Q: {min: 1, max: 300}, factorization: free}, front: {points: 5, min_rate: 0.1},"
+      " search: {explore: 24, local: cobyla, local_evaluations: 12, rounds: 1, threads: THREADS},"
+      " reference_sigmas: [0.35]}\n";
+  auto run = [&](int threads) {
+    std::string t = tune;
+    t.replace(t.find("THREADS"), 7, std::to_string(threads));
+    const Scenario s = Rov("event", t);
+    return Tune(s, ParseTuneSpec(s.resolved["tune"], s.source));
+  };
+  const TuneResult r1 = run(1), r2 = run(2);
+  ASSERT_FALSE(r1.front.empty());
+  ASSERT_EQ(r1.front.size(), r2.front.size());
+  EXPECT_EQ(r1.evaluations, r2.evaluations);
+  for (size_t i = 0; i < r1.front.size(); ++i) {
+    EXPECT_EQ(r1.front[i].yaml, r2.front[i].yaml);
+    EXPECT_EQ(r1.front[i].eval.cost, r2.front[i].eval.cost);
+    EXPECT_EQ(r1.front[i].eval.transmissions, r2.front[i].eval.transmissions);
+  }
+  for (const TunePoint& a : r1.front)
+    for (const TunePoint& b : r1.front)
+      EXPECT_FALSE(Dominates({a.eval.rate, a.eval.objective}, {b.eval.rate, b.eval.objective}))
+          << a.label << " dominates " << b.label;
+  // Each front scenario, run the way `etsdre simulate` runs it, reproduces its point exactly.
+  const Scenario s0 = Rov("event", "");
+  const BuiltLoop b0 = BuildLoop(s0);
+  const Evaluator ev(TuneSpec{}, b0);
+  for (const TunePoint& p : r1.front) {
+    const Scenario s = LoadScenarioText(p.yaml, p.label + ".yaml");
+    EXPECT_FALSE(s.resolved["tune"]);
+    const BuiltLoop b = BuildLoop(s);
+    const RunResult run = RunClosedLoop(b.spec);
+    EXPECT_EQ(run.cost, p.eval.cost_design) << p.label;
+    EXPECT_EQ(run.transmissions, p.eval.transmissions) << p.label;
+    EXPECT_EQ(run.mse, p.eval.mse) << p.label;
+    EXPECT_EQ(ev.Score(b.spec, run).cost, p.eval.cost) << p.label;
+    EXPECT_TRUE(p.eval.feasible());
+  }
+}
+
+}  // namespace
+}  // namespace etsdre
