@@ -146,35 +146,40 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
 
   Eigen::VectorXd held = Eigen::VectorXd::Zero(m);  // command the actuator holds
   Eigen::VectorXd w = spec.disturbance.size() == q ? spec.disturbance : Eigen::VectorXd::Zero(q);
-  Eigen::VectorXd fx(n), applied(m), xi(na), e(na), qe(na), ru(m);
+  Eigen::VectorXd fx(n), applied(m), e(na), qe(na), ru(m);
   Eigen::MatrixXd b1(n, m), b2(n, q);
 
+  // H_d is a 0/1 selection (each exosystem state drives at most one design state): keep the
+  // pairs instead of multiplying by it. All products below are tiny, so they use Eigen's
+  // coefficient-based lazyProduct rather than the general matrix-vector kernel.
+  std::vector<std::pair<int, int>> hd_pairs;  // (design state, exosystem state)
+  for (int j = 0; j < nd; ++j)
+    for (int i = 0; i < na; ++i)
+      if (Hd(i, j) != 0) hd_pairs.emplace_back(i, j);
+  const bool disturbed = q > 0 && spec.disturbance.size() == q;
+  const Eigen::MatrixXd Qa = spec.Qa, R = spec.R;
+  double held_cost = 0;  // u_h^T R u_h of the held command, constant between samples
   auto rhs = [&](double t, const Eigen::VectorXd& s, Eigen::VectorXd& ds) {
     const auto x = s.head(n);
     plant.Drift(x, fx);
-    for (int j = 0; j < m; ++j)
-      applied(j) = Saturate(aug ? s(iu + j) : held(j), bounds[j]);
+    for (int j = 0; j < m; ++j) applied(j) = Saturate(aug ? s(iu + j) : held(j), bounds[j]);
     plant.InputMatrix(x, b1);
     ds.head(n) = fx;
-    ds.head(n).noalias() += b1 * applied;
-    if (q > 0 && spec.disturbance.size() == q) {
+    ds.head(n).noalias() += b1.lazyProduct(applied);
+    if (disturbed) {
       plant.DisturbanceMatrix(x, b2);
-      ds.head(n).noalias() += b2 * w;
+      ds.head(n).noalias() += b2.lazyProduct(w);
     }
     if (aug) ds.segment(iu, m) = held;
-    const auto zd = s.segment(iz, nd);
-    if (nd > 0) ds.segment(iz, nd).noalias() = Fd * zd;
-    xi.head(n) = x;
-    if (aug) xi.tail(m) = s.segment(iu, m);
-    e = xi;
-    if (nd > 0) e.noalias() -= Hd * zd;
-    qe.noalias() = spec.Qa * e;
+    if (nd > 0) ds.segment(iz, nd).noalias() = Fd.lazyProduct(s.segment(iz, nd));
+    e.head(n) = x;
+    if (aug) e.tail(m) = s.segment(iu, m);
+    for (const auto& [i, j] : hd_pairs) e(i) -= s(iz + j);
+    qe.noalias() = Qa.lazyProduct(e);
     const double ec = e.dot(qe);
     const double disc = std::exp(-2.0 * alpha * t);
-    // The design input is the held command: u~ when augmented, u otherwise.
-    ru.noalias() = spec.R * held;
-    ds(iJ) = disc * (ec + held.dot(ru));
-    ru.noalias() = spec.R * applied;
+    ru.noalias() = R.lazyProduct(applied);
+    ds(iJ) = disc * (ec + held_cost);  // the design input is the held command (u~ or u)
     ds(iJ + 1) = disc * (ec + applied.dot(ru));
     double se = 0;
     for (int i : tracked) se += e(i) * e(i);
@@ -290,6 +295,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       ++r.samples;
       if (d.transmit) {
         held = ctrl.candidate();
+        held_cost = held.dot(R * held);
         ++r.transmissions;
         tx = true;
       }
