@@ -271,7 +271,30 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
   out["model"] = model_out;
 
   const int n = design->num_states(), m = design->num_inputs(), q = design->num_disturbances();
-  if (m == 0) top.Fail("model", "model '" + design->name() + "' has no inputs: a closed-loop scenario needs a controlled plant");
+  if (m == 0) {
+    // An autonomous vector field: only the plant and the region-of-attraction analysis apply.
+    for (const char* k : {"reference", "controller", "simulation"})
+      if (top.Has(k))
+        top.Fail(k, "model '" + design->name() + "' has no inputs: a closed-loop scenario needs a "
+                    "controlled plant (an autonomous model allows only 'plant' and 'roa')");
+    MapReader pr(top.Get("plant"), "plant", source);
+    YAML::Node plant_out;
+    auto truth = WithParams(design, pr.Get("parameters"), "plant.parameters", source);
+    YAML::Node tp(YAML::NodeType::Map);
+    for (const auto& [k, v] : truth->parameters().values()) tp[k] = v;
+    plant_out["parameters"] = tp;
+    plant_out["initial_state"] = Seq(pr.Vector("initial_state", n, std::vector<double>(n, 0.0), false));
+    pr.Finish();
+    out["plant"] = plant_out;
+    // Sections kept verbatim for their subcommands (which need BuildLoop for all but roa).
+    for (const char* k : {"tune", "roa", "montecarlo"})
+      if (top.Has(k)) {
+        if (!top.Get(k).IsMap()) top.Fail(k, "expected a mapping");
+        out[k] = YAML::Clone(top.Get(k));
+      }
+    top.Finish();
+    return out;
+  }
   bool bounded = false;
   for (const InputBound& b : design->input_bounds()) bounded = bounded || b.bounded();
 
@@ -557,6 +580,10 @@ BuiltLoop BuildLoop(const Scenario& s) {
   L.design = b.design.get();
   L.plant = b.plant.get();
   const Model& d = *b.design;
+  if (d.num_inputs() == 0)
+    throw ScenarioError(s.source + ": key 'model': model '" + d.name() +
+                        "' has no inputs: a closed-loop scenario needs a controlled plant (this "
+                        "scenario can only be analysed by `etsdre roa`)");
   L.sdc_weights.assign(d.num_factorizations(), 0.0);
   for (const auto& kv : model["factorization"])
     L.sdc_weights[d.FactorizationIndex(kv.first.as<std::string>())] = kv.second.as<double>();

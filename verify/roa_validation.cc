@@ -188,6 +188,8 @@ bool RoaValidationOptions::IsValid(std::string* error) const {
   if (!(c_upper >= 0)) return fail("c_upper: expected >= 0");
   if (final_samples < 1) return fail("final_samples: expected >= 1");
   if (max_confirmations < 1) return fail("max_confirmations: expected >= 1");
+  if (!(confirmation_shrink > 0 && confirmation_shrink < 1))
+    return fail("confirmation_shrink: expected a number in (0, 1)");
   if (!(confidence > 0 && confidence < 1)) return fail("confidence: expected a number in (0, 1)");
   return true;
 }
@@ -287,7 +289,7 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
     if (attempt > 0 || known_inside(c) > 0) {
       double vmin = std::numeric_limits<double>::infinity();
       for (const auto& x : res.failures) vmin = std::min(vmin, V.Value(x));
-      c = std::min(c, 0.9 * vmin);
+      c = std::min(c, o.confirmation_shrink * vmin);
     }
     res.final = run_level("confirmation", c, o.final_samples, true);
     if (res.final.passed()) break;

@@ -121,8 +121,10 @@ struct RoaValidationOptions {
   double c_upper = 0;
   /// Samples of the confirmation run at the validated c (the N of the confidence bound).
   int final_samples = 1000;
-  /// Confirmation runs that found a failure shrink c below it and try again, this many times.
+  /// Confirmation runs that found a failure shrink c to confirmation_shrink times the smallest
+  /// failing V and try again, this many times.
   int max_confirmations = 3;
+  double confirmation_shrink = 0.99;
   double confidence = 0.95;
   int threads = 0;  ///< 0: all cores
   std::uint64_t seed = 1;

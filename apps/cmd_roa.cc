@@ -1,0 +1,77 @@
+// `etsdre roa SCENARIO.yaml --out DIR`: region of attraction by Lyapunov level sets (c* by
+// Ipopt + NLopt for the continuous-time field) and its validation by simulation of the real
+// (sampled-data, event-triggered) loop. Writes roa.json, samples.csv and slice plots.
+#include <iostream>
+
+#include "cli_common.h"
+#include "roa_output.h"
+#include "run_output.h"
+
+namespace etsdre::cli {
+
+Action RegisterRoa(CLI::App& app) {
+  auto* sub = app.add_subcommand(
+      "roa", "Region of attraction: c* = min V s.t. Vdot >= 0 (Ipopt multi-start, NLopt check) "
+             "for the continuous-time loop, then sampled validation of the real loop");
+  struct Opts {
+    std::string scenario, out;
+    std::vector<std::string> sets;
+    int threads = -1;
+    bool no_validate = false;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("scenario", o->scenario, "Scenario YAML file (an `roa:` section is optional)")->required();
+  sub->add_option("--set", o->sets, "Override a scenario key (roa.validation.final_samples=500)")
+      ->type_name("KEY=VALUE");
+  sub->add_option("--threads", o->threads, "Worker threads for the validation runs (0: all cores)");
+  sub->add_flag("--no-validate", o->no_validate, "Compute c* only (no simulation)");
+  sub->add_option("--out", o->out, "Output folder");
+  return [o]() -> int {
+    if (o->threads >= 0) o->sets.push_back("roa.validation.threads=" + std::to_string(o->threads));
+    if (o->no_validate) o->sets.push_back("roa.validation.enabled=false");
+    const Scenario s = LoadScenario(o->scenario, o->sets);
+    RoaProblem p;
+    try {
+      p = BuildRoaProblem(s);
+    } catch (const ScenarioError&) {
+      throw;
+    } catch (const std::invalid_argument& e) {
+      throw InputError(o->scenario + ": " + e.what());
+    } catch (const std::runtime_error& e) {
+      throw VerdictError(e.what());
+    }
+    const auto dir = ResolveOutDir(o->out, "roa");
+    RoaReport r;
+    try {
+      r = RunRoa(p, TerminalProgress("roa validation"));
+    } catch (const std::invalid_argument& e) {
+      throw InputError(o->scenario + ": " + e.what());
+    } catch (const std::runtime_error& e) {
+      throw VerdictError(o->scenario + ": " + e.what());
+    }
+    std::string plot_error;
+    if (!WriteRoaOutputs(dir, p, r, &plot_error))
+      std::cerr << "etsdre: warning: " << plot_error << "\n";
+    std::cout << "roa: " << p.V->kind() << " V, c* = " << r.level.c_star << " ("
+              << r.level.starts_agreed << " of " << r.level.starts_converged
+              << " converged Ipopt starts agree";
+    if (r.level.nlopt.ran) std::cout << "; NLopt " << r.level.nlopt.c_star;
+    std::cout << ")\n";
+    if (r.validated_ran) {
+      const auto& v = r.validation;
+      std::cout << "roa: sampled: c* " << (v.c_star_checked ? (v.c_star_passed ? "confirmed" : "NOT confirmed") : "not checked")
+                << "; largest level without observed failure c = " << v.c_validated << " ("
+                << v.final.samples << " runs, " << v.final.failures << " failures, failure "
+                << "probability < " << v.failure_probability_bound << " at " << 100 * v.confidence
+                << " %); " << v.runs << " runs in " << v.seconds << " s\n";
+    }
+    std::cout << "roa: outputs in " << dir.string() << "\n";
+    if (r.level.status == "failed")
+      throw VerdictError(o->scenario + ": no level set: " + r.level.message);
+    return kExitOk;
+  };
+}
+
+static const SubcommandRegistration kRegistration{50, &RegisterRoa};
+
+}  // namespace etsdre::cli

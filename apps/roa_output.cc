@@ -1,0 +1,265 @@
+#include "roa_output.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "cli_common.h"
+#include "run_output.h"
+
+namespace etsdre::cli {
+namespace {
+
+nlohmann::json Vec(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(Number(v[i]));
+  return a;
+}
+
+nlohmann::json Mat(const Eigen::MatrixXd& M) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) a.push_back(Vec(M.row(i).transpose()));
+  return a;
+}
+
+nlohmann::json Level(const LevelTrial& t) {
+  return {{"phase", t.phase},       {"c", Number(t.c)},         {"samples", t.samples},
+          {"converged", t.converged}, {"failures", t.failures},
+          {"known_failures_inside", t.known_failures_inside}, {"passed", t.passed()},
+          {"seconds", Number(t.seconds)}};
+}
+
+const LevelTrial* CStarTrial(const RoaValidationResult& v) {
+  for (const auto& t : v.levels)
+    if (t.phase == "c_star") return &t;
+  return nullptr;
+}
+
+std::string Slug(const std::string& s) {
+  std::string o;
+  for (char c : s) o += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return o;
+}
+
+}  // namespace
+
+nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
+  nlohmann::json j;
+  const LevelSetResult& L = r.level;
+  const bool level_ok = L.status == "ok";
+  j["status"] = L.status;
+  j["message"] = L.message;
+  j["coordinates"] = p.names;
+  j["coordinates_meaning"] =
+      p.loop ? "e = xi - H_d z_d - e_eq: the design state xi = [x; u] (u the actuator position) "
+               "minus the constant reference and the closed-loop equilibrium e_eq of the "
+               "continuous-time SDRE loop"
+             : "the model's state x (origin = the equilibrium)";
+  if (p.loop) {
+    j["equilibrium"] = Vec(p.equilibrium);
+    j["design_reference"] = Vec(p.design_reference);
+    j["gamma_used"] = Number(p.built->gamma);
+  }
+  nlohmann::json cand;
+  cand["kind"] = p.V->kind();
+  cand["exact_derivatives"] = p.V->exact_derivatives();
+  if (const Eigen::MatrixXd* P = p.V->quadratic_form()) cand["P"] = Mat(*P);
+  if (const auto* poly = dynamic_cast<const PolynomialLyapunov*>(p.V.get()); poly && !p.V->quadratic_form()) {
+    nlohmann::json terms = nlohmann::json::array();
+    for (const auto& t : poly->terms()) terms.push_back({{"coefficient", Number(t.coefficient)}, {"exponents", t.exponents}});
+    cand["terms"] = terms;
+    cand["degree"] = poly->degree();
+  }
+  cand["quadratic_part"] = Mat(p.V->QuadraticPart());
+  if (p.fit) {
+    const LyapunovFitResult& f = *p.fit;
+    cand["fit"] = {
+        {"form", "V = m(x)^T L^T L m(x) + delta |x|^2 (positive definite by construction)"},
+        {"monomials", f.monomials}, {"L", Mat(f.L)}, {"delta", f.delta},
+        {"linear_solver", f.linear_solver}, {"ceres", f.ceres_report}, {"success", f.success},
+        {"residuals", f.residuals}, {"parameters", f.parameters},
+        {"initial_cost", Number(f.initial_cost)}, {"final_cost", Number(f.final_cost)},
+        {"seconds", Number(f.seconds)},
+        {"training_region_c_star_of_lyapunov_equation_V", Number(p.fit_seed_c_star)},
+        {"train_check", {{"states", p.fit_train.states}, {"decrease_violated", p.fit_train.decrease_violated},
+                         {"worst_ratio", Number(p.fit_train.worst_ratio)}, {"min_v_over_r2", Number(p.fit_train.min_v_over_r2)}}},
+        {"held_out_check", {{"states", p.fit_held_out.states}, {"decrease_violated", p.fit_held_out.decrease_violated},
+                            {"worst_ratio", Number(p.fit_held_out.worst_ratio)}, {"min_v_over_r2", Number(p.fit_held_out.min_v_over_r2)}}}};
+  }
+  j["candidate"] = cand;
+  j["c_star"] = Number(L.c_star);
+  j["minimizer"] = L.minimizer.size() ? Vec(L.minimizer) : nlohmann::json(nullptr);
+  j["level_set"] = {{"starts", L.starts},
+                    {"starts_converged", L.starts_converged},
+                    {"starts_agreed", L.starts_agreed},
+                    {"start_values", L.start_values},
+                    {"exact_derivatives", L.exact_derivatives},
+                    {"relative_disagreement", Number(L.relative_disagreement)},
+                    {"seconds", Number(L.seconds)},
+                    {"nlopt", {{"ran", L.nlopt.ran}, {"c_star", Number(L.nlopt.c_star)},
+                               {"minimizer", L.nlopt.minimizer.size() ? Vec(L.nlopt.minimizer) : nlohmann::json(nullptr)},
+                               {"algorithm", L.nlopt.algorithm}, {"evaluations", L.nlopt.evaluations},
+                               {"seconds", Number(L.nlopt.seconds)}}}};
+  j["proven"] =
+      level_ok ? "Proven (up to the optimizers' tolerances; Ipopt is local, cross-checked by "
+                 "NLopt's global radial search): for the " +
+                     std::string(p.loop ? "continuous-time SDRE loop (T -> 0, every sample "
+                                          "transmitted, saturation included)"
+                                        : "vector field xdot = f(x)") +
+                     ", Vdot < 0 on {V < c*} within the domain box, away from the origin ball of "
+                     "radius r_min; the connected component of {V < c*} around the origin is in "
+                     "the region of attraction. Not proven: anything about the sampled-data "
+                     "event-triggered loop, which is only sampled below."
+               : "nothing: no level set was found (" + L.message + ")";
+  const RoaValidationResult& v = r.validation;
+  const LevelTrial* at_c = CStarTrial(v);
+  j["samples"] = at_c ? at_c->samples : 0;
+  j["samples_converged"] = at_c ? at_c->converged : 0;
+  j["validated"] = at_c ? at_c->passed() : false;
+  if (r.validated_ran) {
+    const double bound_c = at_c && at_c->passed() ? ZeroFailureBound(at_c->samples, v.confidence) : 1.0;
+    std::ostringstream cs;
+    if (at_c) {
+      cs << "At the analytic c* = " << L.c_star << ": " << at_c->converged << " of "
+         << at_c->samples << " initial states drawn uniformly in {V <= c*} converged";
+      if (at_c->passed())
+        cs << "; with " << 100 * v.confidence << " % confidence the failure probability of a "
+           << "uniformly drawn initial state is below " << bound_c << " (~3/N). ";
+      else
+        cs << ": the analytic level set is NOT confirmed for the sampled-data loop. ";
+    }
+    cs << "Largest sampled level: " << v.statement;
+    j["confidence"] = {{"level", v.confidence},
+                       {"failure_probability_bound_at_c_star", Number(bound_c)},
+                       {"statement", cs.str()}};
+    j["sampled"] = {{"what", p.oracle->description()},
+                    {"c_validated", Number(v.c_validated)},
+                    {"c_rejected", Number(v.c_rejected)},
+                    {"c_validated_over_c_star", Number(v.c_validated / L.c_star)},
+                    {"final", Level(v.final)},
+                    {"failure_probability_bound", Number(v.failure_probability_bound)},
+                    {"runs", v.runs},
+                    {"failures_seen", v.failures.size()},
+                    {"seconds", Number(v.seconds)}};
+    nlohmann::json levels = nlohmann::json::array();
+    for (const auto& t : v.levels) levels.push_back(Level(t));
+    j["sampled"]["levels"] = levels;
+  } else {
+    j["confidence"] = {{"statement", p.spec.validate ? "no validation: no level to validate"
+                                                     : "validation disabled (roa.validation.enabled: false)"}};
+  }
+  j["true_boundary"] = {{"computed", r.boundary.computed}, {"method", r.boundary.method},
+                        {"points", r.boundary.points.size()}};
+  if (r.boundary.computed && p.V) {
+    double vmin = std::numeric_limits<double>::infinity();
+    for (const auto& x : r.boundary.points) vmin = std::min(vmin, p.V->Value(x));
+    j["true_boundary"]["min_V_on_boundary"] = Number(vmin);
+  }
+  j["true_boundary"]["area"] = Number(r.boundary_area);
+  j["certified_area"] = Number(r.certified_area);
+  j["roa"] = YamlToJson(RoaSpecToYaml(p.spec, p.names));
+  j["scenario"] = YamlToJson(p.scenario.resolved);
+  j["seconds"] = Number(r.seconds);
+  return j;
+}
+
+bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, const RoaReport& r,
+                     std::string* plot_error) {
+  const int n = p.field->dim();
+  const LyapunovCandidate& V = *p.V;
+  const RoaValidationResult& v = r.validation;
+  // samples.csv: last confirmation run, then every failure seen.
+  std::ostringstream sc;
+  for (const auto& name : p.names) sc << name << ",";
+  sc << "V,converged,set\n";
+  auto row = [&](const Eigen::VectorXd& x, int ok, const char* set) {
+    for (int i = 0; i < n; ++i) sc << Csv(x[i]) << ",";
+    sc << Csv(V.Value(x)) << "," << ok << "," << set << "\n";
+  };
+  for (size_t i = 0; i < v.final_states.size(); ++i) row(v.final_states[i], v.final_converged[i], "confirmation");
+  for (const auto& x : v.failures) row(x, 0, "failure");
+  WriteFileAtomic(dir / "samples.csv", sc.str());
+  if (r.boundary.computed) {
+    std::ostringstream bc;
+    for (const auto& name : p.names) bc << (&name == &p.names.front() ? "" : ",") << name;
+    bc << "\n";
+    for (const auto& x : r.boundary.points) {
+      for (int i = 0; i < n; ++i) bc << (i ? "," : "") << Csv(x[i]);
+      bc << "\n";
+    }
+    WriteFileAtomic(dir / "true_boundary.csv", bc.str());
+  }
+  WriteFileAtomic(dir / "roa.json", RoaJson(p, r).dump(2) + "\n");
+
+  bool ok = true;
+  const bool have_c = std::isfinite(r.level.c_star) && r.level.c_star > 0;
+  double rmax = 0;
+  for (size_t i = 0; i < p.spec.level_set.domain_upper.size(); ++i)
+    rmax = std::max({rmax, p.spec.level_set.domain_upper[i], -p.spec.level_set.domain_lower[i]});
+  if (rmax == 0) rmax = p.spec.level_set.default_domain_radius;
+  rmax *= 10;
+  const Eigen::MatrixXd* P = V.quadratic_form();
+  for (const auto& [a, b] : p.spec.slices) {
+    const std::string tag = Slug(p.names[a]) + "_" + Slug(p.names[b]);
+    // Curves: V = c* and V = c_validated in the plane of a and b (other coordinates 0), and for a
+    // quadratic V the projection (shadow) of {V <= c_validated} onto the plane.
+    std::ostringstream cc;
+    cc << "angle,cstar_a,cstar_b,validated_a,validated_b,shadow_a,shadow_b\n";
+    Eigen::Matrix2d M = Eigen::Matrix2d::Zero();
+    if (P) {
+      const Eigen::MatrixXd S = P->inverse();
+      Eigen::Matrix2d Sab;
+      Sab << S(a, a), S(a, b), S(b, a), S(b, b);
+      M = Sab.inverse();
+    }
+    for (int k = 0; k <= 360; ++k) {
+      const double phi = 2 * M_PI * k / 360;
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+      d[a] = std::cos(phi);
+      d[b] = std::sin(phi);
+      auto radius = [&](double c) { return c > 0 && std::isfinite(c) ? LevelRadius(V, d, c, rmax) : NAN; };
+      const double r1 = have_c ? radius(r.level.c_star) : NAN;
+      const double r2 = r.validated_ran ? radius(v.c_validated) : NAN;
+      const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
+      const double r3 = P && r.validated_ran && v.c_validated > 0 ? std::sqrt(v.c_validated / u.dot(M * u)) : NAN;
+      cc << k << "," << Csv(r1 * d[a]) << "," << Csv(r1 * d[b]) << "," << Csv(r2 * d[a]) << ","
+         << Csv(r2 * d[b]) << "," << Csv(r3 * u[0]) << "," << Csv(r3 * u[1]) << "\n";
+    }
+    WriteFileAtomic(dir / ("slice_" + tag + ".csv"), cc.str());
+    const int ca = a + 1, cb = b + 1;  // gnuplot columns in samples.csv
+    const int cconv = n + 2;
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 800,700 enhanced font 'Sans,10'\n"
+       << "set output 'roa_slice_" << tag << ".png'\nset datafile separator ','\n"
+       << "set datafile missing 'nan'\nset key outside bottom center horizontal\n"
+       << "set title \"" << p.V->kind() << " V, slice (" << p.names[a] << ", " << p.names[b]
+       << ")" << (n > 2 ? ", other coordinates 0; samples projected" : "") << "\" noenhanced\n"
+       << "set xlabel '" << p.names[a] << "' noenhanced\nset ylabel '" << p.names[b] << "' noenhanced\n"
+       << "set size ratio -1\nplot ";
+    std::vector<std::string> parts;
+    if (!v.final_states.empty() || !v.failures.empty()) {
+      parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" + std::to_string(cconv) +
+                      " > 0 ? $" + std::to_string(cb) + " : 1/0) with points pt 7 ps 0.3 lc rgb '#2ca02c' title 'converged'");
+      parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" + std::to_string(cconv) +
+                      " > 0 ? 1/0 : $" + std::to_string(cb) + ") with points pt 7 ps 0.5 lc rgb '#d62728' title 'failed'");
+    }
+    if (have_c)
+      parts.push_back("'slice_" + tag + ".csv' skip 1 using 2:3 with lines lw 2 lc rgb 'black' title 'V = c* (proven, continuous time)'");
+    if (r.validated_ran && v.c_validated > 0) {
+      parts.push_back("'slice_" + tag + ".csv' skip 1 using 4:5 with lines lw 2 dt 2 lc rgb '#1f77b4' title 'V = c validated (sampled)'");
+      if (P && n > 2)
+        parts.push_back("'slice_" + tag + ".csv' skip 1 using 6:7 with lines lw 1 dt 3 lc rgb '#1f77b4' title 'projection of {V <= c validated}'");
+    }
+    if (r.boundary.computed && n == 2)
+      parts.push_back("'true_boundary.csv' skip 1 using " + std::to_string(ca) + ":" + std::to_string(cb) +
+                      " with lines lw 2 lc rgb '#ff7f0e' title 'true region boundary'");
+    for (size_t i = 0; i < parts.size(); ++i) gp << (i ? ", \\\n     " : "") << parts[i];
+    gp << "\n";
+    if (!parts.empty()) ok = RunGnuplot(dir, "roa_slice_" + tag, gp.str(), plot_error) && ok;
+  }
+  return ok;
+}
+
+}  // namespace etsdre::cli
