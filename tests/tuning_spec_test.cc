@@ -72,7 +72,7 @@ TEST(TuneSpec, StrictErrors) {
 
 TEST(TuneSpec, ScenarioKeepsTheSectionForTheTuner) {
   const Scenario s = LoadScenarioText(
-      "model: {name: cubic_1d}\nplant: {initial_state: [1]}\ntune: {parameters: {sigma: {min: 0.1, max: 1}}}\n",
+      "model: {name: pendulum}\nplant: {initial_state: [0.1, 0]}\ntune: {parameters: {sigma: {min: 0.1, max: 1}}}\n",
       "c.yaml");
   ASSERT_TRUE(s.resolved["tune"]);
   EXPECT_TRUE(ParseTuneSpec(s.resolved["tune"], s.source).sigma.free);

@@ -2,6 +2,7 @@
 // the (Q, R, gamma) -> (cQ, cR, sqrt(c) gamma) invariance of the loop), optima found that a
 // brute-force grid establishes independently, a non-dominated front that does not depend on
 // the thread count, and front scenarios that reproduce their points exactly when rerun.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -40,32 +41,44 @@ TEST(TuningObjectives, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
   const Evaluation base = ev.Evaluate(d);
   ASSERT_EQ(base.status, "ok");
   EXPECT_EQ(base.cost, base.cost_design);  // scenario weights: J as the run reports it
-  // (Q, R) -> (c Q, c R) with gamma relative to gamma* is the same loop (P -> c P, K and eta/c
-  // unchanged): same transmissions, and the same J with the scenario's weights, although the
-  // run's own J is c times larger.
+  // (Q, R, gamma) -> (c Q, c R, sqrt(c) gamma) is the same loop (P -> c P; K, the trigger's
+  // sign and the transmissions unchanged): the same J with the scenario's weights, although the
+  // run's own J is c times larger. (gamma is scaled exactly here: gamma: auto would resolve
+  // gamma* by bisection to 1e-3 and blur the identity.)
+  LoopSpec L;
+  ASSERT_TRUE(ev.MakeSpec(d, &L));
+  const Evaluation fixed = ev.EvaluateSpec(L);
   for (double c : {0.05, 7.3}) {
+    LoopSpec Lc;
     Design dc = d;
     dc.q *= c;
     dc.r *= c;
-    const Evaluation e = ev.Evaluate(dc);
-    EXPECT_EQ(e.transmissions, base.transmissions) << c;
-    EXPECT_NEAR(e.cost, base.cost, 1e-6 * base.cost) << c;
-    EXPECT_NEAR(e.cost_design, c * base.cost_design, 1e-6 * c * base.cost_design) << c;
+    ASSERT_TRUE(ev.MakeSpec(dc, &Lc));
+    Lc.controller.gamma = std::sqrt(c) * L.controller.gamma;
+    const Evaluation e = ev.EvaluateSpec(Lc);
+    EXPECT_EQ(e.transmissions, fixed.transmissions) << c;
+    EXPECT_NEAR(e.cost, fixed.cost, 1e-7 * fixed.cost) << c;
+    EXPECT_NEAR(e.cost_design, c * fixed.cost_design, 1e-7 * c * fixed.cost_design) << c;
   }
   // A different ratio Q/R, reached in two ways: J with the scenario's weights agrees while
   // neither design's weights are the scenario's.
   Design d1 = d, d2 = d;
   d1.q = 40, d1.r = 10;
   d2.q = 10, d2.r = 2.5;
-  const Evaluation e1 = ev.Evaluate(d1), e2 = ev.Evaluate(d2);
+  LoopSpec L1, L2;
+  ASSERT_TRUE(ev.MakeSpec(d1, &L1));
+  ASSERT_TRUE(ev.MakeSpec(d2, &L2));
+  L2.controller.gamma = L1.controller.gamma / 2;
+  const Evaluation e1 = ev.EvaluateSpec(L1), e2 = ev.EvaluateSpec(L2);
   EXPECT_EQ(e1.transmissions, e2.transmissions);
-  EXPECT_NEAR(e1.cost, e2.cost, 1e-6 * e1.cost);
+  EXPECT_NEAR(e1.cost, e2.cost, 1e-7 * e1.cost);
   EXPECT_GT(std::abs(e1.cost_design - e1.cost), 1e-3 * e1.cost);
 }
 
 TEST(TuningSearch, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
-  // Periodic trigger: J(Q) with R fixed is smooth; a 121-point grid in log Q refined by
-  // golden section gives the optimum independently of the tuner.
+  // Periodic trigger: J(Q) with R fixed is smooth up to the 1e-3 steps of gamma* (bisection
+  // tolerance) that gamma: auto inherits; a 121-point grid in log Q refined by golden section
+  // gives the optimum independently of the tuner.
   const Scenario s = Rov("periodic",
                          "tune: {parameters: {Q: {min: 0.3, max: 3000}}, front: {points: 1},"
                          " search: {explore: 16, local: cobyla, local_evaluations: 60, rounds: 2, threads: 2},"
@@ -102,34 +115,46 @@ TEST(TuningSearch, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
   const TuneResult r = Tune(s, spec);
   ASSERT_EQ(r.front.size(), 1u);
   const TunePoint& p = r.front[0];
-  EXPECT_LE(p.eval.cost, J_star * (1 + 1e-4)) << "J* = " << J_star << " at Q = " << q_star;
-  EXPECT_NEAR(std::log(p.design.q), std::log(q_star), 0.05) << "Q* = " << q_star;
+  EXPECT_LE(p.eval.cost, J_star * (1 + 2e-3)) << "J* = " << J_star << " at Q = " << q_star;
+  // The optimum is flat (J within 0.2 % over a factor 1.3 in Q): the location is loose.
+  EXPECT_NEAR(std::log(p.design.q), std::log(q_star), 0.3) << "Q* = " << q_star;
   EXPECT_EQ(p.eval.transmissions, p.eval.samples);
 }
 
 TEST(TuningSearch, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
   // Event trigger, sigma and gamma/gamma* free: for a transmission budget, the tuner's design
-  // must be at least as good as the best of a 12 x 12 grid that meets the budget.
-  const Scenario s = Rov("event",
-                         "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10}},"
-                         " front: {points: 1, max_rate: 0.3},"
-                         " search: {explore: 48, local: cobyla, local_evaluations: 50, rounds: 2, threads: 2},"
-                         " reference_sigmas: []}\n");
-  const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], s.source);
-  const BuiltLoop b = BuildLoop(s);
-  const Evaluator ev(spec, b);
-  const DesignSpace space(spec, s, b);
-  double grid_best = INFINITY;
+  // must be at least as good as the best design of a 12 x 12 grid that meets the budget. The
+  // budget is the lower quartile of the grid's feasible rates (a binding constraint).
+  auto scenario = [](double budget) {
+    return Rov("event",
+               "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10}},"
+               " front: {points: 1, min_rate: 0.01, max_rate: " + std::to_string(budget) + "},"
+               " search: {explore: 48, local: cobyla, local_evaluations: 50, rounds: 2, threads: 2},"
+               " reference_sigmas: []}\n");
+  };
+  const Scenario s0 = scenario(1);
+  const TuneSpec spec0 = ParseTuneSpec(s0.resolved["tune"], s0.source);
+  const BuiltLoop b = BuildLoop(s0);
+  const Evaluator ev(spec0, b);
+  const DesignSpace space(spec0, s0, b);
+  std::vector<Evaluation> grid;
+  std::vector<double> rates;
   for (int i = 0; i < 12; ++i)
     for (int j = 0; j < 12; ++j) {
-      const Evaluation e = ev.Evaluate(space.Decode({(i + 0.5) / 12, (j + 0.5) / 12}));
-      if (e.feasible() && e.rate <= 0.3) grid_best = std::min(grid_best, e.cost);
+      grid.push_back(ev.Evaluate(space.Decode({(i + 0.5) / 12, (j + 0.5) / 12})));
+      if (grid.back().feasible()) rates.push_back(grid.back().rate);
     }
-  ASSERT_TRUE(std::isfinite(grid_best));
-  const TuneResult r = Tune(s, spec);
+  ASSERT_GE(rates.size(), 8u);
+  std::sort(rates.begin(), rates.end());
+  const double budget = std::stod(std::to_string(rates[rates.size() / 4]));
+  double grid_best = INFINITY;
+  for (const Evaluation& e : grid)
+    if (e.feasible() && e.rate <= budget) grid_best = std::min(grid_best, e.cost);
+  const Scenario s = scenario(budget);
+  const TuneResult r = Tune(s, ParseTuneSpec(s.resolved["tune"], s.source));
   ASSERT_EQ(r.front.size(), 1u);
-  EXPECT_LE(r.front[0].eval.rate, 0.3);
-  EXPECT_LE(r.front[0].eval.cost, grid_best);
+  EXPECT_LE(r.front[0].eval.rate, budget);
+  EXPECT_LE(r.front[0].eval.cost, grid_best) << "budget " << budget;
 }
 
 TEST(TuningSearch, FrontIsNonDominatedThreadIndependentAndReproducible) {

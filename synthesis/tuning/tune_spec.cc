@@ -23,9 +23,12 @@ class Reader {
     throw ScenarioError(source_ + ": key '" + key + "': " + what);
   }
   std::string Key(const std::string& k) const { return path_ + "." + k; }
+  // The value at k, or an undefined node when absent or null (const access: never inserts).
   YAML::Node Get(const std::string& k) {
     known_.insert(k);
-    return node_ && node_.IsMap() && node_[k] && !node_[k].IsNull() ? node_[k] : YAML::Node();
+    if (!node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node v = node_[k];
+    return v && !v.IsNull() ? v : YAML::Node(YAML::NodeType::Undefined);
   }
   double Number(const YAML::Node& n, const std::string& key, const std::string& expect,
                 const std::function<bool(double)>& ok) const {
@@ -107,7 +110,7 @@ class Reader {
   }
 
  private:
-  YAML::Node node_;
+  const YAML::Node node_;
   std::string path_, source_;
   std::set<std::string> known_;
 };

@@ -53,20 +53,31 @@ std::vector<ObjectivePoint> FeasiblePoints(const Archive& a, std::vector<int>* i
   return p;
 }
 
-// Warm start of a subproblem: the best feasible design within the budget, else the design
-// with the least penalized objective.
-int StartIndex(const Archive& a, double budget, double scale) {
-  std::vector<int> idx;
-  const std::vector<ObjectivePoint> p = FeasiblePoints(a, &idx);
-  const int b = BestWithinBudget(p, budget);
-  if (b >= 0) return idx[b];
-  int best = 0;
-  double best_v = kInf;
-  for (int i = 0; i < static_cast<int>(a.size()); ++i) {
-    const double v = PenalizedObjective(a[i].eval, budget, scale);
-    if (v < best_v) best_v = v, best = i;
+// Warm starts of a subproblem, best first: the feasible designs within the budget by
+// objective, then the rest by penalized objective; designs within 0.05 (max-norm, cube
+// coordinates) of a better start are skipped, so that restarts explore other basins.
+std::vector<int> StartOrder(const Archive& a, double budget, double scale, int wanted) {
+  std::vector<int> order(a.size());
+  std::vector<double> key(a.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Evaluation& e = a[i].eval;
+    order[i] = static_cast<int>(i);
+    key[i] = e.feasible() && e.rate <= budget ? e.objective / scale - 1e6
+                                              : PenalizedObjective(e, budget, scale);
   }
-  return best;
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return key[x] < key[y]; });
+  std::vector<int> starts;
+  for (int i : order) {
+    bool near = false;
+    for (int j : starts) {
+      double dist = 0;
+      for (size_t c = 0; c < a[i].z.size(); ++c) dist = std::max(dist, std::abs(a[i].z[c] - a[j].z[c]));
+      near = near || dist < 0.05;
+    }
+    if (!near) starts.push_back(i);
+    if (static_cast<int>(starts.size()) >= wanted) break;
+  }
+  return starts;
 }
 
 // Progress shared by the workers (read by the reporting thread).
@@ -277,18 +288,24 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
     };
     if (spec.method == "nlopt") {
       ParallelFor(K, threads, [&](int k) {
-        const std::vector<double> z0 = archive[StartIndex(archive, budgets[k], scale)].z;
+        // Multi-start: when the local method converges early, the rest of the subproblem's
+        // evaluations restart it from the next warm start.
         LocalPolishOptions o;
         o.method = spec.local;
         o.budget = budgets[k];
         o.cost_scale = scale;
         o.step = step;
-        o.max_evaluations = spec.local_evaluations;
-        NloptPolish(recorder(local[k]), z0, o);
+        const auto f = recorder(local[k]);
+        int used = 0;
+        for (int start : StartOrder(archive, budgets[k], scale, 8)) {
+          if (used >= spec.local_evaluations) break;
+          o.max_evaluations = spec.local_evaluations - used;
+          used += std::max(1, NloptPolish(f, archive[start].z, o));
+        }
       }, board.Callback());
     } else {
       for (int k = 0; k < K; ++k) {
-        const std::vector<double> z0 = archive[StartIndex(archive, budgets[k], scale)].z;
+        const std::vector<double> z0 = archive[StartOrder(archive, budgets[k], scale, 1)[0]].z;
         SmoothProblem p;
         p.dimension = d;
         p.constraints = 2;
