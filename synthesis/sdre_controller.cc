@@ -1,5 +1,6 @@
 #include "etsdre/synthesis/sdre_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -81,10 +82,11 @@ bool SdreHinfController::Solve(double gamma) {
   return true;
 }
 
-double SdreHinfController::GammaStarHere(double hint) {
+double SdreHinfController::GammaStarHere(double hint, double relative_tolerance) {
+  GammaStarOptions go = options_.gamma_star;
+  go.relative_tolerance = std::max(go.relative_tolerance, relative_tolerance);
   const GammaStarResult r = FindGammaStar(form_.Aa(), form_.Aad(), form_.Ad(), form_.B1a(),
-                                                  form_.B2a(), Qa_, R_, options_.gamma_star,
-                                                  options_.riccati, hint);
+                                          form_.B2a(), Qa_, R_, go, options_.riccati, hint);
   return r.found ? r.gamma_star : std::numeric_limits<double>::quiet_NaN();
 }
 
@@ -117,7 +119,8 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
         d.action = "held";
         break;
       case InfeasiblePolicy::kRaiseGamma: {
-        const double gs = GammaStarHere(gamma_star_hint_);
+        // gamma* is needed only to within a fraction of the margin that is added to it.
+        const double gs = GammaStarHere(gamma_star_hint_, options_.gamma_margin / 10);
         if (!std::isfinite(gs) || !Solve((1.0 + options_.gamma_margin) * gs)) {
           d.admissible = false;
           d.action = "failed";

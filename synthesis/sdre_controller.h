@@ -40,7 +40,8 @@ struct ControllerOptions {
   double gamma = 1.0;
   /// What to do at a sample where (8) has no admissible solution.
   InfeasiblePolicy on_infeasible = InfeasiblePolicy::kFail;
-  /// kRaiseGamma uses (1 + gamma_margin) gamma* at such a sample.
+  /// kRaiseGamma uses (1 + gamma_margin) gamma* at such a sample (gamma* found to a relative
+  /// tolerance of gamma_margin / 10 there: the margin dwarfs a finer one).
   double gamma_margin = 0.1;
   /// Compute gamma*(X) at every sample (for reporting the smallest gamma feasible along the
   /// run). Costs a bisection per sample.
@@ -84,8 +85,9 @@ class SdreHinfController {
   const ControllerOptions& options() const { return options_; }
   const GameRiccatiSummary& last_summary() const { return solver_.summary(); }
 
-  /// gamma*(X) at the state of the last Sample (structured bisection), or NaN if none.
-  double GammaStarHere(double hint);
+  /// gamma*(X) at the state of the last Sample (structured bisection), or NaN if none; to the
+  /// relative tolerance of options().gamma_star or `relative_tolerance`, the coarser.
+  double GammaStarHere(double hint, double relative_tolerance = 0);
 
  private:
   bool Solve(double gamma);
