@@ -133,7 +133,7 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
   std::ostringstream gp;
   const std::string ylabel = spec.objective == "mse" ? "MSE [m^2]" : "cost J (scenario Q, R)";
   gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,10'\nset output 'pareto.png'\n"
-     << "set datafile separator ','\nset key top left\nset grid\n"
+     << "set datafile separator ','\nset key left center\nset grid\n"
      << "set title 'Pareto front: " << s.resolved["name"].as<std::string>() << " (" << r.front.size()
      << " designs, " << r.evaluations << " simulations)' noenhanced\n"
      << "set xlabel 'transmission reduction vs periodic [%]'\nset ylabel '" << ylabel << "'\n"

@@ -21,19 +21,19 @@ std::vector<int> BruteForceFront(const std::vector<ObjectivePoint>& p) {
   return front;
 }
 
-TEST(Pareto, DominanceDefinition) {
+TEST(pareto, DominanceDefinition) {
   EXPECT_TRUE(Dominates({0.2, 10}, {0.3, 10}));
   EXPECT_TRUE(Dominates({0.2, 9}, {0.2, 10}));
   EXPECT_FALSE(Dominates({0.2, 10}, {0.2, 10}));  // equal points do not dominate
   EXPECT_FALSE(Dominates({0.2, 11}, {0.3, 10}));  // a trade-off
 }
 
-TEST(Pareto, SmallExample) {
+TEST(pareto, SmallExample) {
   const std::vector<ObjectivePoint> p{{0.2, 90}, {0.3, 85}, {0.3, 95}, {0.1, 120}, {0.5, 85}};
   EXPECT_EQ(ParetoFront(p), (std::vector<int>{3, 0, 1}));
 }
 
-TEST(Pareto, MatchesBruteForceOnRandomSetsWithTies) {
+TEST(pareto, MatchesBruteForceOnRandomSetsWithTies) {
   std::mt19937_64 rng(42);
   for (int trial = 0; trial < 200; ++trial) {
     const int n = 1 + static_cast<int>(rng() % 60);
@@ -54,7 +54,7 @@ TEST(Pareto, MatchesBruteForceOnRandomSetsWithTies) {
   }
 }
 
-TEST(Pareto, BestWithinBudget) {
+TEST(pareto, BestWithinBudget) {
   const std::vector<ObjectivePoint> p{{0.2, 90}, {0.3, 85}, {0.1, 120}, {0.3, 85}};
   EXPECT_EQ(BestWithinBudget(p, 0.05), -1);
   EXPECT_EQ(BestWithinBudget(p, 0.1), 2);

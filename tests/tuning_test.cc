@@ -32,7 +32,7 @@ Scenario Rov(const std::string& trigger, const std::string& tune) {
   return LoadScenarioText(text + tune, "rov-small.yaml");
 }
 
-TEST(TuningObjectives, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
+TEST(tuning_objectives, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
   const Scenario s = Rov("event", "");
   const BuiltLoop b = BuildLoop(s);
   const TuneSpec spec;
@@ -75,7 +75,7 @@ TEST(TuningObjectives, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
   EXPECT_GT(std::abs(e1.cost_design - e1.cost), 1e-3 * e1.cost);
 }
 
-TEST(TuningSearch, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
+TEST(tuning_search, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
   // Periodic trigger: J(Q) with R fixed is smooth up to the 1e-3 steps of gamma* (bisection
   // tolerance) that gamma: auto inherits; a 121-point grid in log Q refined by golden section
   // gives the optimum independently of the tuner.
@@ -121,7 +121,7 @@ TEST(TuningSearch, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
   EXPECT_EQ(p.eval.transmissions, p.eval.samples);
 }
 
-TEST(TuningSearch, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
+TEST(tuning_search, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
   // Event trigger, sigma and gamma/gamma* free: for a transmission budget, the tuner's design
   // must be at least as good as the best design of a 12 x 12 grid that meets the budget. The
   // budget is the lower quartile of the grid's feasible rates (a binding constraint).
@@ -157,7 +157,7 @@ TEST(TuningSearch, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
   EXPECT_LE(r.front[0].eval.cost, grid_best) << "budget " << budget;
 }
 
-TEST(TuningSearch, FrontIsNonDominatedThreadIndependentAndReproducible) {
+TEST(tuning_search, FrontIsNonDominatedThreadIndependentAndReproducible) {
   const std::string tune =
       "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10},"
       " Q: {min: 1, max: 300}, factorization: free}, front: {points: 5, min_rate: 0.1},"

@@ -269,10 +269,22 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   }, board.Callback());
 
   // ---- epsilon-constraint sweeps ----
+  // Budgets span the part of [min_rate, max_rate] where the trade-off is: from a little below
+  // the least feasible rate found so far to the rate of the least-cost feasible design (a larger
+  // budget cannot buy a lower cost). Recomputed from the archive before every sweep.
   std::vector<double> budgets(K);
-  for (int k = 0; k < K; ++k)
-    budgets[k] = K == 1 ? spec.max_rate
-                        : spec.min_rate * std::pow(spec.max_rate / spec.min_rate, static_cast<double>(k) / (K - 1));
+  auto place_budgets = [&] {
+    double lo = kInf, hi = spec.max_rate, best = kInf;
+    for (const Sample& a : archive)
+      if (a.eval.feasible()) {
+        lo = std::min(lo, a.eval.rate);
+        if (a.eval.objective < best) best = a.eval.objective, hi = a.eval.rate;
+      }
+    lo = std::isfinite(lo) ? std::max(spec.min_rate, 0.85 * lo) : spec.min_rate;
+    hi = std::min(std::max(hi, lo), spec.max_rate);
+    for (int k = 0; k < K; ++k) budgets[k] = K == 1 ? spec.max_rate : lo + (hi - lo) * k / (K - 1);
+  };
+  place_budgets();
   for (int round = 0; round < spec.rounds && d > 0; ++round) {
     board.Phase("sweep " + std::to_string(round + 1) + "/" + std::to_string(spec.rounds));
     std::vector<Archive> local(K);
@@ -332,6 +344,7 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
     }
     for (Archive& a : local)
       for (Sample& x : a) archive.push_back(std::move(x));
+    place_budgets();
   }
 
   // ---- epsilon-solutions, written and re-evaluated from their text, filtered ----
