@@ -283,16 +283,24 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
         hi = mid;
     }
   }
-  // Confirmation: a failure found here lowers c below the smallest failing V.
+  // Confirmation: a failure found here makes c the new upper end (just below the smallest
+  // failing V) and the bisection goes on between the last passed level and it.
   double c = lo > 0 ? lo : 0.5 * hi;
+  auto below_failures = [&](double x) {
+    double vmin = std::numeric_limits<double>::infinity();
+    for (const auto& f : res.failures) vmin = std::min(vmin, V.Value(f));
+    return std::min(x, o.confirmation_shrink * vmin);
+  };
   for (int attempt = 0; attempt < o.max_confirmations; ++attempt) {
-    if (attempt > 0 || known_inside(c) > 0) {
-      double vmin = std::numeric_limits<double>::infinity();
-      for (const auto& x : res.failures) vmin = std::min(vmin, V.Value(x));
-      c = std::min(c, o.confirmation_shrink * vmin);
-    }
+    c = below_failures(c);
     res.final = run_level("confirmation", c, o.final_samples, true);
     if (res.final.passed()) break;
+    hi = below_failures(c);
+    // The largest level that passed and lies below the new upper end (0 if none).
+    lo = 0;
+    for (const LevelTrial& t : res.levels)
+      if (t.passed() && t.c < hi) lo = std::max(lo, t.c);
+    c = lo > 0 ? std::sqrt(lo * hi) : 0.5 * hi;
   }
   res.c_validated = res.final.passed() ? res.final.c : 0.0;
   res.failure_probability_bound =

@@ -1,0 +1,89 @@
+// The `roa:` section is validated strictly; autonomous scenarios load (plant/roa only) and
+// BuildLoop refuses them; every shipped ROA scenario builds and gives the expected c*.
+#include <gtest/gtest.h>
+
+#include "etsdre/synthesis/scenario.h"
+#include "etsdre/verify/roa_analysis.h"
+#include "test_utilities.h"
+
+namespace etsdre {
+namespace {
+
+void ExpectError(const std::string& roa, const std::string& expected) {
+  const std::string text = "model: {name: vanderpol_reversed}\nroa: " + roa + "\n";
+  try {
+    const Scenario s = LoadScenarioText(text, "r.yaml");
+    BuildRoaProblem(s);
+    ADD_FAILURE() << "no error for " << roa;
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("r.yaml: key '", 0), 0u) << e.what();
+  }
+}
+
+TEST(RoaScenario, StrictValidation) {
+  ExpectError("{candidat: quadratic}", "key 'roa.candidat': unknown key");
+  ExpectError("{candidate: sdre}", "key 'roa.candidate': expected one of");
+  ExpectError("{candidate: quadratic}", "key 'roa.P': is required");
+  ExpectError("{candidate: quadratic, P: [[1, 0], [0, -1]]}", "key 'roa.P': expected a positive definite");
+  ExpectError("{candidate: quadratic, P: [[1, 0]]}", "key 'roa.P': expected a 2x2 matrix");
+  ExpectError("{candidate: polynomial, terms: [{coefficient: 1, exponents: [1, 0]}]}", "key 'roa.terms'");
+  ExpectError("{candidate: polynomial, terms: [{coefficient: 1, exponents: [2]}]}",
+              "key 'roa.terms[0].exponents': expected a list of 2");
+  ExpectError("{level_set: {r_min: -1}}", "key 'roa.level_set.r_min': expected a positive number");
+  ExpectError("{level_set: {starts: 2.5}}", "key 'roa.level_set.starts': expected an integer");
+  ExpectError("{level_set: {domain: {lower: [1, -1], upper: [2, 2]}}}", "key 'roa.level_set.domain'");
+  ExpectError("{level_set: {nlopt: maybe}}", "key 'roa.level_set.nlopt': expected true or false");
+  ExpectError("{validation: {confidence: 1.5}}", "key 'roa.validation.confidence': expected a number in (0, 1)");
+  ExpectError("{validation: {final_samples: 0}}", "key 'roa.validation.final_samples'");
+  ExpectError("{validation: {sample: 10}}", "key 'roa.validation.sample': unknown key");
+  ExpectError("{fit: {degree: 7}}", "key 'roa.fit.degree': expected an integer in [1, 4]");
+  ExpectError("{slices: [[x1, x3]]}", "key 'roa.slices[0]': unknown coordinate 'x3'");
+  ExpectError("{slices: [[x1, x1]]}", "key 'roa.slices[0]': expected two different");
+  ExpectError("[1, 2]", "key 'roa': expected a mapping");
+}
+
+TEST(RoaScenario, AutonomousScenarioLoadsButBuildLoopRefusesIt) {
+  const Scenario s = LoadScenarioText("model: {name: cubic_1d}\nroa: {}\n", "a.yaml");
+  EXPECT_TRUE(s.resolved["roa"]);
+  EXPECT_FALSE(s.resolved["controller"]);
+  try {
+    BuildLoop(s);
+    ADD_FAILURE() << "BuildLoop accepted an autonomous model";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("a.yaml: key 'model': model 'cubic_1d' has no inputs"), std::string::npos) << e.what();
+  }
+  try {
+    LoadScenarioText("model: {name: cubic_1d}\ncontroller: {Q: 1}\n", "b.yaml");
+    ADD_FAILURE();
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.yaml: key 'controller': model 'cubic_1d' has no inputs"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RoaScenario, ShippedRoaScenariosGiveTheExpectedLevels) {
+  struct Case { const char* file; const char* kind; double c_star; double tol; };
+  for (const Case& c : {Case{"scenarios/roa/cubic.yaml", "quadratic", 1.0, 1e-7},
+                        Case{"scenarios/roa/vanderpol-reversed.yaml", "lyapunov_equation", 2.3044775666, 1e-6},
+                        Case{"scenarios/roa/vanderpol-reversed-fitted.yaml", "fitted", NAN, 0}}) {
+    SCOPED_TRACE(c.file);
+    const Scenario s = LoadScenario(testing::SourcePath(c.file), {"roa.validation.samples_at_c_star=200",
+                                                          "roa.validation.samples_per_level=100",
+                                                          "roa.validation.final_samples=200"});
+    RoaProblem p = BuildRoaProblem(s);
+    EXPECT_EQ(p.V->kind(), c.kind);
+    const RoaReport r = RunRoa(p);
+    ASSERT_EQ(r.level.status, "ok") << r.level.message;
+    if (!std::isnan(c.c_star)) EXPECT_NEAR(r.level.c_star, c.c_star, c.tol * c.c_star);
+    EXPECT_TRUE(r.validation.c_star_passed);
+    EXPECT_TRUE(r.boundary.computed);
+    if (p.fit) {
+      EXPECT_TRUE(p.fit->success);
+      EXPECT_LE(p.fit_held_out.decrease_violated, p.fit_held_out.states / 50);
+      EXPECT_GT(r.certified_area, 6.5);  // larger than the quadratic V's certified area (6.48)
+    }
+  }
+}
+
+}  // namespace
+}  // namespace etsdre
