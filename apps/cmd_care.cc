@@ -86,7 +86,7 @@ CareInput ReadCareInput(const std::string& file) {
   json doc;
   try {
     doc = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, out_of_range (number overflow), ...
     throw InputError(file + ": malformed JSON: " + e.what());
   }
   if (!doc.is_object()) throw InputError(file + ": expected a JSON object with keys A, B1, Q, R");
@@ -154,7 +154,7 @@ int RunCare(const std::string& file, const std::string& method) {
   out["fell_back"] = s.fell_back;
   out["iterations"] = s.iterations;
   out["seconds"] = s.seconds;
-  std::cout << out.dump(2) << std::endl;
+  std::cout << out.dump() << std::endl;
   if (!s.ok())
     throw VerdictError(file + ": no admissible solution: " + ToString(s.status) + ": " +
                        s.message);

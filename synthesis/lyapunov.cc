@@ -41,31 +41,51 @@ bool SchurWorkspace::Compute(const Eigen::Ref<const Eigen::MatrixXd>& M) {
 
 bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
                     double singular_pivot_tolerance) {
-  const Eigen::Index N = M.rows();
+  // Right-looking LU with partial pivoting on raw column-major storage: for the small dense
+  // systems here (N <= ~80) Eigen's dynamic block expressions cost more than the arithmetic.
+  const Eigen::Index N = M.rows(), ld = M.outerStride();
   if (N == 0) return true;
-  const double scale = M.cwiseAbs().maxCoeff();
+  double* a = M.data();
+  double* x = b.data();
+  double scale = 0;
+  for (Eigen::Index j = 0; j < N; ++j)
+    for (Eigen::Index i = 0; i < N; ++i) scale = std::max(scale, std::abs(a[j * ld + i]));
   if (!(scale > 0) || !std::isfinite(scale)) return false;
   const double tiny = singular_pivot_tolerance * scale;
   for (Eigen::Index k = 0; k < N; ++k) {
-    Eigen::Index p = 0;
-    const double pivot = M.col(k).tail(N - k).cwiseAbs().maxCoeff(&p);
+    double* ck = a + k * ld;
+    Eigen::Index p = k;
+    double pivot = std::abs(ck[k]);
+    for (Eigen::Index i = k + 1; i < N; ++i)
+      if (std::abs(ck[i]) > pivot) {
+        pivot = std::abs(ck[i]);
+        p = i;
+      }
     if (!(pivot > tiny)) return false;
-    p += k;
     if (p != k) {
-      M.row(k).swap(M.row(p));
-      std::swap(b(k), b(p));
+      for (Eigen::Index j = 0; j < N; ++j) std::swap(a[j * ld + k], a[j * ld + p]);
+      std::swap(x[k], x[p]);
     }
-    const Eigen::Index r = N - k - 1;
-    if (r == 0) break;
-    M.col(k).tail(r) /= M(k, k);
-    M.bottomRightCorner(r, r).noalias() -= M.col(k).tail(r) * M.row(k).tail(r);
-    b.tail(r) -= M.col(k).tail(r) * b(k);
+    const double inv = 1.0 / ck[k];
+    for (Eigen::Index i = k + 1; i < N; ++i) ck[i] *= inv;
+    for (Eigen::Index j = k + 1; j < N; ++j) {
+      double* cj = a + j * ld;
+      const double u = cj[k];
+      if (u == 0.0) continue;
+      for (Eigen::Index i = k + 1; i < N; ++i) cj[i] -= ck[i] * u;
+    }
+    const double xk = x[k];
+    if (xk != 0.0)
+      for (Eigen::Index i = k + 1; i < N; ++i) x[i] -= ck[i] * xk;
   }
   for (Eigen::Index k = N - 1; k >= 0; --k) {
-    const Eigen::Index r = N - k - 1;
-    b(k) = (b(k) - M.row(k).tail(r).dot(b.tail(r))) / M(k, k);
+    double sum = x[k];
+    for (Eigen::Index j = k + 1; j < N; ++j) sum -= a[j * ld + k] * x[j];
+    x[k] = sum / a[k * ld + k];
   }
-  return b.allFinite();
+  for (Eigen::Index i = 0; i < N; ++i)
+    if (!std::isfinite(x[i])) return false;
+  return true;
 }
 
 namespace {
@@ -157,6 +177,8 @@ SylvesterSolver::SylvesterSolver(int n, int m, const LinearMatrixEquationOptions
 void SylvesterSolver::Resize(int n, int m) {
   n_ = n;
   m_ = m;
+  Mn_.resize(n, n);
+  zn_.resize(n);
   const int N = n * m;
   kronecker_ = N <= options_.kronecker_max_unknowns;
   if (kronecker_) {
@@ -179,6 +201,25 @@ bool SylvesterSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
                             const Eigen::Ref<const Eigen::MatrixXd>& C,
                             Eigen::Ref<Eigen::MatrixXd> X) {
   const int n = n_, m = m_;
+  bool b_upper_triangular = true;
+  for (int j = 0; j < m && b_upper_triangular; ++j)
+    for (int i = j + 1; i < m; ++i)
+      if (B(i, j) != 0.0) {
+        b_upper_triangular = false;
+        break;
+      }
+  if (b_upper_triangular) {
+    // Column j: (A^T + B_jj I) x_j = -c_j - sum_{l < j} B_lj x_l, one n x n solve per column.
+    for (int j = 0; j < m; ++j) {
+      zn_ = -C.col(j);
+      for (int l = 0; l < j; ++l) zn_ -= B(l, j) * X.col(l);
+      Mn_ = A.transpose();
+      Mn_.diagonal().array() += B(j, j);
+      if (!internal::LuSolveInPlace(Mn_, zn_, options_.singular_pivot_tolerance)) return false;
+      X.col(j) = zn_;
+    }
+    return true;
+  }
   if (!kronecker_) {
     if (!schur_a_.Compute(A) || !schur_b_.Compute(B)) return false;
     tmp_.noalias() = schur_a_.U.transpose() * C;

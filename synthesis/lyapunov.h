@@ -22,9 +22,10 @@ namespace etsdre {
 /// Options shared by LyapunovSolver and SylvesterSolver.
 struct LinearMatrixEquationOptions {
   /// Crossover: equations with at most this many unknowns are solved in Kronecker form (dense LU,
-  /// O(N^3) in the number N of unknowns); larger ones by Bartels-Stewart (O(n^3)). 36 = a 8 x 8
-  /// Lyapunov equation; measured in benchmarks/riccati_benchmark.cc (see docs/riccati.md).
-  int kronecker_max_unknowns = 36;
+  /// O(N^3) in the number N of unknowns); larger ones by Bartels-Stewart (O(n^3), LAPACK, with
+  /// a large constant for tiny n). 78 = a 12 x 12 Lyapunov equation, where the two cost about
+  /// the same (benchmarks/riccati_benchmark.cc, docs/riccati.md).
+  int kronecker_max_unknowns = 78;
   /// A Kronecker-form pivot below this fraction of the largest coefficient means the equation is
   /// singular (A has eigenvalues with lambda_i + mu_j ~ 0).
   double singular_pivot_tolerance = 1e-14;
@@ -72,7 +73,8 @@ class LyapunovSolver {
   internal::SchurWorkspace schur_;
 };
 
-/// Solves A^T X + X B + C = 0 for X (A n x n, B m x m, C and X n x m).
+/// Solves A^T X + X B + C = 0 for X (A n x n, B m x m, C and X n x m). An upper triangular B
+/// (a diagonal reference block, say) is solved column by column with m n x n systems.
 class SylvesterSolver {
  public:
   explicit SylvesterSolver(int n = 0, int m = 0, const LinearMatrixEquationOptions& options = {});
@@ -84,8 +86,8 @@ class SylvesterSolver {
   LinearMatrixEquationOptions options_;
   int n_ = 0, m_ = 0;
   bool kronecker_ = true;
-  Eigen::MatrixXd M_, tmp_, Y_;
-  Eigen::VectorXd z_;
+  Eigen::MatrixXd M_, tmp_, Y_, Mn_;
+  Eigen::VectorXd z_, zn_;
   internal::SchurWorkspace schur_a_, schur_b_;
 };
 

@@ -115,7 +115,7 @@ double TrackingRiccatiSolver::ClosedLoopMaxReal11(const Eigen::Ref<const Eigen::
 
 bool TrackingRiccatiSolver::SolveP11ByNewton(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
                                              const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                                             const char** reason) {
+                                             const char** reason, double* max_real) {
   P11_ = warm_P11_;
   const auto outcome = newton_.Run(Aa, G11_, Qa, options_.max_newton_iterations,
                                    options_.newton_step_tolerance, P11_, &summary_.iterations);
@@ -123,8 +123,8 @@ bool TrackingRiccatiSolver::SolveP11ByNewton(const Eigen::Ref<const Eigen::Matri
     *reason = internal::NewtonKleinman::ToString(outcome);
     return false;
   }
-  const double max_real = ClosedLoopMaxReal11(Aa);
-  if (!(max_real < -options_.hurwitz_tolerance * std::max(1.0, check_a_.closed_loop.norm()))) {
+  *max_real = ClosedLoopMaxReal11(Aa);
+  if (!(*max_real < -options_.hurwitz_tolerance * std::max(1.0, check_a_.closed_loop.norm()))) {
     *reason = "Newton converged to a non-stabilizing P11";
     return false;
   }
@@ -174,9 +174,7 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
   // Block (1,1): warm Newton, else (cold start or failure) the robust Schur path.
   const char* reason = nullptr;
   double max_real_11 = 0;
-  if (warm_ && SolveP11ByNewton(Aa, Qa, &reason)) {
-    max_real_11 = ClosedLoopMaxReal11(Aa);  // check_a_.closed_loop holds Aa - G11 P11 again
-  } else {
+  if (!(warm_ && SolveP11ByNewton(Aa, Qa, &reason, &max_real_11))) {
     if (warm_ && !options_.newton_fallback_to_schur) {
       s.status = RiccatiStatus::kNoConvergence;
       s.message = Format("block (1,1): %s; fallback to Schur disabled", reason);

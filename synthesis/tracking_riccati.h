@@ -75,8 +75,10 @@ class TrackingRiccatiSolver {
                       const Eigen::Ref<const Eigen::MatrixXd>& Qa,
                       const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma);
   /// Warm Newton for P11 from the last admissible one; false (with *reason) when it fails.
+  /// On success check_a_.closed_loop = Aa - G11 P11 and *max_real its spectral abscissa.
   bool SolveP11ByNewton(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                        const Eigen::Ref<const Eigen::MatrixXd>& Qa, const char** reason);
+                        const Eigen::Ref<const Eigen::MatrixXd>& Qa, const char** reason,
+                        double* max_real);
   double ClosedLoopMaxReal11(const Eigen::Ref<const Eigen::MatrixXd>& Aa);
   double MaxRealAd(const Eigen::Ref<const Eigen::MatrixXd>& Ad);
 
