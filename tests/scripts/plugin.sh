@@ -38,4 +38,25 @@ echo "$OUT" >"$TMP/plugin_test.txt"
 if grep -q "\[  SKIPPED \]" "$TMP/plugin_test.txt"; then fail "a plugin test was skipped"; fi
 grep -q "\[       OK \] plugin.UserModelLoadsAndIsAValidModel" "$TMP/plugin_test.txt" || fail "user plugin test did not run"
 grep -q "\[       OK \] plugin.WrongAbiVersionIsRejected" "$TMP/plugin_test.txt" || fail "ABI test did not run"
+# The CLI loads the plugin from a scenario key, and the installed etsdre runs it (set-point
+# tracking of the mass-spring-damper, event-triggered, with input augmentation).
+cat >"$TMP/msd.yaml" <<YAML
+name: msd-plugin
+model: {plugin: $PLUGIN, parameters: {k3: 1.0}}
+plant: {initial_state: [0.5, 0]}
+reference:
+  - {state: x, type: steps, initial: 0, steps: [{t: 5, to: 0.3}]}
+controller: {Q: 10, R: 1, gamma: auto, gamma_margin: 1.0, sigma: 0.5}
+simulation: {sampling_time: 0.05, t_final: 15}
+YAML
+for exe in "$3" "$PREFIX/bin/etsdre"; do
+  "$exe" simulate "$TMP/msd.yaml" --out "$TMP/msd-run" >"$TMP/msd.log" 2>&1 || { cat "$TMP/msd.log"; fail "$exe simulate on the plugin scenario"; }
+  grep -q '"model": "mass_spring_damper"' "$TMP/msd-run/summary.json" || fail "summary.json does not name the plugin model"
+  grep -q '"status": "ok"' "$TMP/msd-run/summary.json" || fail "plugin scenario run not ok"
+  grep -q '"tracked_at_end": true' "$TMP/msd-run/summary.json" || fail "plugin scenario did not track"
+  head -1 "$TMP/msd-run/trajectory.csv" | grep -q "^t,x,xdot,actuator_force,ref_x" || fail "plugin trajectory columns"
+done
+rc=0
+"$PREFIX/bin/etsdre" simulate "$TMP/msd.yaml" --set model.parameters.k4=1 --out "$TMP/x" >"$TMP/bad.log" 2>&1 || rc=$?
+[ "$rc" -eq 2 ] && grep -q "k4" "$TMP/bad.log" || { cat "$TMP/bad.log"; fail "unknown plugin parameter not rejected with exit 2"; }
 echo "plugin: OK"
