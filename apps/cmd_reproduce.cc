@@ -138,6 +138,11 @@ Action RegisterReproduce(CLI::App& app) {
   sub->add_option("--threads", o->threads, "Worker threads (0: all cores)")->capture_default_str();
   return [o]() -> int {
     const auto t_start = std::chrono::steady_clock::now();
+    auto elapsed = [&] {
+      std::ostringstream os;
+      os << " (" << Fixed(std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), 2) << " s)";
+      return os.str();
+    };
     const auto dir = ResolveOutDir(o->out, "reproduce-paper");
     const auto paper = FindDataFile("scenarios/rov-paper.yaml");
     const auto fig7 = FindDataFile("scenarios/rov-fig7.yaml");
@@ -155,7 +160,7 @@ Action RegisterReproduce(CLI::App& app) {
     table.push_back(RunScenario(paper, {"controller.trigger=periodic", "controller.report_gamma_star=true"},
                                 "periodic SDRE", dir / "table3" / "periodic"));
     table.back().periodic = true;
-    std::cerr << "reproduce-paper: Table III done\n";
+    std::cerr << "reproduce-paper: Table III done" << elapsed() << "\n";
     const NamedRun& periodic = table.back();
     const BuiltLoop& base = table[3].loop;  // sigma = 0.35
 
@@ -194,7 +199,7 @@ Action RegisterReproduce(CLI::App& app) {
             << "," << r.infeasible.size() << "\n";
     }
     WriteFileAtomic(dir / "gamma" / "gamma_sweep.csv", sweep.str());
-    std::cerr << "reproduce-paper: gamma finding done\n";
+    std::cerr << "reproduce-paper: gamma finding done" << elapsed() << "\n";
 
     // ---- Figs. 3-5 from the Table III runs ----
     {
@@ -230,7 +235,7 @@ Action RegisterReproduce(CLI::App& app) {
 
     // ---- Fig. 7 ----
     NamedRun f7 = RunScenario(fig7, {}, "Fig. 7", dir / "fig7");
-    std::cerr << "reproduce-paper: Fig. 7 done\n";
+    std::cerr << "reproduce-paper: Fig. 7 done" << elapsed() << "\n";
 
     // ---- Fig. 6 Monte Carlo ----
     MonteCarloOptions mo;
@@ -252,7 +257,7 @@ Action RegisterReproduce(CLI::App& app) {
     std::filesystem::create_directories(dir / "fig6_coupled");
     const MonteCarloSummary ms2 = WriteMonteCarloOutputs(dir / "fig6_coupled", table[3].scenario, base,
                                                          table[3].result, mc2, mo2, &mc_err);
-    std::cerr << "reproduce-paper: Fig. 6 done\n";
+    std::cerr << "reproduce-paper: Fig. 6 done" << elapsed() << "\n";
 
     // ---- Table III files ----
     const double paper_red[] = {0, 70, 74.4, 76};
