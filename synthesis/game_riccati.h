@@ -84,9 +84,10 @@ struct GameRiccatiOptions {
   /// Newton-Kleinman iteration cap.
   int max_newton_iterations = 25;
   /// Newton stops when ||P_{k+1} - P_k||_F <= newton_step_tolerance * ||P_{k+1}||_F. The residual
-  /// of P_{k+1} is exactly -(P_{k+1} - P_k) G (P_{k+1} - P_k), so 1e-8 means a relative
-  /// residual of about 1e-16.
-  double newton_step_tolerance = 1e-8;
+  /// of P_{k+1} is exactly -(P_{k+1} - P_k) G (P_{k+1} - P_k), so 1e-6 means a relative
+  /// residual of about 1e-12 (and P_{k+1} is then accurate to about that, relative). The final
+  /// acceptance is max_residual_rel on the true residual.
+  double newton_step_tolerance = 1e-6;
   /// When Newton fails (singular step, no convergence, or a failed check), solve by Schur.
   bool newton_fallback_to_schur = true;
   /// Relative tolerance of the PBH test used to diagnose "not_stabilizable" after a failure.

@@ -33,7 +33,7 @@ TrackingRiccatiSolver::TrackingRiccatiSolver(int na, int nd, int m, int q,
       llt_(m),
       newton_(na, options.linear_equation),
       sylvester_(na, nd, options.linear_equation),
-      lyapunov_d_(nd, options.linear_equation),
+      sylvester_d_(nd, nd, options.linear_equation),
       check_a_(na),
       check_d_(nd),
       check_full_(na + nd) {
@@ -212,11 +212,13 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
     GP12_.noalias() = G11_ * P12_;
     C22_ = T22_ + T22_.transpose();
     C22_.noalias() -= P12_.transpose() * GP12_;
-    if (!lyapunov_d_.Solve(Ad, C22_, P22_)) {
+    // As a Sylvester equation: column by column when Ad is triangular (the usual -alpha I).
+    if (!sylvester_d_.Solve(Ad, Ad, C22_, P22_)) {
       s.status = RiccatiStatus::kIllConditioned;
       s.message = "the Lyapunov equation for P22 is singular";
       return finish();
     }
+    internal::SymmetrizeInPlace(P22_);
   } else {
     P22_.setZero();
   }

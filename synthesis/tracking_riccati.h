@@ -92,7 +92,7 @@ class TrackingRiccatiSolver {
   Eigen::LLT<Eigen::MatrixXd> llt_;
   internal::NewtonKleinman newton_;
   SylvesterSolver sylvester_;
-  LyapunovSolver lyapunov_d_;
+  SylvesterSolver sylvester_d_;  // P22 (nd x nd)
   internal::CandidateChecker check_a_, check_d_, check_full_;
 };
 

@@ -69,7 +69,7 @@ TEST(TrackingRiccati, WarmStartedSequenceStaysOnTheNewtonPath) {
       Eigen::MatrixXd P;
       ASSERT_TRUE(SolveGameRiccati(t.Full(), {}, &P).ok());
       EXPECT_LE(RelDiff(solver.P(), P), 1e-8) << k;
-      EXPECT_LE(testing::IndependentResidual(t.Full(), solver.P()), 1e-12) << k;
+      EXPECT_LE(testing::IndependentResidual(t.Full(), solver.P()), 1e-11) << k;
     }
     testing::RandomWalkStep(&t, rng);
   }
