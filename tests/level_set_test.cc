@@ -15,7 +15,7 @@
 namespace etsdre {
 namespace {
 
-TEST(LevelSet, CubicWithXSquaredGivesOne) {
+TEST(level_set, CubicWithXSquaredGivesOne) {
   auto model = CreateModel("cubic_1d");
   ModelVectorField field(*model);
   auto V = PolynomialLyapunov::Quadratic(Eigen::MatrixXd::Identity(1, 1));
@@ -72,7 +72,7 @@ double DenseSweepCStar(const Eigen::Matrix2d& P) {
   return hi;
 }
 
-TEST(LevelSet, ReversedVanDerPolMatchesDenseEllipseSweep) {
+TEST(level_set, ReversedVanDerPolMatchesDenseEllipseSweep) {
   auto model = CreateModel("vanderpol_reversed");
   ModelVectorField field(*model);
   auto V = LyapunovEquationCandidate(field);
@@ -99,7 +99,7 @@ TEST(LevelSet, ReversedVanDerPolMatchesDenseEllipseSweep) {
               r.c_star, r.starts_agreed, r.starts_converged, r.nlopt.c_star, reference, seconds);
 }
 
-TEST(LevelSet, DecreaseHoldsInsideTheCertifiedSet) {
+TEST(level_set, DecreaseHoldsInsideTheCertifiedSet) {
   auto model = CreateModel("vanderpol_reversed");
   ModelVectorField field(*model);
   auto V = LyapunovEquationCandidate(field);
@@ -119,7 +119,7 @@ TEST(LevelSet, DecreaseHoldsInsideTheCertifiedSet) {
   EXPECT_GT(inside, 1000);
 }
 
-TEST(LevelSet, PolynomialCandidateDerivativesAreExact) {
+TEST(level_set, PolynomialCandidateDerivativesAreExact) {
   // V = x1^2 + x1 x2 + 2 x2^2 + x1^4 x2^2: compare with central differences.
   PolynomialLyapunov V(2, {{1, {2, 0}}, {1, {1, 1}}, {2, {0, 2}}, {1, {4, 2}}});
   EXPECT_FALSE(V.quadratic_form());
@@ -143,7 +143,7 @@ TEST(LevelSet, PolynomialCandidateDerivativesAreExact) {
   EXPECT_THROW(PolynomialLyapunov(2, {{1, {2}}}), std::invalid_argument);
 }
 
-TEST(LevelSet, RejectsBadOptions) {
+TEST(level_set, RejectsBadOptions) {
   auto model = CreateModel("cubic_1d");
   ModelVectorField field(*model);
   auto V = PolynomialLyapunov::Quadratic(Eigen::MatrixXd::Identity(1, 1));

@@ -24,7 +24,7 @@ struct VdpFit {
   }
 };
 
-TEST(LyapunovFit, PositiveDefiniteAndDecreasingOnHeldOutSamples) {
+TEST(lyapunov_fit, PositiveDefiniteAndDecreasingOnHeldOutSamples) {
   VdpFit f;
   ASSERT_NEAR(f.c0, 2.3044775, 1e-6);
   const FitData train = f.Data(1), held = f.Data(2);
@@ -62,7 +62,7 @@ TEST(LyapunovFit, PositiveDefiniteAndDecreasingOnHeldOutSamples) {
   EXPECT_GT(inside, 500);
 }
 
-TEST(LyapunovFit, SparseNormalCholeskyAgreesWithDenseQr) {
+TEST(lyapunov_fit, SparseNormalCholeskyAgreesWithDenseQr) {
   VdpFit f;
   const FitData train = f.Data(5, 150);
   LyapunovFitOptions o;
@@ -75,7 +75,7 @@ TEST(LyapunovFit, SparseNormalCholeskyAgreesWithDenseQr) {
   EXPECT_NEAR(a.final_cost, b.final_cost, 1e-6 * (1 + a.final_cost));
 }
 
-TEST(LyapunovFit, RejectsBadInput) {
+TEST(lyapunov_fit, RejectsBadInput) {
   VdpFit f;
   LyapunovFitOptions o;
   o.degree = 0;

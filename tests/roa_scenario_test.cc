@@ -21,7 +21,7 @@ void ExpectError(const std::string& roa, const std::string& expected) {
   }
 }
 
-TEST(RoaScenario, StrictValidation) {
+TEST(roa_scenario, StrictValidation) {
   ExpectError("{candidat: quadratic}", "key 'roa.candidat': unknown key");
   ExpectError("{candidate: sdre}", "key 'roa.candidate': expected one of");
   ExpectError("{candidate: quadratic}", "key 'roa.P': is required");
@@ -43,7 +43,7 @@ TEST(RoaScenario, StrictValidation) {
   ExpectError("[1, 2]", "key 'roa': expected a mapping");
 }
 
-TEST(RoaScenario, AutonomousScenarioLoadsButBuildLoopRefusesIt) {
+TEST(roa_scenario, AutonomousScenarioLoadsButBuildLoopRefusesIt) {
   const Scenario s = LoadScenarioText("model: {name: cubic_1d}\nroa: {}\n", "a.yaml");
   EXPECT_TRUE(s.resolved["roa"]);
   EXPECT_FALSE(s.resolved["controller"]);
@@ -61,7 +61,7 @@ TEST(RoaScenario, AutonomousScenarioLoadsButBuildLoopRefusesIt) {
   }
 }
 
-TEST(RoaScenario, ShippedRoaScenariosGiveTheExpectedLevels) {
+TEST(roa_scenario, ShippedRoaScenariosGiveTheExpectedLevels) {
   struct Case { const char* file; const char* kind; double c_star; double tol; };
   for (const Case& c : {Case{"scenarios/roa/cubic.yaml", "quadratic", 1.0, 1e-7},
                         Case{"scenarios/roa/vanderpol-reversed.yaml", "lyapunov_equation", 2.3044775666, 1e-6},

@@ -12,7 +12,7 @@
 namespace etsdre {
 namespace {
 
-TEST(RoaValidation, ZeroFailureBoundIsBelowThreeOverN) {
+TEST(roa_validation, ZeroFailureBoundIsBelowThreeOverN) {
   for (int n : {100, 1000, 10000}) {
     const double b = ZeroFailureBound(n, 0.95);
     EXPECT_LT(b, 3.0 / n);
@@ -20,7 +20,7 @@ TEST(RoaValidation, ZeroFailureBoundIsBelowThreeOverN) {
   }
 }
 
-TEST(RoaValidation, SamplesAreUniformInTheSublevelSet) {
+TEST(roa_validation, SamplesAreUniformInTheSublevelSet) {
   // Quadratic (exact sampler) and quartic (rejection sampler): the fraction of samples in
   // {V <= c/2} equals the area ratio, computed independently on a grid.
   Eigen::Matrix2d P;
@@ -66,7 +66,7 @@ struct Vdp {
   }
 };
 
-TEST(RoaValidation, RejectsADeliberatelyTooLargeLevelSet) {
+TEST(roa_validation, RejectsADeliberatelyTooLargeLevelSet) {
   Vdp s;
   RoaValidationOptions o;
   const double c_true = s.c_true();
@@ -77,7 +77,7 @@ TEST(RoaValidation, RejectsADeliberatelyTooLargeLevelSet) {
   EXPECT_EQ(ok.failures, 0);
 }
 
-TEST(RoaValidation, BisectionBracketsTheTrueLevel) {
+TEST(roa_validation, BisectionBracketsTheTrueLevel) {
   Vdp s;
   RoaValidationOptions o;
   o.samples_at_c_star = 300;
@@ -99,7 +99,7 @@ TEST(RoaValidation, BisectionBracketsTheTrueLevel) {
               s.c_star, r.c_validated, c_true, r.runs);
 }
 
-TEST(RoaValidation, RovLoopOracleConvergesNearTheEquilibrium) {
+TEST(roa_validation, RovLoopOracleConvergesNearTheEquilibrium) {
   const Scenario sc = LoadScenario(testing::SourcePath("scenarios/rov-roa.yaml"),
                                    {"roa.validation.enabled=false"});
   RoaProblem p = BuildRoaProblem(sc);

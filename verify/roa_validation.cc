@@ -272,9 +272,7 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
   // Bisection on (lo, hi]: lo passed (or 0), hi failed.
   double lo = res.c_star_passed ? c_star : 0.0;
   double hi = c_top;
-  if (run_level("bisection", hi, o.samples_per_level, false).passed()) {
-    lo = hi;
-  } else {
+  auto bisect = [&] {
     for (int k = 0; k < o.bisection_steps; ++k) {
       const double mid = lo > 0 ? std::sqrt(lo * hi) : 0.5 * hi;
       if (run_level("bisection", mid, o.samples_per_level, false).passed())
@@ -282,25 +280,28 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
       else
         hi = mid;
     }
-  }
-  // Confirmation: a failure found here makes c the new upper end (just below the smallest
-  // failing V) and the bisection goes on between the last passed level and it.
-  double c = lo > 0 ? lo : 0.5 * hi;
+  };
+  if (run_level("bisection", hi, o.samples_per_level, false).passed())
+    lo = hi;
+  else
+    bisect();
+  // Confirmation at the largest passed level. A failure found here makes the upper end just
+  // below the smallest failing V; the bisection then resumes below it and confirms again.
   auto below_failures = [&](double x) {
     double vmin = std::numeric_limits<double>::infinity();
     for (const auto& f : res.failures) vmin = std::min(vmin, V.Value(f));
     return std::min(x, o.confirmation_shrink * vmin);
   };
   for (int attempt = 0; attempt < o.max_confirmations; ++attempt) {
-    c = below_failures(c);
+    const double c = below_failures(lo > 0 ? lo : 0.5 * hi);
     res.final = run_level("confirmation", c, o.final_samples, true);
     if (res.final.passed()) break;
     hi = below_failures(c);
-    // The largest level that passed and lies below the new upper end (0 if none).
+    // The largest level that passed below the new upper end (0 if none).
     lo = 0;
     for (const LevelTrial& t : res.levels)
       if (t.passed() && t.c < hi) lo = std::max(lo, t.c);
-    c = lo > 0 ? std::sqrt(lo * hi) : 0.5 * hi;
+    bisect();
   }
   res.c_validated = res.final.passed() ? res.final.c : 0.0;
   res.failure_probability_bound =
