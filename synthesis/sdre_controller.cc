@@ -101,7 +101,12 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
   if (zd.size() > 0) e_.noalias() -= form_.Hd() * zd;
 
   d.gamma = options_.gamma;
+  // After a sample where the nominal gamma was not admissible the warm start is from another
+  // gamma (raised) or stale (held): solve cold, straight by Schur, instead of letting Newton
+  // iterate towards a solution that may not exist.
+  if (nominal_infeasible_) solver_.ResetWarmStart();
   const bool solved = Solve(options_.gamma);
+  nominal_infeasible_ = !solved;
   d.status = solver_.summary().status;
   if (!solved) {
     d.infeasible = true;

@@ -100,6 +100,7 @@ class SdreHinfController {
   Eigen::MatrixXd P11_, P12_;  // the P in use (last admissible)
   Eigen::MatrixXd K1_, K2_;    // K = [K1, K2] = R^-1 B1a^T [P11, P12]
   bool have_admissible_ = false;
+  bool nominal_infeasible_ = false;  // the last sample's nominal-gamma solve failed
   double gamma_star_hint_ = 0;
 };
 
