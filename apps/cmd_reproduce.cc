@@ -275,6 +275,19 @@ Action RegisterReproduce(CLI::App& app) {
     }
     WriteFileAtomic(dir / "table3" / "table3.csv", t3.str());
 
+    // Transmissions in the settled windows before each step (the offset-equilibrium effect).
+    int steady_tx = 0, steady_n = 0;
+    {
+      const RunResult& r = table[3].result;
+      for (size_t i = 0; i < r.sample_time.size(); ++i) {
+        const double t = r.sample_time[i];
+        if ((t >= 10 && t < 15) || (t >= 25 && t < 30) || (t >= 40 && t < 45)) {
+          ++steady_n;
+          steady_tx += r.transmitted[i];
+        }
+      }
+    }
+
     // ---- report.md ----
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -385,8 +398,12 @@ Action RegisterReproduce(CLI::App& app) {
           "as an MSE of 0.0091 implies (that needs a response time near 0.4 s for a 1 m step); the paper "
           "does not say how it computed J and the MSE (sampled, discounted, over which interval), so the "
           "comparison is of trends, not of digits.\n"
-       << "- **Transmission reductions** are smaller than the paper's 70-76 % at sigma <= 0.9; "
-          "`etsdre tune` searches designs that reach further (docs/tuning.md).\n";
+       << "- **Transmission reductions** are smaller than the paper's 70-76 % at sigma <= 0.9. At the "
+          "steady offset the decrease term X^T M X is negative (the net buoyancy holds X away from 0), "
+          "so eta > 0 and every steady-state sample transmits: in the sigma = 0.35 run, "
+       << steady_tx << " of the " << steady_n << " samples in the last 5 s before each step (t in [10, 15), "
+          "[25, 30), [40, 45)) transmit (docs/paper-notes.md, section 11). `etsdre tune` searches "
+          "designs that reach further (docs/tuning.md).\n";
     WriteFileAtomic(dir / "report.md", md.str());
     std::cout << "reproduce-paper: report " << (dir / "report.md").string() << " (" << Fixed(seconds, 2)
               << " s)\n";
