@@ -30,7 +30,7 @@ void ExpectAdmissible(const GameRiccatiProblem& p, const Eigen::MatrixXd& P,
   EXPECT_NEAR(s.min_eig_P, lmin, 1e-9 * P.norm());
 }
 
-TEST(GameRiccati, RandomLqrUpTo30States) {
+TEST(game_riccati, RandomLqrUpTo30States) {
   for (int n = 1; n <= 30; ++n) {
     SCOPED_TRACE(n);
     GameRiccatiProblem p = RandomProblem(n, 1 + n / 4, 0, 1000 + n);
@@ -41,7 +41,7 @@ TEST(GameRiccati, RandomLqrUpTo30States) {
   }
 }
 
-TEST(GameRiccati, RandomGameUpTo30StatesAboveGammaStar) {
+TEST(game_riccati, RandomGameUpTo30StatesAboveGammaStar) {
   for (int n = 1; n <= 30; ++n) {
     SCOPED_TRACE(n);
     GameRiccatiProblem p = RandomProblem(n, 1 + n / 4, 1 + n % 2, 2000 + n);
@@ -74,7 +74,7 @@ GameRiccatiProblem Scalar(double a, double b1, double b2, double q, double r, do
   return p;
 }
 
-TEST(GameRiccati, ScalarClosedForm) {
+TEST(game_riccati, ScalarClosedForm) {
   struct Case {
     double a, b1, b2, q, r, gamma;
   };
@@ -92,7 +92,7 @@ TEST(GameRiccati, ScalarClosedForm) {
   }
 }
 
-TEST(GameRiccati, DiagonalClosedForm) {
+TEST(game_riccati, DiagonalClosedForm) {
   // Decoupled scalar equations: A = diag(a), B1 = I, R = diag(r), Q = diag(q), no B2.
   const Eigen::Vector4d a(1, -1, 0.5, 3), r(1, 2, 0.1, 4), q(2, 1, 1, 0.5);
   GameRiccatiProblem p;
@@ -118,7 +118,7 @@ TEST(GameRiccati, DiagonalClosedForm) {
 //   gamma = 0.8: g = -0.5625 < 0, s^2 = 0.4375 > 0: real Hamiltonian eigenvalues +-0.661, the
 //     stabilizing root p = (a + s) / g = (1 + 0.661) / (-0.5625) = -2.953 < 0: "indefinite".
 //   gamma = 0.5: g = -3, s^2 = -2 < 0: Hamiltonian eigenvalues +-i sqrt(2): "imaginary_axis".
-TEST(GameRiccati, GammaTooSmallIsIndefiniteOrImaginaryAxis) {
+TEST(game_riccati, GammaTooSmallIsIndefiniteOrImaginaryAxis) {
   Eigen::MatrixXd P;
   const GameRiccatiSummary s1 = SolveGameRiccati(Scalar(1, 1, 1, 1, 1, 0.8), {}, &P);
   EXPECT_EQ(s1.status, RiccatiStatus::kIndefinite) << s1.BriefReport();
@@ -130,7 +130,7 @@ TEST(GameRiccati, GammaTooSmallIsIndefiniteOrImaginaryAxis) {
   EXPECT_FALSE(s2.ok());
 }
 
-TEST(GameRiccati, NotStabilizable) {
+TEST(game_riccati, NotStabilizable) {
   GameRiccatiProblem p;
   p.A = Eigen::Vector2d(1, -1).asDiagonal();  // mode +1 not reached by B1
   p.B1 = Eigen::Vector2d(0, 1);
@@ -153,7 +153,7 @@ TEST(GameRiccati, NotStabilizable) {
   EXPECT_EQ(s.status, RiccatiStatus::kNotStabilizable) << s.BriefReport();
 }
 
-TEST(GameRiccati, InvalidInputNamesTheKey) {
+TEST(game_riccati, InvalidInputNamesTheKey) {
   const GameRiccatiProblem good = RandomProblem(3, 1, 1, 7);
   struct Case {
     const char* expect;
@@ -188,14 +188,14 @@ TEST(GameRiccati, InvalidInputNamesTheKey) {
   EXPECT_TRUE(GameRiccatiOptions{}.IsValid(&error));
 }
 
-TEST(GameRiccati, StatusWords) {
+TEST(game_riccati, StatusWords) {
   EXPECT_STREQ(ToString(RiccatiStatus::kOk), "ok");
   EXPECT_STREQ(ToString(RiccatiStatus::kImaginaryAxis), "imaginary_axis");
   EXPECT_STREQ(ToString(RiccatiStatus::kResidualTooLarge), "residual_too_large");
   EXPECT_STREQ(ToString(RiccatiMethod::kStructured), "structured");
 }
 
-TEST(GameRiccati, NewtonFromNearbyP0ConvergesInFewIterations) {
+TEST(game_riccati, NewtonFromNearbyP0ConvergesInFewIterations) {
   for (int n : {2, 5, 9, 15}) {
     SCOPED_TRACE(n);
     GameRiccatiProblem p = RandomProblem(n, 2, 1, 3000 + n);
@@ -214,7 +214,7 @@ TEST(GameRiccati, NewtonFromNearbyP0ConvergesInFewIterations) {
   }
 }
 
-TEST(GameRiccati, NewtonFromBadP0FallsBackToSchur) {
+TEST(game_riccati, NewtonFromBadP0FallsBackToSchur) {
   GameRiccatiProblem p = RandomProblem(6, 2, 0, 77);
   Eigen::MatrixXd Pstab, Panti, P;
   ASSERT_TRUE(SolveGameRiccati(p, {}, &Pstab).ok());
@@ -249,7 +249,7 @@ TEST(GameRiccati, NewtonFromBadP0FallsBackToSchur) {
             RiccatiStatus::kInvalidInput);
 }
 
-TEST(GameRiccati, ResidualTooLargeIsReported) {
+TEST(game_riccati, ResidualTooLargeIsReported) {
   GameRiccatiProblem p = RandomProblem(5, 1, 0, 5);
   GameRiccatiOptions o;
   o.max_residual_rel = 1e-300;
@@ -259,7 +259,7 @@ TEST(GameRiccati, ResidualTooLargeIsReported) {
   EXPECT_NE(s.message.find("exceeds max_residual_rel"), std::string::npos);
 }
 
-TEST(GameRiccati, BriefReportMentionsStatusAndMethod) {
+TEST(game_riccati, BriefReportMentionsStatusAndMethod) {
   GameRiccatiProblem p = RandomProblem(3, 1, 0, 9);
   Eigen::MatrixXd P;
   const std::string r = SolveGameRiccati(p, {}, &P).BriefReport();

@@ -36,7 +36,7 @@ double ScalarGammaStar(double a, double b1, double b2, double q, double r) {
   return std::abs(b2) / std::sqrt(b1 * b1 / r + am * am / q);
 }
 
-TEST(GammaStar, ScalarClosedForm) {
+TEST(gamma_star, ScalarClosedForm) {
   struct Case {
     double a, b1, b2, q, r;
   };
@@ -59,7 +59,7 @@ TEST(GammaStar, ScalarClosedForm) {
   EXPECT_TRUE(SolveGameRiccati(p, {}, &P).ok());
 }
 
-TEST(GammaStar, HintGivesTheSameValueWithFewerSolves) {
+TEST(gamma_star, HintGivesTheSameValueWithFewerSolves) {
   GammaStarOptions go;
   go.relative_tolerance = 1e-4;
   for (int n : {3, 6, 10}) {
@@ -78,7 +78,7 @@ TEST(GammaStar, HintGivesTheSameValueWithFewerSolves) {
   }
 }
 
-TEST(GammaStar, StructuredAgreesWithFull) {
+TEST(gamma_star, StructuredAgreesWithFull) {
   const testing::TrackingProblem t = testing::RovLikeProblem(3);
   GammaStarOptions go;
   go.relative_tolerance = 1e-5;
@@ -93,7 +93,7 @@ TEST(GammaStar, StructuredAgreesWithFull) {
   EXPECT_LT(h.solves, s.solves);
 }
 
-TEST(GammaStar, EdgeCases) {
+TEST(gamma_star, EdgeCases) {
   // No B2: every gamma works.
   GameRiccatiProblem p = testing::RandomProblem(4, 1, 0, 1);
   GammaStarResult g = FindGammaStar(p, {}, {});

@@ -122,7 +122,7 @@ int WarmSequence(const GameRiccatiOptions& o, double gamma, int q, int steps) {
   return good;
 }
 
-TEST(RiccatiAlloc, CounterSeesAllocations) {
+TEST(riccati_alloc, CounterSeesAllocations) {
   {
     const Window w;
     void* p = std::malloc(16);
@@ -131,7 +131,7 @@ TEST(RiccatiAlloc, CounterSeesAllocations) {
   EXPECT_EQ(g_mallocs.load(), 1);
 }
 
-TEST(RiccatiAlloc, CounterSeesLibraryAllocations) {
+TEST(riccati_alloc, CounterSeesLibraryAllocations) {
   // The cold solve (Schur path: LAPACK workspaces, Eigen temporaries) does allocate, inside the
   // library: the replaced malloc must see it, or the tests below would prove nothing.
   const testing::TrackingProblem t = testing::RovLikeProblem(12);
@@ -145,26 +145,26 @@ TEST(RiccatiAlloc, CounterSeesLibraryAllocations) {
   EXPECT_GT(g_mallocs.load(), 0);
 }
 
-TEST(RiccatiAlloc, WarmStructuredGameSolveIsAllocationFree) {
+TEST(riccati_alloc, WarmStructuredGameSolveIsAllocationFree) {
   EXPECT_EQ(WarmSequence({}, 40.0, 2, 200), 200);
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(g_news.load(), 0);
 }
 
-TEST(RiccatiAlloc, WarmStructuredLqrSolveIsAllocationFree) {
+TEST(riccati_alloc, WarmStructuredLqrSolveIsAllocationFree) {
   EXPECT_EQ(WarmSequence({}, INFINITY, 0, 100), 100);
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(g_news.load(), 0);
 }
 
-TEST(RiccatiAlloc, WarmSolveWithoutP22IsAllocationFree) {
+TEST(riccati_alloc, WarmSolveWithoutP22IsAllocationFree) {
   GameRiccatiOptions o;
   o.compute_p22 = false;
   EXPECT_EQ(WarmSequence(o, 40.0, 2, 100), 100);
   EXPECT_EQ(g_mallocs.load(), 0);
 }
 
-TEST(RiccatiAlloc, BartelsStewartPathIsAllocationFree) {
+TEST(riccati_alloc, BartelsStewartPathIsAllocationFree) {
   GameRiccatiOptions o;
   o.linear_equation.kronecker_max_unknowns = 0;  // LAPACK dgees + dtrsyl
   EXPECT_EQ(WarmSequence(o, 40.0, 2, 50), 50);

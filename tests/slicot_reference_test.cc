@@ -20,14 +20,14 @@ void ExpectAgreement(const GameRiccatiProblem& p) {
   EXPECT_LE((P - X).norm() / X.norm(), 1e-8);
 }
 
-TEST(SlicotReference, RandomLqr) {
+TEST(slicot_reference, RandomLqr) {
   for (int n = 1; n <= 25; ++n) {
     SCOPED_TRACE(n);
     ExpectAgreement(testing::RandomProblem(n, 1 + n / 4, 0, 4000 + n));
   }
 }
 
-TEST(SlicotReference, RandomGame) {
+TEST(slicot_reference, RandomGame) {
   GammaStarOptions go;
   go.relative_tolerance = 1e-2;
   for (int n = 1; n <= 25; ++n) {
@@ -40,7 +40,7 @@ TEST(SlicotReference, RandomGame) {
   }
 }
 
-TEST(SlicotReference, RovLikeFullEquation) {
+TEST(slicot_reference, RovLikeFullEquation) {
   for (double gamma : {double(INFINITY), 30.0}) ExpectAgreement(testing::RovLikeProblem(1, gamma).Full());
 }
 

@@ -23,7 +23,7 @@ double RelDiff(const Eigen::MatrixXd& X, const Eigen::MatrixXd& Y) {
   return (X - Y).norm() / Y.norm();
 }
 
-TEST(TrackingRiccati, AgreesWithFullSchurAndSlicotOnRovLikeProblem) {
+TEST(tracking_riccati, AgreesWithFullSchurAndSlicotOnRovLikeProblem) {
   for (double gamma : {double(INFINITY), 40.0, 25.0}) {
     SCOPED_TRACE(gamma);
     const TrackingProblem t = RovLikeProblem(1, gamma);
@@ -55,7 +55,7 @@ TEST(TrackingRiccati, AgreesWithFullSchurAndSlicotOnRovLikeProblem) {
   }
 }
 
-TEST(TrackingRiccati, WarmStartedSequenceStaysOnTheNewtonPath) {
+TEST(tracking_riccati, WarmStartedSequenceStaysOnTheNewtonPath) {
   TrackingProblem t = RovLikeProblem(2, 40.0);
   TrackingRiccatiSolver solver(5, 4, 1, 2);
   std::mt19937_64 rng(3);
@@ -77,7 +77,7 @@ TEST(TrackingRiccati, WarmStartedSequenceStaysOnTheNewtonPath) {
   EXPECT_TRUE(solver.warm());
 }
 
-TEST(TrackingRiccati, NewtonFailureFallsBackToSchur) {
+TEST(tracking_riccati, NewtonFailureFallsBackToSchur) {
   TrackingProblem t = RovLikeProblem(4, 40.0);
   GameRiccatiOptions o;
   o.max_newton_iterations = 1;
@@ -96,7 +96,7 @@ TEST(TrackingRiccati, NewtonFailureFallsBackToSchur) {
   EXPECT_TRUE(SolveTracking(strict, t).ok());
 }
 
-TEST(TrackingRiccati, InfeasibleGammaIsReportedAndKeepsTheWarmStart) {
+TEST(tracking_riccati, InfeasibleGammaIsReportedAndKeepsTheWarmStart) {
   TrackingProblem t = RovLikeProblem(5, 40.0);
   TrackingRiccatiSolver solver(5, 4, 1, 2);
   ASSERT_TRUE(SolveTracking(solver, t).ok());
@@ -113,7 +113,7 @@ TEST(TrackingRiccati, InfeasibleGammaIsReportedAndKeepsTheWarmStart) {
   EXPECT_LE(RelDiff(solver.P11(), P11), 1e-12);
 }
 
-TEST(TrackingRiccati, FullPMustBePositiveSemidefinite) {
+TEST(tracking_riccati, FullPMustBePositiveSemidefinite) {
   // Between the gamma* of block (1,1) alone and the gamma* of the full P >= 0 check (if they
   // differ) the structured solve must say "indefinite"; at least, just below the full gamma*
   // it fails and just above it succeeds.
@@ -128,7 +128,7 @@ TEST(TrackingRiccati, FullPMustBePositiveSemidefinite) {
   EXPECT_FALSE(solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, g.gamma_star * 0.999).ok());
 }
 
-TEST(TrackingRiccati, ReferenceBlockMustBeHurwitz) {
+TEST(tracking_riccati, ReferenceBlockMustBeHurwitz) {
   TrackingProblem t = RovLikeProblem(7);
   TrackingRiccatiSolver solver(5, 4, 1, 2);
   t.Ad(1, 1) = 1e-6;
@@ -141,7 +141,7 @@ TEST(TrackingRiccati, ReferenceBlockMustBeHurwitz) {
   EXPECT_NE(solver.summary().message.find("Ad is not Hurwitz"), std::string::npos);
 }
 
-TEST(TrackingRiccati, NonTriangularReferenceBlockAndNoDisturbance) {
+TEST(tracking_riccati, NonTriangularReferenceBlockAndNoDisturbance) {
   TrackingProblem t = RovLikeProblem(8, INFINITY);
   t.Ad << -1e-4, 0.5, 0, 0, -0.5, -1e-4, 0, 0, 0, 0, -0.2, 0, 0, 0, 0.1, -0.3;
   t.B2a.resize(5, 0);
@@ -152,7 +152,7 @@ TEST(TrackingRiccati, NonTriangularReferenceBlockAndNoDisturbance) {
   EXPECT_LE(RelDiff(solver.P(), P), 1e-8);
 }
 
-TEST(TrackingRiccati, WithoutP22OnlyTheFirstBlockRowIsChecked) {
+TEST(tracking_riccati, WithoutP22OnlyTheFirstBlockRowIsChecked) {
   const TrackingProblem t = RovLikeProblem(9, 40.0);
   GameRiccatiOptions o;
   o.compute_p22 = false;
@@ -165,7 +165,7 @@ TEST(TrackingRiccati, WithoutP22OnlyTheFirstBlockRowIsChecked) {
   EXPECT_LE(RelDiff(solver.P11(), with.P11()), 1e-13);
 }
 
-TEST(TrackingRiccati, InvalidInputs) {
+TEST(tracking_riccati, InvalidInputs) {
   TrackingProblem t = RovLikeProblem(10);
   TrackingRiccatiSolver solver(5, 4, 1, 2);
   TrackingProblem bad = t;
@@ -188,7 +188,7 @@ TEST(TrackingRiccati, InvalidInputs) {
   EXPECT_TRUE(SolveTracking(solver, t).ok());
 }
 
-TEST(TrackingRiccati, BartelsStewartPathAgreesWithKronecker) {
+TEST(tracking_riccati, BartelsStewartPathAgreesWithKronecker) {
   TrackingProblem t = RovLikeProblem(11, 40.0);
   GameRiccatiOptions o;
   o.linear_equation.kronecker_max_unknowns = 0;  // every Lyapunov/Sylvester by Bartels-Stewart

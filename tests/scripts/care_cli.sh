@@ -73,7 +73,7 @@ run lqr 0 "" "$data/lqr_ok.json"
 check_json lqr ok "$data/lqr_ok.json"
 run game 0 "" "$data/game_ok.json"
 check_json game ok "$data/game_ok.json"
-grep -q '"method": "schur"' "$tmp/game.out" || fail "game: method is not schur"
+grep -qE '"method": *"schur"' "$tmp/game.out" || fail "game: method is not schur"
 run game_newton 0 "" "$data/game_ok.json" --method newton
 check_json game_newton ok "$data/game_ok.json"
 run lqr_newton 0 "" --method newton "$data/lqr_ok.json"  # A unstable: P0 = 0 may fall back
