@@ -129,6 +129,7 @@ const char* NewtonKleinman::ToString(Outcome o) {
     case Outcome::kSingular: return "singular Lyapunov equation (A - G P_k has lambda_i + lambda_j = 0)";
     case Outcome::kNonFinite: return "non-finite iterate";
     case Outcome::kMaxIterations: return "no convergence within max_newton_iterations";
+    case Outcome::kNoContraction: return "the Newton steps stopped contracting (no nearby solution)";
   }
   return "?";
 }
@@ -151,6 +152,10 @@ NewtonKleinman::Outcome NewtonKleinman::Run(const Eigen::Ref<const Eigen::Matrix
                                             int max_iterations, double step_tolerance,
                                             Eigen::Ref<Eigen::MatrixXd> P, int* iterations) {
   *iterations = 0;
+  // Near a solution Newton's steps shrink quadratically; once past the first few steps, a step
+  // that is not at most half the previous one means the iteration is not converging (typically:
+  // no admissible solution at this gamma) and the caller's fallback should take over at once.
+  double previous_step = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= max_iterations; ++k) {
     *iterations = k;
     GP_.noalias() = G * P;
@@ -162,6 +167,8 @@ NewtonKleinman::Outcome NewtonKleinman::Run(const Eigen::Ref<const Eigen::Matrix
     const double step = (X_ - P).norm();
     P = X_;
     if (step <= step_tolerance * X_.norm()) return Outcome::kConverged;
+    if (k >= 4 && step > 0.5 * previous_step) return Outcome::kNoContraction;
+    previous_step = step;
   }
   return Outcome::kMaxIterations;
 }

@@ -65,7 +65,7 @@ void ApplyVerdict(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptio
 /// Newton-Kleinman for A^T P + P A - P G P + Q = 0 with a preallocated workspace.
 class NewtonKleinman {
  public:
-  enum class Outcome { kConverged, kSingular, kNonFinite, kMaxIterations };
+  enum class Outcome { kConverged, kSingular, kNonFinite, kMaxIterations, kNoContraction };
   static const char* ToString(Outcome o);
 
   explicit NewtonKleinman(int n = 0, const LinearMatrixEquationOptions& o = {});

@@ -1,10 +1,15 @@
 # One GoogleTest executable per tests/*_test.cc, discovered by ctest.
 include(GoogleTest)
 find_library(SLICOT_LIBRARY slicot REQUIRED)
+# Shared helpers, compiled once.
+add_library(etsdre_test_utilities STATIC test_utilities.cc)
+target_link_libraries(etsdre_test_utilities PUBLIC etsdre::models Eigen3::Eigen)
+target_include_directories(etsdre_test_utilities PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(src ${test_srcs})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/test_utilities.cc)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE etsdre_test_utilities)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${ETSDRE_WARNINGS})
   target_compile_definitions(${name} PRIVATE
