@@ -19,7 +19,8 @@ SubcommandRegistration::SubcommandRegistration(int order, Registrar r) {
 
 std::vector<Registrar> RegisteredSubcommands() {
   auto r = Registry();
-  std::stable_sort(r.begin(), r.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(r.begin(), r.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Registrar> out;
   for (const auto& [o, f] : r) out.push_back(f);
   return out;
@@ -37,7 +38,8 @@ std::filesystem::path ResolveOutDir(const std::string& out, const std::string& s
   }
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError("--out: cannot create directory '" + dir.string() + "': " + ec.message());
+  if (ec)
+    throw InputError("--out: cannot create directory '" + dir.string() + "': " + ec.message());
   return dir;
 }
 

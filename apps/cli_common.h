@@ -2,14 +2,12 @@
 // the exit-status contract (0 ok, 2 bad input, 3 numerical verdict) and output folders.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <functional>
-#include <vector>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 namespace etsdre::cli {
 

@@ -6,17 +6,16 @@
 //           iterations, fell_back.
 // Exit 0 when ok, 2 on bad input (the message names the file and the key), 3 when there is no
 // admissible solution (the JSON is printed first, the reason goes to stderr).
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
-
-#include <Eigen/Core>
-#include <Eigen/Eigenvalues>
-#include <nlohmann/json.hpp>
 
 #include "cli_common.h"
 #include "etsdre/synthesis/game_riccati.h"
@@ -42,8 +41,8 @@ Eigen::MatrixXd ReadMatrix(const json& doc, const std::string& key, const std::s
                        " is a " + TypeName(j[i]));
     if (i == 0) cols = j[i].size();
     if (j[i].size() != cols)
-      throw InputError(where + "expected rows of equal length, row 0 has " +
-                       std::to_string(cols) + " entries and row " + std::to_string(i) + " has " +
+      throw InputError(where + "expected rows of equal length, row 0 has " + std::to_string(cols) +
+                       " entries and row " + std::to_string(i) + " has " +
                        std::to_string(j[i].size()));
   }
   Eigen::MatrixXd M(rows, cols);
@@ -126,8 +125,7 @@ int RunCare(const std::string& file, const std::string& method) {
   Eigen::MatrixXd P;
   GameRiccatiSummary s;
   if (method == "newton") {
-    const Eigen::MatrixXd P0 =
-        in.P0.size() ? in.P0 : Eigen::MatrixXd::Zero(p.A.rows(), p.A.cols());
+    const Eigen::MatrixXd P0 = in.P0.size() ? in.P0 : Eigen::MatrixXd::Zero(p.A.rows(), p.A.cols());
     s = SolveGameRiccatiNewton(p, P0, options, &P);
   } else {
     s = SolveGameRiccati(p, options, &P);
@@ -156,8 +154,7 @@ int RunCare(const std::string& file, const std::string& method) {
   out["seconds"] = s.seconds;
   std::cout << out.dump() << std::endl;
   if (!s.ok())
-    throw VerdictError(file + ": no admissible solution: " + ToString(s.status) + ": " +
-                       s.message);
+    throw VerdictError(file + ": no admissible solution: " + ToString(s.status) + ": " + s.message);
   return kExitOk;
 }
 
@@ -165,11 +162,13 @@ int RunCare(const std::string& file, const std::string& method) {
 
 Action RegisterCare(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
-      "care", "Solve one game Riccati equation A'P + PA - P(B1 R^-1 B1' - gamma^-2 B2 B2')P + Q = 0 "
-              "and print the result as JSON");
+      "care",
+      "Solve one game Riccati equation A'P + PA - P(B1 R^-1 B1' - gamma^-2 B2 B2')P + Q = 0 "
+      "and print the result as JSON");
   auto file = std::make_shared<std::string>();
   auto method = std::make_shared<std::string>("schur");
-  sub->add_option("FILE", *file, "JSON input with keys A, B1, B2 (optional), Q, R, gamma (optional)")
+  sub->add_option("FILE", *file,
+                  "JSON input with keys A, B1, B2 (optional), Q, R, gamma (optional)")
       ->required();
   sub->add_option("--method", *method,
                   "schur (robust, default) or newton (Newton-Kleinman from key P0, default 0, with "

@@ -10,8 +10,9 @@ namespace etsdre::cli {
 
 Action RegisterMontecarlo(CLI::App& app) {
   auto* sub = app.add_subcommand(
-      "montecarlo", "Robustness runs: the design keeps the nominal parameters, each plant draws "
-                    "every parameter uniformly in [(1-S) p, (1+S) p]");
+      "montecarlo",
+      "Robustness runs: the design keeps the nominal parameters, each plant draws "
+      "every parameter uniformly in [(1-S) p, (1+S) p]");
   struct Opts {
     std::string scenario, out;
     std::vector<std::string> sets, groups;
@@ -19,11 +20,16 @@ Action RegisterMontecarlo(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("scenario", o->scenario, "Scenario YAML file")->required();
-  sub->add_option("--runs", o->mc.runs, "Number of runs")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--runs", o->mc.runs, "Number of runs")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_option("--spread", o->mc.spread, "Relative half-width S of the uniform draws")
-      ->check(CLI::Range(0.0, 0.999))->capture_default_str();
-  sub->add_option("--seed", o->mc.seed, "Base seed (run i uses SplitMix64(seed + i))")->capture_default_str();
-  sub->add_option("--threads", o->mc.threads, "Worker threads (0: all cores)")->capture_default_str();
+      ->check(CLI::Range(0.0, 0.999))
+      ->capture_default_str();
+  sub->add_option("--seed", o->mc.seed, "Base seed (run i uses SplitMix64(seed + i))")
+      ->capture_default_str();
+  sub->add_option("--threads", o->mc.threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
   sub->add_option("--common-factor", o->groups,
                   "Parameters drawn with one common factor, comma separated (repeatable): "
                   "--common-factor W,B0")
@@ -32,14 +38,7 @@ Action RegisterMontecarlo(CLI::App& app) {
   sub->add_option("--out", o->out, "Output folder");
   return [o]() -> int {
     const Scenario s = LoadScenario(o->scenario, o->sets);
-    BuiltLoop b;
-    try {
-      b = BuildLoop(s);
-    } catch (const ScenarioError&) {
-      throw;
-    } catch (const std::runtime_error& e) {
-      throw VerdictError(o->scenario + ": " + e.what());
-    }
+    const BuiltLoop b = BuildLoopOrVerdict(s);
     for (const std::string& g : o->groups) {
       std::vector<std::string> names;
       std::stringstream ss(g);
@@ -55,11 +54,13 @@ Action RegisterMontecarlo(CLI::App& app) {
     const RunResult nominal = RunClosedLoop(b.spec);
     const auto runs = RunMonteCarlo(b, o->mc, TerminalProgress("montecarlo"));
     std::string plot_error;
-    const MonteCarloSummary sum = WriteMonteCarloOutputs(dir, s, b, nominal, runs, o->mc, &plot_error);
+    const MonteCarloSummary sum =
+        WriteMonteCarloOutputs(dir, s, b, nominal, runs, o->mc, &plot_error);
     if (!plot_error.empty()) std::cerr << "etsdre: warning: " << plot_error << "\n";
     std::cout << "montecarlo: " << sum.runs << " runs, " << sum.ok << " ok, " << sum.tracked
               << " tracked, " << sum.with_infeasible << " met an infeasible SDRE; mean MSE "
-              << sum.mean_mse << " (nominal " << nominal.mse << "); outputs in " << dir.string() << "\n";
+              << sum.mean_mse << " (nominal " << nominal.mse << "); outputs in " << dir.string()
+              << "\n";
     return kExitOk;
   };
 }

@@ -11,8 +11,9 @@ namespace etsdre::cli {
 
 Action RegisterRoa(CLI::App& app) {
   auto* sub = app.add_subcommand(
-      "roa", "Region of attraction: c* = min V s.t. Vdot >= 0 (Ipopt multi-start, NLopt check) "
-             "for the continuous-time loop, then sampled validation of the real loop");
+      "roa",
+      "Region of attraction: c* = min V s.t. Vdot >= 0 (Ipopt multi-start, NLopt check) "
+      "for the continuous-time loop, then sampled validation of the real loop");
   struct Opts {
     std::string scenario, out;
     std::vector<std::string> sets;
@@ -20,7 +21,8 @@ Action RegisterRoa(CLI::App& app) {
     bool no_validate = false;
   };
   auto o = std::make_shared<Opts>();
-  sub->add_option("scenario", o->scenario, "Scenario YAML file (an `roa:` section is optional)")->required();
+  sub->add_option("scenario", o->scenario, "Scenario YAML file (an `roa:` section is optional)")
+      ->required();
   sub->add_option("--set", o->sets, "Override a scenario key (roa.validation.final_samples=500)")
       ->type_name("KEY=VALUE");
   sub->add_option("--threads", o->threads, "Worker threads for the validation runs (0: all cores)");
@@ -59,7 +61,9 @@ Action RegisterRoa(CLI::App& app) {
     std::cout << ")\n";
     if (r.validated_ran) {
       const auto& v = r.validation;
-      std::cout << "roa: sampled: c* " << (v.c_star_checked ? (v.c_star_passed ? "confirmed" : "NOT confirmed") : "not checked")
+      std::cout << "roa: sampled: c* "
+                << (v.c_star_checked ? (v.c_star_passed ? "confirmed" : "NOT confirmed")
+                                     : "not checked")
                 << "; largest level without observed failure c = " << v.c_validated << " ("
                 << v.final.samples << " runs, " << v.final.failures << " failures, failure "
                 << "probability < " << v.failure_probability_bound << " at " << 100 * v.confidence

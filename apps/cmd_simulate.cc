@@ -7,8 +7,9 @@
 namespace etsdre::cli {
 
 Action RegisterSimulate(CLI::App& app) {
-  auto* sub = app.add_subcommand("simulate", "One closed-loop run of a scenario: summary.json, "
-                                             "trajectory.csv, samples.csv and plots");
+  auto* sub = app.add_subcommand("simulate",
+                                 "One closed-loop run of a scenario: summary.json, "
+                                 "trajectory.csv, samples.csv and plots");
   struct Opts {
     std::string scenario, out;
     std::vector<std::string> sets;
@@ -20,14 +21,7 @@ Action RegisterSimulate(CLI::App& app) {
   sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/simulate-<timestamp>/)");
   return [o]() -> int {
     const Scenario s = LoadScenario(o->scenario, o->sets);
-    BuiltLoop b;
-    try {
-      b = BuildLoop(s);
-    } catch (const ScenarioError&) {
-      throw;
-    } catch (const std::runtime_error& e) {
-      throw VerdictError(o->scenario + ": " + e.what());
-    }
+    const BuiltLoop b = BuildLoopOrVerdict(s);
     const RunResult r = RunClosedLoop(b.spec);
     const auto dir = ResolveOutDir(o->out, "simulate");
     std::string plot_error;

@@ -7,9 +7,9 @@
 #include <iostream>
 
 #include "cli_common.h"
-#include "tune_output.h"
 #include "etsdre/synthesis/tuning/tuner.h"
 #include "etsdre/verify/monte_carlo.h"
+#include "tune_output.h"
 
 namespace etsdre::cli {
 namespace {
@@ -17,8 +17,8 @@ namespace {
 std::function<void(const TuneProgress&)> TuneTerminalProgress() {
   if (!isatty(fileno(stderr))) return {};
   return [](const TuneProgress& p) {
-    std::fprintf(stderr, "\rtune: %-12s evaluations %ld/%ld  best %.6g  front %d   ", p.phase.c_str(),
-                 p.evaluations, p.planned, p.best_objective, p.front_size);
+    std::fprintf(stderr, "\rtune: %-12s evaluations %ld/%ld  best %.6g  front %d   ",
+                 p.phase.c_str(), p.evaluations, p.planned, p.best_objective, p.front_size);
     std::fflush(stderr);
   };
 }
@@ -40,8 +40,9 @@ std::vector<std::shared_ptr<const Model>> RobustPlants(const Scenario& s, const 
 
 Action RegisterTune(CLI::App& app) {
   auto* sub = app.add_subcommand(
-      "tune", "Search sigma, gamma, alpha, Q, R, SDC weights and T (the scenario's tune: section) "
-              "and write the Pareto front of transmission rate against cost");
+      "tune",
+      "Search sigma, gamma, alpha, Q, R, SDC weights and T (the scenario's tune: section) "
+      "and write the Pareto front of transmission rate against cost");
   struct Opts {
     std::string scenario, out;
     std::vector<std::string> sets;
@@ -52,11 +53,13 @@ Action RegisterTune(CLI::App& app) {
   sub->add_option("--set", o->sets, "Override a scenario key: --set tune.search.seed=3")
       ->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/tune-<timestamp>/)");
-  sub->add_option("--threads", o->threads, "Worker threads (0: all cores; default: tune.search.threads)");
+  sub->add_option("--threads", o->threads,
+                  "Worker threads (0: all cores; default: tune.search.threads)");
   return [o]() -> int {
     const Scenario s = LoadScenario(o->scenario, o->sets);
     if (!s.resolved["tune"])
-      throw InputError(o->scenario + ": key 'tune': is required: expected a mapping naming the "
+      throw InputError(o->scenario +
+                       ": key 'tune': is required: expected a mapping naming the "
                        "searched parameters (docs/tuning.md)");
     const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], o->scenario);
     TuneOptions opt;
@@ -76,13 +79,16 @@ Action RegisterTune(CLI::App& app) {
     std::string plot_error;
     if (!WriteTuneOutputs(dir, s, spec, r, &plot_error))
       std::cerr << "etsdre: warning: " << plot_error << "\n";
-    std::printf("tune: %s: %zu non-dominated designs from %ld simulations in %.1f s on %d threads (%s)\n",
-                s.resolved["name"].as<std::string>().c_str(), r.front.size(), r.evaluations, r.seconds,
-                r.threads, r.method.c_str());
-    std::printf("tune: %-12s %10s %12s %12s %8s\n", "design", "reduction%", spec.objective.c_str(), "mse", "tx");
+    std::printf(
+        "tune: %s: %zu non-dominated designs from %ld simulations in %.1f s on %d threads (%s)\n",
+        s.resolved["name"].as<std::string>().c_str(), r.front.size(), r.evaluations, r.seconds,
+        r.threads, r.method.c_str());
+    std::printf("tune: %-12s %10s %12s %12s %8s\n", "design", "reduction%", spec.objective.c_str(),
+                "mse", "tx");
     auto row = [](const TunePoint& p) {
-      std::printf("tune: %-12s %10.2f %12.6g %12.6g %8d%s\n", p.label.c_str(), 100 * (1 - p.eval.rate),
-                  p.eval.objective, p.eval.mse, p.eval.transmissions, p.eval.feasible() ? "" : "  (violates a constraint)");
+      std::printf("tune: %-12s %10.2f %12.6g %12.6g %8d%s\n", p.label.c_str(),
+                  100 * (1 - p.eval.rate), p.eval.objective, p.eval.mse, p.eval.transmissions,
+                  p.eval.feasible() ? "" : "  (violates a constraint)");
     };
     for (const TunePoint& p : r.references) row(p);
     for (const TunePoint& p : r.front) row(p);

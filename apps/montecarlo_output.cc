@@ -41,20 +41,24 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
     if (state_col >= 0) {
       std::ostringstream data;
       for (const MonteCarloRun& r : runs) {
-        for (const auto& row : r.result.rows) data << Csv(row[0]) << " " << Csv(row[state_col]) << "\n";
+        for (const auto& row : r.result.rows)
+          data << Csv(row[0]) << " " << Csv(row[state_col]) << "\n";
         data << "\n\n";
       }
       WriteFileAtomic(dir / "overlay.dat", data.str());
       std::ostringstream ref;
-      for (const auto& row : runs.front().result.rows) ref << Csv(row[0]) << " " << Csv(row[ref_col]) << "\n";
+      for (const auto& row : runs.front().result.rows)
+        ref << Csv(row[0]) << " " << Csv(row[ref_col]) << "\n";
       WriteFileAtomic(dir / "reference.dat", ref.str());
       const bool rov = b.design->name() == "rov";
       std::ostringstream gp;
-      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output 'montecarlo.png'\n"
-         << "set grid\nset xlabel 't [s]'\nset ylabel '" << (rov ? "depth z [m]" : cols[state_col]) << "'\n"
-         << (rov ? "set yrange [*:*] reverse\n" : "")
-         << "set title '" << runs.size() << " plants, parameters uniform in [" << 1 - o.spread
-         << " p, " << 1 + o.spread << " p] (seed " << o.seed << ")'\n"
+      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output "
+            "'montecarlo.png'\n"
+         << "set grid\nset xlabel 't [s]'\nset ylabel '" << (rov ? "depth z [m]" : cols[state_col])
+         << "'\n"
+         << (rov ? "set yrange [*:*] reverse\n" : "") << "set title '" << runs.size()
+         << " plants, parameters uniform in [" << 1 - o.spread << " p, " << 1 + o.spread
+         << " p] (seed " << o.seed << ")'\n"
          << "plot for [i=0:" << runs.size() - 1
          << "] 'overlay.dat' index i using 1:2 with lines lc rgb '#80404080' notitle, "
          << "'reference.dat' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";

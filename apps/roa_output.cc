@@ -1,10 +1,9 @@
 #include "roa_output.h"
 
-#include <cmath>
-#include <sstream>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <cmath>
+#include <sstream>
 
 #include "cli_common.h"
 #include "run_output.h"
@@ -25,10 +24,10 @@ nlohmann::json Mat(const Eigen::MatrixXd& M) {
 }
 
 nlohmann::json Level(const LevelTrial& t) {
-  return {{"phase", t.phase},       {"c", Number(t.c)},         {"samples", t.samples},
-          {"converged", t.converged}, {"failures", t.failures},
-          {"known_failures_inside", t.known_failures_inside}, {"passed", t.passed()},
-          {"seconds", Number(t.seconds)}};
+  return {{"phase", t.phase},       {"c", Number(t.c)},
+          {"samples", t.samples},   {"converged", t.converged},
+          {"failures", t.failures}, {"known_failures_inside", t.known_failures_inside},
+          {"passed", t.passed()},   {"seconds", Number(t.seconds)}};
 }
 
 const LevelTrial* CStarTrial(const RoaValidationResult& v) {
@@ -66,9 +65,11 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
   cand["kind"] = p.V->kind();
   cand["exact_derivatives"] = p.V->exact_derivatives();
   if (const Eigen::MatrixXd* P = p.V->quadratic_form()) cand["P"] = Mat(*P);
-  if (const auto* poly = dynamic_cast<const PolynomialLyapunov*>(p.V.get()); poly && !p.V->quadratic_form()) {
+  if (const auto* poly = dynamic_cast<const PolynomialLyapunov*>(p.V.get());
+      poly && !p.V->quadratic_form()) {
     nlohmann::json terms = nlohmann::json::array();
-    for (const auto& t : poly->terms()) terms.push_back({{"coefficient", Number(t.coefficient)}, {"exponents", t.exponents}});
+    for (const auto& t : poly->terms())
+      terms.push_back({{"coefficient", Number(t.coefficient)}, {"exponents", t.exponents}});
     cand["terms"] = terms;
     cand["degree"] = poly->degree();
   }
@@ -77,31 +78,47 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
     const LyapunovFitResult& f = *p.fit;
     cand["fit"] = {
         {"form", "V = m(x)^T L^T L m(x) + delta |x|^2 (positive definite by construction)"},
-        {"monomials", f.monomials}, {"L", Mat(f.L)}, {"delta", f.delta},
-        {"linear_solver", f.linear_solver}, {"ceres", f.ceres_report}, {"success", f.success},
-        {"residuals", f.residuals}, {"parameters", f.parameters},
-        {"initial_cost", Number(f.initial_cost)}, {"final_cost", Number(f.final_cost)},
+        {"monomials", f.monomials},
+        {"L", Mat(f.L)},
+        {"delta", f.delta},
+        {"linear_solver", f.linear_solver},
+        {"ceres", f.ceres_report},
+        {"success", f.success},
+        {"residuals", f.residuals},
+        {"parameters", f.parameters},
+        {"initial_cost", Number(f.initial_cost)},
+        {"final_cost", Number(f.final_cost)},
         {"seconds", Number(f.seconds)},
         {"training_region_c_star_of_lyapunov_equation_V", Number(p.fit_seed_c_star)},
-        {"train_check", {{"states", p.fit_train.states}, {"decrease_violated", p.fit_train.decrease_violated},
-                         {"worst_ratio", Number(p.fit_train.worst_ratio)}, {"min_v_over_r2", Number(p.fit_train.min_v_over_r2)}}},
-        {"held_out_check", {{"states", p.fit_held_out.states}, {"decrease_violated", p.fit_held_out.decrease_violated},
-                            {"worst_ratio", Number(p.fit_held_out.worst_ratio)}, {"min_v_over_r2", Number(p.fit_held_out.min_v_over_r2)}}}};
+        {"train_check",
+         {{"states", p.fit_train.states},
+          {"decrease_violated", p.fit_train.decrease_violated},
+          {"worst_ratio", Number(p.fit_train.worst_ratio)},
+          {"min_v_over_r2", Number(p.fit_train.min_v_over_r2)}}},
+        {"held_out_check",
+         {{"states", p.fit_held_out.states},
+          {"decrease_violated", p.fit_held_out.decrease_violated},
+          {"worst_ratio", Number(p.fit_held_out.worst_ratio)},
+          {"min_v_over_r2", Number(p.fit_held_out.min_v_over_r2)}}}};
   }
   j["candidate"] = cand;
   j["c_star"] = Number(L.c_star);
   j["minimizer"] = L.minimizer.size() ? Vec(L.minimizer) : nlohmann::json(nullptr);
-  j["level_set"] = {{"starts", L.starts},
-                    {"starts_converged", L.starts_converged},
-                    {"starts_agreed", L.starts_agreed},
-                    {"start_values", L.start_values},
-                    {"exact_derivatives", L.exact_derivatives},
-                    {"relative_disagreement", Number(L.relative_disagreement)},
-                    {"seconds", Number(L.seconds)},
-                    {"nlopt", {{"ran", L.nlopt.ran}, {"c_star", Number(L.nlopt.c_star)},
-                               {"minimizer", L.nlopt.minimizer.size() ? Vec(L.nlopt.minimizer) : nlohmann::json(nullptr)},
-                               {"algorithm", L.nlopt.algorithm}, {"evaluations", L.nlopt.evaluations},
-                               {"seconds", Number(L.nlopt.seconds)}}}};
+  j["level_set"] = {
+      {"starts", L.starts},
+      {"starts_converged", L.starts_converged},
+      {"starts_agreed", L.starts_agreed},
+      {"start_values", L.start_values},
+      {"exact_derivatives", L.exact_derivatives},
+      {"relative_disagreement", Number(L.relative_disagreement)},
+      {"seconds", Number(L.seconds)},
+      {"nlopt",
+       {{"ran", L.nlopt.ran},
+        {"c_star", Number(L.nlopt.c_star)},
+        {"minimizer", L.nlopt.minimizer.size() ? Vec(L.nlopt.minimizer) : nlohmann::json(nullptr)},
+        {"algorithm", L.nlopt.algorithm},
+        {"evaluations", L.nlopt.evaluations},
+        {"seconds", Number(L.nlopt.seconds)}}}};
   j["proven"] =
       level_ok ? "Proven (up to the optimizers' tolerances; Ipopt is local, cross-checked by "
                  "NLopt's global radial search): for the " +
@@ -119,7 +136,8 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
   j["samples_converged"] = at_c ? at_c->converged : 0;
   j["validated"] = at_c ? at_c->passed() : false;
   if (r.validated_ran) {
-    const double bound_c = at_c && at_c->passed() ? ZeroFailureBound(at_c->samples, v.confidence) : 1.0;
+    const double bound_c =
+        at_c && at_c->passed() ? ZeroFailureBound(at_c->samples, v.confidence) : 1.0;
     std::ostringstream cs;
     if (at_c) {
       cs << "At the analytic c* = " << L.c_star << ": " << at_c->converged << " of "
@@ -147,10 +165,12 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
     for (const auto& t : v.levels) levels.push_back(Level(t));
     j["sampled"]["levels"] = levels;
   } else {
-    j["confidence"] = {{"statement", p.spec.validate ? "no validation: no level to validate"
-                                                     : "validation disabled (roa.validation.enabled: false)"}};
+    j["confidence"] = {{"statement", p.spec.validate
+                                         ? "no validation: no level to validate"
+                                         : "validation disabled (roa.validation.enabled: false)"}};
   }
-  j["true_boundary"] = {{"computed", r.boundary.computed}, {"method", r.boundary.method},
+  j["true_boundary"] = {{"computed", r.boundary.computed},
+                        {"method", r.boundary.method},
                         {"points", r.boundary.points.size()}};
   if (r.boundary.computed && p.V) {
     double vmin = std::numeric_limits<double>::infinity();
@@ -178,7 +198,8 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
     for (int i = 0; i < n; ++i) sc << Csv(x[i]) << ",";
     sc << Csv(V.Value(x)) << "," << ok << "," << set << "\n";
   };
-  for (size_t i = 0; i < v.final_states.size(); ++i) row(v.final_states[i], v.final_converged[i], "confirmation");
+  for (size_t i = 0; i < v.final_states.size(); ++i)
+    row(v.final_states[i], v.final_converged[i], "confirmation");
   for (const auto& x : v.failures) row(x, 0, "failure");
   WriteFileAtomic(dir / "samples.csv", sc.str());
   if (r.boundary.computed) {
@@ -219,11 +240,14 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
       Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
       d[a] = std::cos(phi);
       d[b] = std::sin(phi);
-      auto radius = [&](double c) { return c > 0 && std::isfinite(c) ? LevelRadius(V, d, c, rmax) : NAN; };
+      auto radius = [&](double c) {
+        return c > 0 && std::isfinite(c) ? LevelRadius(V, d, c, rmax) : NAN;
+      };
       const double r1 = have_c ? radius(r.level.c_star) : NAN;
       const double r2 = r.validated_ran ? radius(v.c_validated) : NAN;
       const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
-      const double r3 = P && r.validated_ran && v.c_validated > 0 ? std::sqrt(v.c_validated / u.dot(M * u)) : NAN;
+      const double r3 =
+          P && r.validated_ran && v.c_validated > 0 ? std::sqrt(v.c_validated / u.dot(M * u)) : NAN;
       cc << k << "," << Csv(r1 * d[a]) << "," << Csv(r1 * d[b]) << "," << Csv(r2 * d[a]) << ","
          << Csv(r2 * d[b]) << "," << Csv(r3 * u[0]) << "," << Csv(r3 * u[1]) << "\n";
     }
@@ -234,26 +258,36 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
     gp << "set terminal pngcairo size 800,700 enhanced font 'Sans,10'\n"
        << "set output 'roa_slice_" << tag << ".png'\nset datafile separator ','\n"
        << "set datafile missing 'nan'\nset key outside bottom center horizontal\n"
-       << "set title \"" << p.V->kind() << " V, slice (" << p.names[a] << ", " << p.names[b]
-       << ")" << (n > 2 ? ", other coordinates 0; samples projected" : "") << "\" noenhanced\n"
-       << "set xlabel '" << p.names[a] << "' noenhanced\nset ylabel '" << p.names[b] << "' noenhanced\n"
+       << "set title \"" << p.V->kind() << " V, slice (" << p.names[a] << ", " << p.names[b] << ")"
+       << (n > 2 ? ", other coordinates 0; samples projected" : "") << "\" noenhanced\n"
+       << "set xlabel '" << p.names[a] << "' noenhanced\nset ylabel '" << p.names[b]
+       << "' noenhanced\n"
        << "set size ratio -1\nplot ";
     std::vector<std::string> parts;
     if (!v.final_states.empty() || !v.failures.empty()) {
-      parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" + std::to_string(cconv) +
-                      " > 0 ? $" + std::to_string(cb) + " : 1/0) with points pt 7 ps 0.3 lc rgb '#2ca02c' title 'converged'");
-      parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" + std::to_string(cconv) +
-                      " > 0 ? 1/0 : $" + std::to_string(cb) + ") with points pt 7 ps 0.5 lc rgb '#d62728' title 'failed'");
+      parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" +
+                      std::to_string(cconv) + " > 0 ? $" + std::to_string(cb) +
+                      " : 1/0) with points pt 7 ps 0.3 lc rgb '#2ca02c' title 'converged'");
+      parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" +
+                      std::to_string(cconv) + " > 0 ? 1/0 : $" + std::to_string(cb) +
+                      ") with points pt 7 ps 0.5 lc rgb '#d62728' title 'failed'");
     }
     if (have_c)
-      parts.push_back("'slice_" + tag + ".csv' skip 1 using 2:3 with lines lw 2 lc rgb 'black' title 'V = c* (proven, continuous time)'");
+      parts.push_back("'slice_" + tag +
+                      ".csv' skip 1 using 2:3 with lines lw 2 lc rgb 'black' title 'V = c* "
+                      "(proven, continuous time)'");
     if (r.validated_ran && v.c_validated > 0) {
-      parts.push_back("'slice_" + tag + ".csv' skip 1 using 4:5 with lines lw 2 dt 2 lc rgb '#1f77b4' title 'V = c validated (sampled)'");
+      parts.push_back("'slice_" + tag +
+                      ".csv' skip 1 using 4:5 with lines lw 2 dt 2 lc rgb '#1f77b4' title 'V = c "
+                      "validated (sampled)'");
       if (P && n > 2)
-        parts.push_back("'slice_" + tag + ".csv' skip 1 using 6:7 with lines lw 1 dt 3 lc rgb '#1f77b4' title 'projection of {V <= c validated}'");
+        parts.push_back("'slice_" + tag +
+                        ".csv' skip 1 using 6:7 with lines lw 1 dt 3 lc rgb '#1f77b4' title "
+                        "'projection of {V <= c validated}'");
     }
     if (r.boundary.computed && n == 2)
-      parts.push_back("'true_boundary.csv' skip 1 using " + std::to_string(ca) + ":" + std::to_string(cb) +
+      parts.push_back("'true_boundary.csv' skip 1 using " + std::to_string(ca) + ":" +
+                      std::to_string(cb) +
                       " with lines lw 2 lc rgb '#ff7f0e' title 'true region boundary'");
     for (size_t i = 0; i < parts.size(); ++i) gp << (i ? ", \\\n     " : "") << parts[i];
     gp << "\n";

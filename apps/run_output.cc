@@ -9,6 +9,16 @@
 
 namespace etsdre::cli {
 
+BuiltLoop BuildLoopOrVerdict(const Scenario& s) {
+  try {
+    return BuildLoop(s);
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw VerdictError(s.source + ": " + e.what());
+  }
+}
+
 nlohmann::json YamlToJson(const YAML::Node& node) {
   using nlohmann::json;
   switch (node.Type()) {
@@ -72,7 +82,8 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   j["infeasible_samples"] = r.infeasible.size();
   nlohmann::json inf = nlohmann::json::array();
   for (const InfeasibleSample& x : r.infeasible)
-    inf.push_back({{"t", x.t}, {"status", x.status}, {"action", x.action}, {"gamma", Number(x.gamma)}});
+    inf.push_back(
+        {{"t", x.t}, {"status", x.status}, {"action", x.action}, {"gamma", Number(x.gamma)}});
   j["infeasible"] = inf;
   j["tracked_at_end"] = r.tracked_at_end;
   j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);
@@ -110,7 +121,8 @@ bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
                 const std::string& script, std::string* error) {
   const std::filesystem::path gp = dir / (name + ".gp");
   WriteFileAtomic(gp, script);
-  const std::string cmd = "cd '" + dir.string() + "' && gnuplot '" + name + ".gp' 2>'" + name + ".gnuplot.log'";
+  const std::string cmd =
+      "cd '" + dir.string() + "' && gnuplot '" + name + ".gp' 2>'" + name + ".gnuplot.log'";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     if (error) *error = "gnuplot failed on " + gp.string() + " (see " + name + ".gnuplot.log)";
@@ -146,7 +158,8 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     // Tracked states and their references.
     std::ostringstream track;
     track << head << "set output 'tracking.png'\n";
-    track << "set title '" << s.resolved["name"].as<std::string>() << ": tracked states and reference'\n";
+    track << "set title '" << s.resolved["name"].as<std::string>()
+          << ": tracked states and reference'\n";
     if (rov) track << "set ylabel 'depth z [m]'\nset yrange [*:*] reverse\n";
     std::string plots;
     for (size_t i = 0; i < r.columns.size(); ++i) {
@@ -155,9 +168,11 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
         const std::string st = c.substr(4);
         const int sc = Column(r, st) > 0 ? Column(r, st) : Column(r, "actuator_" + st);
         if (sc > 0)
-          plots += std::string(plots.empty() ? "plot " : ", ") + "'trajectory.csv' using 1:" +
-                   std::to_string(sc) + " skip 1 with lines lw 2 title '" + st + "', '' using 1:" +
-                   std::to_string(i + 1) + " skip 1 with lines dt 2 lw 2 title '" + st + " reference'";
+          plots += std::string(plots.empty() ? "plot " : ", ") +
+                   "'trajectory.csv' using 1:" + std::to_string(sc) +
+                   " skip 1 with lines lw 2 title '" + st +
+                   "', '' using 1:" + std::to_string(i + 1) +
+                   " skip 1 with lines dt 2 lw 2 title '" + st + " reference'";
       }
     }
     if (!plots.empty()) {
@@ -180,10 +195,13 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     }
     // eta at the samples with the transmission instants.
     std::ostringstream eta;
-    eta << head << "set output 'eta.png'\nset title 'trigger condition eta (11) at the samples; transmissions marked'\n"
+    eta << head
+        << "set output 'eta.png'\nset title 'trigger condition eta (11) at the samples; "
+           "transmissions marked'\n"
         << "set ylabel 'eta'\nset style fill solid\n"
         << "plot 'samples.csv' using 1:2 skip 1 with linespoints pt 7 ps 0.4 title 'eta', "
-        << "'' using 1:($3 > 0 ? $2 : 1/0) skip 1 with points pt 6 ps 1.2 lc rgb 'red' title 'transmitted'\n";
+        << "'' using 1:($3 > 0 ? $2 : 1/0) skip 1 with points pt 6 ps 1.2 lc rgb 'red' title "
+           "'transmitted'\n";
     ok = RunGnuplot(dir, "eta", eta.str(), plot_error) && ok;
   }
   nlohmann::json j = SummaryJson(s, b, r);

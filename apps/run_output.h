@@ -2,16 +2,21 @@
 // summary.json, trajectory.csv, samples.csv and the PNG plots, all via atomic writes.
 #pragma once
 
-#include <filesystem>
-#include <string>
-
-#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/synthesis/simulation.h"
 
 namespace etsdre::cli {
+
+/// BuildLoop with the command line's error contract: bad input stays a ScenarioError (exit 2);
+/// `gamma: auto` without an admissible gamma at X(0) becomes a VerdictError (exit 3) naming
+/// the scenario file.
+BuiltLoop BuildLoopOrVerdict(const Scenario& s);
 
 /// YAML tree to JSON (numbers stay numbers, "inf" stays a string).
 nlohmann::json YamlToJson(const YAML::Node& node);

@@ -3,8 +3,8 @@
 #include <sstream>
 
 #include "cli_common.h"
-#include "run_output.h"
 #include "etsdre/synthesis/tuning/pareto.h"
+#include "run_output.h"
 
 namespace etsdre::cli {
 namespace {
@@ -12,12 +12,10 @@ namespace {
 const char* kParameterColumns[] = {"sigma", "gamma_ratio", "alpha", "Q", "R", "sampling_time"};
 
 std::vector<std::pair<std::string, double>> Parameters(const TunePoint& p) {
-  std::vector<std::pair<std::string, double>> v{{"sigma", p.design.sigma},
-                                                {"gamma_ratio", p.design.gamma_ratio},
-                                                {"alpha", p.design.alpha},
-                                                {"Q", p.design.q},
-                                                {"R", p.design.r},
-                                                {"sampling_time", p.design.sampling_time}};
+  std::vector<std::pair<std::string, double>> v{
+      {"sigma", p.design.sigma}, {"gamma_ratio", p.design.gamma_ratio},
+      {"alpha", p.design.alpha}, {"Q", p.design.q},
+      {"R", p.design.r},         {"sampling_time", p.design.sampling_time}};
   for (size_t k = 0; k < p.design.weights.size(); ++k)
     v.push_back({"w" + std::to_string(k), p.design.weights[k]});
   return v;
@@ -71,7 +69,8 @@ std::string TuneCsv(const TuneResult& r, bool references) {
   for (const char* c : kParameterColumns) os << "," << c;
   const size_t nw = r.references.empty() ? 0 : r.references[0].design.weights.size();
   for (size_t k = 0; k < nw; ++k) os << ",w" << k;
-  os << ",gamma,objective,cost,cost_design,mse,transmissions,samples,rate,reduction_percent,scenario\n";
+  os << ",gamma,objective,cost,cost_design,mse,transmissions,samples,rate,reduction_percent,"
+        "scenario\n";
   for (const TunePoint& p : references ? r.references : r.front) {
     os << p.label;
     for (const auto& [k, v] : Parameters(p)) os << "," << Csv(v);
@@ -94,7 +93,8 @@ nlohmann::json TuneJson(const Scenario& s, const TuneSpec& spec, const TuneResul
   j["seconds"] = Number(r.seconds);
   j["searched"] = r.parameter_names;
   j["robust_plants"] = spec.robust_plants;
-  j["cost_weights"] = "J with the scenario's Q, R (cost_design: with the design's own, as simulate reports)";
+  j["cost_weights"] =
+      "J with the scenario's Q, R (cost_design: with the design's own, as simulate reports)";
   j["front"] = nlohmann::json::array();
   for (const TunePoint& p : r.front) j["front"].push_back(PointJson(p, false));
   j["references"] = nlohmann::json::array();
@@ -110,9 +110,10 @@ nlohmann::json TuneJson(const Scenario& s, const TuneSpec& spec, const TuneResul
     for (const TunePoint& p : r.front)
       if (p.eval.objective <= 1.1 * base && (!best || p.eval.rate < best->eval.rate)) best = &p;
     if (best)
-      j["best_within_10_percent_of_periodic"] = {{"label", best->label},
-                                                  {"reduction_percent", Number(Reduction(*best))},
-                                                  {"objective_ratio", Number(best->eval.objective / base)}};
+      j["best_within_10_percent_of_periodic"] = {
+          {"label", best->label},
+          {"reduction_percent", Number(Reduction(*best))},
+          {"objective_ratio", Number(best->eval.objective / base)}};
   }
   return j;
 }
@@ -128,21 +129,23 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
   WriteFileAtomic(dir / "pareto.json", TuneJson(s, spec, r).dump(2) + "\n");
   // Plot: reduction (x) against the objective (y).
   const size_t nw = r.references.empty() ? 0 : r.references[0].design.weights.size();
-  const int c_obj = 1 + 6 + static_cast<int>(nw) + 2;  // label, 6 parameters, weights, gamma, objective
+  const int c_obj =
+      1 + 6 + static_cast<int>(nw) + 2;  // label, 6 parameters, weights, gamma, objective
   const int c_red = c_obj + 7;
   std::ostringstream gp;
   const std::string ylabel = spec.objective == "mse" ? "MSE [m^2]" : "cost J (scenario Q, R)";
   gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,10'\nset output 'pareto.png'\n"
      << "set datafile separator ','\nset key left center\nset grid\n"
-     << "set title 'Pareto front: " << s.resolved["name"].as<std::string>() << " (" << r.front.size()
-     << " designs, " << r.evaluations << " simulations)' noenhanced\n"
+     << "set title 'Pareto front: " << s.resolved["name"].as<std::string>() << " ("
+     << r.front.size() << " designs, " << r.evaluations << " simulations)' noenhanced\n"
      << "set xlabel 'transmission reduction vs periodic [%]'\nset ylabel '" << ylabel << "'\n"
      << "plot 'pareto.csv' every ::1 using " << c_red << ":" << c_obj
      << " with linespoints pt 7 lc rgb '#1f77b4' title 'tuned front', "
      << "'references.csv' every ::1::1 using " << c_red << ":" << c_obj
      << " with points pt 5 ps 1.8 lc rgb '#000000' title 'periodic SDRE baseline', "
      << "'references.csv' every ::2 using " << c_red << ":" << c_obj
-     << " with points pt 9 ps 1.8 lc rgb '#d62728' title 'paper Table III sigmas (simulated here)', "
+     << " with points pt 9 ps 1.8 lc rgb '#d62728' title 'paper Table III sigmas (simulated "
+        "here)', "
      << "'references.csv' every ::2 using " << c_red << ":" << c_obj
      << ":1 with labels offset 0,1.2 notitle\n";
   return RunGnuplot(dir, "pareto", gp.str(), plot_error);

@@ -1,7 +1,8 @@
 // One closed-loop run of the paper's ROV scenario (225 samples, T = 0.2 s, t_f = 45 s):
 // event-triggered (sigma = 0.35) and periodic, with and without trajectory rows.
 // Target (issue 3): at most 5 ms per run on the 2-core CI machine.
-//   build/benchmarks/closed_loop_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/benchmarks/closed_loop_benchmark --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "etsdre/synthesis/scenario.h"
@@ -11,7 +12,8 @@ namespace etsdre {
 namespace {
 
 BuiltLoop Paper(const std::vector<std::string>& sets) {
-  const Scenario s = LoadScenario(std::string(ETSDRE_SOURCE_DIR) + "/scenarios/rov-paper.yaml", sets);
+  const Scenario s =
+      LoadScenario(std::string(ETSDRE_SOURCE_DIR) + "/scenarios/rov-paper.yaml", sets);
   return BuildLoop(s);
 }
 

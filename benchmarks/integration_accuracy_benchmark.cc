@@ -14,9 +14,9 @@ namespace etsdre {
 namespace {
 
 RunResult Run(const std::string& trigger, const std::string& rtol, const std::string& atol) {
-  const Scenario s = LoadScenario(std::string(ETSDRE_SOURCE_DIR) + "/scenarios/rov-paper.yaml",
-                                  {"controller.trigger=" + trigger, "simulation.rtol=" + rtol,
-                                   "simulation.atol=" + atol});
+  const Scenario s = LoadScenario(
+      std::string(ETSDRE_SOURCE_DIR) + "/scenarios/rov-paper.yaml",
+      {"controller.trigger=" + trigger, "simulation.rtol=" + rtol, "simulation.atol=" + atol});
   BuiltLoop b = BuildLoop(s);
   return RunClosedLoop(b.spec);
 }
@@ -29,15 +29,16 @@ void Accuracy(benchmark::State& state, const std::string& trigger, const std::st
   double worst = 0;
   for (size_t k = 0; k < r.rows.size() && k < ref.rows.size(); ++k)
     for (size_t c = 1; c <= 5; ++c)
-      worst = std::max(worst, std::abs(r.rows[k][c] - ref.rows[k][c]) / (1 + std::abs(ref.rows[k][c])));
+      worst =
+          std::max(worst, std::abs(r.rows[k][c] - ref.rows[k][c]) / (1 + std::abs(ref.rows[k][c])));
   state.counters["max_rel_err"] = worst;
   state.counters["J_rel_err"] = std::abs(r.cost - ref.cost) / ref.cost;
   state.counters["rhs_evals"] = static_cast<double>(r.rhs_evaluations);
   state.counters["same_tx"] = r.transmissions == ref.transmissions ? 1 : 0;
 }
 
-#define ACCURACY(name, trig, rt, at)                                              \
-  void name(benchmark::State& s) { Accuracy(s, trig, rt, at); }                    \
+#define ACCURACY(name, trig, rt, at)                            \
+  void name(benchmark::State& s) { Accuracy(s, trig, rt, at); } \
   BENCHMARK(name)->Unit(benchmark::kMillisecond)->Iterations(3)
 ACCURACY(BM_Periodic_rtol1e8, "periodic", "1e-8", "1e-10");
 ACCURACY(BM_Periodic_rtol1e9, "periodic", "1e-9", "1e-11");

@@ -9,10 +9,10 @@
 //   SlicotFull      SLICOT SB02MD on the full 9 x 9 (G given, preallocated workspace)
 // plus the Lyapunov solver crossover (Kronecker form vs Bartels-Stewart) behind
 // LinearMatrixEquationOptions::kronecker_max_unknowns. Results: docs/riccati.md.
+#include <benchmark/benchmark.h>
+
 #include <random>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "etsdre/synthesis/game_riccati.h"
 #include "etsdre/synthesis/lyapunov.h"

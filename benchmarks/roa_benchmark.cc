@@ -45,7 +45,8 @@ void BM_LevelSetCubic(benchmark::State& state) {
 BENCHMARK(BM_LevelSetCubic)->Unit(benchmark::kMillisecond);
 
 void BM_LevelSetRovLoop(benchmark::State& state) {
-  const Scenario s = LoadScenario(Source("scenarios/rov-roa.yaml"), {"roa.validation.enabled=false"});
+  const Scenario s =
+      LoadScenario(Source("scenarios/rov-roa.yaml"), {"roa.validation.enabled=false"});
   RoaProblem p = BuildRoaProblem(s);
   double c = 0;
   for (auto _ : state) c = FindLevelSet(*p.field, *p.V, p.spec.level_set).c_star;
@@ -55,7 +56,8 @@ BENCHMARK(BM_LevelSetRovLoop)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // 10^4 runs of the sampled-data event-triggered ROV loop from states uniform in {V <= c}.
 void BM_RovValidation(benchmark::State& state) {
-  const Scenario s = LoadScenario(Source("scenarios/rov-roa.yaml"), {"roa.validation.enabled=false"});
+  const Scenario s =
+      LoadScenario(Source("scenarios/rov-roa.yaml"), {"roa.validation.enabled=false"});
   RoaProblem p = BuildRoaProblem(s);
   const double c = static_cast<double>(state.range(1));
   RoaValidationOptions o = p.spec.validation;
@@ -67,7 +69,12 @@ void BM_RovValidation(benchmark::State& state) {
   state.counters["c"] = c;
   state.counters["ms_per_run"] = 1e3 * t.seconds / t.samples;
 }
-BENCHMARK(BM_RovValidation)->Args({10000, 5})->Args({10000, 15})->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_RovValidation)
+    ->Args({10000, 5})
+    ->Args({10000, 15})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace etsdre

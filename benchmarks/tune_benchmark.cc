@@ -3,9 +3,9 @@
 // periodic subproblem (J over Q and gamma / gamma*) with NLopt BOBYQA against Ipopt.
 //   build-tune/benchmarks/tune_benchmark --benchmark_filter=Front
 // Counters: front size, best reduction at <= 1.1 x the periodic baseline's J, simulations.
-#include <filesystem>
-
 #include <benchmark/benchmark.h>
+
+#include <filesystem>
 
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/synthesis/tuning/ipopt_search.h"
@@ -17,7 +17,9 @@ namespace etsdre {
 namespace {
 
 std::string RovTune() {
-  return (std::filesystem::path(__FILE__).parent_path().parent_path() / "scenarios" / "rov-tune.yaml").string();
+  return (std::filesystem::path(__FILE__).parent_path().parent_path() / "scenarios" /
+          "rov-tune.yaml")
+      .string();
 }
 
 void ReportFront(benchmark::State& state, const TuneResult& r) {
@@ -53,8 +55,14 @@ void BM_RovFront(benchmark::State& state, const char* method) {
   for (auto _ : state) r = Tune(s, spec);
   ReportFront(state, r);
 }
-BENCHMARK_CAPTURE(BM_RovFront, nlopt, "nlopt")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK_CAPTURE(BM_RovFront, ipopt, "ipopt")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RovFront, nlopt, "nlopt")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_RovFront, ipopt, "ipopt")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 // The periodic controller's cost over (Q, gamma / gamma*): smooth, so Ipopt with difference
 // gradients applies directly. Same start, same evaluation budget for both.
@@ -103,8 +111,14 @@ void BM_PeriodicSubproblem(benchmark::State& state, const char* method) {
   state.counters["best_J"] = best;
   state.counters["simulations"] = static_cast<double>(evals);
 }
-BENCHMARK_CAPTURE(BM_PeriodicSubproblem, nlopt_bobyqa, "nlopt")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
-BENCHMARK_CAPTURE(BM_PeriodicSubproblem, ipopt, "ipopt")->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK_CAPTURE(BM_PeriodicSubproblem, nlopt_bobyqa, "nlopt")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_PeriodicSubproblem, ipopt, "ipopt")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace etsdre

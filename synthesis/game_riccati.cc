@@ -1,14 +1,13 @@
 #include "game_riccati.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <complex>
 #include <cstddef>
 #include <vector>
-
-#include <Eigen/Cholesky>
-#include <Eigen/LU>
 
 #include "riccati_internal.h"
 
@@ -25,23 +24,34 @@ using internal::Format;
 
 const char* ToString(RiccatiStatus s) {
   switch (s) {
-    case RiccatiStatus::kOk: return "ok";
-    case RiccatiStatus::kInvalidInput: return "invalid_input";
-    case RiccatiStatus::kNotStabilizable: return "not_stabilizable";
-    case RiccatiStatus::kImaginaryAxis: return "imaginary_axis";
-    case RiccatiStatus::kIndefinite: return "indefinite";
-    case RiccatiStatus::kIllConditioned: return "ill_conditioned";
-    case RiccatiStatus::kNoConvergence: return "no_convergence";
-    case RiccatiStatus::kResidualTooLarge: return "residual_too_large";
+    case RiccatiStatus::kOk:
+      return "ok";
+    case RiccatiStatus::kInvalidInput:
+      return "invalid_input";
+    case RiccatiStatus::kNotStabilizable:
+      return "not_stabilizable";
+    case RiccatiStatus::kImaginaryAxis:
+      return "imaginary_axis";
+    case RiccatiStatus::kIndefinite:
+      return "indefinite";
+    case RiccatiStatus::kIllConditioned:
+      return "ill_conditioned";
+    case RiccatiStatus::kNoConvergence:
+      return "no_convergence";
+    case RiccatiStatus::kResidualTooLarge:
+      return "residual_too_large";
   }
   return "?";
 }
 
 const char* ToString(RiccatiMethod m) {
   switch (m) {
-    case RiccatiMethod::kSchur: return "schur";
-    case RiccatiMethod::kNewton: return "newton";
-    case RiccatiMethod::kStructured: return "structured";
+    case RiccatiMethod::kSchur:
+      return "schur";
+    case RiccatiMethod::kNewton:
+      return "newton";
+    case RiccatiMethod::kStructured:
+      return "structured";
   }
   return "?";
 }

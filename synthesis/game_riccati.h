@@ -20,10 +20,9 @@
 // For the reference-exosystem (tracking) form use TrackingRiccatiSolver (tracking_riccati.h).
 #pragma once
 
+#include <Eigen/Core>
 #include <limits>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "lyapunov.h"
 

@@ -100,8 +100,9 @@ GammaStarResult FindGammaStar(const GameRiccatiProblem& p, const GammaStarOption
     r.solves = 1;
     r.found = admissible(INFINITY);
     r.gamma_star = r.found ? 0.0 : NAN;
-    r.message = r.found ? "no B2 term: every gamma > 0 is admissible"
-                        : std::string("the LQR equation has no admissible solution: ") + last.message;
+    r.message = r.found
+                    ? "no B2 term: every gamma > 0 is admissible"
+                    : std::string("the LQR equation has no admissible solution: ") + last.message;
     return r;
   }
   GammaStarResult r = FindSmallestAdmissibleGamma(admissible, go, hint);
@@ -110,20 +111,16 @@ GammaStarResult FindGammaStar(const GameRiccatiProblem& p, const GammaStarOption
   return r;
 }
 
-GammaStarResult FindGammaStar(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Aad,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Ad,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B1a,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B2a,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                              const Eigen::Ref<const Eigen::MatrixXd>& R,
-                              const GammaStarOptions& go, const GameRiccatiOptions& o,
-                              double hint) {
+GammaStarResult FindGammaStar(
+    const Eigen::Ref<const Eigen::MatrixXd>& Aa, const Eigen::Ref<const Eigen::MatrixXd>& Aad,
+    const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const Eigen::MatrixXd>& B1a,
+    const Eigen::Ref<const Eigen::MatrixXd>& B2a, const Eigen::Ref<const Eigen::MatrixXd>& Qa,
+    const Eigen::Ref<const Eigen::MatrixXd>& R, const GammaStarOptions& go,
+    const GameRiccatiOptions& o, double hint) {
   GameRiccatiOptions options = o;
   options.compute_p22 = true;
   TrackingRiccatiSolver solver(static_cast<int>(Aa.rows()), static_cast<int>(Ad.rows()),
-                               static_cast<int>(B1a.cols()), static_cast<int>(B2a.cols()),
-                               options);
+                               static_cast<int>(B1a.cols()), static_cast<int>(B2a.cols()), options);
   const auto admissible = [&](double gamma) {
     return solver.Solve(Aa, Aad, Ad, B1a, B2a, Qa, R, gamma).ok();
   };

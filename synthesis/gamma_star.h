@@ -10,11 +10,10 @@
 //   if (g.found) gamma_used = 1.2 * g.gamma_star;
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <limits>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "game_riccati.h"
 
@@ -52,14 +51,11 @@ GammaStarResult FindGammaStar(const GameRiccatiProblem& p, const GammaStarOption
 /// gamma* of the tracking form (tracking_riccati.h): admissible = the structured solve succeeds
 /// (Aa - G11 P11 Hurwitz, full P >= 0; compute_p22 is forced on). Trials are warm-started from
 /// the nearest admissible one.
-GammaStarResult FindGammaStar(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Aad,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Ad,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B1a,
-                              const Eigen::Ref<const Eigen::MatrixXd>& B2a,
-                              const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                              const Eigen::Ref<const Eigen::MatrixXd>& R,
-                              const GammaStarOptions& go, const GameRiccatiOptions& o,
-                              double hint = 0);
+GammaStarResult FindGammaStar(
+    const Eigen::Ref<const Eigen::MatrixXd>& Aa, const Eigen::Ref<const Eigen::MatrixXd>& Aad,
+    const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const Eigen::MatrixXd>& B1a,
+    const Eigen::Ref<const Eigen::MatrixXd>& B2a, const Eigen::Ref<const Eigen::MatrixXd>& Qa,
+    const Eigen::Ref<const Eigen::MatrixXd>& R, const GammaStarOptions& go,
+    const GameRiccatiOptions& o, double hint = 0);
 
 }  // namespace etsdre

@@ -15,10 +15,9 @@
 //                          t0, t1, y);
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Core>
 
 namespace etsdre {
 
@@ -38,8 +37,22 @@ struct DormandPrinceOptions {
 class DormandPrince {
  public:
   DormandPrince(int n, const DormandPrinceOptions& options = {})
-      : options_(options), k1_(n), k2_(n), k3_(n), k4_(n), k5_(n), k6_(n), k7_(n), y_(n),
-        ynew_(n), err_(n), r2_(n), r3_(n), r4_(n), r5_(n), dense_(n) {}
+      : options_(options),
+        k1_(n),
+        k2_(n),
+        k3_(n),
+        k4_(n),
+        k5_(n),
+        k6_(n),
+        k7_(n),
+        y_(n),
+        ynew_(n),
+        err_(n),
+        r2_(n),
+        r3_(n),
+        r4_(n),
+        r5_(n),
+        dense_(n) {}
 
   /// Integrates y' = rhs(t, y, dy) from t0 to t1, in place. Returns false if the step size
   /// underflowed, the step cap was hit or a non-finite value appeared (y is then the last
@@ -54,8 +67,8 @@ class DormandPrince {
   /// (Hairer-Norsett-Wanner I, Sec. II.6, the dense output of DOPRI5), in increasing order,
   /// without shortening steps to hit them.
   template <class Rhs, class Out>
-  bool Integrate(Rhs&& rhs, double t0, double t1, Eigen::VectorXd& y, const double* out,
-                 int n_out, Out&& on_output) {
+  bool Integrate(Rhs&& rhs, double t0, double t1, Eigen::VectorXd& y, const double* out, int n_out,
+                 Out&& on_output) {
     // Butcher tableau of Dormand-Prince 5(4).
     constexpr double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
     constexpr double a21 = 1.0 / 5;
@@ -63,8 +76,8 @@ class DormandPrince {
     constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
     constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
                      a54 = -212.0 / 729;
-    constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
-                     a64 = 49.0 / 176, a65 = -5103.0 / 18656;
+    constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a64 = 49.0 / 176,
+                     a65 = -5103.0 / 18656;
     constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784,
                      b6 = 11.0 / 84;
     // Error coefficients b - bhat.
@@ -105,7 +118,8 @@ class DormandPrince {
       err_ = hs * (e1 * k1_ + e3 * k3_ + e4 * k4_ + e5 * k5_ + e6 * k6_ + e7 * k7_);
       double sum = 0;
       for (Eigen::Index i = 0; i < y.size(); ++i) {
-        const double sc = options_.atol + options_.rtol * std::max(std::abs(y(i)), std::abs(ynew_(i)));
+        const double sc =
+            options_.atol + options_.rtol * std::max(std::abs(y(i)), std::abs(ynew_(i)));
         const double r = err_(i) / sc;
         sum += r * r;
       }
@@ -118,7 +132,8 @@ class DormandPrince {
         continue;
       }
       if (err <= 1.0) {
-        if (next_out_ < n_out && out[next_out_] <= t + hs) DenseOutput(t, hs, y, out, n_out, on_output);
+        if (next_out_ < n_out && out[next_out_] <= t + hs)
+          DenseOutput(t, hs, y, out, n_out, on_output);
         t = last ? t1 : t + hs;
         y = ynew_;
         k1_ = k7_;  // FSAL
@@ -141,7 +156,10 @@ class DormandPrince {
   }
 
   /// Forget the carried-over step size (after a discontinuity in the right-hand side).
-  void Reset() { h_ = 0; err_prev_ = 1e-4; }
+  void Reset() {
+    h_ = 0;
+    err_prev_ = 1e-4;
+  }
   long accepted_steps() const { return accepted_; }
   long rejected_steps() const { return rejected_; }
   long evaluations() const { return evaluations_; }

@@ -13,9 +13,8 @@
 // is "+ C = 0", the form in which Newton-Kleinman and the tracking-Riccati blocks are written.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace etsdre {
 

@@ -13,7 +13,8 @@ void ReferenceExosystem::Grow(int k) {
   z0_.resize(n + k, 0.0);
 }
 
-void ReferenceExosystem::AddSteps(int state, double initial, const std::vector<ReferenceStep>& steps) {
+void ReferenceExosystem::AddSteps(int state, double initial,
+                                  const std::vector<ReferenceStep>& steps) {
   Component c{.kind = Component::kSteps, .state = state, .offset = size()};
   c.initial = initial;
   c.steps = steps;

@@ -16,10 +16,9 @@
 //   r.AddSteps(/*state=*/2, /*initial=*/-1.5, {{15, -1}, {30, -1}});
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace etsdre {
 
@@ -68,8 +67,8 @@ class ReferenceExosystem {
  private:
   struct Component {
     enum Kind { kSteps, kSine, kDampedSine } kind;
-    int state;  // plant state driven
-    int offset; // first exosystem state
+    int state;   // plant state driven
+    int offset;  // first exosystem state
     double amplitude = 0, decay = 0, frequency = 0, phase = 0, start = 0;
     double initial = 0;
     std::vector<ReferenceStep> steps;

@@ -1,12 +1,11 @@
 #include "riccati_internal.h"
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <limits>
-
-#include <Eigen/SVD>
 
 namespace etsdre::internal {
 
@@ -83,8 +82,8 @@ RiccatiStatus Judge(const CandidateMetrics& m, bool has_b2, const GameRiccatiOpt
     return RiccatiStatus::kResidualTooLarge;
   }
   if (!(m.max_real < -o.hurwitz_tolerance * std::max(1.0, m.closed_loop_norm))) {
-    *message = Format("the computed P is not stabilizing: max Re(lambda(A - G P)) = %.6e",
-                      m.max_real);
+    *message =
+        Format("the computed P is not stabilizing: max Re(lambda(A - G P)) = %.6e", m.max_real);
     return RiccatiStatus::kIllConditioned;
   }
   if (has_b2 && !(m.min_eig >= -o.psd_tolerance * std::max(1.0, m.p_norm))) {
@@ -125,11 +124,16 @@ void ApplyVerdict(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptio
 
 const char* NewtonKleinman::ToString(Outcome o) {
   switch (o) {
-    case Outcome::kConverged: return "converged";
-    case Outcome::kSingular: return "singular Lyapunov equation (A - G P_k has lambda_i + lambda_j = 0)";
-    case Outcome::kNonFinite: return "non-finite iterate";
-    case Outcome::kMaxIterations: return "no convergence within max_newton_iterations";
-    case Outcome::kNoContraction: return "the Newton steps stopped contracting (no nearby solution)";
+    case Outcome::kConverged:
+      return "converged";
+    case Outcome::kSingular:
+      return "singular Lyapunov equation (A - G P_k has lambda_i + lambda_j = 0)";
+    case Outcome::kNonFinite:
+      return "non-finite iterate";
+    case Outcome::kMaxIterations:
+      return "no convergence within max_newton_iterations";
+    case Outcome::kNoContraction:
+      return "the Newton steps stopped contracting (no nearby solution)";
   }
   return "?";
 }
@@ -159,8 +163,8 @@ NewtonKleinman::Outcome NewtonKleinman::Run(const Eigen::Ref<const Eigen::Matrix
   for (int k = 1; k <= max_iterations; ++k) {
     *iterations = k;
     GP_.noalias() = G * P;
-    Ak_ = A - GP_;                 // A_k = A - G P_k
-    C_.noalias() = P * GP_;        // Q + P_k G P_k
+    Ak_ = A - GP_;           // A_k = A - G P_k
+    C_.noalias() = P * GP_;  // Q + P_k G P_k
     C_ += Q;
     if (!lyap_.Solve(Ak_, C_, X_)) return Outcome::kSingular;
     if (!X_.allFinite()) return Outcome::kNonFinite;

@@ -3,11 +3,10 @@
 // kernel and the verdict. Not part of the public API.
 #pragma once
 
-#include <complex>
-#include <string>
-
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <complex>
+#include <string>
 
 #include "game_riccati.h"
 #include "lyapunov.h"
@@ -72,7 +71,8 @@ class NewtonKleinman {
   void Resize(int n);
   /// Iterates from *P (in/out, symmetric) at most max_iterations times; stops when
   /// ||P_{k+1} - P_k||_F <= step_tolerance ||P_{k+1}||_F. Allocation-free.
-  Outcome Run(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& G,
+  Outcome Run(const Eigen::Ref<const Eigen::MatrixXd>& A,
+              const Eigen::Ref<const Eigen::MatrixXd>& G,
               const Eigen::Ref<const Eigen::MatrixXd>& Q, int max_iterations, double step_tolerance,
               Eigen::Ref<Eigen::MatrixXd> P, int* iterations);
 

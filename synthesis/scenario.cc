@@ -1,5 +1,7 @@
 #include "etsdre/synthesis/scenario.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -8,9 +10,6 @@
 #include <limits>
 #include <set>
 #include <sstream>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 #include "etsdre/models/registry.h"
 
@@ -53,7 +52,8 @@ class MapReader {
     if (!ok(v)) Fail(Key(k), "expected " + expectation + ", got " + Get(k).as<std::string>());
     return v;
   }
-  double ParseNumber(const YAML::Node& n, const std::string& key, const std::string& expectation) const {
+  double ParseNumber(const YAML::Node& n, const std::string& key,
+                     const std::string& expectation) const {
     if (!n.IsScalar()) Fail(key, "expected " + expectation);
     const std::string s = n.as<std::string>();
     if (s == "inf" || s == ".inf" || s == "Inf") return kInf;
@@ -93,7 +93,8 @@ class MapReader {
   std::vector<double> Vector(const std::string& k, int size, const std::vector<double>& def,
                              bool required) {
     if (!Has(k)) {
-      if (required) Fail(Key(k), "is required: expected a list of " + std::to_string(size) + " numbers");
+      if (required)
+        Fail(Key(k), "is required: expected a list of " + std::to_string(size) + " numbers");
       return def;
     }
     const YAML::Node n = Get(k);
@@ -102,7 +103,8 @@ class MapReader {
     std::vector<double> v;
     for (size_t i = 0; i < n.size(); ++i) {
       const double x = ParseNumber(n[i], Key(k) + "[" + std::to_string(i) + "]", "a finite number");
-      if (!std::isfinite(x)) Fail(Key(k) + "[" + std::to_string(i) + "]", "expected a finite number");
+      if (!std::isfinite(x))
+        Fail(Key(k) + "[" + std::to_string(i) + "]", "expected a finite number");
       v.push_back(x);
     }
     return v;
@@ -141,8 +143,8 @@ std::shared_ptr<const Model> MakeModel(const std::string& name, const std::strin
     }
     return std::shared_ptr<const Model>(CreateModel(name));
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError(source + ": key 'model." + (plugin.empty() ? "name" : "plugin") + "': " +
-                        e.what());
+    throw ScenarioError(source + ": key 'model." + (plugin.empty() ? "name" : "plugin") +
+                        "': " + e.what());
   }
 }
 
@@ -175,18 +177,22 @@ int StateIndex(const YAML::Node& n, const std::vector<std::string>& names, const
   const std::string s = n.as<std::string>();
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == s) return static_cast<int>(i);
-  throw ScenarioError(source + ": key '" + key + "': unknown state '" + s + "' (expected one of: " +
-                      Join(names) + ")");
+  throw ScenarioError(source + ": key '" + key + "': unknown state '" + s +
+                      "' (expected one of: " + Join(names) + ")");
 }
 
 Eigen::MatrixXd Matrix(const YAML::Node& n, int rows, int cols, const std::string& key,
                        const std::string& source) {
-  auto fail = [&](const std::string& w) { throw ScenarioError(source + ": key '" + key + "': " + w); };
+  auto fail = [&](const std::string& w) {
+    throw ScenarioError(source + ": key '" + key + "': " + w);
+  };
   const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
-  if (!n.IsSequence() || static_cast<int>(n.size()) != rows) fail("expected a " + shape + " matrix (list of rows)");
+  if (!n.IsSequence() || static_cast<int>(n.size()) != rows)
+    fail("expected a " + shape + " matrix (list of rows)");
   Eigen::MatrixXd M(rows, cols);
   for (int i = 0; i < rows; ++i) {
-    if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols) fail("expected a " + shape + " matrix (list of rows)");
+    if (!n[i].IsSequence() || static_cast<int>(n[i].size()) != cols)
+      fail("expected a " + shape + " matrix (list of rows)");
     for (int j = 0; j < cols; ++j) {
       double v;
       try {
@@ -220,7 +226,8 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
   if (top.Has("description")) out["description"] = top.String("description", "");
 
   // ---- model ----
-  if (!top.Has("model")) top.Fail("model", "is required: expected {name: <built-in>} or {plugin: <path>}");
+  if (!top.Has("model"))
+    top.Fail("model", "is required: expected {name: <built-in>} or {plugin: <path>}");
   MapReader mr(top.Get("model"), "model", source);
   const std::string mname = mr.String("name", "");
   const std::string mplugin = mr.String("plugin", "");
@@ -252,14 +259,17 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
       for (const auto& kv : f) {
         const std::string fn = kv.first.as<std::string>();
         if (design->FactorizationIndex(fn) < 0)
-          mr.Fail("model.factorization." + fn, "unknown factorization (expected one of: " + Join(fnames) + ")");
+          mr.Fail("model.factorization." + fn,
+                  "unknown factorization (expected one of: " + Join(fnames) + ")");
         const double w = mr.ParseNumber(kv.second, "model.factorization." + fn, "a weight >= 0");
-        if (!(w >= 0) || !std::isfinite(w)) mr.Fail("model.factorization." + fn, "expected a weight >= 0");
+        if (!(w >= 0) || !std::isfinite(w))
+          mr.Fail("model.factorization." + fn, "expected a weight >= 0");
         sum += w;
         fout[fn] = w;
       }
       if (!(sum > 0)) mr.Fail("model.factorization", "expected weights with a positive sum");
-      for (const auto& kv : f) fout[kv.first.as<std::string>()] = fout[kv.first.as<std::string>()].as<double>() / sum;
+      for (const auto& kv : f)
+        fout[kv.first.as<std::string>()] = fout[kv.first.as<std::string>()].as<double>() / sum;
     } else {
       mr.Fail("model.factorization", "expected a factorization name or a mapping name: weight");
     }
@@ -275,15 +285,17 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
     // An autonomous vector field: only the plant and the region-of-attraction analysis apply.
     for (const char* k : {"reference", "controller", "simulation"})
       if (top.Has(k))
-        top.Fail(k, "model '" + design->name() + "' has no inputs: a closed-loop scenario needs a "
-                    "controlled plant (an autonomous model allows only 'plant' and 'roa')");
+        top.Fail(k, "model '" + design->name() +
+                        "' has no inputs: a closed-loop scenario needs a "
+                        "controlled plant (an autonomous model allows only 'plant' and 'roa')");
     MapReader pr(top.Get("plant"), "plant", source);
     YAML::Node plant_out;
     auto truth = WithParams(design, pr.Get("parameters"), "plant.parameters", source);
     YAML::Node tp(YAML::NodeType::Map);
     for (const auto& [k, v] : truth->parameters().values()) tp[k] = v;
     plant_out["parameters"] = tp;
-    plant_out["initial_state"] = Seq(pr.Vector("initial_state", n, std::vector<double>(n, 0.0), false));
+    plant_out["initial_state"] =
+        Seq(pr.Vector("initial_state", n, std::vector<double>(n, 0.0), false));
     pr.Finish();
     out["plant"] = plant_out;
     // Sections kept verbatim for their subcommands (which need BuildLoop for all but roa).
@@ -300,7 +312,8 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
 
   // ---- controller (saturation first: it decides the design state) ----
   MapReader cr(top.Get("controller"), "controller", source);
-  const std::string sat = cr.Choice("saturation", bounded ? "augment" : "none", {"augment", "none"});
+  const std::string sat =
+      cr.Choice("saturation", bounded ? "augment" : "none", {"augment", "none"});
   const bool aug = sat == "augment";
   const std::vector<std::string> dnames = DesignStateNames(*design, aug);
   const int na = static_cast<int>(dnames.size());
@@ -314,7 +327,8 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
   for (const auto& [k, v] : truth->parameters().values()) tp[k] = v;
   plant_out["parameters"] = tp;
   plant_out["initial_state"] = Seq(pr.Vector("initial_state", n, {}, true));
-  plant_out["initial_input"] = Seq(pr.Vector("initial_input", m, std::vector<double>(m, 0.0), false));
+  plant_out["initial_input"] =
+      Seq(pr.Vector("initial_input", m, std::vector<double>(m, 0.0), false));
   if (pr.Has("disturbance")) plant_out["disturbance"] = Seq(pr.Vector("disturbance", q, {}, true));
   pr.Finish();
   out["plant"] = plant_out;
@@ -328,10 +342,12 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
       const std::string key = "reference[" + std::to_string(i) + "]";
       MapReader rr(rl[i], key, source);
       YAML::Node c;
-      if (!rr.Has("state")) rr.Fail(key + ".state", "is required: expected a state name (" + Join(dnames) + ")");
+      if (!rr.Has("state"))
+        rr.Fail(key + ".state", "is required: expected a state name (" + Join(dnames) + ")");
       StateIndex(rr.Get("state"), dnames, key + ".state", source);
       c["state"] = rr.Get("state").as<std::string>();
-      const std::string type = rr.Choice("type", "steps", {"steps", "constant", "sine", "damped_sine"});
+      const std::string type =
+          rr.Choice("type", "steps", {"steps", "constant", "sine", "damped_sine"});
       c["type"] = type;
       auto finite = [](double v) { return std::isfinite(v); };
       if (type == "steps" || type == "constant") {
@@ -345,12 +361,14 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
           for (size_t j = 0; j < sl.size(); ++j) {
             const std::string sk = key + ".steps[" + std::to_string(j) + "]";
             MapReader sr(sl[j], sk, source);
-            const double t = sr.Number("t", kInf, [](double v) { return std::isfinite(v) && v >= 0; }, "a time >= 0");
+            const double t = sr.Number(
+                "t", kInf, [](double v) { return std::isfinite(v) && v >= 0; }, "a time >= 0");
             if (!std::isfinite(t)) sr.Fail(sk + ".t", "is required: expected a time >= 0");
             if (t < last_t) sr.Fail(sk + ".t", "expected steps in increasing time order");
             last_t = t;
             const bool by = sr.Has("by"), to = sr.Has("to");
-            if (by == to) sr.Fail(sk, "expected exactly one of 'by' (increment) or 'to' (new value)");
+            if (by == to)
+              sr.Fail(sk, "expected exactly one of 'by' (increment) or 'to' (new value)");
             double delta = by ? sr.Number("by", 0, finite, "a finite number")
                               : sr.Number("to", 0, finite, "a finite number") - level;
             level += delta;
@@ -367,11 +385,16 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
         c["steps"] = steps;
       } else {
         c["amplitude"] = rr.Number("amplitude", 1.0, finite, "a finite number");
-        c["frequency"] = rr.Number("frequency", 1.0, [](double v) { return std::isfinite(v) && v > 0; }, "a positive frequency [rad/s]");
+        c["frequency"] = rr.Number(
+            "frequency", 1.0, [](double v) { return std::isfinite(v) && v > 0; },
+            "a positive frequency [rad/s]");
         c["phase"] = rr.Number("phase", 0.0, finite, "a finite number [rad]");
-        c["start"] = rr.Number("start", 0.0, [](double v) { return std::isfinite(v) && v >= 0; }, "a time >= 0");
+        c["start"] = rr.Number(
+            "start", 0.0, [](double v) { return std::isfinite(v) && v >= 0; }, "a time >= 0");
         if (type == "damped_sine")
-          c["decay"] = rr.Number("decay", 0.0, [](double v) { return std::isfinite(v) && v >= 0; }, "a decay rate >= 0 [1/s]");
+          c["decay"] = rr.Number(
+              "decay", 0.0, [](double v) { return std::isfinite(v) && v >= 0; },
+              "a decay rate >= 0 [1/s]");
       }
       rr.Finish();
       ref_out.push_back(c);
@@ -395,13 +418,18 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
     if (Qn.IsScalar()) {
       const double qv = cr.ParseNumber(Qn, "controller.Q", "a number >= 0");
       if (!(qv >= 0) || !std::isfinite(qv)) cr.Fail("controller.Q", "expected a number >= 0");
-      if (tracked.empty()) cr.Fail("controller.Q", "a scalar Q weighs the tracked states, but the scenario has no reference: give a mapping state: weight or a matrix");
+      if (tracked.empty())
+        cr.Fail("controller.Q",
+                "a scalar Q weighs the tracked states, but the scenario has no reference: give a "
+                "mapping state: weight or a matrix");
       for (int i : tracked) Qa(i, i) = qv;
     } else if (Qn.IsMap()) {
       for (const auto& kv : Qn) {
         const int idx = StateIndex(kv.first, dnames, "controller.Q", source);
-        const double qv = cr.ParseNumber(kv.second, "controller.Q." + kv.first.as<std::string>(), "a number >= 0");
-        if (!(qv >= 0) || !std::isfinite(qv)) cr.Fail("controller.Q." + kv.first.as<std::string>(), "expected a number >= 0");
+        const double qv = cr.ParseNumber(kv.second, "controller.Q." + kv.first.as<std::string>(),
+                                         "a number >= 0");
+        if (!(qv >= 0) || !std::isfinite(qv))
+          cr.Fail("controller.Q." + kv.first.as<std::string>(), "expected a number >= 0");
         Qa(idx, idx) = qv;
       }
     } else {
@@ -430,21 +458,29 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
       if ((R - R.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1 + R.cwiseAbs().maxCoeff()))
         cr.Fail("controller.R", "expected a symmetric matrix");
       Eigen::LLT<Eigen::MatrixXd> llt(R);
-      if (llt.info() != Eigen::Success) cr.Fail("controller.R", "expected a positive definite matrix");
+      if (llt.info() != Eigen::Success)
+        cr.Fail("controller.R", "expected a positive definite matrix");
     }
   } else {
     R *= 10.0;
   }
   c_out["R"] = MatrixNode(R);
-  c_out["alpha"] = cr.Number("alpha", 1e-4, [](double v) { return v >= 0 && std::isfinite(v); }, "a number >= 0");
-  if (cr.Has("gamma") && cr.Get("gamma").IsScalar() && cr.Get("gamma").as<std::string>() == "auto") {
+  c_out["alpha"] = cr.Number(
+      "alpha", 1e-4, [](double v) { return v >= 0 && std::isfinite(v); }, "a number >= 0");
+  if (cr.Has("gamma") && cr.Get("gamma").IsScalar() &&
+      cr.Get("gamma").as<std::string>() == "auto") {
     c_out["gamma"] = "auto";
   } else {
-    const double g = cr.Number("gamma", 1.0, [](double v) { return v > 0; }, "a positive number, inf or auto");
-    if (std::isinf(g)) c_out["gamma"] = "inf"; else c_out["gamma"] = g;
+    const double g = cr.Number(
+        "gamma", 1.0, [](double v) { return v > 0; }, "a positive number, inf or auto");
+    if (std::isinf(g))
+      c_out["gamma"] = "inf";
+    else
+      c_out["gamma"] = g;
   }
   c_out["gamma_margin"] = cr.Number("gamma_margin", 0.1, positive, "a positive number");
-  c_out["sigma"] = cr.Number("sigma", 0.35, [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]");
+  c_out["sigma"] = cr.Number(
+      "sigma", 0.35, [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]");
   c_out["trigger"] = cr.Choice("trigger", "event", {"event", "periodic"});
   c_out["on_infeasible"] = cr.Choice("on_infeasible", "fail", {"fail", "hold", "raise_gamma"});
   c_out["report_gamma_star"] = cr.Bool("report_gamma_star", false);
@@ -456,11 +492,16 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
   YAML::Node s_out;
   s_out["sampling_time"] = sr.Number("sampling_time", 0.2, positive, "a positive time [s]");
   s_out["t_final"] = sr.Number("t_final", 45.0, positive, "a positive time [s]");
-  s_out["output_dt"] = sr.Number("output_dt", 0.02, [](double v) { return v >= 0 && std::isfinite(v); }, "a time >= 0 [s] (0: one row per sample)");
-  s_out["rtol"] = sr.Number("rtol", 1e-9, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
+  s_out["output_dt"] = sr.Number(
+      "output_dt", 0.02, [](double v) { return v >= 0 && std::isfinite(v); },
+      "a time >= 0 [s] (0: one row per sample)");
+  s_out["rtol"] = sr.Number(
+      "rtol", 1e-9, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
   s_out["atol"] = sr.Number("atol", 1e-11, positive, "a positive number");
   s_out["tracking_band"] = sr.Number("tracking_band", 0.1, positive, "a positive number");
-  s_out["tracking_window"] = sr.Number("tracking_window", 5.0, [](double v) { return v >= 0 && std::isfinite(v); }, "a time >= 0 [s]");
+  s_out["tracking_window"] = sr.Number(
+      "tracking_window", 5.0, [](double v) { return v >= 0 && std::isfinite(v); },
+      "a time >= 0 [s]");
   sr.Finish();
   if (s_out["sampling_time"].as<double>() > s_out["t_final"].as<double>())
     sr.Fail("simulation.sampling_time", "expected a sampling time no longer than t_final");
@@ -482,26 +523,31 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
 void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::string& source) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ScenarioError(source + ": --set '" + assignment + "': expected key=value with a dotted key");
+    throw ScenarioError(source + ": --set '" + assignment +
+                        "': expected key=value with a dotted key");
   const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {
-    if (p.empty()) throw ScenarioError(source + ": --set '" + assignment + "': empty component in key '" + key + "'");
+    if (p.empty())
+      throw ScenarioError(source + ": --set '" + assignment + "': empty component in key '" + key +
+                          "'");
     parts.push_back(p);
   }
   YAML::Node parsed;
   try {
     parsed = YAML::Load(value);
   } catch (const YAML::Exception& e) {
-    throw ScenarioError(source + ": --set '" + assignment + "': value is not valid YAML: " + e.what());
+    throw ScenarioError(source + ": --set '" + assignment +
+                        "': value is not valid YAML: " + e.what());
   }
   // Walk with explicit node copies (yaml-cpp nodes are references).
   std::vector<YAML::Node> chain{root};
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node cur = chain.back();
     if (cur[parts[i]] && !cur[parts[i]].IsMap() && !cur[parts[i]].IsNull())
-      throw ScenarioError(source + ": --set key '" + key + "': '" + parts[i] + "' is not a mapping");
+      throw ScenarioError(source + ": --set key '" + key + "': '" + parts[i] +
+                          "' is not a mapping");
     if (!cur[parts[i]] || cur[parts[i]].IsNull()) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
     chain.push_back(cur[parts[i]]);
   }
@@ -572,8 +618,9 @@ BuiltLoop BuildLoop(const Scenario& s) {
   const YAML::Node& r = s.resolved;
   BuiltLoop b;
   const YAML::Node model = r["model"];
-  auto base = MakeModel(model["name"] ? model["name"].as<std::string>() : "",
-                        model["plugin"] ? model["plugin"].as<std::string>() : "", s.base_dir, s.source);
+  auto base =
+      MakeModel(model["name"] ? model["name"].as<std::string>() : "",
+                model["plugin"] ? model["plugin"].as<std::string>() : "", s.base_dir, s.source);
   b.design = WithParams(base, model["parameters"], "model.parameters", s.source);
   b.plant = WithParams(b.design, r["plant"]["parameters"], "plant.parameters", s.source);
   LoopSpec& L = b.spec;
@@ -595,7 +642,8 @@ BuiltLoop BuildLoop(const Scenario& s) {
     const std::string type = comp["type"].as<std::string>();
     if (type == "steps" || type == "constant") {
       std::vector<ReferenceStep> steps;
-      for (const auto& st_n : comp["steps"]) steps.push_back({st_n["t"].as<double>(), st_n["by"].as<double>()});
+      for (const auto& st_n : comp["steps"])
+        steps.push_back({st_n["t"].as<double>(), st_n["by"].as<double>()});
       L.reference.AddSteps(st, comp["initial"].as<double>(), steps);
     } else if (type == "sine") {
       L.reference.AddSine(st, comp["amplitude"].as<double>(), comp["frequency"].as<double>(),
@@ -611,9 +659,10 @@ BuiltLoop BuildLoop(const Scenario& s) {
   L.R = MatOf(c["R"]);
   ControllerOptions& co = L.controller;
   co.sigma = c["sigma"].as<double>();
-  co.trigger = c["trigger"].as<std::string>() == "periodic" ? TriggerMode::kPeriodic : TriggerMode::kEvent;
+  co.trigger =
+      c["trigger"].as<std::string>() == "periodic" ? TriggerMode::kPeriodic : TriggerMode::kEvent;
   const std::string inf = c["on_infeasible"].as<std::string>();
-  co.on_infeasible = inf == "fail" ? InfeasiblePolicy::kFail
+  co.on_infeasible = inf == "fail"   ? InfeasiblePolicy::kFail
                      : inf == "hold" ? InfeasiblePolicy::kHold
                                      : InfeasiblePolicy::kRaiseGamma;
   co.gamma_margin = c["gamma_margin"].as<double>();

@@ -10,12 +10,12 @@
 //   RunResult r = RunClosedLoop(loop.spec);
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "etsdre/models/model.h"
 #include "etsdre/synthesis/simulation.h"
@@ -28,7 +28,7 @@ struct ScenarioError : std::invalid_argument {
 };
 
 struct Scenario {
-  std::string source;  ///< file it came from ("<string>" for text)
+  std::string source;    ///< file it came from ("<string>" for text)
   std::string base_dir;  ///< folder of the file, for relative plugin paths
   /// The scenario with every default filled in (what summary.json records and what a
   /// rerun needs); overrides already applied.

@@ -1,10 +1,9 @@
 #include "etsdre/synthesis/sdre_controller.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
 
 namespace etsdre {
 
@@ -12,9 +11,12 @@ const char* ToString(TriggerMode m) { return m == TriggerMode::kEvent ? "event" 
 
 const char* ToString(InfeasiblePolicy p) {
   switch (p) {
-    case InfeasiblePolicy::kFail: return "fail";
-    case InfeasiblePolicy::kHold: return "hold";
-    case InfeasiblePolicy::kRaiseGamma: return "raise_gamma";
+    case InfeasiblePolicy::kFail:
+      return "fail";
+    case InfeasiblePolicy::kHold:
+      return "hold";
+    case InfeasiblePolicy::kRaiseGamma:
+      return "raise_gamma";
   }
   return "?";
 }
@@ -36,7 +38,10 @@ bool ControllerOptions::IsValid(std::string* error) const {
 
 SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd& Qa,
                                        const Eigen::MatrixXd& R, const ControllerOptions& options)
-    : form_(form), Qa_(Qa), R_(R), options_(options),
+    : form_(form),
+      Qa_(Qa),
+      R_(R),
+      options_(options),
       solver_(form.na(), form.nd(), form.m(), form.q(), options.riccati),
       trigger_(form.na(), form.m(), form.q()) {
   std::string err;
@@ -49,7 +54,8 @@ SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd
     throw std::invalid_argument("controller: R must be " + std::to_string(m) + "x" +
                                 std::to_string(m));
   Eigen::LLT<Eigen::MatrixXd> llt(R);
-  if (llt.info() != Eigen::Success) throw std::invalid_argument("controller: R must be positive definite");
+  if (llt.info() != Eigen::Success)
+    throw std::invalid_argument("controller: R must be positive definite");
   Rinv_ = llt.solve(Eigen::MatrixXd::Identity(m, m));
   xi_.setZero(na);
   e_.setZero(na);

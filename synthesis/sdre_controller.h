@@ -14,14 +14,13 @@
 // Sample() allocates nothing unless gamma* is computed.
 #pragma once
 
+#include <Eigen/Core>
 #include <limits>
 #include <string>
 
-#include <Eigen/Core>
-
 #include "etsdre/synthesis/event_trigger.h"
-#include "etsdre/synthesis/gamma_star.h"
 #include "etsdre/synthesis/game_riccati.h"
+#include "etsdre/synthesis/gamma_star.h"
 #include "etsdre/synthesis/tracking_form.h"
 #include "etsdre/synthesis/tracking_riccati.h"
 
@@ -56,11 +55,11 @@ struct SampleDecision {
   bool admissible = true;   ///< an admissible P was available (solved, held or raised)
   bool infeasible = false;  ///< (8) had no admissible solution at the nominal gamma
   bool transmit = false;
-  double eta = 0;           ///< (11), discounted; 0 on the first sample
-  double gamma = 0;         ///< gamma used at this sample
+  double eta = 0;    ///< (11), discounted; 0 on the first sample
+  double gamma = 0;  ///< gamma used at this sample
   double gamma_star = std::numeric_limits<double>::quiet_NaN();
   RiccatiStatus status = RiccatiStatus::kOk;  ///< of the nominal-gamma solve
-  const char* action = "solved";  ///< solved | held | raised_gamma | failed
+  const char* action = "solved";              ///< solved | held | raised_gamma | failed
 };
 
 class SdreHinfController {

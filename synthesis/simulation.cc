@@ -109,7 +109,8 @@ double InitialGammaStar(const LoopSpec& spec) {
 RunResult RunClosedLoop(const LoopSpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   RunResult r;
-  if (!spec.plant || !spec.design) throw std::invalid_argument("loop: plant and design models required");
+  if (!spec.plant || !spec.design)
+    throw std::invalid_argument("loop: plant and design models required");
   const Model& plant = *spec.plant;
   const int n = plant.num_states(), m = plant.num_inputs(), q = plant.num_disturbances();
   if (spec.design->num_states() != n || spec.design->num_inputs() != m ||
@@ -275,17 +276,15 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       const int i = bp.sample;
       const auto x = y.head(n);
       const Eigen::VectorXd u_act = aug ? Eigen::VectorXd(y.segment(iu, m)) : held;
-      const SampleDecision d =
-          ctrl.Sample(t, x, u_act, y.segment(iz, nd), held, /*first=*/i == 0);
+      const SampleDecision d = ctrl.Sample(t, x, u_act, y.segment(iz, nd), held, /*first=*/i == 0);
       r.gamma_max_used = std::max(r.gamma_max_used, d.gamma);
-      if (d.infeasible)
-        r.infeasible.push_back({t, ToString(d.status), d.action, d.gamma});
+      if (d.infeasible) r.infeasible.push_back({t, ToString(d.status), d.action, d.gamma});
       if (!d.admissible) {
         r.status = "infeasible";
         std::ostringstream os;
         os << "no admissible solution of the game Riccati equation (8) at t = " << t
-           << " s (sample " << i << ", gamma = " << d.gamma << ", " << ToString(d.status)
-           << ": " << ctrl.last_summary().message << "), state "
+           << " s (sample " << i << ", gamma = " << d.gamma << ", " << ToString(d.status) << ": "
+           << ctrl.last_summary().message << "), state "
            << FormatState(y.head(n), plant.state_names());
         r.message = os.str();
         r.t_end = t;
@@ -306,15 +305,16 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       r.transmitted.push_back(d.transmit ? 1 : 0);
       r.candidates.col(i) = ctrl.candidate();
       if (std::isfinite(d.gamma_star))
-        r.gamma_star_max = std::isnan(r.gamma_star_max) ? d.gamma_star
-                                                         : std::max(r.gamma_star_max, d.gamma_star);
+        r.gamma_star_max =
+            std::isnan(r.gamma_star_max) ? d.gamma_star : std::max(r.gamma_star_max, d.gamma_star);
     }
     record_metrics_at(t, y);
     if (bp.output && so.record_trajectory) record_row(t, y, tx);
     if (k + 1 == bps.size()) break;
     const double t1 = bps[k + 1].t;
     const size_t first_out = next_output;
-    while (next_output < interior_outputs.size() && interior_outputs[next_output] < t1) ++next_output;
+    while (next_output < interior_outputs.size() && interior_outputs[next_output] < t1)
+      ++next_output;
     if (!dp.Integrate(rhs, t, t1, y, interior_outputs.data() + first_out,
                       static_cast<int>(next_output - first_out), on_output)) {
       r.status = "integration_failed";
@@ -351,8 +351,8 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   r.tracked_at_end = r.status == "ok" && max_err_window < so.tracking_band;
   if (r.status == "ok") {
     std::ostringstream os;
-    os << r.samples << " samples, " << r.transmissions << " transmissions ("
-       << r.reduction_percent << " % fewer than periodic), J = " << r.cost;
+    os << r.samples << " samples, " << r.transmissions << " transmissions (" << r.reduction_percent
+       << " % fewer than periodic), J = " << r.cost;
     if (!r.infeasible.empty()) os << ", " << r.infeasible.size() << " infeasible SDRE samples";
     r.message = os.str();
   }

@@ -16,12 +16,11 @@
 //   if (r.status != "ok") ...;     // "infeasible", "integration_failed", "diverged"
 #pragma once
 
+#include <Eigen/Core>
 #include <limits>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/models/model.h"
 #include "etsdre/synthesis/integrator.h"
@@ -62,9 +61,9 @@ struct LoopSpec {
   Eigen::MatrixXd R;                ///< weight on the design input (m x m)
   ControllerOptions controller;
   SimulationOptions simulation;
-  Eigen::VectorXd x0;               ///< plant initial state (n)
-  Eigen::VectorXd u0;               ///< initial actuator position (m; used when augmented)
-  Eigen::VectorXd disturbance;      ///< constant external disturbance w (q) or empty
+  Eigen::VectorXd x0;           ///< plant initial state (n)
+  Eigen::VectorXd u0;           ///< initial actuator position (m; used when augmented)
+  Eigen::VectorXd disturbance;  ///< constant external disturbance w (q) or empty
 };
 
 struct InfeasibleSample {
@@ -80,10 +79,10 @@ struct RunResult {
   int samples = 0;
   int transmissions = 0;
   double reduction_percent = 0;
-  double cost = 0;     ///< J
-  double cost_u = 0;   ///< J_u
+  double cost = 0;    ///< J
+  double cost_u = 0;  ///< J_u
   double mse = 0;
-  double t_end = 0;    ///< time reached
+  double t_end = 0;                   ///< time reached
   std::vector<double> max_abs_input;  ///< max |applied input| per input channel
   double gamma_nominal = 0;
   double gamma_max_used = 0;

@@ -11,12 +11,16 @@ double Saturate(double u, const InputBound& b) { return std::clamp(u, b.lower, b
 
 TrackingForm::TrackingForm(const Model& design_model, const ReferenceExosystem& reference,
                            std::vector<double> weights, bool augment_input, double alpha)
-    : model_(design_model), weights_(std::move(weights)), bounds_(design_model.input_bounds()),
-      augment_(augment_input), alpha_(alpha) {
+    : model_(design_model),
+      weights_(std::move(weights)),
+      bounds_(design_model.input_bounds()),
+      augment_(augment_input),
+      alpha_(alpha) {
   n_ = model_.num_states();
   m_ = model_.num_inputs();
   q_ = model_.num_disturbances();
-  if (m_ == 0) throw std::invalid_argument("model '" + model_.name() + "' has no inputs to control");
+  if (m_ == 0)
+    throw std::invalid_argument("model '" + model_.name() + "' has no inputs to control");
   na_ = augment_ ? n_ + m_ : n_;
   nd_ = reference.size();
   const int nf = model_.num_factorizations();

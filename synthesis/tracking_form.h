@@ -17,9 +17,8 @@
 // model's factorizations (weights on the simplex). Evaluate() does not allocate.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "etsdre/models/model.h"
 #include "etsdre/synthesis/reference.h"

@@ -41,14 +41,11 @@ TrackingRiccatiSolver::TrackingRiccatiSolver(int na, int nd, int m, int q,
   summary_.message.reserve(512);
 }
 
-bool TrackingRiccatiSolver::ValidateInputs(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& Aad,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& Ad,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& B1a,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& B2a,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                                           const Eigen::Ref<const Eigen::MatrixXd>& R,
-                                           double gamma) {
+bool TrackingRiccatiSolver::ValidateInputs(
+    const Eigen::Ref<const Eigen::MatrixXd>& Aa, const Eigen::Ref<const Eigen::MatrixXd>& Aad,
+    const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const Eigen::MatrixXd>& B1a,
+    const Eigen::Ref<const Eigen::MatrixXd>& B2a, const Eigen::Ref<const Eigen::MatrixXd>& Qa,
+    const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma) {
   std::string& msg = summary_.message;
   if (!options_.IsValid(&msg)) {
     msg = "invalid options: " + msg;
@@ -59,7 +56,7 @@ bool TrackingRiccatiSolver::ValidateInputs(const Eigen::Ref<const Eigen::MatrixX
     const Eigen::Ref<const Eigen::MatrixXd>* M;
     int rows, cols;
   };
-  const Item items[] = {{"Aa", &Aa, na_, na_}, {"Aad", &Aad, na_, nd_}, {"Ad", &Ad, nd_, nd_},
+  const Item items[] = {{"Aa", &Aa, na_, na_},  {"Aad", &Aad, na_, nd_}, {"Ad", &Ad, nd_, nd_},
                         {"B1a", &B1a, na_, m_}, {"B2a", &B2a, na_, q_},  {"Qa", &Qa, na_, na_},
                         {"R", &R, m_, m_}};
   for (const Item& it : items) {
@@ -142,8 +139,7 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
     const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto finish = [&]() -> const GameRiccatiSummary& {
-    summary_.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return summary_;
   };
   GameRiccatiSummary& s = summary_;

@@ -17,7 +17,8 @@
 //   * Aa - G11 P11 Hurwitz (then A - G P is Hurwitz);
 //   * residual_rel of the full (na + nd) equation <= max_residual_rel (first block row only when
 //     compute_p22 = false);
-//   * with a B2 term (q > 0, gamma finite): the full P >= 0 (P11 >= 0 only when compute_p22 = false).
+//   * with a B2 term (q > 0, gamma finite): the full P >= 0 (P11 >= 0 only when compute_p22 =
+//   false).
 //
 //   etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2);          // allocates here only
 //   for (each sample) {

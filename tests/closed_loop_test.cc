@@ -1,10 +1,10 @@
 // The closed loop: trigger mathematics along real runs, agreement with the periodic baseline,
 // reproducibility, integration accuracy, the infeasible-SDRE policies, the shipped scenarios.
-#include <cmath>
-#include <filesystem>
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-#include <gtest/gtest.h>
+#include <cmath>
+#include <filesystem>
 
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/synthesis/simulation.h"
@@ -145,8 +145,9 @@ TEST(ClosedLoop, LyapunovDecreaseAtHeldSamples) {
           -sigma * X.dot(M * X) - 2.0 * (B2.transpose() * P * X).squaredNorm() / (gamma * gamma);
       EXPECT_LE(vdot, bound + 1e-9 * (1 + std::abs(bound))) << "t = " << t;
       // And eta, recomputed here, is the slack: eta = Vdot_paper + sigma X^T M X < 0.
-      EXPECT_NEAR(r.eta[i], vdot + 2.0 * (B2.transpose() * P * X).squaredNorm() / (gamma * gamma) +
-                                sigma * X.dot(M * X),
+      EXPECT_NEAR(r.eta[i],
+                  vdot + 2.0 * (B2.transpose() * P * X).squaredNorm() / (gamma * gamma) +
+                      sigma * X.dot(M * X),
                   1e-7 * (1 + std::abs(r.eta[i])));
       ++checked;
     }
@@ -160,8 +161,9 @@ TEST(ClosedLoop, LyapunovDecreaseAtHeldSamples) {
 // pendulum decreases from sample to sample up to the sampled-data slack: never grows by more
 // than 1 % of its value, and falls by two orders of magnitude over the run.
 TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
-  Scenario s = LoadScenario(SourcePath("scenarios/pendulum.yaml"),
-                            {"reference=[]", "controller.Q={theta: 20, omega: 1}", "simulation.t_final=6"});
+  Scenario s =
+      LoadScenario(SourcePath("scenarios/pendulum.yaml"),
+                   {"reference=[]", "controller.Q={theta: 20, omega: 1}", "simulation.t_final=6"});
   BuiltLoop b = BuildLoop(s);
   const RunResult r = RunClosedLoop(b.spec);
   ASSERT_EQ(r.status, "ok") << r.message;
@@ -177,7 +179,9 @@ TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
     u << row[3];
     xi << x, u;
     form.Evaluate(x, u);
-    ASSERT_TRUE(solver.Solve(form.Aa(), form.Aad(), form.Ad(), form.B1a(), form.B2a(), L.Qa, L.R, b.gamma).ok());
+    ASSERT_TRUE(
+        solver.Solve(form.Aa(), form.Aad(), form.Ad(), form.B1a(), form.B2a(), L.Qa, L.R, b.gamma)
+            .ok());
     const double disc = std::exp(-L.alpha * t);
     V.push_back(disc * disc * xi.dot(solver.P11() * xi));
   }
@@ -196,7 +200,8 @@ TEST(ClosedLoop, IntegrationAccuracy) {
   for (const char* trigger : {"controller.trigger=periodic", "controller.trigger=event"}) {
     SCOPED_TRACE(trigger);
     const RunResult a = RunPaper(Paper({trigger}));
-    const RunResult b = RunPaper(Paper({trigger, "simulation.rtol=1e-13", "simulation.atol=1e-15"}));
+    const RunResult b =
+        RunPaper(Paper({trigger, "simulation.rtol=1e-13", "simulation.atol=1e-15"}));
     ASSERT_EQ(a.status, "ok");
     ASSERT_EQ(b.status, "ok");
     ASSERT_EQ(a.rows.size(), b.rows.size());
@@ -204,7 +209,8 @@ TEST(ClosedLoop, IntegrationAccuracy) {
     double worst = 0;
     for (size_t k = 0; k < a.rows.size(); ++k)
       for (size_t c = 1; c <= 5; ++c)
-        worst = std::max(worst, std::abs(a.rows[k][c] - b.rows[k][c]) / (1 + std::abs(b.rows[k][c])));
+        worst =
+            std::max(worst, std::abs(a.rows[k][c] - b.rows[k][c]) / (1 + std::abs(b.rows[k][c])));
     EXPECT_LT(worst, 1e-8);
     EXPECT_NEAR(a.cost, b.cost, 1e-8 * b.cost);
   }
@@ -219,9 +225,11 @@ TEST(ClosedLoop, PrintedGammaIsInfeasibleAndPoliciesReport) {
   ASSERT_EQ(f.infeasible.size(), 1u);
   EXPECT_EQ(f.infeasible[0].action, "failed");
   // `hold` cannot hold at the first sample either.
-  EXPECT_EQ(RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=hold"})).status, "infeasible");
+  EXPECT_EQ(RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=hold"})).status,
+            "infeasible");
   // `raise_gamma` solves every sample at (1 + margin) gamma*(X).
-  const RunResult g = RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=raise_gamma"}));
+  const RunResult g =
+      RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=raise_gamma"}));
   ASSERT_EQ(g.status, "ok") << g.message;
   EXPECT_EQ(static_cast<int>(g.infeasible.size()), g.samples);
   for (const auto& s : g.infeasible) {
@@ -232,11 +240,13 @@ TEST(ClosedLoop, PrintedGammaIsInfeasibleAndPoliciesReport) {
 
 TEST(ClosedLoop, HoldPolicyKeepsTheLastGain) {
   // Slightly above gamma*(X0) ~ 5.09: admissible at the start, not everywhere along the run.
-  const RunResult h = RunPaper(Paper({"controller.gamma=5.2", "controller.on_infeasible=hold",
-                                 "controller.trigger=periodic"}));
+  const RunResult h = RunPaper(Paper(
+      {"controller.gamma=5.2", "controller.on_infeasible=hold", "controller.trigger=periodic"}));
   ASSERT_FALSE(h.infeasible.empty());
   for (const auto& s : h.infeasible) EXPECT_EQ(s.action, "held");
-  EXPECT_EQ(h.infeasible.front().status == "indefinite" || h.infeasible.front().status == "imaginary_axis", true)
+  EXPECT_EQ(h.infeasible.front().status == "indefinite" ||
+                h.infeasible.front().status == "imaginary_axis",
+            true)
       << h.infeasible.front().status;
 }
 
@@ -248,7 +258,8 @@ TEST(ClosedLoop, ShippedScenariosRun) {
     BuiltLoop b = BuildLoop(s);
     const RunResult r = RunClosedLoop(b.spec);
     EXPECT_EQ(r.status, "ok") << r.message;
-    EXPECT_TRUE(r.tracked_at_end || entry.path().stem() == "rov-fig7") << r.max_tracking_error_window;
+    EXPECT_TRUE(r.tracked_at_end || entry.path().stem() == "rov-fig7")
+        << r.max_tracking_error_window;
   }
 }
 

@@ -2,10 +2,10 @@
 // quadratic form [X; E]^T Psi [X; E] on the (na + nd)-state X, and behaves as derived.
 #include "etsdre/synthesis/event_trigger.h"
 
-#include <cmath>
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-#include <gtest/gtest.h>
+#include <cmath>
 
 #include "test_utilities.h"
 

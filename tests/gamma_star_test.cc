@@ -1,9 +1,9 @@
 // Tests of synthesis/gamma_star.h against closed forms and the structured/full agreement.
 #include "etsdre/synthesis/gamma_star.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "riccati_test_problems.h"
 
@@ -40,8 +40,8 @@ TEST(gamma_star, ScalarClosedForm) {
   struct Case {
     double a, b1, b2, q, r;
   };
-  const Case cases[] = {{1, 1, 1, 1, 1},  {0.5, 2, 1, 3, 0.5}, {0, 1, 3, 1, 2},
-                        {-1, 1, 2, 1, 1}, {-3, 0.5, 1, 2, 4}};
+  const Case cases[] = {
+      {1, 1, 1, 1, 1}, {0.5, 2, 1, 3, 0.5}, {0, 1, 3, 1, 2}, {-1, 1, 2, 1, 1}, {-3, 0.5, 1, 2, 4}};
   GammaStarOptions go;
   go.relative_tolerance = 1e-7;
   for (const Case& c : cases) {

@@ -1,9 +1,9 @@
 // Dormand-Prince 5(4): accuracy on closed-form problems, exact end points, failure status.
 #include "etsdre/synthesis/integrator.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace etsdre {
 namespace {

@@ -1,13 +1,13 @@
 // Level-set search c* = min V s.t. Vdot >= 0 against exact and independently computed values.
 #include "etsdre/verify/level_set.h"
 
-#include <chrono>
-#include <cmath>
-#include <random>
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
-#include <gtest/gtest.h>
+#include <chrono>
+#include <cmath>
+#include <random>
 
 #include "etsdre/models/registry.h"
 #include "etsdre/verify/lyapunov_candidate.h"
@@ -94,9 +94,10 @@ TEST(level_set, ReversedVanDerPolMatchesDenseEllipseSweep) {
   EXPECT_NEAR(V->Value(r.minimizer), r.c_star, 1e-12 * r.c_star);
   EXPECT_NEAR(VdpReversedVdot(P, r.minimizer[0], r.minimizer[1]), 0.0, 1e-6);
   EXPECT_LT(seconds, 1.0) << "c* for a 2-state system must take under 1 s";
-  std::printf("reversed Van der Pol: c* = %.10f (Ipopt, %d/%d starts agreed), NLopt %.10f, dense "
-              "sweep %.10f, %.3f s\n",
-              r.c_star, r.starts_agreed, r.starts_converged, r.nlopt.c_star, reference, seconds);
+  std::printf(
+      "reversed Van der Pol: c* = %.10f (Ipopt, %d/%d starts agreed), NLopt %.10f, dense "
+      "sweep %.10f, %.3f s\n",
+      r.c_star, r.starts_agreed, r.starts_converged, r.nlopt.c_star, reference, seconds);
 }
 
 TEST(level_set, DecreaseHoldsInsideTheCertifiedSet) {

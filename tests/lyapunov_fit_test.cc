@@ -2,10 +2,10 @@
 // decrease condition on held-out samples, and the sparse normal Cholesky path agrees with QR.
 #include "etsdre/verify/lyapunov_fit.h"
 
-#include <random>
+#include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
+#include <random>
 
 #include "etsdre/models/registry.h"
 #include "etsdre/verify/level_set.h"
@@ -36,7 +36,8 @@ TEST(lyapunov_fit, PositiveDefiniteAndDecreasingOnHeldOutSamples) {
   EXPECT_LT(fit.final_cost, fit.initial_cost);
   EXPECT_EQ(fit.V->degree(), 4);
   // Positive definite by construction: V >= delta |x|^2, quadratic part positive definite.
-  const Eigen::VectorXd eig = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(fit.V->QuadraticPart()).eigenvalues();
+  const Eigen::VectorXd eig =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(fit.V->QuadraticPart()).eigenvalues();
   EXPECT_GE(eig.minCoeff(), o.delta * (1 - 1e-9));
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(-5, 5);

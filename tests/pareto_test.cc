@@ -1,9 +1,9 @@
 // Non-dominated filtering: against the O(n^2) definition on random and tied point sets.
-#include <random>
+#include "etsdre/synthesis/tuning/pareto.h"
 
 #include <gtest/gtest.h>
 
-#include "etsdre/synthesis/tuning/pareto.h"
+#include <random>
 
 namespace etsdre {
 namespace {

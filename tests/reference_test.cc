@@ -1,10 +1,10 @@
 // The reference exosystem: closed form vs. integrating zdot = F_d z between jumps.
 #include "etsdre/synthesis/reference.h"
 
-#include <cmath>
+#include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <gtest/gtest.h>
+#include <cmath>
 #include <unsupported/Eigen/MatrixFunctions>
 
 namespace etsdre {

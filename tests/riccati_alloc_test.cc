@@ -8,21 +8,21 @@
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <cstdio>
 #include <cstdlib>
-#define eigen_assert(x)                                               \
-  do {                                                                \
-    if (!(x)) {                                                       \
-      std::fprintf(stderr, "Eigen assertion failed: %s\n", #x);       \
-      std::abort();                                                   \
-    }                                                                 \
+#define eigen_assert(x)                                         \
+  do {                                                          \
+    if (!(x)) {                                                 \
+      std::fprintf(stderr, "Eigen assertion failed: %s\n", #x); \
+      std::abort();                                             \
+    }                                                           \
   } while (false)
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
 #include <atomic>
 #include <cstddef>
 #include <new>
 #include <vector>
-
-#include <Eigen/Core>
-#include <gtest/gtest.h>
 
 #include "etsdre/synthesis/tracking_riccati.h"
 #include "riccati_test_problems.h"

@@ -3,13 +3,12 @@
 // angle; 4-state reference block -1e-4 I with a coupling block).
 #pragma once
 
-#include <cmath>
-#include <cstdint>
-#include <random>
-
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <cmath>
+#include <cstdint>
+#include <random>
 
 #include "etsdre/synthesis/game_riccati.h"
 
@@ -24,7 +23,8 @@ inline Eigen::MatrixXd Uniform(int rows, int cols, std::mt19937_64& rng, double 
 }
 
 inline Eigen::MatrixXd SpdMatrix(int n, std::mt19937_64& rng, double lo = 0.1, double hi = 10) {
-  const Eigen::MatrixXd U = Eigen::HouseholderQR<Eigen::MatrixXd>(Uniform(n, n, rng)).householderQ();
+  const Eigen::MatrixXd U =
+      Eigen::HouseholderQR<Eigen::MatrixXd>(Uniform(n, n, rng)).householderQ();
   std::uniform_real_distribution<double> e(lo, hi);
   Eigen::VectorXd d(n);
   for (int i = 0; i < n; ++i) d(i) = e(rng);

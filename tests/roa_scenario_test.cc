@@ -25,16 +25,20 @@ TEST(roa_scenario, StrictValidation) {
   ExpectError("{candidat: quadratic}", "key 'roa.candidat': unknown key");
   ExpectError("{candidate: sdre}", "key 'roa.candidate': expected one of");
   ExpectError("{candidate: quadratic}", "key 'roa.P': is required");
-  ExpectError("{candidate: quadratic, P: [[1, 0], [0, -1]]}", "key 'roa.P': expected a positive definite");
+  ExpectError("{candidate: quadratic, P: [[1, 0], [0, -1]]}",
+              "key 'roa.P': expected a positive definite");
   ExpectError("{candidate: quadratic, P: [[1, 0]]}", "key 'roa.P': expected a 2x2 matrix");
-  ExpectError("{candidate: polynomial, terms: [{coefficient: 1, exponents: [1, 0]}]}", "key 'roa.terms'");
+  ExpectError("{candidate: polynomial, terms: [{coefficient: 1, exponents: [1, 0]}]}",
+              "key 'roa.terms'");
   ExpectError("{candidate: polynomial, terms: [{coefficient: 1, exponents: [2]}]}",
               "key 'roa.terms[0].exponents': expected a list of 2");
   ExpectError("{level_set: {r_min: -1}}", "key 'roa.level_set.r_min': expected a positive number");
   ExpectError("{level_set: {starts: 2.5}}", "key 'roa.level_set.starts': expected an integer");
-  ExpectError("{level_set: {domain: {lower: [1, -1], upper: [2, 2]}}}", "key 'roa.level_set.domain'");
+  ExpectError("{level_set: {domain: {lower: [1, -1], upper: [2, 2]}}}",
+              "key 'roa.level_set.domain'");
   ExpectError("{level_set: {nlopt: maybe}}", "key 'roa.level_set.nlopt': expected true or false");
-  ExpectError("{validation: {confidence: 1.5}}", "key 'roa.validation.confidence': expected a number in (0, 1)");
+  ExpectError("{validation: {confidence: 1.5}}",
+              "key 'roa.validation.confidence': expected a number in (0, 1)");
   ExpectError("{validation: {final_samples: 0}}", "key 'roa.validation.final_samples'");
   ExpectError("{validation: {sample: 10}}", "key 'roa.validation.sample': unknown key");
   ExpectError("{fit: {degree: 7}}", "key 'roa.fit.degree': expected an integer in [1, 4]");
@@ -51,25 +55,37 @@ TEST(roa_scenario, AutonomousScenarioLoadsButBuildLoopRefusesIt) {
     BuildLoop(s);
     ADD_FAILURE() << "BuildLoop accepted an autonomous model";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("a.yaml: key 'model': model 'cubic_1d' has no inputs"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("a.yaml: key 'model': model 'cubic_1d' has no inputs"),
+              std::string::npos)
+        << e.what();
   }
   try {
     LoadScenarioText("model: {name: cubic_1d}\ncontroller: {Q: 1}\n", "b.yaml");
     ADD_FAILURE();
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("b.yaml: key 'controller': model 'cubic_1d' has no inputs"), std::string::npos) << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("b.yaml: key 'controller': model 'cubic_1d' has no inputs"),
+        std::string::npos)
+        << e.what();
   }
 }
 
 TEST(roa_scenario, ShippedRoaScenariosGiveTheExpectedLevels) {
-  struct Case { const char* file; const char* kind; double c_star; double tol; };
-  for (const Case& c : {Case{"scenarios/roa/cubic.yaml", "quadratic", 1.0, 1e-7},
-                        Case{"scenarios/roa/vanderpol-reversed.yaml", "lyapunov_equation", 2.3044775666, 1e-6},
-                        Case{"scenarios/roa/vanderpol-reversed-fitted.yaml", "fitted", NAN, 0}}) {
+  struct Case {
+    const char* file;
+    const char* kind;
+    double c_star;
+    double tol;
+  };
+  for (const Case& c :
+       {Case{"scenarios/roa/cubic.yaml", "quadratic", 1.0, 1e-7},
+        Case{"scenarios/roa/vanderpol-reversed.yaml", "lyapunov_equation", 2.3044775666, 1e-6},
+        Case{"scenarios/roa/vanderpol-reversed-fitted.yaml", "fitted", NAN, 0}}) {
     SCOPED_TRACE(c.file);
-    const Scenario s = LoadScenario(testing::SourcePath(c.file), {"roa.validation.samples_at_c_star=200",
-                                                          "roa.validation.samples_per_level=100",
-                                                          "roa.validation.final_samples=200"});
+    const Scenario s =
+        LoadScenario(testing::SourcePath(c.file),
+                     {"roa.validation.samples_at_c_star=200",
+                      "roa.validation.samples_per_level=100", "roa.validation.final_samples=200"});
     RoaProblem p = BuildRoaProblem(s);
     EXPECT_EQ(p.V->kind(), c.kind);
     const RoaReport r = RunRoa(p);

@@ -26,7 +26,8 @@ TEST(roa_validation, SamplesAreUniformInTheSublevelSet) {
   Eigen::Matrix2d P;
   P << 1.5, -0.5, -0.5, 1.0;
   auto Vq = PolynomialLyapunov::Quadratic(P);
-  PolynomialLyapunov Vp(2, {{1.5, {2, 0}}, {-1, {1, 1}}, {1, {0, 2}}, {0.3, {4, 0}}, {0.2, {2, 2}}});
+  PolynomialLyapunov Vp(2,
+                        {{1.5, {2, 0}}, {-1, {1, 1}}, {1, {0, 2}}, {0.3, {4, 0}}, {0.2, {2, 2}}});
   for (const LyapunovCandidate* V : {static_cast<const LyapunovCandidate*>(Vq.get()),
                                      static_cast<const LyapunovCandidate*>(&Vp)}) {
     const double c = 2.0;
@@ -95,13 +96,14 @@ TEST(roa_validation, BisectionBracketsTheTrueLevel) {
   EXPECT_GT(r.c_validated, 0.9 * c_true);
   for (const auto& x : r.failures) EXPECT_GT(s.V->Value(x), c_true * (1 - 1e-9));
   EXPECT_NEAR(r.failure_probability_bound, ZeroFailureBound(1000, 0.95), 1e-15);
-  std::printf("reversed Van der Pol: c* = %.6f, sampled c = %.6f, true largest level %.6f, %ld runs\n",
-              s.c_star, r.c_validated, c_true, r.runs);
+  std::printf(
+      "reversed Van der Pol: c* = %.6f, sampled c = %.6f, true largest level %.6f, %ld runs\n",
+      s.c_star, r.c_validated, c_true, r.runs);
 }
 
 TEST(roa_validation, RovLoopOracleConvergesNearTheEquilibrium) {
-  const Scenario sc = LoadScenario(testing::SourcePath("scenarios/rov-roa.yaml"),
-                                   {"roa.validation.enabled=false"});
+  const Scenario sc =
+      LoadScenario(testing::SourcePath("scenarios/rov-roa.yaml"), {"roa.validation.enabled=false"});
   RoaProblem p = BuildRoaProblem(sc);
   ASSERT_TRUE(p.loop);
   // Net buoyancy leaves a steady depth offset of ~0.07 m (docs/roa.md).

@@ -26,7 +26,8 @@ void ExpectError(const std::vector<std::string>& sets, const std::vector<std::st
   } catch (const ScenarioError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("case.yaml"), std::string::npos) << m;
-    for (const auto& f : fragments) EXPECT_NE(m.find(f), std::string::npos) << "'" << f << "' not in: " << m;
+    for (const auto& f : fragments)
+      EXPECT_NE(m.find(f), std::string::npos) << "'" << f << "' not in: " << m;
   }
 }
 
@@ -34,7 +35,8 @@ TEST(Scenario, DefaultsAreFilled) {
   const Scenario s = LoadScenarioText(kBase, "case.yaml");
   const YAML::Node& r = s.resolved;
   EXPECT_EQ(r["controller"]["trigger"].as<std::string>(), "event");
-  EXPECT_EQ(r["controller"]["saturation"].as<std::string>(), "augment");  // the ROV's fin is bounded
+  EXPECT_EQ(r["controller"]["saturation"].as<std::string>(),
+            "augment");  // the ROV's fin is bounded
   EXPECT_DOUBLE_EQ(r["controller"]["alpha"].as<double>(), 1e-4);
   EXPECT_DOUBLE_EQ(r["simulation"]["sampling_time"].as<double>(), 0.2);
   EXPECT_EQ(r["controller"]["Q"].size(), 5u);  // 4 states + the fin angle
@@ -46,9 +48,9 @@ TEST(Scenario, DefaultsAreFilled) {
 }
 
 TEST(Scenario, OverridesOnDottedKeys) {
-  const Scenario s = LoadScenarioText(kBase, "case.yaml",
-                                      {"controller.sigma=0.9", "plant.initial_state=[0, 0, -2, 0]",
-                                       "model.parameters.W=300"});
+  const Scenario s = LoadScenarioText(
+      kBase, "case.yaml",
+      {"controller.sigma=0.9", "plant.initial_state=[0, 0, -2, 0]", "model.parameters.W=300"});
   EXPECT_DOUBLE_EQ(s.resolved["controller"]["sigma"].as<double>(), 0.9);
   EXPECT_DOUBLE_EQ(s.resolved["plant"]["initial_state"][2].as<double>(), -2.0);
   EXPECT_DOUBLE_EQ(s.resolved["model"]["parameters"]["W"].as<double>(), 300.0);
@@ -68,7 +70,8 @@ TEST(Scenario, EveryBadInputNamesKeyAndExpectation) {
   ExpectError({"controller.Q={zz: 1}"}, {"controller.Q", "unknown state 'zz'"});
   ExpectError({"controller.trigger=sometimes"}, {"controller.trigger", "event, periodic"});
   ExpectError({"controller.gamma=-3"}, {"controller.gamma", "positive"});
-  ExpectError({"controller.on_infeasible=ignore"}, {"controller.on_infeasible", "fail, hold, raise_gamma"});
+  ExpectError({"controller.on_infeasible=ignore"},
+              {"controller.on_infeasible", "fail, hold, raise_gamma"});
   ExpectError({"plant.initial_state=[1, 2]"}, {"plant.initial_state", "4 numbers"});
   ExpectError({"plant.initial_state=[1, 2, .nan, 0]"}, {"plant.initial_state[2]", "finite"});
   ExpectError({"plant.initial_input=[0, 0]"}, {"plant.initial_input", "1 numbers"});
@@ -81,7 +84,8 @@ TEST(Scenario, EveryBadInputNamesKeyAndExpectation) {
   ExpectError({"reference=[{state: depth}]"}, {"reference[0].state", "unknown state 'depth'"});
   ExpectError({"reference=[{state: z, type: ramp}]"}, {"reference[0].type", "steps"});
   ExpectError({"reference=[{state: z, steps: [{t: 3}]}]"}, {"reference[0].steps[0]", "'by'"});
-  ExpectError({"reference=[{state: z, steps: [{t: 3, by: 1}, {t: 1, by: 1}]}]"}, {"steps[1].t", "increasing"});
+  ExpectError({"reference=[{state: z, steps: [{t: 3, by: 1}, {t: 1, by: 1}]}]"},
+              {"steps[1].t", "increasing"});
   ExpectError({"tune=3"}, {"tune", "mapping"});
   ExpectError({"controller.sigma=0.5"}, {"model", "required"}, "plant: {initial_state: [0]}\n");
   ExpectError({}, {"not valid YAML"}, "model: [unclosed\n");

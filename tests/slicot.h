@@ -4,11 +4,10 @@
 // benchmark dependency only.
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cstddef>
 #include <vector>
-
-#include <Eigen/Core>
 
 extern "C" void sb02md_(const char* dico, const char* hinv, const char* uplo, const char* scal,
                         const char* sort, const int* n, double* a, const int* lda, double* g,
@@ -23,8 +22,17 @@ namespace etsdre::testing {
 class SlicotCare {
  public:
   explicit SlicotCare(int n)
-      : n_(n), a_(n, n), g_(n, n), q_(n, n), wr_(2 * n), wi_(2 * n), s_(2 * n, 2 * n),
-        u_(2 * n, 2 * n), iwork_(2 * n), dwork_(std::max(2, 16 * n)), bwork_(2 * n) {}
+      : n_(n),
+        a_(n, n),
+        g_(n, n),
+        q_(n, n),
+        wr_(2 * n),
+        wi_(2 * n),
+        s_(2 * n, 2 * n),
+        u_(2 * n, 2 * n),
+        iwork_(2 * n),
+        dwork_(std::max(2, 16 * n)),
+        bwork_(2 * n) {}
 
   /// Returns SB02MD's INFO (0 = success); X = the stabilizing solution.
   int Solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, const Eigen::MatrixXd& Q,

@@ -41,7 +41,8 @@ TEST(slicot_reference, RandomGame) {
 }
 
 TEST(slicot_reference, RovLikeFullEquation) {
-  for (double gamma : {double(INFINITY), 30.0}) ExpectAgreement(testing::RovLikeProblem(1, gamma).Full());
+  for (double gamma : {double(INFINITY), 30.0})
+    ExpectAgreement(testing::RovLikeProblem(1, gamma).Full());
 }
 
 }  // namespace

@@ -1,9 +1,8 @@
 #include "test_utilities.h"
 
+#include <Eigen/Eigenvalues>
 #include <random>
 #include <string>
-
-#include <Eigen/Eigenvalues>
 
 #include "etsdre/version.h"
 

@@ -1,10 +1,9 @@
 // Shared helpers for the GoogleTest suite: seeded random systems and matrix checks.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace etsdre::testing {
 

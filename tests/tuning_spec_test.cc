@@ -54,17 +54,25 @@ robust: {plants: 4, spread: 0.3, aggregate: mean}
 
 TEST(tune_spec, StrictErrors) {
   ExpectError("parameters: {sigmaa: 0.3}", "t.yaml: key 'tune.parameters.sigmaa': unknown key");
-  ExpectError("parameters: {sigma: {min: 0.1, max: 1.5}}", "key 'tune.parameters.sigma.max': expected a number in (0, 1]");
-  ExpectError("parameters: {sigma: {min: 0.5, max: 0.2}}", "key 'tune.parameters.sigma.max': expected max > min");
-  ExpectError("parameters: {gamma_ratio: {min: 0.5, max: 3}}", "key 'tune.parameters.gamma_ratio.min': expected a ratio");
-  ExpectError("parameters: {Q: {min: 1}}", "key 'tune.parameters.Q': expected a number (fixed) or a mapping");
-  ExpectError("parameters: {Q: {min: 1, max: 2, scale: cubic}}", "key 'tune.parameters.Q.scale': expected one of log, linear");
-  ExpectError("parameters: {factorization: yes}", "key 'tune.parameters.factorization': expected one of free, fixed");
+  ExpectError("parameters: {sigma: {min: 0.1, max: 1.5}}",
+              "key 'tune.parameters.sigma.max': expected a number in (0, 1]");
+  ExpectError("parameters: {sigma: {min: 0.5, max: 0.2}}",
+              "key 'tune.parameters.sigma.max': expected max > min");
+  ExpectError("parameters: {gamma_ratio: {min: 0.5, max: 3}}",
+              "key 'tune.parameters.gamma_ratio.min': expected a ratio");
+  ExpectError("parameters: {Q: {min: 1}}",
+              "key 'tune.parameters.Q': expected a number (fixed) or a mapping");
+  ExpectError("parameters: {Q: {min: 1, max: 2, scale: cubic}}",
+              "key 'tune.parameters.Q.scale': expected one of log, linear");
+  ExpectError("parameters: {factorization: yes}",
+              "key 'tune.parameters.factorization': expected one of free, fixed");
   ExpectError("objective: speed", "key 'tune.objective': expected one of cost, mse, got 'speed'");
   ExpectError("front: {points: 2.5}", "key 'tune.front.points': expected an integer");
-  ExpectError("front: {min_rate: 0.5, max_rate: 0.2}", "key 'tune.front.max_rate': expected max_rate >= min_rate");
+  ExpectError("front: {min_rate: 0.5, max_rate: 0.2}",
+              "key 'tune.front.max_rate': expected max_rate >= min_rate");
   ExpectError("search: {local: lbfgs}", "key 'tune.search.local': expected one of cobyla");
-  ExpectError("constraints: {tracked_at_end: maybe}", "key 'tune.constraints.tracked_at_end': expected true or false");
+  ExpectError("constraints: {tracked_at_end: maybe}",
+              "key 'tune.constraints.tracked_at_end': expected true or false");
   ExpectError("robust: {spread: 1.5}", "key 'tune.robust.spread'");
   ExpectError("reference_sigmas: [0.5, 2]", "key 'tune.reference_sigmas[1]'");
   ExpectError("[1, 2]", "key 'tune': expected a mapping");
@@ -72,7 +80,8 @@ TEST(tune_spec, StrictErrors) {
 
 TEST(tune_spec, ScenarioKeepsTheSectionForTheTuner) {
   const Scenario s = LoadScenarioText(
-      "model: {name: pendulum}\nplant: {initial_state: [0.1, 0]}\ntune: {parameters: {sigma: {min: 0.1, max: 1}}}\n",
+      "model: {name: pendulum}\nplant: {initial_state: [0.1, 0]}\ntune: {parameters: {sigma: {min: "
+      "0.1, max: 1}}}\n",
       "c.yaml");
   ASSERT_TRUE(s.resolved["tune"]);
   EXPECT_TRUE(ParseTuneSpec(s.resolved["tune"], s.source).sigma.free);

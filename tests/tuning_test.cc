@@ -2,15 +2,16 @@
 // the (Q, R, gamma) -> (cQ, cR, sqrt(c) gamma) invariance of the loop), optima found that a
 // brute-force grid establishes independently, a non-dominated front that does not depend on
 // the thread count, and front scenarios that reproduce their points exactly when rerun.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <gtest/gtest.h>
 
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/synthesis/tuning/objectives.h"
 #include "etsdre/synthesis/tuning/pareto.h"
 #include "etsdre/synthesis/tuning/tuner.h"
+#include "etsdre/verify/monte_carlo.h"
 
 namespace etsdre {
 namespace {
@@ -79,10 +80,11 @@ TEST(tuning_search, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
   // Periodic trigger: J(Q) with R fixed is smooth up to the 1e-3 steps of gamma* (bisection
   // tolerance) that gamma: auto inherits; a 121-point grid in log Q refined by golden section
   // gives the optimum independently of the tuner.
-  const Scenario s = Rov("periodic",
-                         "tune: {parameters: {Q: {min: 0.3, max: 3000}}, front: {points: 1},"
-                         " search: {explore: 16, local: cobyla, local_evaluations: 60, rounds: 2, threads: 2},"
-                         " reference_sigmas: []}\n");
+  const Scenario s =
+      Rov("periodic",
+          "tune: {parameters: {Q: {min: 0.3, max: 3000}}, front: {points: 1},"
+          " search: {explore: 16, local: cobyla, local_evaluations: 60, rounds: 2, threads: 2},"
+          " reference_sigmas: []}\n");
   const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], s.source);
   const BuiltLoop b = BuildLoop(s);
   const Evaluator ev(spec, b);
@@ -126,11 +128,14 @@ TEST(tuning_search, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
   // must be at least as good as the best design of a 12 x 12 grid that meets the budget. The
   // budget is the lower quartile of the grid's feasible rates (a binding constraint).
   auto scenario = [](double budget) {
-    return Rov("event",
-               "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10}},"
-               " front: {points: 1, min_rate: 0.01, max_rate: " + std::to_string(budget) + "},"
-               " search: {explore: 48, local: cobyla, local_evaluations: 50, rounds: 2, threads: 2},"
-               " reference_sigmas: []}\n");
+    return Rov(
+        "event",
+        "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10}},"
+        " front: {points: 1, min_rate: 0.01, max_rate: " +
+            std::to_string(budget) +
+            "},"
+            " search: {explore: 48, local: cobyla, local_evaluations: 50, rounds: 2, threads: 2},"
+            " reference_sigmas: []}\n");
   };
   const Scenario s0 = scenario(1);
   const TuneSpec spec0 = ParseTuneSpec(s0.resolved["tune"], s0.source);
@@ -197,6 +202,39 @@ TEST(tuning_search, FrontIsNonDominatedThreadIndependentAndReproducible) {
     EXPECT_EQ(ev.Score(b.spec, run).cost, p.eval.cost) << p.label;
     EXPECT_TRUE(p.eval.feasible());
   }
+}
+
+// The robust option: a design is scored on the nominal plant and on seeded parameter draws,
+// aggregated by max (worst case) or mean; each plant's own score, computed on its own loop,
+// must be what enters the aggregate.
+TEST(tuning_objectives, RobustAggregateOverPlantDraws) {
+  const Scenario s = Rov("event", "");
+  const BuiltLoop b = BuildLoop(s);
+  std::vector<std::shared_ptr<const Model>> extra;
+  for (int i = 0; i < 2; ++i)
+    extra.emplace_back(b.plant->WithParameters(DrawParameters(
+        b.plant->parameters(), b.plant->fixed_parameters(), 0.1, SplitMix64(5 + i))));
+  TuneSpec spec;
+  const Design d = DesignFromLoop(b, true);
+  std::vector<Evaluation> single;
+  single.push_back(Evaluator(spec, b).Evaluate(d));
+  for (const auto& p : extra) single.push_back(Evaluator(spec, BuildLoopWithPlant(s, b, p)).Evaluate(d));
+  double max_cost = 0, mean_cost = 0, max_rate = 0;
+  for (const Evaluation& e : single) {
+    ASSERT_EQ(e.status, "ok");
+    max_cost = std::max(max_cost, e.cost);
+    mean_cost += e.cost / single.size();
+    max_rate = std::max(max_rate, e.rate);
+  }
+  EXPECT_NE(single[1].cost, single[0].cost);  // the draws really are other plants
+  spec.robust_aggregate = "max";
+  const Evaluation worst = Evaluator(spec, b, extra).Evaluate(d);
+  EXPECT_DOUBLE_EQ(worst.cost, max_cost);
+  EXPECT_DOUBLE_EQ(worst.rate, max_rate);
+  EXPECT_EQ(worst.transmissions, single[0].transmissions);  // reported for the nominal plant
+  spec.robust_aggregate = "mean";
+  const Evaluation mean = Evaluator(spec, b, extra).Evaluate(d);
+  EXPECT_NEAR(mean.cost, mean_cost, 1e-12 * mean_cost);
 }
 
 }  // namespace

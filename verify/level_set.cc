@@ -3,12 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <random>
-#include <stdexcept>
-
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpTNLP.hpp>
 #include <nlopt.hpp>
+#include <random>
+#include <stdexcept>
 
 #include "etsdre/verify/monte_carlo.h"
 
@@ -55,7 +54,11 @@ struct Evaluator {
   Eigen::VectorXd gx, grad;
   Eigen::MatrixXd J, H;
   Evaluator(const VectorField& field, const LyapunovCandidate& cand)
-      : g(field), V(cand), gx(field.dim()), grad(field.dim()), J(field.dim(), field.dim()),
+      : g(field),
+        V(cand),
+        gx(field.dim()),
+        grad(field.dim()),
+        J(field.dim(), field.dim()),
         H(field.dim(), field.dim()) {}
   bool Vdot(const VecRef& x, double* vdot) {
     if (!g.Eval(x, gx)) return false;
@@ -106,8 +109,7 @@ struct Evaluator {
 // ---- Ipopt: min V(x) s.t. Vdot(x) >= 0, |x|^2 >= r_min^2, x in D ----
 class LevelSetNlp final : public Ipopt::TNLP {
  public:
-  LevelSetNlp(Evaluator& ev, const Domain& D, double r_min, const Eigen::VectorXd& x0,
-              bool hessian)
+  LevelSetNlp(Evaluator& ev, const Domain& D, double r_min, const Eigen::VectorXd& x0, bool hessian)
       : ev_(ev), D_(D), r_min_(r_min), x0_(x0), x_(x0), hessian_(hessian) {}
   using Index = Ipopt::Index;
   using Number = Ipopt::Number;
@@ -185,8 +187,8 @@ class LevelSetNlp final : public Ipopt::TNLP {
     Eigen::MatrixXd HV(n, n), HD(n, n);
     ev_.V.Hessian(xv, HV);
     if (!ev_.ConstraintHessian(xv, HD)) return false;
-    const Eigen::MatrixXd L = sigma * HV + lambda[0] * HD +
-                              2 * lambda[1] * Eigen::MatrixXd::Identity(n, n);
+    const Eigen::MatrixXd L =
+        sigma * HV + lambda[0] * HD + 2 * lambda[1] * Eigen::MatrixXd::Identity(n, n);
     for (Index i = 0; i < n; ++i)
       for (Index j = 0; j <= i; ++j) values[k++] = L(i, j);
     return true;
@@ -338,8 +340,9 @@ bool LevelSetOptions::IsValid(int n, std::string* error) const {
       return fail("domain: expected " + std::to_string(n) + " bounds");
     for (int i = 0; i < n; ++i)
       if (!(domain_lower[i] < 0 && domain_upper[i] > 0))
-        return fail("domain: expected lower < 0 < upper in every coordinate (the box must contain "
-                    "the equilibrium)");
+        return fail(
+            "domain: expected lower < 0 < upper in every coordinate (the box must contain "
+            "the equilibrium)");
   }
   if (!(default_domain_radius > 0)) return fail("default_domain_radius: expected > 0");
   if (starts < 1) return fail("starts: expected >= 1");
@@ -439,7 +442,8 @@ LevelSetResult FindLevelSet(const VectorField& g, const LyapunovCandidate& V,
     const Eigen::VectorXd x0 = r * d;
     Ipopt::SmartPtr<LevelSetNlp> nlp = new LevelSetNlp(ev, D, o.r_min, x0, exact_hessian);
     app->OptimizeTNLP(nlp);
-    const bool ok = nlp->status_ == Ipopt::SUCCESS || nlp->status_ == Ipopt::STOP_AT_ACCEPTABLE_POINT;
+    const bool ok =
+        nlp->status_ == Ipopt::SUCCESS || nlp->status_ == Ipopt::STOP_AT_ACCEPTABLE_POINT;
     if (!ok) continue;
     // Feasibility check independent of Ipopt's scaling.
     double h = 0;
@@ -480,8 +484,9 @@ LevelSetResult FindLevelSet(const VectorField& g, const LyapunovCandidate& V,
   } else if (res.starts_converged == 0 && o.nlopt_check && res.nlopt.evaluations > 0) {
     res.status = "no_crossing";
     res.c_star = kInf;
-    res.message = "no point with Vdot >= 0 was found in the domain (Ipopt: no feasible start; "
-                  "NLopt radial scan: no crossing)";
+    res.message =
+        "no point with Vdot >= 0 was found in the domain (Ipopt: no feasible start; "
+        "NLopt radial scan: no crossing)";
   } else {
     res.message = "no Ipopt start converged to a feasible point";
   }

@@ -25,12 +25,11 @@
 //   // r.c_star, r.minimizer, r.starts_agreed, r.nlopt.c_star
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/verify/lyapunov_candidate.h"
 
@@ -77,8 +76,8 @@ struct LevelSetResult {
   double c_star = std::numeric_limits<double>::quiet_NaN();
   Eigen::VectorXd minimizer;
   int starts = 0;
-  int starts_converged = 0;  ///< Ipopt returned a feasible local solution
-  int starts_agreed = 0;     ///< of those, within agreement_tolerance of c*
+  int starts_converged = 0;          ///< Ipopt returned a feasible local solution
+  int starts_agreed = 0;             ///< of those, within agreement_tolerance of c*
   std::vector<double> start_values;  ///< c of each converged start
   NloptCheck nlopt;
   /// |c_ipopt - c_nlopt| / c_ipopt (NaN without NLopt).

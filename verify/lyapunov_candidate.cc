@@ -1,12 +1,11 @@
 #include "etsdre/verify/lyapunov_candidate.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
-#include <limits>
 #include <functional>
+#include <limits>
 #include <map>
 #include <stdexcept>
-
-#include <Eigen/Eigenvalues>
 
 #include "etsdre/synthesis/lyapunov.h"
 
@@ -135,7 +134,8 @@ PolynomialLyapunov::PolynomialLyapunov(int n, std::vector<PolynomialTerm> terms,
       throw std::invalid_argument("PolynomialLyapunov: non-finite coefficient");
     if (deg < 2 && t.coefficient != 0)
       throw std::invalid_argument(
-          "PolynomialLyapunov: constant and linear terms are not allowed (V(0) = 0, grad V(0) = 0)");
+          "PolynomialLyapunov: constant and linear terms are not allowed (V(0) = 0, grad V(0) = "
+          "0)");
     merged[t.exponents] += t.coefficient;
   }
   quadratic_ = true;
@@ -234,7 +234,8 @@ double StateDependentLyapunov::Value(const VecRef& x) const {
 
 Eigen::MatrixXd SolveLyapunovEquation(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q_in) {
   const int n = static_cast<int>(A.rows());
-  if (A.cols() != n || n < 1) throw std::invalid_argument("SolveLyapunovEquation: A must be square");
+  if (A.cols() != n || n < 1)
+    throw std::invalid_argument("SolveLyapunovEquation: A must be square");
   const Eigen::MatrixXd Q = Q_in.size() ? Q_in : Eigen::MatrixXd::Identity(n, n);
   if (Q.rows() != n || Q.cols() != n)
     throw std::invalid_argument("SolveLyapunovEquation: Q must be " + std::to_string(n) + "x" +
@@ -242,9 +243,9 @@ Eigen::MatrixXd SolveLyapunovEquation(const Eigen::MatrixXd& A, const Eigen::Mat
   const Eigen::VectorXcd eig = A.eigenvalues();
   const double max_re = eig.real().maxCoeff();
   if (!(max_re < 0))
-    throw std::runtime_error(
-        "the linearization at the equilibrium is not Hurwitz (max Re(eig) = " +
-        std::to_string(max_re) + "): A^T P + P A = -Q has no positive definite solution");
+    throw std::runtime_error("the linearization at the equilibrium is not Hurwitz (max Re(eig) = " +
+                             std::to_string(max_re) +
+                             "): A^T P + P A = -Q has no positive definite solution");
   LyapunovSolver solver(n);
   Eigen::MatrixXd P(n, n);
   if (!solver.Solve(A, Q, P)) throw std::runtime_error("the Lyapunov equation solve failed");

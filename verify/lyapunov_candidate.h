@@ -21,12 +21,11 @@
 //   double vdot = etsdre::LyapunovDerivative(*V, field, x);
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/models/model.h"
 

@@ -1,11 +1,11 @@
 #include "etsdre/verify/lyapunov_fit.h"
 
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-
-#include <ceres/ceres.h>
-#include <Eigen/Cholesky>
 
 #include "etsdre/synthesis/integrator.h"
 
@@ -221,10 +221,9 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   }
   ceres::Solver::Options so;
   const long entries = static_cast<long>(res.residuals) * res.parameters;
-  const bool sparse =
-      o.linear_solver == "sparse_normal_cholesky" ||
-      (o.linear_solver == "auto" && entries > o.sparse_threshold &&
-       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE));
+  const bool sparse = o.linear_solver == "sparse_normal_cholesky" ||
+                      (o.linear_solver == "auto" && entries > o.sparse_threshold &&
+                       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE));
   so.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   if (sparse) so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   res.linear_solver = sparse ? "sparse_normal_cholesky (SuiteSparse)" : "dense_qr";

@@ -21,11 +21,10 @@
 //   // fit.V (a PolynomialLyapunov), fit.summary, CheckFit(*fit.V, field, held_out, eps)
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/verify/lyapunov_candidate.h"
 
@@ -101,8 +100,8 @@ struct FitCheck {
   int states = 0;
   int decrease_satisfied = 0;  ///< Vdot <= -eps V
   int decrease_violated = 0;
-  double worst_ratio = 0;      ///< max (Vdot + eps V) / |x|^2
-  double min_v_over_r2 = 0;    ///< min V / |x|^2 (> 0: positive on the set)
+  double worst_ratio = 0;    ///< max (Vdot + eps V) / |x|^2
+  double min_v_over_r2 = 0;  ///< min V / |x|^2 (> 0: positive on the set)
 };
 FitCheck CheckFit(const LyapunovCandidate& V, const VectorField& field,
                   const std::vector<Eigen::VectorXd>& states, double eps);

@@ -39,7 +39,8 @@ ParameterSet DrawParameters(const ParameterSet& nominal, const std::vector<std::
   auto index_of = [&](const std::string& name) -> int {
     for (size_t i = 0; i < values.size(); ++i)
       if (values[i].first == name) return static_cast<int>(i);
-    throw std::invalid_argument("montecarlo: unknown parameter '" + name + "' in a common-factor group");
+    throw std::invalid_argument("montecarlo: unknown parameter '" + name +
+                                "' in a common-factor group");
   };
   for (const auto& g : groups) {
     if (g.empty()) continue;
@@ -68,8 +69,8 @@ std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarlo
         MonteCarloRun& run = runs[i];
         run.index = i;
         run.seed = SplitMix64(o.seed + static_cast<std::uint64_t>(i));
-        run.parameters = DrawParameters(nominal.parameters(), fixed, o.spread, run.seed,
-                                        o.common_factor_groups);
+        run.parameters =
+            DrawParameters(nominal.parameters(), fixed, o.spread, run.seed, o.common_factor_groups);
         std::shared_ptr<const Model> plant(nominal.WithParameters(run.parameters));
         LoopSpec spec = base.spec;
         spec.plant = plant.get();

@@ -1,6 +1,7 @@
 // etsdre/verify/monte_carlo.h — robustness of a design against parameter uncertainty
 // (the paper's Fig. 6): the controller keeps the nominal (design) parameters while each run's
-// plant draws, around the scenario's plant parameters, every uncertain parameter p independently and uniformly in
+// plant draws, around the scenario's plant parameters, every uncertain parameter p independently
+// and uniformly in
 // [(1 - spread) p, (1 + spread) p] (zeros stay zero; the model's fixed_parameters(), e.g. the
 // ROV's forward speed v, stay nominal). Run i uses the seed SplitMix64(seed + i), so results do
 // not depend on the thread count or scheduling.
@@ -40,10 +41,10 @@ struct MonteCarloRun {
 
 struct MonteCarloSummary {
   int runs = 0;
-  int ok = 0;              ///< runs that ended with status ok
-  int tracked = 0;         ///< ok and |x - x_d| < band over the last window
-  int with_infeasible = 0; ///< runs that met at least one infeasible SDRE sample
-  double mean_mse = 0;     ///< over ok runs
+  int ok = 0;               ///< runs that ended with status ok
+  int tracked = 0;          ///< ok and |x - x_d| < band over the last window
+  int with_infeasible = 0;  ///< runs that met at least one infeasible SDRE sample
+  double mean_mse = 0;      ///< over ok runs
   double mean_reduction_percent = 0;
   double mean_cost = 0;
   double seconds = 0;

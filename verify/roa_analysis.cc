@@ -41,7 +41,8 @@ int FirstFactorization(const Scenario& s, const Model& model) {
 // The scenario's reference frozen at t_ref (steps only).
 ReferenceExosystem FrozenReference(const Scenario& s, const ReferenceExosystem& r, double t_ref) {
   if (r.Fd().size() > 0 && r.Fd().cwiseAbs().maxCoeff() != 0)
-    throw ScenarioError(s.source + ": key 'reference': the region of attraction of a loop needs a "
+    throw ScenarioError(s.source +
+                        ": key 'reference': the region of attraction of a loop needs a "
                         "constant reference (steps only); this one has oscillating components");
   ReferenceExosystem frozen;
   const Eigen::VectorXd z = r.StateAt(t_ref);
@@ -76,8 +77,9 @@ RoaProblem BuildRoaProblem(const Scenario& s) {
     auto field = std::make_unique<SdreLoopField>(p.built->spec);
     if (!field->FindEquilibrium())
       throw std::runtime_error(
-          s.source + ": the continuous-time SDRE loop has no equilibrium near the reference "
-                     "(Newton's method failed): the region of attraction has no centre");
+          s.source +
+          ": the continuous-time SDRE loop has no equilibrium near the reference "
+          "(Newton's method failed): the region of attraction has no centre");
     p.equilibrium = field->equilibrium();
     p.design_reference = field->DesignState(-field->equilibrium());
     p.field = std::move(field);
@@ -110,8 +112,10 @@ RoaProblem BuildRoaProblem(const Scenario& s) {
     // Training region: {V0 <= factor c0*} of the Lyapunov-equation candidate V0.
     const LevelSetResult l0 = FindLevelSet(*p.field, *p.V, p.spec.level_set);
     if (l0.status != "ok")
-      throw std::runtime_error(s.source + ": fit: no level set of the Lyapunov-equation candidate "
-                               "to seed the training region (" + l0.message + ")");
+      throw std::runtime_error(s.source +
+                               ": fit: no level set of the Lyapunov-equation candidate "
+                               "to seed the training region (" +
+                               l0.message + ")");
     p.fit_seed_c_star = l0.c_star;
     const double c_train = p.spec.fit_region_factor * l0.c_star;
     SublevelSamplingOptions so = p.spec.validation.sampling;
@@ -122,8 +126,7 @@ RoaProblem BuildRoaProblem(const Scenario& s) {
     const FitData held_data = SimulateFitData(*p.field, held, p.spec.fit_data);
     const Eigen::MatrixXd P0 = *p.V->quadratic_form();
     p.fit = FitLyapunov(*p.field, data, P0, p.spec.fit);
-    if (!p.fit->V)
-      throw std::runtime_error(s.source + ": fit: " + p.fit->message);
+    if (!p.fit->V) throw std::runtime_error(s.source + ": fit: " + p.fit->message);
     p.fit_train = CheckFit(*p.fit->V, *p.field, data.decrease_states, p.spec.fit.decrease_rate);
     p.fit_held_out =
         CheckFit(*p.fit->V, *p.field, held_data.decrease_states, p.spec.fit.decrease_rate);
@@ -172,8 +175,9 @@ RegionBoundary ComputeRegionBoundary(const VectorField& g, double radius_limit) 
     if (left && d < 0.01 * start.norm()) {
       b.points.push_back(start);
       b.computed = true;
-      b.method = "stable limit cycle of the time-reversed field (integrated 200 s from x = (0.01, 0), "
-                 "then one revolution)";
+      b.method =
+          "stable limit cycle of the time-reversed field (integrated 200 s from x = (0.01, 0), "
+          "then one revolution)";
       return b;
     }
   }
@@ -201,15 +205,18 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress) {
   if (p.field->dim() == 2 && std::isfinite(r.level.c_star)) {
     const auto& L = p.spec.level_set;
     const double r0 = L.default_domain_radius;
-    const Eigen::Vector2d lo = L.domain_lower.empty() ? Eigen::Vector2d(-r0, -r0)
-                                                      : Eigen::Vector2d(L.domain_lower[0], L.domain_lower[1]);
-    const Eigen::Vector2d hi = L.domain_upper.empty() ? Eigen::Vector2d(r0, r0)
-                                                      : Eigen::Vector2d(L.domain_upper[0], L.domain_upper[1]);
+    const Eigen::Vector2d lo = L.domain_lower.empty()
+                                   ? Eigen::Vector2d(-r0, -r0)
+                                   : Eigen::Vector2d(L.domain_lower[0], L.domain_lower[1]);
+    const Eigen::Vector2d hi = L.domain_upper.empty()
+                                   ? Eigen::Vector2d(r0, r0)
+                                   : Eigen::Vector2d(L.domain_upper[0], L.domain_upper[1]);
     const int N = 400;
     long inside = 0;
     for (int i = 0; i < N; ++i)
       for (int j = 0; j < N; ++j) {
-        const Eigen::Vector2d x(lo[0] + (i + 0.5) * (hi[0] - lo[0]) / N, lo[1] + (j + 0.5) * (hi[1] - lo[1]) / N);
+        const Eigen::Vector2d x(lo[0] + (i + 0.5) * (hi[0] - lo[0]) / N,
+                                lo[1] + (j + 0.5) * (hi[1] - lo[1]) / N);
         inside += p.V->Value(x) < r.level.c_star ? 1 : 0;
       }
     r.certified_area = inside * (hi[0] - lo[0]) * (hi[1] - lo[1]) / (N * N);

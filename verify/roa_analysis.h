@@ -15,14 +15,13 @@
 // event-triggered loop of the scenario (RunClosedLoop) from e + e_eq + H_d z_d.
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/verify/level_set.h"

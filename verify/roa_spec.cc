@@ -1,10 +1,9 @@
 #include "etsdre/verify/roa_spec.h"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <functional>
 #include <set>
-
-#include <Eigen/Cholesky>
 
 #include "etsdre/synthesis/scenario.h"
 
@@ -30,7 +29,8 @@ class Section {
   std::string Key(const std::string& k) const { return k.empty() ? path_ : path_ + "." + k; }
   YAML::Node Get(const std::string& k) {
     known_.insert(k);
-    if (!node_ || !node_.IsMap() || !node_[k] || node_[k].IsNull()) return YAML::Node(YAML::NodeType::Undefined);
+    if (!node_ || !node_.IsMap() || !node_[k] || node_[k].IsNull())
+      return YAML::Node(YAML::NodeType::Undefined);
     return node_[k];
   }
   double Number(const std::string& k, double def, const std::function<bool(double)>& ok,
@@ -42,8 +42,10 @@ class Section {
     return v;
   }
   int Int(const std::string& k, int def, int lo, int hi) {
-    const std::string what = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    const double v = Number(k, def, [&](double x) { return x == std::floor(x) && x >= lo && x <= hi; }, what);
+    const std::string what =
+        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    const double v = Number(
+        k, def, [&](double x) { return x == std::floor(x) && x >= lo && x <= hi; }, what);
     return static_cast<int>(v);
   }
   bool Bool(const std::string& k, bool def) {
@@ -55,7 +57,8 @@ class Section {
       Fail(k, "expected true or false");
     }
   }
-  std::string Choice(const std::string& k, const std::string& def, const std::vector<std::string>& options) {
+  std::string Choice(const std::string& k, const std::string& def,
+                     const std::vector<std::string>& options) {
     const YAML::Node n = Get(k);
     if (!n) return def;
     if (!n.IsScalar()) Fail(k, "expected one of " + Join(options));
@@ -80,11 +83,13 @@ class Section {
   Eigen::MatrixXd Matrix(const std::string& k, int n) {
     const YAML::Node node = Get(k);
     if (!node) return {};
-    const std::string shape = "a " + std::to_string(n) + "x" + std::to_string(n) + " matrix (list of rows)";
+    const std::string shape =
+        "a " + std::to_string(n) + "x" + std::to_string(n) + " matrix (list of rows)";
     if (!node.IsSequence() || static_cast<int>(node.size()) != n) Fail(k, "expected " + shape);
     Eigen::MatrixXd M(n, n);
     for (int i = 0; i < n; ++i) {
-      if (!node[i].IsSequence() || static_cast<int>(node[i].size()) != n) Fail(k, "expected " + shape);
+      if (!node[i].IsSequence() || static_cast<int>(node[i].size()) != n)
+        Fail(k, "expected " + shape);
       for (int j = 0; j < n; ++j) {
         M(i, j) = ToNumber(node[i][j], k, shape + " of finite numbers");
         if (!std::isfinite(M(i, j))) Fail(k, "expected " + shape + " of finite numbers");
@@ -138,8 +143,8 @@ int CoordinateIndex(const YAML::Node& n, const std::vector<std::string>& names, 
 
 }  // namespace
 
-RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names,
-                     bool loop, const std::string& source) {
+RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names, bool loop,
+                     const std::string& source) {
   RoaSpec r;
   Section top(roa, "roa", source);
   std::vector<std::string> kinds = {"lyapunov_equation", "quadratic", "polynomial", "fitted"};
@@ -158,7 +163,9 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   }
   r.P = top.Matrix("P", n);
   if (r.candidate == "quadratic") {
-    if (!r.P.size()) top.Fail("P", "is required for candidate: quadratic: expected a " + std::to_string(n) + "x" + std::to_string(n) + " matrix");
+    if (!r.P.size())
+      top.Fail("P", "is required for candidate: quadratic: expected a " + std::to_string(n) + "x" +
+                        std::to_string(n) + " matrix");
     Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (r.P + r.P.transpose()));
     if (llt.info() != Eigen::Success) top.Fail("P", "expected a positive definite matrix");
   } else if (r.P.size()) {
@@ -167,17 +174,24 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   const YAML::Node terms = top.Get("terms");
   if (r.candidate == "polynomial") {
     if (!terms || !terms.IsSequence() || terms.size() == 0)
-      top.Fail("terms", "is required for candidate: polynomial: expected a list of {coefficient, exponents}");
+      top.Fail(
+          "terms",
+          "is required for candidate: polynomial: expected a list of {coefficient, exponents}");
     for (size_t i = 0; i < terms.size(); ++i) {
       const std::string key = "terms[" + std::to_string(i) + "]";
       Section t(terms[i], "roa." + key, source);
       PolynomialTerm term;
-      term.coefficient = t.Number("coefficient", NAN, [](double v) { return std::isfinite(v); }, "a finite number");
-      if (std::isnan(term.coefficient)) t.Fail("coefficient", "is required: expected a finite number");
+      term.coefficient = t.Number(
+          "coefficient", NAN, [](double v) { return std::isfinite(v); }, "a finite number");
+      if (std::isnan(term.coefficient))
+        t.Fail("coefficient", "is required: expected a finite number");
       const std::vector<double> e = t.Vector("exponents", n);
-      if (e.empty()) t.Fail("exponents", "is required: expected a list of " + std::to_string(n) + " integers >= 0");
+      if (e.empty())
+        t.Fail("exponents",
+               "is required: expected a list of " + std::to_string(n) + " integers >= 0");
       for (double x : e) {
-        if (!(x >= 0 && x == std::floor(x) && x <= 20)) t.Fail("exponents", "expected integers in [0, 20]");
+        if (!(x >= 0 && x == std::floor(x) && x <= 20))
+          t.Fail("exponents", "expected integers in [0, 20]");
         term.exponents.push_back(static_cast<int>(x));
       }
       t.Finish();
@@ -187,7 +201,9 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
       PolynomialLyapunov check(n, r.terms);
       Eigen::LLT<Eigen::MatrixXd> llt(check.QuadraticPart());
       if (llt.info() != Eigen::Success)
-        top.Fail("terms", "expected a polynomial with a positive definite quadratic part (V must be positive definite near 0)");
+        top.Fail("terms",
+                 "expected a polynomial with a positive definite quadratic part (V must be "
+                 "positive definite near 0)");
     } catch (const std::invalid_argument& e) {
       top.Fail("terms", e.what());
     }
@@ -198,16 +214,21 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   Section fit(top.Get("fit"), "roa.fit", source);
   r.fit.degree = fit.Int("degree", r.fit.degree, 1, 4);
   r.fit.delta = fit.Number("delta", r.fit.delta, kPositive, "a positive number");
-  r.fit.decrease_rate = fit.Number("decrease_rate", r.fit.decrease_rate, kNonNegative, "a number >= 0");
+  r.fit.decrease_rate =
+      fit.Number("decrease_rate", r.fit.decrease_rate, kNonNegative, "a number >= 0");
   r.fit.margin = fit.Number("margin", r.fit.margin, kNonNegative, "a number >= 0");
   r.fit.cost_weight = fit.Number("cost_weight", r.fit.cost_weight, kPositive, "a positive number");
   r.fit.max_iterations = fit.Int("max_iterations", r.fit.max_iterations, 1, 100000);
-  r.fit.linear_solver = fit.Choice("linear_solver", r.fit.linear_solver, {"auto", "dense_qr", "sparse_normal_cholesky"});
+  r.fit.linear_solver = fit.Choice("linear_solver", r.fit.linear_solver,
+                                   {"auto", "dense_qr", "sparse_normal_cholesky"});
   r.fit_samples = fit.Int("samples", r.fit_samples, 1, 1000000);
   r.fit_held_out = fit.Int("held_out", r.fit_held_out, 1, 1000000);
-  r.fit_region_factor = fit.Number("region_factor", r.fit_region_factor, [](double v) { return v > 0 && v <= 100; }, "a number in (0, 100]");
+  r.fit_region_factor = fit.Number(
+      "region_factor", r.fit_region_factor, [](double v) { return v > 0 && v <= 100; },
+      "a number in (0, 100]");
   r.fit_data.horizon = fit.Number("horizon", r.fit_data.horizon, kPositive, "a positive time [s]");
-  r.fit_data.points_per_trajectory = fit.Int("points_per_trajectory", r.fit_data.points_per_trajectory, 1, 10000);
+  r.fit_data.points_per_trajectory =
+      fit.Int("points_per_trajectory", r.fit_data.points_per_trajectory, 1, 10000);
   r.fit_seed = static_cast<std::uint64_t>(fit.Int("seed", 1, 0, 2147483647));
   fit.Finish();
 
@@ -221,14 +242,18 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
     dom.Fail("", "expected both 'lower' and 'upper'");
   for (size_t i = 0; i < L.domain_lower.size(); ++i)
     if (!(L.domain_lower[i] < 0 && L.domain_upper[i] > 0))
-      dom.Fail("", "expected lower < 0 < upper in every coordinate (the box contains the equilibrium)");
+      dom.Fail("",
+               "expected lower < 0 < upper in every coordinate (the box contains the equilibrium)");
   dom.Finish();
-  L.default_domain_radius = ls.Number("radius", L.default_domain_radius, kPositive, "a positive number (domain half-width when no box is given)");
+  L.default_domain_radius = ls.Number("radius", L.default_domain_radius, kPositive,
+                                      "a positive number (domain half-width when no box is given)");
   L.starts = ls.Int("starts", L.starts, 1, 100000);
   L.seed = static_cast<std::uint64_t>(ls.Int("seed", 1, 0, 2147483647));
   L.ipopt_max_iterations = ls.Int("ipopt_max_iterations", L.ipopt_max_iterations, 1, 100000);
-  L.ipopt_tolerance = ls.Number("ipopt_tolerance", L.ipopt_tolerance, kPositive, "a positive number");
-  L.agreement_tolerance = ls.Number("agreement_tolerance", L.agreement_tolerance, kPositive, "a positive number");
+  L.ipopt_tolerance =
+      ls.Number("ipopt_tolerance", L.ipopt_tolerance, kPositive, "a positive number");
+  L.agreement_tolerance =
+      ls.Number("agreement_tolerance", L.agreement_tolerance, kPositive, "a positive number");
   L.nlopt_check = ls.Bool("nlopt", L.nlopt_check);
   L.nlopt_max_evaluations = ls.Int("nlopt_max_evaluations", L.nlopt_max_evaluations, 10, 100000000);
   L.ray_points = ls.Int("ray_points", L.ray_points, 4, 1000000);
@@ -241,17 +266,23 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   V.samples_at_c_star = va.Int("samples_at_c_star", V.samples_at_c_star, 0, 100000000);
   V.samples_per_level = va.Int("samples_per_level", V.samples_per_level, 1, 100000000);
   V.bisection_steps = va.Int("bisection_steps", V.bisection_steps, 0, 100);
-  V.c_upper_factor = va.Number("c_upper_factor", V.c_upper_factor, [](double v) { return v > 1 && std::isfinite(v); }, "a number > 1");
+  V.c_upper_factor = va.Number(
+      "c_upper_factor", V.c_upper_factor, [](double v) { return v > 1 && std::isfinite(v); },
+      "a number > 1");
   V.c_upper = va.Number("c_upper", V.c_upper, kNonNegative, "a number >= 0 (0: c_upper_factor c*)");
   V.final_samples = va.Int("final_samples", V.final_samples, 1, 100000000);
   V.max_confirmations = va.Int("max_confirmations", V.max_confirmations, 1, 100);
-  V.confirmation_shrink = va.Number("confirmation_shrink", V.confirmation_shrink, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
-  V.confidence = va.Number("confidence", V.confidence, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
+  V.confirmation_shrink = va.Number(
+      "confirmation_shrink", V.confirmation_shrink, [](double v) { return v > 0 && v < 1; },
+      "a number in (0, 1)");
+  V.confidence = va.Number(
+      "confidence", V.confidence, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
   V.threads = va.Int("threads", V.threads, 0, 1024);
   V.seed = static_cast<std::uint64_t>(va.Int("seed", 1, 0, 2147483647));
   r.horizon = va.Number("horizon", 0.0, kNonNegative, "a time >= 0 [s] (0: the default)");
   if (!loop && r.horizon > 0) r.autonomous.horizon = r.horizon;
-  r.autonomous.converge_radius = va.Number("converge_radius", r.autonomous.converge_radius, kPositive, "a positive number");
+  r.autonomous.converge_radius =
+      va.Number("converge_radius", r.autonomous.converge_radius, kPositive, "a positive number");
   va.Finish();
   V.sampling.domain_lower = L.domain_lower;
   V.sampling.domain_upper = L.domain_upper;
@@ -264,7 +295,8 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
     for (size_t i = 0; i < sl.size(); ++i) {
       const std::string key = "slices[" + std::to_string(i) + "]";
       if (!sl[i].IsSequence() || sl[i].size() != 2) top.Fail(key, "expected a pair of coordinates");
-      const int a = CoordinateIndex(sl[i][0], names, top, key), b = CoordinateIndex(sl[i][1], names, top, key);
+      const int a = CoordinateIndex(sl[i][0], names, top, key),
+                b = CoordinateIndex(sl[i][1], names, top, key);
       if (a == b) top.Fail(key, "expected two different coordinates");
       r.slices.emplace_back(a, b);
     }

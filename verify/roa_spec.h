@@ -4,8 +4,8 @@
 // "<file>: key 'roa.<key>': expected ...". docs/roa.md lists the keys:
 //
 //   roa:
-//     candidate: lyapunov_equation   # | quadratic | polynomial | sdre | sdre_frozen | sdc_lyapunov | fitted
-//     Q: [[1, 0], [0, 1]]            # lyapunov_equation / sdc_lyapunov: A^T P + P A = -Q
+//     candidate: lyapunov_equation   # | quadratic | polynomial | sdre | sdre_frozen | sdc_lyapunov
+//     | fitted Q: [[1, 0], [0, 1]]            # lyapunov_equation / sdc_lyapunov: A^T P + P A = -Q
 //     P: [[1.5, -0.5], [-0.5, 1]]    # quadratic: V = x^T P x
 //     terms: [{coefficient: 1, exponents: [2, 0]}]   # polynomial
 //     fit: {degree: 2, samples: 300, region_factor: 1.5, ...}       # fitted (lyapunov_fit.h)
@@ -15,12 +15,12 @@
 //     slices: [[x1, x2]]             # coordinate pairs to plot (names or indices)
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
-#include <yaml-cpp/yaml.h>
 
 #include "etsdre/verify/level_set.h"
 #include "etsdre/verify/lyapunov_candidate.h"
@@ -31,14 +31,14 @@ namespace etsdre {
 
 struct RoaSpec {
   std::string candidate = "lyapunov_equation";
-  Eigen::MatrixXd Q;  ///< empty: identity
-  Eigen::MatrixXd P;  ///< quadratic
+  Eigen::MatrixXd Q;                  ///< empty: identity
+  Eigen::MatrixXd P;                  ///< quadratic
   std::vector<PolynomialTerm> terms;  ///< polynomial
   LyapunovFitOptions fit;
   FitDataOptions fit_data;
-  int fit_samples = 300;          ///< training initial states
-  int fit_held_out = 300;         ///< held-out states for the check
-  double fit_region_factor = 1.5; ///< training states uniform in {V0 <= factor c0*}
+  int fit_samples = 300;           ///< training initial states
+  int fit_held_out = 300;          ///< held-out states for the check
+  double fit_region_factor = 1.5;  ///< training states uniform in {V0 <= factor c0*}
   std::uint64_t fit_seed = 1;
   LevelSetOptions level_set;
   bool validate = true;
@@ -52,8 +52,8 @@ struct RoaSpec {
 /// Parses `roa` (may be null: all defaults) for n coordinates named `names` (the field's
 /// coordinate names; a name may also be given without its "e_" prefix).
 /// @throws ScenarioError naming `source` and the key.
-RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names,
-                     bool loop, const std::string& source);
+RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names, bool loop,
+                     const std::string& source);
 
 /// The spec with every default filled in (for roa.json).
 YAML::Node RoaSpecToYaml(const RoaSpec& spec, const std::vector<std::string>& names);

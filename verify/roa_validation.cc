@@ -1,5 +1,6 @@
 #include "etsdre/verify/roa_validation.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,8 +8,6 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
 
 #include "etsdre/synthesis/integrator.h"
 #include "etsdre/synthesis/parallel.h"
@@ -101,10 +100,10 @@ std::string LoopOracle::description() const {
   const SimulationOptions& s = base_.simulation;
   return std::string("the sampled-data ") +
          (base_.controller.trigger == TriggerMode::kEvent ? "event-triggered" : "periodic") +
-         " SDRE loop (RunClosedLoop, T = " + Sci(s.sampling_time) + " s, sigma = " +
-         Sci(base_.controller.sigma) + ", input saturation included) for " + Sci(s.t_final) +
-         " s; converged = status ok and every tracked state within " + Sci(s.tracking_band) +
-         " of its reference over the last " + Sci(s.tracking_window) + " s";
+         " SDRE loop (RunClosedLoop, T = " + Sci(s.sampling_time) +
+         " s, sigma = " + Sci(base_.controller.sigma) + ", input saturation included) for " +
+         Sci(s.t_final) + " s; converged = status ok and every tracked state within " +
+         Sci(s.tracking_band) + " of its reference over the last " + Sci(s.tracking_window) + " s";
 }
 
 // ---- sampling -----------------------------------------------------------------------------
@@ -128,7 +127,8 @@ std::vector<Eigen::VectorXd> SampleSublevelSet(const LyapunovCandidate& V, doubl
       for (int a = 0;; ++a) {
         if (a >= o.max_attempts)
           throw std::runtime_error("SampleSublevelSet: the domain excludes the sublevel set");
-        Eigen::VectorXd x = LT.triangularView<Eigen::Upper>().solve(std::sqrt(c) * UnitBall(n, rng));
+        Eigen::VectorXd x =
+            LT.triangularView<Eigen::Upper>().solve(std::sqrt(c) * UnitBall(n, rng));
         if (InDomain(x, o)) {
           out[i] = std::move(x);
           break;
@@ -208,8 +208,8 @@ LevelTrial TestLevel(const ConvergenceOracle& oracle, const LyapunovCandidate& V
   t.c = c;
   const std::vector<Eigen::VectorXd> xs = SampleSublevelSet(V, c, count, seed, o.sampling);
   std::vector<char> ok(count, 0);
-  ParallelFor(count, o.threads, [&](int i) { ok[i] = oracle.Run(xs[i]).converged ? 1 : 0; },
-              progress);
+  ParallelFor(
+      count, o.threads, [&](int i) { ok[i] = oracle.Run(xs[i]).converged ? 1 : 0; }, progress);
   t.samples = count;
   t.converged = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
   t.failures = count - t.converged;

@@ -20,13 +20,12 @@
 //   // v.c_validated, v.final.samples, v.final.failures, v.statement
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/models/model.h"
 #include "etsdre/synthesis/simulation.h"
@@ -54,9 +53,9 @@ class ConvergenceOracle {
 };
 
 struct AutonomousOracleOptions {
-  double horizon = 50.0;            ///< simulated time [s]
-  double converge_radius = 1e-3;    ///< |x| below this: converged
-  double divergence_radius = 1e3;   ///< |x| above this: diverged
+  double horizon = 50.0;           ///< simulated time [s]
+  double converge_radius = 1e-3;   ///< |x| below this: converged
+  double divergence_radius = 1e3;  ///< |x| above this: diverged
   double rtol = 1e-9, atol = 1e-12;
 };
 
@@ -135,7 +134,7 @@ struct RoaValidationOptions {
 struct LevelTrial {
   std::string phase;  ///< c_star | bisection | confirmation
   double c = 0;
-  int samples = 0;     ///< runs made at this level
+  int samples = 0;  ///< runs made at this level
   int converged = 0;
   int failures = 0;
   /// Earlier failing states inside {V <= c} (the level was rejected without runs when > 0).
@@ -147,10 +146,10 @@ struct LevelTrial {
 struct RoaValidationResult {
   std::vector<LevelTrial> levels;  ///< in the order run
   bool c_star_checked = false;
-  bool c_star_passed = false;      ///< no failure among the samples at the analytic c*
-  double c_validated = 0;          ///< largest c with no observed failure (confirmed)
+  bool c_star_passed = false;  ///< no failure among the samples at the analytic c*
+  double c_validated = 0;      ///< largest c with no observed failure (confirmed)
   double c_rejected = std::numeric_limits<double>::quiet_NaN();  ///< smallest failing c seen
-  LevelTrial final;                ///< the confirmation run at c_validated
+  LevelTrial final;                        ///< the confirmation run at c_validated
   double failure_probability_bound = 1.0;  ///< at `confidence`, from final
   double confidence = 0.95;
   std::string statement;

@@ -1,9 +1,8 @@
 #include "etsdre/verify/sdre_loop_field.h"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <stdexcept>
-
-#include <Eigen/LU>
 
 namespace etsdre {
 

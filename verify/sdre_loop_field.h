@@ -17,11 +17,10 @@
 // continuous-time loop only; verify/roa_validation.h checks the real loop by simulation.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/synthesis/sdre_controller.h"
 #include "etsdre/synthesis/simulation.h"

@@ -1,7 +1,6 @@
 #include "etsdre/synthesis/tuning/ipopt_search.h"
 
 #include <algorithm>
-
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpTNLP.hpp>
 
@@ -25,14 +24,16 @@ class FiniteDifferenceNlp : public Ipopt::TNLP {
     index_style = C_STYLE;
     return true;
   }
-  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l, Number* g_u) override {
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
+                       Number* g_u) override {
     std::fill(x_l, x_l + n, 0.0);
     std::fill(x_u, x_u + n, 1.0);
     std::fill(g_l, g_l + m, -1e19);
     std::fill(g_u, g_u + m, 0.0);
     return true;
   }
-  bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+  bool get_starting_point(Index n, bool, Number* x, bool, Number*, Number*, Index, bool,
+                          Number*) override {
     for (Index i = 0; i < n; ++i) x[i] = std::clamp(z0_[i], 0.0, 1.0);
     return true;
   }
@@ -65,9 +66,9 @@ class FiniteDifferenceNlp : public Ipopt::TNLP {
       for (Index i = 0; i < n; ++i, ++k) values[k] = jac_[1 + j][i];
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*,
-                         Index, const Number*, const Number*, Number obj, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
+                         const Number*, Index, const Number*, const Number*, Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     best_z_.assign(x, x + n);
     best_f_ = obj;
   }
@@ -114,19 +115,27 @@ class FiniteDifferenceNlp : public Ipopt::TNLP {
 
 const char* StatusText(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return "solve_succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "solved_to_acceptable_level";
-    case Ipopt::Infeasible_Problem_Detected: return "infeasible_problem_detected";
-    case Ipopt::Maximum_Iterations_Exceeded: return "maximum_iterations_exceeded";
-    case Ipopt::Restoration_Failed: return "restoration_failed";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "search_direction_too_small";
-    default: return "failed";
+    case Ipopt::Solve_Succeeded:
+      return "solve_succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "solved_to_acceptable_level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "infeasible_problem_detected";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "maximum_iterations_exceeded";
+    case Ipopt::Restoration_Failed:
+      return "restoration_failed";
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return "search_direction_too_small";
+    default:
+      return "failed";
   }
 }
 
 }  // namespace
 
-IpoptOutcome IpoptMinimize(const SmoothProblem& p, std::vector<double> z0, const IpoptSearchOptions& o) {
+IpoptOutcome IpoptMinimize(const SmoothProblem& p, std::vector<double> z0,
+                           const IpoptSearchOptions& o) {
   IpoptOutcome out;
   Ipopt::SmartPtr<FiniteDifferenceNlp> nlp = new FiniteDifferenceNlp(p, z0, o.fd_step);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
@@ -142,7 +151,8 @@ IpoptOutcome IpoptMinimize(const SmoothProblem& p, std::vector<double> z0, const
     out.z = z0;
     return out;
   }
-  const Ipopt::ApplicationReturnStatus s = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+  const Ipopt::ApplicationReturnStatus s =
+      app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
   out.status = StatusText(s);
   out.z = nlp->best_z_.empty() ? z0 : nlp->best_z_;
   out.f = nlp->best_f_;

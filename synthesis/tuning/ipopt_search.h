@@ -32,11 +32,12 @@ struct IpoptSearchOptions {
 struct IpoptOutcome {
   std::vector<double> z;
   double f = 0;
-  std::string status;  ///< Ipopt's return status, as text
-  int evaluations = 0; ///< points simulated (including the difference steps)
+  std::string status;   ///< Ipopt's return status, as text
+  int evaluations = 0;  ///< points simulated (including the difference steps)
 };
 
 /// Runs Ipopt from z0. Never throws for a failed solve (status says why).
-IpoptOutcome IpoptMinimize(const SmoothProblem& p, std::vector<double> z0, const IpoptSearchOptions& o);
+IpoptOutcome IpoptMinimize(const SmoothProblem& p, std::vector<double> z0,
+                           const IpoptSearchOptions& o);
 
 }  // namespace etsdre

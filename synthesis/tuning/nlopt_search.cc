@@ -1,9 +1,8 @@
 #include "etsdre/synthesis/tuning/nlopt_search.h"
 
 #include <algorithm>
-#include <stdexcept>
-
 #include <nlopt.hpp>
+#include <stdexcept>
 
 namespace etsdre {
 namespace {

@@ -85,7 +85,8 @@ DesignSpace::DesignSpace(const TuneSpec& spec, const Scenario& scenario, const B
 Design DesignSpace::Decode(const std::vector<double>& z) const {
   Design d = base_;
   size_t i = 0;
-  for (; i < coords_.size(); ++i) d.*(coords_[i].field) = RoundSignificant(FromUnit(*coords_[i].range, z[i]));
+  for (; i < coords_.size(); ++i)
+    d.*(coords_[i].field) = RoundSignificant(FromUnit(*coords_[i].range, z[i]));
   if (spec_.free_factorization && fnames_.size() > 1) {
     // Stick breaking: w_k = t_k (1 - w_1 - ... - w_{k-1}), the last weight takes the rest.
     double rest = 1.0;
@@ -112,12 +113,9 @@ std::vector<double> DesignSpace::Encode(const Design& d) const {
 }
 
 std::vector<std::pair<std::string, double>> DesignSpace::Columns(const Design& d) const {
-  std::vector<std::pair<std::string, double>> c{{"sigma", d.sigma},
-                                                 {"gamma_ratio", d.gamma_ratio},
-                                                 {"alpha", d.alpha},
-                                                 {"Q", d.q},
-                                                 {"R", d.r},
-                                                 {"sampling_time", d.sampling_time}};
+  std::vector<std::pair<std::string, double>> c{
+      {"sigma", d.sigma}, {"gamma_ratio", d.gamma_ratio},    {"alpha", d.alpha}, {"Q", d.q},
+      {"R", d.r},         {"sampling_time", d.sampling_time}};
   for (size_t k = 0; k < fnames_.size(); ++k) c.push_back({"w_" + fnames_[k], d.weights[k]});
   return c;
 }
@@ -132,9 +130,11 @@ Evaluator::Evaluator(const TuneSpec& spec, const BuiltLoop& base,
   R0_ = base_.spec.R;
   q0_ = MaxDiagonal(Qa0_);
   r0_ = MaxDiagonal(R0_);
-  if (!(q0_ > 0)) throw ScenarioError("tune: the scenario's Q has no positive diagonal entry to scale");
+  if (!(q0_ > 0))
+    throw ScenarioError("tune: the scenario's Q has no positive diagonal entry to scale");
   const SimulationOptions& so = base_.spec.simulation;
-  baseline_samples_ = std::max(1, static_cast<int>(std::ceil(so.t_final / so.sampling_time - 1e-9)));
+  baseline_samples_ =
+      std::max(1, static_cast<int>(std::ceil(so.t_final / so.sampling_time - 1e-9)));
 }
 
 bool Evaluator::MakeSpec(const Design& d, LoopSpec* out) const {
@@ -168,7 +168,8 @@ double HeldInputIntegral(const RunResult& r, const Eigen::MatrixXd& W, double al
     if (r.transmitted[i]) held = r.candidates.col(i);
     const double a = r.sample_time[i];
     const double b = i + 1 < n ? r.sample_time[i + 1] : std::min(a + T, t_final);
-    const double w = alpha > 0 ? (std::exp(-2 * alpha * a) - std::exp(-2 * alpha * b)) / (2 * alpha) : b - a;
+    const double w =
+        alpha > 0 ? (std::exp(-2 * alpha * a) - std::exp(-2 * alpha * b)) / (2 * alpha) : b - a;
     sum += held.dot(W * held) * w;
   }
   (void)T;
@@ -191,7 +192,8 @@ Evaluation Evaluator::Score(const LoopSpec& L, const RunResult& r) const {
     mean_abs /= std::max<size_t>(1, r.eta.size());
     const double tau = std::max(mean_abs / 4, 1e-300);
     double s = r.eta.empty() ? 0 : 1;
-    for (size_t i = 1; i < r.eta.size(); ++i) s += 1 / (1 + std::exp(-std::clamp(r.eta[i] / tau, -700.0, 700.0)));
+    for (size_t i = 1; i < r.eta.size(); ++i)
+      s += 1 / (1 + std::exp(-std::clamp(r.eta[i] / tau, -700.0, 700.0)));
     e.smooth_rate = s / baseline_samples_;
   }
   if (L.Qa == Qa0_ && L.R == R0_) {

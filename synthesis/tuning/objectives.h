@@ -11,16 +11,16 @@
 // knobs, and J with the design's own weights would reward small weights). J is linear in the
 // weights for a given trajectory, and the design input is piecewise constant between samples,
 // so from one run with design weights (q Qhat, r Rhat):
-//     J0 = (q0 / q) (J - I_R) + I_R0,   I_W = sum_i u_i^T W u_i int_{t_i}^{t_{i+1}} e^{-2 alpha t} dt,
+//     J0 = (q0 / q) (J - I_R) + I_R0,   I_W = sum_i u_i^T W u_i int_{t_i}^{t_{i+1}} e^{-2 alpha t}
+//     dt,
 // exact up to the integrator's accuracy (and bitwise J when the weights are the scenario's).
 // The discount is the design's alpha (docs/tuning.md: free alpha is best used with mse).
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/synthesis/simulation.h"
@@ -33,7 +33,7 @@ struct Design {
   double sigma = 0.35;
   double gamma_ratio = 2.0;  ///< gamma / gamma*(X0)
   double alpha = 1e-4;
-  double q = 10, r = 10;     ///< scalar weights (multipliers of the scenario's Q, R shapes)
+  double q = 10, r = 10;  ///< scalar weights (multipliers of the scenario's Q, R shapes)
   double sampling_time = 0.2;
   std::vector<double> weights;  ///< SDC mixing weights, on the simplex
   bool periodic = false;        ///< trigger: periodic (reference designs only)
@@ -69,19 +69,19 @@ class DesignSpace {
 
 /// Objective values of one design (aggregated over the plants).
 struct Evaluation {
-  double objective = 0;  ///< cost or mse (TuneSpec::objective)
-  double cost = 0;       ///< J with the scenario's weights
+  double objective = 0;    ///< cost or mse (TuneSpec::objective)
+  double cost = 0;         ///< J with the scenario's weights
   double cost_design = 0;  ///< J as the run reports it (design weights; what simulate prints)
   double mse = 0;
-  double rate = 1;       ///< transmissions / samples of the scenario's periodic baseline
+  double rate = 1;  ///< transmissions / samples of the scenario's periodic baseline
   /// Smooth surrogate of `rate`: (1 + sum_{i>0} logistic(eta_i / tau)) / baseline samples,
   /// tau = mean |eta| / 4 of the run (the Ipopt path's constraint).
   double smooth_rate = 1;
   int transmissions = 0, samples = 0;  ///< nominal plant
-  int infeasible = 0;    ///< infeasible SDRE samples (max over plants)
-  double violation = 0;  ///< 0 when every constraint holds, grows with the violation
-  double gamma = 0;      ///< gamma used (nominal plant)
-  std::string status = "ok";  ///< nominal plant's run status, or why the design failed
+  int infeasible = 0;                  ///< infeasible SDRE samples (max over plants)
+  double violation = 0;                ///< 0 when every constraint holds, grows with the violation
+  double gamma = 0;                    ///< gamma used (nominal plant)
+  std::string status = "ok";           ///< nominal plant's run status, or why the design failed
   bool feasible() const { return violation == 0; }
 };
 

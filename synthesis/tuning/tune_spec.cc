@@ -39,7 +39,8 @@ class Reader {
     } catch (const YAML::Exception&) {
       Fail(key, "expected " + expect + ", got '" + n.as<std::string>() + "'");
     }
-    if (!std::isfinite(v) || !ok(v)) Fail(key, "expected " + expect + ", got " + n.as<std::string>());
+    if (!std::isfinite(v) || !ok(v))
+      Fail(key, "expected " + expect + ", got " + n.as<std::string>());
     return v;
   }
   double Num(const std::string& k, double def, const std::string& expect,
@@ -48,8 +49,10 @@ class Reader {
     return n ? Number(n, Key(k), expect, ok) : def;
   }
   int Int(const std::string& k, int def, int lo, int hi) {
-    const std::string expect = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    const double v = Num(k, def, expect, [&](double x) { return x == std::floor(x) && x >= lo && x <= hi; });
+    const std::string expect =
+        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    const double v =
+        Num(k, def, expect, [&](double x) { return x == std::floor(x) && x >= lo && x <= hi; });
     return static_cast<int>(v);
   }
   bool Bool(const std::string& k, bool def) {
@@ -61,7 +64,8 @@ class Reader {
       Fail(Key(k), "expected true or false");
     }
   }
-  std::string Choice(const std::string& k, const std::string& def, const std::vector<std::string>& options) {
+  std::string Choice(const std::string& k, const std::string& def,
+                     const std::vector<std::string>& options) {
     const YAML::Node n = Get(k);
     if (!n) return def;
     std::string all;
@@ -131,8 +135,10 @@ TuneSpec ParseTuneSpec(const YAML::Node& tune, const std::string& source) {
   auto positive = [](double v) { return v > 0; };
   {
     Reader p(top.Get("parameters"), "tune.parameters", source);
-    s.sigma = p.Range("sigma", false, "a number in (0, 1]", [](double v) { return v > 0 && v <= 1; });
-    s.gamma_ratio = p.Range("gamma_ratio", true, "a ratio gamma / gamma*(X0) > 1", [](double v) { return v > 1; });
+    s.sigma =
+        p.Range("sigma", false, "a number in (0, 1]", [](double v) { return v > 0 && v <= 1; });
+    s.gamma_ratio = p.Range("gamma_ratio", true, "a ratio gamma / gamma*(X0) > 1",
+                            [](double v) { return v > 1; });
     s.alpha = p.Range("alpha", true, "a number >= 0", [](double v) { return v >= 0; });
     s.Q = p.Range("Q", true, "a positive weight", positive);
     s.R = p.Range("R", true, "a positive weight", positive);
@@ -144,8 +150,9 @@ TuneSpec ParseTuneSpec(const YAML::Node& tune, const std::string& source) {
     Reader c(top.Get("constraints"), "tune.constraints", source);
     s.max_infeasible = c.Int("max_infeasible", s.max_infeasible, 0, 1000000);
     s.tracked_at_end = c.Bool("tracked_at_end", s.tracked_at_end);
-    s.input_bound_fraction = c.Num("input_bound_fraction", s.input_bound_fraction,
-                                   "a fraction in (0, 1]", [](double v) { return v > 0 && v <= 1; });
+    s.input_bound_fraction =
+        c.Num("input_bound_fraction", s.input_bound_fraction, "a fraction in (0, 1]",
+              [](double v) { return v > 0 && v <= 1; });
     c.Finish();
   }
   {
@@ -164,28 +171,33 @@ TuneSpec ParseTuneSpec(const YAML::Node& tune, const std::string& source) {
     s.local = m.Choice("local", s.local, {"cobyla", "sbplx", "bobyqa", "neldermead"});
     s.local_evaluations = m.Int("local_evaluations", s.local_evaluations, 0, 10000000);
     s.rounds = m.Int("rounds", s.rounds, 0, 100);
-    s.seed = static_cast<std::uint64_t>(m.Num("seed", static_cast<double>(s.seed), "an integer >= 0",
-                                              [](double v) { return v >= 0 && v == std::floor(v) && v < 9e15; }));
+    s.seed = static_cast<std::uint64_t>(
+        m.Num("seed", static_cast<double>(s.seed), "an integer >= 0",
+              [](double v) { return v >= 0 && v == std::floor(v) && v < 9e15; }));
     s.threads = m.Int("threads", s.threads, 0, 1024);
     m.Finish();
   }
   {
     Reader r(top.Get("robust"), "tune.robust", source);
     s.robust_plants = r.Int("plants", s.robust_plants, 0, 10000);
-    s.robust_spread = r.Num("spread", s.robust_spread, "a relative spread in [0, 1)", [](double v) { return v >= 0 && v < 1; });
-    s.robust_seed = static_cast<std::uint64_t>(r.Num("seed", static_cast<double>(s.robust_seed), "an integer >= 0",
-                                                     [](double v) { return v >= 0 && v == std::floor(v) && v < 9e15; }));
+    s.robust_spread = r.Num("spread", s.robust_spread, "a relative spread in [0, 1)",
+                            [](double v) { return v >= 0 && v < 1; });
+    s.robust_seed = static_cast<std::uint64_t>(
+        r.Num("seed", static_cast<double>(s.robust_seed), "an integer >= 0",
+              [](double v) { return v >= 0 && v == std::floor(v) && v < 9e15; }));
     s.robust_aggregate = r.Choice("aggregate", s.robust_aggregate, {"max", "mean"});
     r.Finish();
   }
   {
     const YAML::Node refs = top.Get("reference_sigmas");
     if (refs) {
-      if (!refs.IsSequence()) top.Fail("tune.reference_sigmas", "expected a list of sigmas in (0, 1]");
+      if (!refs.IsSequence())
+        top.Fail("tune.reference_sigmas", "expected a list of sigmas in (0, 1]");
       s.reference_sigmas.clear();
       for (size_t i = 0; i < refs.size(); ++i)
-        s.reference_sigmas.push_back(top.Number(refs[i], "tune.reference_sigmas[" + std::to_string(i) + "]",
-                                                "a number in (0, 1]", [](double v) { return v > 0 && v <= 1; }));
+        s.reference_sigmas.push_back(
+            top.Number(refs[i], "tune.reference_sigmas[" + std::to_string(i) + "]",
+                       "a number in (0, 1]", [](double v) { return v > 0 && v <= 1; }));
     }
   }
   top.Finish();

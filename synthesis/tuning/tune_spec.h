@@ -16,11 +16,11 @@
 // ScenarioError "<file>: key 'tune.x': expected ...". docs/tuning.md lists every key.
 #pragma once
 
+#include <yaml-cpp/yaml.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 namespace etsdre {
 
@@ -41,19 +41,19 @@ struct TuneSpec {
   TuneRange sigma;        ///< triggering factor, (0, 1]
   TuneRange gamma_ratio;  ///< gamma / gamma*(X0) (> 1; log); written as gamma: auto + margin
   TuneRange alpha;        ///< discount of (3) (>= 0)
-  TuneRange Q;            ///< scalar multiplier: Qa = (Q / q0) Qa0, q0 = max diag of the scenario's Qa
-  TuneRange R;            ///< same for R
+  TuneRange Q;  ///< scalar multiplier: Qa = (Q / q0) Qa0, q0 = max diag of the scenario's Qa
+  TuneRange R;  ///< same for R
   TuneRange sampling_time;
   bool free_factorization = false;  ///< search the SDC mixing weights on the simplex
 
   // ---- constraints ----
-  int max_infeasible = 0;        ///< infeasible SDRE samples allowed per run
-  bool tracked_at_end = true;    ///< |x - x_d| < band over the last window
+  int max_infeasible = 0;             ///< infeasible SDRE samples allowed per run
+  bool tracked_at_end = true;         ///< |x - x_d| < band over the last window
   double input_bound_fraction = 1.0;  ///< max |applied input| <= fraction * bound
 
   // ---- front ----
-  int points = 15;               ///< epsilon-constraint subproblems (budgets)
-  double min_rate = 0.05;        ///< smallest transmission-rate budget (per baseline sample)
+  int points = 15;         ///< epsilon-constraint subproblems (budgets)
+  double min_rate = 0.05;  ///< smallest transmission-rate budget (per baseline sample)
   double max_rate = 1.0;
 
   // ---- search ----
@@ -63,10 +63,10 @@ struct TuneSpec {
   int local_evaluations = 120;   ///< per subproblem and round
   int rounds = 2;                ///< sweeps over the budgets, each warm-started from the last
   std::uint64_t seed = 1;
-  int threads = 0;               ///< 0: all cores
+  int threads = 0;  ///< 0: all cores
 
   // ---- robustness: nominal plant plus seeded parameter draws ----
-  int robust_plants = 0;         ///< extra plants drawn (0: nominal only)
+  int robust_plants = 0;  ///< extra plants drawn (0: nominal only)
   double robust_spread = 0.5;
   std::uint64_t robust_seed = 7;
   std::string robust_aggregate = "max";  ///< max | mean over the plants

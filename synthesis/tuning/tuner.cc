@@ -36,7 +36,8 @@ std::vector<std::vector<double>> LatinHypercube(int n, int d, std::uint64_t seed
   std::vector<int> perm(n);
   for (int j = 0; j < d; ++j) {
     std::iota(perm.begin(), perm.end(), 0);
-    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng() % static_cast<std::uint64_t>(i + 1)]);
+    for (int i = n - 1; i > 0; --i)
+      std::swap(perm[i], perm[rng() % static_cast<std::uint64_t>(i + 1)]);
     for (int i = 0; i < n; ++i) z[i][j] = (perm[i] + unit()) / n;
   }
   return z;
@@ -71,7 +72,8 @@ std::vector<int> StartOrder(const Archive& a, double budget, double scale, int w
     bool near = false;
     for (int j : starts) {
       double dist = 0;
-      for (size_t c = 0; c < a[i].z.size(); ++c) dist = std::max(dist, std::abs(a[i].z[c] - a[j].z[c]));
+      for (size_t c = 0; c < a[i].z.size(); ++c)
+        dist = std::max(dist, std::abs(a[i].z[c] - a[j].z[c]));
       near = near || dist < 0.05;
     }
     if (!near) starts.push_back(i);
@@ -226,29 +228,34 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   {
     board.Phase("references");
     std::vector<TunePoint> refs(1 + spec.reference_sigmas.size());
-    ParallelFor(static_cast<int>(refs.size()), threads, [&](int i) {
-      Design dd = DesignFromLoop(base, false);
-      std::string label = "periodic";
-      if (i == 0) {
-        dd.periodic = true;
-      } else {
-        dd.sigma = spec.reference_sigmas[i - 1];
-        dd.periodic = false;
-        label = "sigma=" + std::to_string(dd.sigma).substr(0, 4);
-      }
-      TunePoint& p = refs[i];
-      p.label = label;
-      p.design = dd;
-      // The scenario with only sigma / trigger changed (etsdre simulate --set reproduces it).
-      YAML::Node root = YAML::Clone(s.resolved);
-      root.remove("tune");
-      root["name"] = name + "-" + (i == 0 ? std::string("periodic") : "sigma-" + std::to_string(dd.sigma).substr(0, 4));
-      root["controller"]["sigma"] = dd.sigma;
-      root["controller"]["trigger"] = dd.periodic ? "periodic" : "event";
-      p.yaml = ScenarioToYaml(Scenario{s.source, s.base_dir, root});
-      p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
-      board.Record(p.eval);
-    }, board.Callback());
+    ParallelFor(
+        static_cast<int>(refs.size()), threads,
+        [&](int i) {
+          Design dd = DesignFromLoop(base, false);
+          std::string label = "periodic";
+          if (i == 0) {
+            dd.periodic = true;
+          } else {
+            dd.sigma = spec.reference_sigmas[i - 1];
+            dd.periodic = false;
+            label = "sigma=" + std::to_string(dd.sigma).substr(0, 4);
+          }
+          TunePoint& p = refs[i];
+          p.label = label;
+          p.design = dd;
+          // The scenario with only sigma / trigger changed (etsdre simulate --set reproduces it).
+          YAML::Node root = YAML::Clone(s.resolved);
+          root.remove("tune");
+          root["name"] =
+              name + "-" +
+              (i == 0 ? std::string("periodic") : "sigma-" + std::to_string(dd.sigma).substr(0, 4));
+          root["controller"]["sigma"] = dd.sigma;
+          root["controller"]["trigger"] = dd.periodic ? "periodic" : "event";
+          p.yaml = ScenarioToYaml(Scenario{s.source, s.base_dir, root});
+          p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
+          board.Record(p.eval);
+        },
+        board.Callback());
     result.references = std::move(refs);
   }
   const double ref_objective = result.references[0].eval.objective;
@@ -260,13 +267,16 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   if (d > 0)
     for (auto& z : LatinHypercube(spec.explore, d, spec.seed)) zs.push_back(std::move(z));
   Archive archive(zs.size());
-  ParallelFor(static_cast<int>(zs.size()), threads, [&](int i) {
-    Sample& a = archive[i];
-    a.z = zs[i];
-    a.design = space.Decode(zs[i]);
-    a.eval = ev.Evaluate(a.design);
-    board.Record(a.eval);
-  }, board.Callback());
+  ParallelFor(
+      static_cast<int>(zs.size()), threads,
+      [&](int i) {
+        Sample& a = archive[i];
+        a.z = zs[i];
+        a.design = space.Decode(zs[i]);
+        a.eval = ev.Evaluate(a.design);
+        board.Record(a.eval);
+      },
+      board.Callback());
 
   // ---- epsilon-constraint sweeps ----
   // Budgets span the part of [min_rate, max_rate] where the trade-off is: from a little below
@@ -299,22 +309,25 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
       };
     };
     if (spec.method == "nlopt") {
-      ParallelFor(K, threads, [&](int k) {
-        // Multi-start: when the local method converges early, the rest of the subproblem's
-        // evaluations restart it from the next warm start.
-        LocalPolishOptions o;
-        o.method = spec.local;
-        o.budget = budgets[k];
-        o.cost_scale = scale;
-        o.step = step;
-        const auto f = recorder(local[k]);
-        int used = 0;
-        for (int start : StartOrder(archive, budgets[k], scale, 8)) {
-          if (used >= spec.local_evaluations) break;
-          o.max_evaluations = spec.local_evaluations - used;
-          used += std::max(1, NloptPolish(f, archive[start].z, o));
-        }
-      }, board.Callback());
+      ParallelFor(
+          K, threads,
+          [&](int k) {
+            // Multi-start: when the local method converges early, the rest of the subproblem's
+            // evaluations restart it from the next warm start.
+            LocalPolishOptions o;
+            o.method = spec.local;
+            o.budget = budgets[k];
+            o.cost_scale = scale;
+            o.step = step;
+            const auto f = recorder(local[k]);
+            int used = 0;
+            for (int start : StartOrder(archive, budgets[k], scale, 8)) {
+              if (used >= spec.local_evaluations) break;
+              o.max_evaluations = spec.local_evaluations - used;
+              used += std::max(1, NloptPolish(f, archive[start].z, o));
+            }
+          },
+          board.Callback());
     } else {
       for (int k = 0; k < K; ++k) {
         const std::vector<double> z0 = archive[StartOrder(archive, budgets[k], scale, 1)[0]].z;
@@ -323,16 +336,20 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
         p.constraints = 2;
         p.batch = [&, k](const std::vector<std::vector<double>>& batch) {
           std::vector<Sample> out(batch.size());
-          ParallelFor(static_cast<int>(batch.size()), threads, [&](int i) {
-            out[i].z = batch[i];
-            out[i].design = space.Decode(batch[i]);
-            out[i].eval = ev.Evaluate(out[i].design);
-            board.Record(out[i].eval);
-          }, board.Callback());
+          ParallelFor(
+              static_cast<int>(batch.size()), threads,
+              [&](int i) {
+                out[i].z = batch[i];
+                out[i].design = space.Decode(batch[i]);
+                out[i].eval = ev.Evaluate(out[i].design);
+                board.Record(out[i].eval);
+              },
+              board.Callback());
           std::vector<std::vector<double>> v;
           for (Sample& a : out) {
             const Evaluation& e = a.eval;
-            v.push_back({std::min(e.objective / scale, 1e3), e.smooth_rate - budgets[k], e.violation});
+            v.push_back(
+                {std::min(e.objective / scale, 1e3), e.smooth_rate - budgets[k], e.violation});
             local[k].push_back(std::move(a));
           }
           return v;
@@ -360,13 +377,16 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
     }
   }
   std::vector<TunePoint> cand(chosen.size());
-  ParallelFor(static_cast<int>(cand.size()), threads, [&](int i) {
-    TunePoint& p = cand[i];
-    p.design = archive[chosen[i]].design;
-    p.yaml = DesignScenarioYaml(s, ev, p.design, name + "-pareto");
-    p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
-    board.Record(p.eval);
-  }, board.Callback());
+  ParallelFor(
+      static_cast<int>(cand.size()), threads,
+      [&](int i) {
+        TunePoint& p = cand[i];
+        p.design = archive[chosen[i]].design;
+        p.yaml = DesignScenarioYaml(s, ev, p.design, name + "-pareto");
+        p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
+        board.Record(p.eval);
+      },
+      board.Callback());
   std::vector<ObjectivePoint> cp;
   std::vector<int> cidx;
   for (int i = 0; i < static_cast<int>(cand.size()); ++i)

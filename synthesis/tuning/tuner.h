@@ -32,17 +32,17 @@
 namespace etsdre {
 
 struct TunePoint {
-  std::string label;   ///< "pareto-03", "periodic", "sigma=0.35", ...
+  std::string label;  ///< "pareto-03", "periodic", "sigma=0.35", ...
   Design design;
   Evaluation eval;
-  std::string yaml;    ///< the point's scenario (resolved, tuned keys set, no tune: section)
+  std::string yaml;  ///< the point's scenario (resolved, tuned keys set, no tune: section)
 };
 
 struct TuneProgress {
   long evaluations = 0;
-  long planned = 0;         ///< evaluations planned (the local methods may stop earlier)
+  long planned = 0;           ///< evaluations planned (the local methods may stop earlier)
   double best_objective = 0;  ///< least objective of a feasible design so far
-  int front_size = 0;       ///< non-dominated feasible designs so far
+  int front_size = 0;         ///< non-dominated feasible designs so far
   std::string phase;
 };
 
@@ -54,8 +54,8 @@ struct TuneOptions {
 };
 
 struct TuneResult {
-  std::vector<TunePoint> front;       ///< non-dominated, by increasing rate
-  std::vector<TunePoint> references;  ///< periodic baseline and the reference sigmas
+  std::vector<TunePoint> front;              ///< non-dominated, by increasing rate
+  std::vector<TunePoint> references;         ///< periodic baseline and the reference sigmas
   std::vector<std::string> parameter_names;  ///< the searched coordinates
   long evaluations = 0;
   double seconds = 0;

@@ -10,3 +10,6 @@ target_link_libraries(etsdre_consumer PRIVATE etsdre::models etsdre::synthesis)
 
 # A deliberately broken plugin: its entry point reports a wrong ABI version.
 etsdre_add_model_plugin(bad_abi_plugin bad_abi_plugin.cc)
+
+# An autonomous user model (no inputs) for `etsdre roa` on a plugin.
+etsdre_add_model_plugin(autonomous_plugin autonomous_plugin.cc)

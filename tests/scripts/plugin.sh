@@ -23,6 +23,7 @@ build() {  # build SOURCE_DIR BINARY_DIR TARGET
 }
 build "$SRC/examples/user_model" "$TMP/user_model" mass_spring_damper
 build "$SRC/tests/consumer" "$TMP/consumer" bad_abi_plugin
+cmake --build "$TMP/consumer" --target autonomous_plugin -j2 >"$TMP/consumer.auto.log" 2>&1 || { cat "$TMP/consumer.auto.log"; fail "build autonomous_plugin"; }
 
 PLUGIN=$TMP/user_model/libmass_spring_damper.so
 BAD=$TMP/consumer/libbad_abi_plugin.so
@@ -59,4 +60,22 @@ done
 rc=0
 "$PREFIX/bin/etsdre" simulate "$TMP/msd.yaml" --set model.parameters.k4=1 --out "$TMP/x" >"$TMP/bad.log" 2>&1 || rc=$?
 [ "$rc" -eq 2 ] && grep -q "k4" "$TMP/bad.log" || { cat "$TMP/bad.log"; fail "unknown plugin parameter not rejected with exit 2"; }
+# The region of attraction of an autonomous plugin model: c* = 1 exactly (see the plugin's source).
+AUTO=$TMP/consumer/libautonomous_plugin.so
+cat >"$TMP/auto-roa.yaml" <<YAML
+name: plugin-roa
+model: {plugin: $AUTO}
+roa:
+  candidate: quadratic
+  P: [[1, 0], [0, 1]]
+  level_set: {domain: {lower: [-3, -3], upper: [3, 3]}}
+  validation: {samples_at_c_star: 200, samples_per_level: 50, bisection_steps: 4, final_samples: 200, horizon: 30}
+YAML
+"$3" roa "$TMP/auto-roa.yaml" --out "$TMP/auto-roa" >"$TMP/auto-roa.log" 2>&1 || { cat "$TMP/auto-roa.log"; fail "etsdre roa on the autonomous plugin"; }
+python3 - "$TMP/auto-roa/roa.json" <<'PY' || fail "roa.json of the plugin model"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert abs(r["c_star"] - 1.0) < 1e-6, r["c_star"]
+assert r["validated"] is True, r["validated"]
+PY
 echo "plugin: OK"
