@@ -219,13 +219,13 @@ Action RegisterReproduce(CLI::App& app) {
       f3 << head
          << "set output 'fig3_depth.png'\nset title 'Fig. 3: ROV depth and its desired "
             "trajectory'\n"
-         << "set ylabel 'depth z [m]'\nset yrange [*:*] reverse\n"
+         << "set ylabel 'depth z [m]'\n"
          << "plot 'table3/sigma_1/trajectory.csv' using 1:" << tz
          << " skip 1 with lines lw 2 title 'sigma = 1', "
          << "'table3/sigma_0.35/trajectory.csv' using 1:" << tz
          << " skip 1 with lines lw 2 title 'sigma = 0.35', "
          << "'table3/periodic/trajectory.csv' using 1:" << tz
-         << " skip 1 with lines lw 1 dt 3 title 'periodic', "
+         << " skip 1 with lines lw 2 dt 3 lc rgb 'gray40' title 'periodic', "
          << "'table3/sigma_1/trajectory.csv' using 1:" << tref
          << " skip 1 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
       std::string err;

@@ -56,7 +56,7 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
             "'montecarlo.png'\n"
          << "set grid\nset xlabel 't [s]'\nset ylabel '" << (rov ? "depth z [m]" : cols[state_col])
          << "'\n"
-         << (rov ? "set yrange [*:*] reverse\n" : "") << "set title '" << runs.size()
+         << "set title '" << runs.size()
          << " plants, parameters uniform in [" << 1 - o.spread << " p, " << 1 + o.spread
          << " p] (seed " << o.seed << ")'\n"
          << "plot for [i=0:" << runs.size() - 1

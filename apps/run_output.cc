@@ -160,7 +160,7 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     track << head << "set output 'tracking.png'\n";
     track << "set title '" << s.resolved["name"].as<std::string>()
           << ": tracked states and reference'\n";
-    if (rov) track << "set ylabel 'depth z [m]'\nset yrange [*:*] reverse\n";
+    if (rov) track << "set ylabel 'depth z [m]'\n";
     std::string plots;
     for (size_t i = 0; i < r.columns.size(); ++i) {
       const std::string& c = r.columns[i];
