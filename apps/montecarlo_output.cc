@@ -56,9 +56,8 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
             "'montecarlo.png'\n"
          << "set grid\nset xlabel 't [s]'\nset ylabel '" << (rov ? "depth z [m]" : cols[state_col])
          << "'\n"
-         << "set title '" << runs.size()
-         << " plants, parameters uniform in [" << 1 - o.spread << " p, " << 1 + o.spread
-         << " p] (seed " << o.seed << ")'\n"
+         << "set title '" << runs.size() << " plants, parameters uniform in [" << 1 - o.spread
+         << " p, " << 1 + o.spread << " p] (seed " << o.seed << ")'\n"
          << "plot for [i=0:" << runs.size() - 1
          << "] 'overlay.dat' index i using 1:2 with lines lc rgb '#80404080' notitle, "
          << "'reference.dat' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";

@@ -78,11 +78,13 @@ TEST(game_riccati, ScalarClosedForm) {
   struct Case {
     double a, b1, b2, q, r, gamma;
   };
-  const Case cases[] = {
-      {1, 1, 0, 1, 1, INFINITY}, {-2, 0.5, 0, 3, 2, INFINITY}, {1, 1, 1, 1, 1, 3},
-      {0.3, 2, 1, 5, 0.5, 1.5},  {-1, 1, 2, 1, 1, 1.5},  // g < 0 but a < 0: admissible (see
-                                                         // gamma_star)
-      {0, 1, 1, 2, 1, 2}};
+  const Case cases[] = {{1, 1, 0, 1, 1, INFINITY},
+                        {-2, 0.5, 0, 3, 2, INFINITY},
+                        {1, 1, 1, 1, 1, 3},
+                        {0.3, 2, 1, 5, 0.5, 1.5},
+                        {-1, 1, 2, 1, 1, 1.5},  // g < 0 but a < 0: admissible (see
+                                                // gamma_star)
+                        {0, 1, 1, 2, 1, 2}};
   for (const Case& c : cases) {
     const GameRiccatiProblem p = Scalar(c.a, c.b1, c.b2, c.q, c.r, c.gamma);
     Eigen::MatrixXd P;

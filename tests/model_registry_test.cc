@@ -11,14 +11,7 @@
 namespace etsdre {
 namespace {
 
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "<no std::invalid_argument thrown>";
-}
+using etsdre::testing::InvalidArgumentMessage;
 
 TEST(modelregistry, BuiltinsAreCreatedByName) {
   const std::vector<std::string> expected = {"rov", "pendulum", "vanderpol", "vanderpol_reversed",
@@ -32,7 +25,7 @@ TEST(modelregistry, BuiltinsAreCreatedByName) {
 }
 
 TEST(modelregistry, UnknownNameListsTheKnownOnes) {
-  const std::string msg = MessageOf([] { CreateModel("submarine"); });
+  const std::string msg = InvalidArgumentMessage([] { CreateModel("submarine"); });
   EXPECT_NE(msg.find("submarine"), std::string::npos) << msg;
   for (const auto& name : BuiltinModelNames()) EXPECT_NE(msg.find(name), std::string::npos) << msg;
 }
@@ -42,7 +35,7 @@ TEST(modelregistry, OverridesAreAppliedAndUnknownParametersRejected) {
   p.Set("mu", 2.5);
   EXPECT_EQ(CreateModel("vanderpol", &p)->parameters().Get("mu"), 2.5);
   p.Set("nu", 1.0);
-  const std::string msg = MessageOf([&] { CreateModel("vanderpol", &p); });
+  const std::string msg = InvalidArgumentMessage([&] { CreateModel("vanderpol", &p); });
   EXPECT_NE(msg.find("'nu'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("mu"), std::string::npos) << "lists the known parameters: " << msg;
 }
@@ -58,16 +51,16 @@ TEST(modelregistry, ModelsFromScenarioYaml) {
   EXPECT_EQ(from_file->parameters().Get("W"), 300.0);
   EXPECT_EQ(from_file->parameters().Get("B0"), 306.0);
 
-  std::string msg = MessageOf([] {
+  std::string msg = InvalidArgumentMessage([] {
     CreateModelFromYaml(YAML::Load("{name: rov, parameters: {mass: 31.0}}"), "scenario.model");
   });
   EXPECT_NE(msg.find("scenario.model"), std::string::npos) << msg;
   EXPECT_NE(msg.find("mass"), std::string::npos) << msg;
-  msg = MessageOf([] { CreateModelFromYaml(YAML::Load("{name: rov, plugin: x.so}"), "model"); });
+  msg = InvalidArgumentMessage([] { CreateModelFromYaml(YAML::Load("{name: rov, plugin: x.so}"), "model"); });
   EXPECT_NE(msg.find("exactly one"), std::string::npos) << msg;
-  msg = MessageOf([] { CreateModelFromYaml(YAML::Load("{nmae: rov}"), "model"); });
+  msg = InvalidArgumentMessage([] { CreateModelFromYaml(YAML::Load("{nmae: rov}"), "model"); });
   EXPECT_NE(msg.find("nmae"), std::string::npos) << msg;
-  msg = MessageOf([] { CreateModelFromYaml(YAML::Load("{plugin: /no/such/libx.so}"), "model"); });
+  msg = InvalidArgumentMessage([] { CreateModelFromYaml(YAML::Load("{plugin: /no/such/libx.so}"), "model"); });
   EXPECT_NE(msg.find("/no/such/libx.so"), std::string::npos) << msg;
 }
 

@@ -15,18 +15,12 @@
 
 #include "etsdre/models/registry.h"
 #include "model_test_checks.h"
+#include "test_utilities.h"
 
 namespace etsdre {
 namespace {
 
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "<no std::invalid_argument thrown>";
-}
+using etsdre::testing::InvalidArgumentMessage;
 
 std::string EnvOrEmpty(const char* name) {
   const char* v = std::getenv(name);
@@ -34,7 +28,7 @@ std::string EnvOrEmpty(const char* name) {
 }
 
 TEST(plugin, MissingFileIsNamedInTheError) {
-  const std::string msg = MessageOf([] { LoadModelPlugin("/no/such/dir/libnothing.so"); });
+  const std::string msg = InvalidArgumentMessage([] { LoadModelPlugin("/no/such/dir/libnothing.so"); });
   EXPECT_NE(msg.find("/no/such/dir/libnothing.so"), std::string::npos) << msg;
   EXPECT_NE(msg.find("not found"), std::string::npos) << msg;
 }
@@ -44,7 +38,7 @@ TEST(plugin, NonLibraryFileIsNamedInTheError) {
                             ("etsdre_not_a_library_" + std::to_string(getpid()) + ".so"))
                                .string();
   std::ofstream(path) << "not an ELF file\n";
-  const std::string msg = MessageOf([&] { LoadModelPlugin(path); });
+  const std::string msg = InvalidArgumentMessage([&] { LoadModelPlugin(path); });
   std::filesystem::remove(path);
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("cannot load"), std::string::npos) << msg;
@@ -55,7 +49,7 @@ TEST(plugin, LibraryWithoutEntrySymbolIsRejected) {
   Dl_info info{};
   ASSERT_NE(dladdr(reinterpret_cast<void*>(&BuiltinModelNames), &info), 0);
   const std::string path = info.dli_fname;
-  const std::string msg = MessageOf([&] { LoadModelPlugin(path); });
+  const std::string msg = InvalidArgumentMessage([&] { LoadModelPlugin(path); });
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("etsdre_model_plugin_entry"), std::string::npos) << msg;
 }
@@ -63,7 +57,7 @@ TEST(plugin, LibraryWithoutEntrySymbolIsRejected) {
 TEST(plugin, WrongAbiVersionIsRejected) {
   const std::string path = EnvOrEmpty("ETSDRE_TEST_BAD_ABI_PLUGIN");
   if (path.empty()) GTEST_SKIP() << "ETSDRE_TEST_BAD_ABI_PLUGIN not set (tests/scripts/plugin.sh)";
-  const std::string msg = MessageOf([&] { LoadModelPlugin(path); });
+  const std::string msg = InvalidArgumentMessage([&] { LoadModelPlugin(path); });
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("ABI version mismatch"), std::string::npos) << msg;
 }
@@ -112,7 +106,7 @@ TEST(plugin, UserModelLoadsAndIsAValidModel) {
   const auto other = LoadModelPlugin(path, &heavier);
   EXPECT_EQ(other->parameters().Get("m"), 2.0);
   EXPECT_EQ(again->parameters().Get("m"), 1.0);
-  const std::string msg = MessageOf([&] {
+  const std::string msg = InvalidArgumentMessage([&] {
     const ParameterSet bad{{"no_such", 1.0}};
     LoadModelPlugin(path, &bad);
   });

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "etsdre/version.h"
@@ -27,6 +28,15 @@ Eigen::MatrixXd RandomSpd(int n, std::uint64_t seed) {
   for (int i = 0; i < n; ++i) d(i) = e(rng);
   Eigen::MatrixXd S = U * d.asDiagonal() * U.transpose();
   return 0.5 * (S + S.transpose());
+}
+
+std::string InvalidArgumentMessage(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "<no std::invalid_argument thrown>";
 }
 
 std::string SourcePath(const std::string& relative) {

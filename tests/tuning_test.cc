@@ -218,7 +218,8 @@ TEST(tuning_objectives, RobustAggregateOverPlantDraws) {
   const Design d = DesignFromLoop(b, true);
   std::vector<Evaluation> single;
   single.push_back(Evaluator(spec, b).Evaluate(d));
-  for (const auto& p : extra) single.push_back(Evaluator(spec, BuildLoopWithPlant(s, b, p)).Evaluate(d));
+  for (const auto& p : extra)
+    single.push_back(Evaluator(spec, BuildLoopWithPlant(s, b, p)).Evaluate(d));
   double max_cost = 0, mean_cost = 0, max_rate = 0;
   for (const Evaluation& e : single) {
     ASSERT_EQ(e.status, "ok");
