@@ -24,19 +24,36 @@ for a in "$@"; do
   esac
 done
 
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ "${#missing[@]}" -gt 0 ]; then
-  SUDO=""
-  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   echo "setup: installing ${missing[*]}"
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 else
   echo "setup: all Debian packages present"
 fi
+
+# Debian's Ceres pulls in ATLAS, whose BLAS/LAPACK take precedence through update-alternatives
+# and gave results that depend on how many threads run simulations side by side (one Monte Carlo
+# run out of 100 differed between 1 and 2 threads). Select the reference BLAS and LAPACK, which are
+# deterministic (tests/closed_loop_test.cc, MonteCarlo.DeterministicAcrossThreadCounts*).
+multiarch=$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)
+for pair in blas:libblas.so.3 lapack:liblapack.so.3; do
+  dir=${pair%%:*}; lib=${pair#*:}
+  alt=$lib-$multiarch
+  target=/usr/lib/$multiarch/$dir/$lib
+  if [ -e "$target" ] && update-alternatives --query "$alt" >/dev/null 2>&1; then
+    if [ "$(readlink -f "/etc/alternatives/$alt")" != "$(readlink -f "$target")" ]; then
+      echo "setup: selecting the reference $lib ($target)"
+      $SUDO update-alternatives --set "$alt" "$target"
+    fi
+  fi
+done
 
 if [ "$build" -eq 1 ]; then
   cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release

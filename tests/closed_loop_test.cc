@@ -295,6 +295,28 @@ TEST(MonteCarlo, DeterministicAcrossThreadCounts) {
     }
 }
 
+// The same with draws whose vehicles sink and meet infeasible SDRE samples at almost every
+// step (raise_gamma bisections, Schur solves in LAPACK): the first 54 runs of the paper's
+// Fig. 6 study. With ATLAS's BLAS/LAPACK run 53 changed with the thread count; the setup script
+// selects the reference libraries.
+TEST(MonteCarlo, DeterministicAcrossThreadCountsWithInfeasibleRuns) {
+  const Scenario s = Paper({"simulation.output_dt=0"});
+  const BuiltLoop b = BuildLoop(s);
+  MonteCarloOptions o;
+  o.runs = 54;
+  o.seed = 2019;
+  o.output_dt = 0;
+  o.threads = 1;
+  const auto one = RunMonteCarlo(b, o);
+  o.threads = 2;
+  const auto two = RunMonteCarlo(b, o);
+  EXPECT_FALSE(one[53].result.infeasible.empty());
+  for (size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].result.mse, two[i].result.mse) << "run " << i;
+    EXPECT_EQ(one[i].result.infeasible.size(), two[i].result.infeasible.size()) << "run " << i;
+  }
+}
+
 TEST(MonteCarlo, CommonFactorGroups) {
   const ParameterSet nominal{{"a", 2.0}, {"b", 3.0}, {"c", 5.0}};
   const ParameterSet p = DrawParameters(nominal, {}, 0.5, 7, {{"a", "c"}});
