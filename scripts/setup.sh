@@ -44,9 +44,9 @@ fi
 # deterministic (tests/closed_loop_test.cc, MonteCarlo.DeterministicAcrossThreadCounts*).
 multiarch=$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)
 for pair in blas:libblas.so.3 lapack:liblapack.so.3; do
-  dir=${pair%%:*}; lib=${pair#*:}
+  libdir=${pair%%:*}; lib=${pair#*:}
   alt=$lib-$multiarch
-  target=/usr/lib/$multiarch/$dir/$lib
+  target=/usr/lib/$multiarch/$libdir/$lib
   if [ -e "$target" ] && update-alternatives --query "$alt" >/dev/null 2>&1; then
     if [ "$(readlink -f "/etc/alternatives/$alt")" != "$(readlink -f "$target")" ]; then
       echo "setup: selecting the reference $lib ($target)"
