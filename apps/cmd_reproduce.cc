@@ -19,6 +19,7 @@
 #include "cli_common.h"
 #include "etsdre/synthesis/game_riccati.h"
 #include "etsdre/synthesis/gamma_star.h"
+#include "etsdre/synthesis/parallel.h"
 #include "etsdre/synthesis/tracking_form.h"
 #include "etsdre/verify/monte_carlo.h"
 #include "etsdre/version.h"
@@ -149,19 +150,43 @@ Action RegisterReproduce(CLI::App& app) {
     std::cerr << "reproduce-paper: writing into " << dir.string() << "\n";
 
     // ---- Table III and Figs. 3-5 ----
-    std::vector<NamedRun> table;
+    // The four sigma designs, the periodic baseline and Fig. 7: independent runs, on all cores.
+    struct Job {
+      std::filesystem::path file;
+      std::vector<std::string> sets;
+      std::string label, folder;
+      double sigma;
+      bool periodic;
+    };
+    std::vector<Job> jobs;
     for (double sigma : {1.0, 0.9, 0.5, 0.35}) {
       std::ostringstream lab;
       lab << sigma;
-      table.push_back(RunScenario(paper, {"controller.sigma=" + lab.str()}, "sigma = " + lab.str(),
-                                  dir / "table3" / ("sigma_" + lab.str())));
-      table.back().sigma = sigma;
+      jobs.push_back({paper,
+                      {"controller.sigma=" + lab.str()},
+                      "sigma = " + lab.str(),
+                      "table3/sigma_" + lab.str(),
+                      sigma,
+                      false});
     }
-    table.push_back(
-        RunScenario(paper, {"controller.trigger=periodic", "controller.report_gamma_star=true"},
-                    "periodic SDRE", dir / "table3" / "periodic"));
-    table.back().periodic = true;
-    std::cerr << "reproduce-paper: Table III done" << elapsed() << "\n";
+    jobs.push_back({paper,
+                    {"controller.trigger=periodic", "controller.report_gamma_star=true"},
+                    "periodic SDRE",
+                    "table3/periodic",
+                    0,
+                    true});
+    jobs.push_back({fig7, {}, "Fig. 7", "fig7", 0.35, false});
+    std::vector<NamedRun> runs(jobs.size());
+    std::filesystem::create_directories(dir / "table3");  // the shared parent, before the workers
+    ParallelFor(static_cast<int>(jobs.size()), o->threads, [&](int i) {
+      runs[i] = RunScenario(jobs[i].file, jobs[i].sets, jobs[i].label, dir / jobs[i].folder);
+      runs[i].sigma = jobs[i].sigma;
+      runs[i].periodic = jobs[i].periodic;
+    });
+    NamedRun f7 = std::move(runs.back());
+    runs.pop_back();
+    std::vector<NamedRun> table = std::move(runs);
+    std::cerr << "reproduce-paper: Table III and Fig. 7 done" << elapsed() << "\n";
     const NamedRun& periodic = table.back();
     const BuiltLoop& base = table[3].loop;  // sigma = 0.35
 
@@ -192,17 +217,20 @@ Action RegisterReproduce(CLI::App& app) {
       size_t inf;
     };
     std::vector<SweepRow> sweep_rows;
-    for (const std::string& g : sweep_g) {
+    sweep_rows.resize(sweep_g.size());
+    ParallelFor(static_cast<int>(sweep_g.size()), o->threads, [&](int i) {
+      const std::string& g = sweep_g[i];
       const Scenario s =
           LoadScenario(paper.string(), {"controller.trigger=periodic", "controller.gamma=" + g,
                                         "controller.on_infeasible=hold", "simulation.output_dt=0"});
       const BuiltLoop b = BuildLoopOrVerdict(s);
       const RunResult r = RunClosedLoop(b.spec);
       const double fin = r.max_abs_input.empty() ? NAN : r.max_abs_input[0] * 180 / M_PI;
-      sweep_rows.push_back({g, r.status, r.cost, r.mse, fin, r.infeasible.size()});
-      sweep << g << "," << r.status << "," << Csv(r.cost) << "," << Csv(r.mse) << "," << Csv(fin)
-            << "," << r.infeasible.size() << "\n";
-    }
+      sweep_rows[i] = {g, r.status, r.cost, r.mse, fin, r.infeasible.size()};
+    });
+    for (const auto& w : sweep_rows)
+      sweep << w.g << "," << w.status << "," << Csv(w.cost) << "," << Csv(w.mse) << ","
+            << Csv(w.fin) << "," << w.inf << "\n";
     WriteFileAtomic(dir / "gamma" / "gamma_sweep.csv", sweep.str());
     std::cerr << "reproduce-paper: gamma finding done" << elapsed() << "\n";
 
@@ -258,8 +286,6 @@ Action RegisterReproduce(CLI::App& app) {
     }
 
     // ---- Fig. 7 ----
-    NamedRun f7 = RunScenario(fig7, {}, "Fig. 7", dir / "fig7");
-    std::cerr << "reproduce-paper: Fig. 7 done" << elapsed() << "\n";
 
     // ---- Fig. 6 Monte Carlo ----
     MonteCarloOptions mo;

@@ -56,11 +56,13 @@ TEST(modelregistry, ModelsFromScenarioYaml) {
   });
   EXPECT_NE(msg.find("scenario.model"), std::string::npos) << msg;
   EXPECT_NE(msg.find("mass"), std::string::npos) << msg;
-  msg = InvalidArgumentMessage([] { CreateModelFromYaml(YAML::Load("{name: rov, plugin: x.so}"), "model"); });
+  msg = InvalidArgumentMessage(
+      [] { CreateModelFromYaml(YAML::Load("{name: rov, plugin: x.so}"), "model"); });
   EXPECT_NE(msg.find("exactly one"), std::string::npos) << msg;
   msg = InvalidArgumentMessage([] { CreateModelFromYaml(YAML::Load("{nmae: rov}"), "model"); });
   EXPECT_NE(msg.find("nmae"), std::string::npos) << msg;
-  msg = InvalidArgumentMessage([] { CreateModelFromYaml(YAML::Load("{plugin: /no/such/libx.so}"), "model"); });
+  msg = InvalidArgumentMessage(
+      [] { CreateModelFromYaml(YAML::Load("{plugin: /no/such/libx.so}"), "model"); });
   EXPECT_NE(msg.find("/no/such/libx.so"), std::string::npos) << msg;
 }
 

@@ -28,7 +28,8 @@ std::string EnvOrEmpty(const char* name) {
 }
 
 TEST(plugin, MissingFileIsNamedInTheError) {
-  const std::string msg = InvalidArgumentMessage([] { LoadModelPlugin("/no/such/dir/libnothing.so"); });
+  const std::string msg =
+      InvalidArgumentMessage([] { LoadModelPlugin("/no/such/dir/libnothing.so"); });
   EXPECT_NE(msg.find("/no/such/dir/libnothing.so"), std::string::npos) << msg;
   EXPECT_NE(msg.find("not found"), std::string::npos) << msg;
 }
