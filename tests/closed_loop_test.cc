@@ -263,18 +263,30 @@ TEST(ClosedLoop, ShippedScenariosRun) {
   }
 }
 
-// Monte Carlo: runs depend on (seed, index) only, never on the thread count.
-TEST(MonteCarlo, DeterministicAcrossThreadCounts) {
-  const Scenario s = Paper({"simulation.output_dt=0"});
-  const BuiltLoop b = BuildLoop(s);
+// The paper scenario's Monte Carlo run with one and with two worker threads.
+struct ThreadCountRuns {
+  BuiltLoop loop;
+  std::vector<MonteCarloRun> one, two;
+};
+ThreadCountRuns RunWithOneAndTwoThreads(int runs, std::uint64_t seed) {
+  ThreadCountRuns r{BuildLoop(Paper({"simulation.output_dt=0"})), {}, {}};
   MonteCarloOptions o;
-  o.runs = 6;
-  o.seed = 42;
+  o.runs = runs;
+  o.seed = seed;
   o.output_dt = 0;
   o.threads = 1;
-  const auto one = RunMonteCarlo(b, o);
+  r.one = RunMonteCarlo(r.loop, o);
   o.threads = 2;
-  const auto two = RunMonteCarlo(b, o);
+  r.two = RunMonteCarlo(r.loop, o);
+  return r;
+}
+
+// Monte Carlo: runs depend on (seed, index) only, never on the thread count.
+TEST(MonteCarlo, DeterministicAcrossThreadCounts) {
+  const ThreadCountRuns t = RunWithOneAndTwoThreads(6, 42);
+  const auto& one = t.one;
+  const auto& two = t.two;
+  const BuiltLoop& b = t.loop;
   ASSERT_EQ(one.size(), two.size());
   for (size_t i = 0; i < one.size(); ++i) {
     EXPECT_EQ(one[i].seed, two[i].seed);
@@ -300,16 +312,9 @@ TEST(MonteCarlo, DeterministicAcrossThreadCounts) {
 // Fig. 6 study. With ATLAS's BLAS/LAPACK run 53 changed with the thread count; the setup script
 // selects the reference libraries.
 TEST(MonteCarlo, DeterministicAcrossThreadCountsWithInfeasibleRuns) {
-  const Scenario s = Paper({"simulation.output_dt=0"});
-  const BuiltLoop b = BuildLoop(s);
-  MonteCarloOptions o;
-  o.runs = 54;
-  o.seed = 2019;
-  o.output_dt = 0;
-  o.threads = 1;
-  const auto one = RunMonteCarlo(b, o);
-  o.threads = 2;
-  const auto two = RunMonteCarlo(b, o);
+  const ThreadCountRuns t = RunWithOneAndTwoThreads(54, 2019);
+  const auto& one = t.one;
+  const auto& two = t.two;
   EXPECT_FALSE(one[53].result.infeasible.empty());
   for (size_t i = 0; i < one.size(); ++i) {
     EXPECT_EQ(one[i].result.mse, two[i].result.mse) << "run " << i;
