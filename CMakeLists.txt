@@ -19,8 +19,19 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# The generic (reference) BLAS and LAPACK, never whichever optimized one FindBLAS meets first:
+# Debian's Ceres pulls in ATLAS, and FindBLAS then links ATLAS's libf77blas directly, whose
+# kernels take different paths with the alignment of the heap block they get. Simulations run
+# side by side then depend on the thread count (docs/architecture.md, "BLAS and LAPACK").
+if(NOT DEFINED BLA_VENDOR)
+  set(BLA_VENDOR Generic)
+endif()
 find_package(LAPACK REQUIRED)
+message(STATUS "etsdre: LAPACK ${LAPACK_LIBRARIES}")
 find_package(Ceres REQUIRED)
+include(cmake/EtsdreReferenceBlas.cmake)
+etsdre_drop_optimized_blas(Ceres::ceres)
+etsdre_drop_optimized_blas(ceres)
 find_package(NLopt REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -66,6 +77,6 @@ configure_package_config_file(cmake/etsdreConfig.cmake.in
   ${CMAKE_BINARY_DIR}/etsdreConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/etsdreConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/etsdreConfig.cmake ${CMAKE_BINARY_DIR}/etsdreConfigVersion.cmake
-  cmake/EtsdrePlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
+  cmake/EtsdrePlugin.cmake cmake/EtsdreReferenceBlas.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
 install(FILES ${ETSDRE_BUILD_INCLUDE}/etsdre/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/etsdre)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/etsdre/scenarios)

@@ -5,6 +5,9 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
 
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/synthesis/simulation.h"
@@ -307,10 +310,33 @@ TEST(MonteCarlo, DeterministicAcrossThreadCounts) {
     }
 }
 
+// What the determinism below rests on: the process maps the generic BLAS and LAPACK only, never
+// ATLAS (which Debian's Ceres target drags in; cmake/EtsdreReferenceBlas.cmake drops it) or
+// another optimized library whose kernels depend on the alignment of their operands.
+TEST(MonteCarlo, RunsOnTheReferenceBlasAndLapack) {
+  std::ifstream maps("/proc/self/maps");
+  if (!maps) GTEST_SKIP() << "no /proc/self/maps on this system";
+  const std::regex linalg(R"((blas|lapack|atlas|mkl|blis|flexiblas)[^/]*\.so)");
+  const std::regex optimized(R"(atlas|f77blas|openblas|mkl|blis|flexiblas)");
+  std::set<std::string> libs;
+  for (std::string line; std::getline(maps, line);) {
+    const size_t slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string path = line.substr(slash);
+    if (std::regex_search(path, linalg)) libs.insert(path);
+  }
+  EXPECT_FALSE(libs.empty()) << "no BLAS/LAPACK mapped: is this test linked against LAPACK?";
+  for (const std::string& path : libs)
+    EXPECT_FALSE(std::regex_search(path, optimized))
+        << path << " is mapped: results may then depend on heap alignment and thread count. "
+        << "Run scripts/setup.sh (it selects the reference libblas.so.3/liblapack.so.3 with "
+        << "update-alternatives) and reconfigure.";
+}
+
 // The same with draws whose vehicles sink and meet infeasible SDRE samples at almost every
 // step (raise_gamma bisections, Schur solves in LAPACK): the first 54 runs of the paper's
-// Fig. 6 study. With ATLAS's BLAS/LAPACK run 53 changed with the thread count; the setup script
-// selects the reference libraries.
+// Fig. 6 study. With ATLAS's BLAS (linked directly through Ceres's exported target, and selected
+// by update-alternatives) run 53 changed with the thread count on some machines.
 TEST(MonteCarlo, DeterministicAcrossThreadCountsWithInfeasibleRuns) {
   const ThreadCountRuns t = RunWithOneAndTwoThreads(54, 2019);
   const auto& one = t.one;
