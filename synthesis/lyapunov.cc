@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
 extern "C" {
 void dgees_(const char* jobvs, const char* sort, int (*select)(const double*, const double*),
@@ -39,14 +40,12 @@ bool SchurWorkspace::Compute(const Eigen::Ref<const Eigen::MatrixXd>& M) {
   return info == 0;
 }
 
-bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
-                    double singular_pivot_tolerance) {
+bool LuFactorInPlace(Eigen::Ref<Eigen::MatrixXd> M, int* pivots, double singular_pivot_tolerance) {
   // Right-looking LU with partial pivoting on raw column-major storage: for the small dense
   // systems here (N <= ~80) Eigen's dynamic block expressions cost more than the arithmetic.
   const Eigen::Index N = M.rows(), ld = M.outerStride();
   if (N == 0) return true;
   double* a = M.data();
-  double* x = b.data();
   double scale = 0;
   for (Eigen::Index j = 0; j < N; ++j)
     for (Eigen::Index i = 0; i < N; ++i) scale = std::max(scale, std::abs(a[j * ld + i]));
@@ -62,10 +61,9 @@ bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b
         p = i;
       }
     if (!(pivot > tiny)) return false;
-    if (p != k) {
+    pivots[k] = static_cast<int>(p);
+    if (p != k)
       for (Eigen::Index j = 0; j < N; ++j) std::swap(a[j * ld + k], a[j * ld + p]);
-      std::swap(x[k], x[p]);
-    }
     const double inv = 1.0 / ck[k];
     for (Eigen::Index i = k + 1; i < N; ++i) ck[i] *= inv;
     for (Eigen::Index j = k + 1; j < N; ++j) {
@@ -74,9 +72,23 @@ bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b
       if (u == 0.0) continue;
       for (Eigen::Index i = k + 1; i < N; ++i) cj[i] -= ck[i] * u;
     }
+  }
+  return true;
+}
+
+bool LuSolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
+                     Eigen::Ref<Eigen::VectorXd> b) {
+  const Eigen::Index N = LU.rows(), ld = LU.outerStride();
+  const double* a = LU.data();
+  double* x = b.data();
+  // All row interchanges first (they were applied to whole rows of L as well), then L y = P b.
+  for (Eigen::Index k = 0; k < N; ++k)
+    if (pivots[k] != k) std::swap(x[k], x[pivots[k]]);
+  for (Eigen::Index k = 0; k < N; ++k) {
     const double xk = x[k];
-    if (xk != 0.0)
-      for (Eigen::Index i = k + 1; i < N; ++i) x[i] -= ck[i] * xk;
+    if (xk == 0.0) continue;
+    const double* ck = a + k * ld;
+    for (Eigen::Index i = k + 1; i < N; ++i) x[i] -= ck[i] * xk;
   }
   for (Eigen::Index k = N - 1; k >= 0; --k) {
     double sum = x[k];
@@ -86,6 +98,19 @@ bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b
   for (Eigen::Index i = 0; i < N; ++i)
     if (!std::isfinite(x[i])) return false;
   return true;
+}
+
+bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
+                    double singular_pivot_tolerance) {
+  constexpr int kStack = 128;
+  int stack[kStack];
+  std::vector<int> heap;
+  int* pivots = stack;
+  if (M.rows() > kStack) {
+    heap.resize(M.rows());
+    pivots = heap.data();
+  }
+  return LuFactorInPlace(M, pivots, singular_pivot_tolerance) && LuSolveFactored(M, pivots, b);
 }
 
 namespace {
@@ -123,13 +148,16 @@ void LyapunovSolver::Resize(int n) {
       const int lo = std::min(i, j), hi = std::max(i, j);
       index_[static_cast<std::size_t>(j) * n + i] = hi * (hi + 1) / 2 + lo;
     }
+  factored_ = false;
   if (kronecker_) {
     M_.resize(N, N);
     z_.resize(N);
+    pivots_.assign(N, 0);
     schur_.Resize(0);
   } else {
     M_.resize(0, 0);
     z_.resize(0);
+    pivots_.clear();
     tmp_.resize(n, n);
     Y_.resize(n, n);
     schur_.Resize(n);
@@ -139,17 +167,15 @@ void LyapunovSolver::Resize(int n) {
 bool LyapunovSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
                            const Eigen::Ref<const Eigen::MatrixXd>& C,
                            Eigen::Ref<Eigen::MatrixXd> X) {
+  return Factor(A) && SolveFactored(C, X);
+}
+
+bool LyapunovSolver::Factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {
   const int n = n_;
+  factored_ = false;
   if (!kronecker_) {
-    if (!schur_.Compute(A)) return false;
-    tmp_.noalias() = schur_.U.transpose() * C;
-    Y_.noalias() = tmp_ * schur_.U;
-    if (!internal::QuasiTriangularSylvester(schur_.T, schur_.T, Y_)) return false;
-    tmp_.noalias() = schur_.U * Y_;
-    X.noalias() = tmp_ * schur_.U.transpose();
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < j; ++i) X(i, j) = X(j, i) = 0.5 * (X(i, j) + X(j, i));
-    return X.allFinite();
+    factored_ = schur_.Compute(A);
+    return factored_;
   }
   // Row (i, j), i <= j, of (A^T X)_ij + (X A)_ij = sum_k A_ki X_kj + sum_k X_ik A_kj.
   M_.setZero();
@@ -161,9 +187,29 @@ bool LyapunovSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
         M_(r, idx(k, j)) += A(k, i);
         M_(r, idx(i, k)) += A(k, j);
       }
-      z_(r) = -C(i, j);
     }
-  if (!internal::LuSolveInPlace(M_, z_, options_.singular_pivot_tolerance)) return false;
+  factored_ = internal::LuFactorInPlace(M_, pivots_.data(), options_.singular_pivot_tolerance);
+  return factored_;
+}
+
+bool LyapunovSolver::SolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& C,
+                                   Eigen::Ref<Eigen::MatrixXd> X) {
+  if (!factored_) return false;
+  const int n = n_;
+  if (!kronecker_) {
+    tmp_.noalias() = schur_.U.transpose() * C;
+    Y_.noalias() = tmp_ * schur_.U;
+    if (!internal::QuasiTriangularSylvester(schur_.T, schur_.T, Y_)) return false;
+    tmp_.noalias() = schur_.U * Y_;
+    X.noalias() = tmp_ * schur_.U.transpose();
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < j; ++i) X(i, j) = X(j, i) = 0.5 * (X(i, j) + X(j, i));
+    return X.allFinite();
+  }
+  const auto idx = [&](int i, int j) { return index_[static_cast<std::size_t>(j) * n + i]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i <= j; ++i) z_(idx(i, j)) = -C(i, j);
+  if (!internal::LuSolveFactored(M_, pivots_.data(), z_)) return false;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i <= j; ++i) X(i, j) = X(j, i) = z_(idx(i, j));
   return true;
@@ -179,6 +225,7 @@ void SylvesterSolver::Resize(int n, int m) {
   m_ = m;
   Mn_.resize(n, n);
   zn_.resize(n);
+  pivots_n_.assign(n, 0);
   const int N = n * m;
   kronecker_ = N <= options_.kronecker_max_unknowns;
   if (kronecker_) {
@@ -210,12 +257,21 @@ bool SylvesterSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
       }
   if (b_upper_triangular) {
     // Column j: (A^T + B_jj I) x_j = -c_j - sum_{l < j} B_lj x_l, one n x n solve per column.
+    // Columns with the same B_jj (B = -alpha I, say) share one factorization.
+    bool have_factor = false;
+    double factored_shift = 0;
     for (int j = 0; j < m; ++j) {
       zn_ = -C.col(j);
       for (int l = 0; l < j; ++l) zn_ -= B(l, j) * X.col(l);
-      Mn_ = A.transpose();
-      Mn_.diagonal().array() += B(j, j);
-      if (!internal::LuSolveInPlace(Mn_, zn_, options_.singular_pivot_tolerance)) return false;
+      if (!have_factor || B(j, j) != factored_shift) {
+        Mn_ = A.transpose();
+        Mn_.diagonal().array() += B(j, j);
+        if (!internal::LuFactorInPlace(Mn_, pivots_n_.data(), options_.singular_pivot_tolerance))
+          return false;
+        have_factor = true;
+        factored_shift = B(j, j);
+      }
+      if (!internal::LuSolveFactored(Mn_, pivots_n_.data(), zn_)) return false;
       X.col(j) = zn_;
     }
     return true;

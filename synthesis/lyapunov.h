@@ -47,6 +47,13 @@ class SchurWorkspace {
 /// Solves M z = b in place by LU with partial pivoting (M is overwritten). False when singular.
 bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
                     double singular_pivot_tolerance);
+/// The factorization half: M = P L U in place, row interchange k <-> pivots[k] (pivots holds
+/// M.rows() entries). False when a pivot is below singular_pivot_tolerance * max |M_ij|.
+bool LuFactorInPlace(Eigen::Ref<Eigen::MatrixXd> M, int* pivots, double singular_pivot_tolerance);
+/// The solve half, with a factorization from LuFactorInPlace; b in place. False on a non-finite
+/// solution.
+bool LuSolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
+                     Eigen::Ref<Eigen::VectorXd> b);
 }  // namespace internal
 
 /// Solves A^T X + X A + C = 0 for the symmetric X (C symmetric: the Kronecker path reads its
@@ -58,15 +65,25 @@ class LyapunovSolver {
   void Resize(int n);
   int size() const { return n_; }
   /// False when the equation is singular or the Schur factorization failed (X is then undefined).
+  /// The same as Factor(A) && SolveFactored(C, X).
   bool Solve(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& C,
              Eigen::Ref<Eigen::MatrixXd> X);
+  /// Factors the operator X -> A^T X + X A (Kronecker: LU of the packed system; Bartels-Stewart:
+  /// the real Schur form of A) for any number of SolveFactored calls. False when singular.
+  bool Factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  /// Solves A^T X + X A + C = 0 with the A of the last successful Factor. False on a non-finite
+  /// solution (or when nothing was factored).
+  bool SolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> X);
+  bool factored() const { return factored_; }
   bool uses_kronecker() const { return kronecker_; }
 
  private:
   LinearMatrixEquationOptions options_;
   int n_ = 0;
   bool kronecker_ = true;
+  bool factored_ = false;
   std::vector<int> index_;  // packed index of (i, j), i <= j
+  std::vector<int> pivots_;
   Eigen::MatrixXd M_, tmp_, Y_;
   Eigen::VectorXd z_;
   internal::SchurWorkspace schur_;
@@ -87,6 +104,7 @@ class SylvesterSolver {
   bool kronecker_ = true;
   Eigen::MatrixXd M_, tmp_, Y_, Mn_;
   Eigen::VectorXd z_, zn_;
+  std::vector<int> pivots_n_;
   internal::SchurWorkspace schur_a_, schur_b_;
 };
 
