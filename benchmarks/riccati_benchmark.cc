@@ -86,19 +86,22 @@ void Structured(benchmark::State& state) {
   const Sequence& seq = TheSequence();
   etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2);
   size_t k = 0;
-  int64_t fallbacks = 0, iterations = 0, solves = 0;
+  int64_t fallbacks = 0, iterations = 0, solves = 0, factorizations = 0;
   for (auto _ : state) {
     const TrackingProblem& t = seq.tracking[k];
     const auto& s = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, kGamma);
     if (!s.ok()) return Fail(state, s);
     fallbacks += s.fell_back;
     iterations += s.iterations;
+    factorizations += solver.refactorizations();
     ++solves;
     benchmark::DoNotOptimize(solver.P11().data());
     k = (k + 1) % seq.tracking.size();
   }
   state.counters["fallbacks"] = static_cast<double>(fallbacks);
-  state.counters["newton_its"] = static_cast<double>(iterations) / static_cast<double>(solves);
+  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
+  state.counters["factorizations"] =
+      static_cast<double>(factorizations) / static_cast<double>(solves);
 }
 BENCHMARK(Structured);
 

@@ -71,6 +71,9 @@ bool GameRiccatiOptions::IsValid(std::string* error) const {
   if (schur_refinement_steps < 0) return fail("schur_refinement_steps must be >= 0");
   if (max_newton_iterations < 1) return fail("max_newton_iterations must be >= 1");
   if (!(newton_step_tolerance > 0)) return fail("newton_step_tolerance must be > 0");
+  if (!(warm_residual_target > 0)) return fail("warm_residual_target must be > 0");
+  if (!(chord_refresh_ratio > 0 && chord_refresh_ratio < 1))
+    return fail("chord_refresh_ratio must be in (0, 1)");
   if (!(stabilizability_tolerance > 0)) return fail("stabilizability_tolerance must be > 0");
   if (linear_equation.kronecker_max_unknowns < 0)
     return fail("linear_equation.kronecker_max_unknowns must be >= 0");
@@ -81,11 +84,11 @@ bool GameRiccatiOptions::IsValid(std::string* error) const {
 
 std::string GameRiccatiSummary::BriefReport() const {
   return Format(
-      "Riccati: %s (%s%s), residual_rel %.2e, min eig P %.3e, max Re eig(A-GP) %.3e, "
+      "Riccati: %s (%s%s), residual_rel %.2e, min eig P %s%.3e, max Re eig(A-GP) %.3e, "
       "%d iterations, %.2e s%s%s",
       ToString(status), ToString(method), fell_back ? ", after Newton fell back" : "", residual_rel,
-      min_eig_P, max_real_closed_loop, iterations, seconds, message.empty() ? "" : ": ",
-      message.c_str());
+      min_eig_P_is_bound ? ">= " : "", min_eig_P, max_real_closed_loop, iterations, seconds,
+      message.empty() ? "" : ": ", message.c_str());
 }
 
 bool HasDisturbanceTerm(const GameRiccatiProblem& p) {

@@ -87,6 +87,17 @@ struct GameRiccatiOptions {
   /// residual of about 1e-12 (and P_{k+1} is then accurate to about that, relative). The final
   /// acceptance is max_residual_rel on the true residual.
   double newton_step_tolerance = 1e-6;
+  /// TrackingRiccatiSolver's warm path (chord/Newton iteration for P11, see tracking_riccati.h)
+  /// stops once the relative residual of block (1,1) is at most this.
+  double warm_residual_target = 1e-14;
+  /// ... and refactors the Lyapunov operator at the current iterate (a Newton step) when a step
+  /// with the kept factorization reduced the residual by less than this factor.
+  double chord_refresh_ratio = 0.05;
+  /// TrackingRiccatiSolver: compute lambda_min(P) with a symmetric eigenvalue solver on every
+  /// solve. When false (default) P >= 0 is certified by a Cholesky factorization of
+  /// P + psd_tolerance max(1, ||P||_F) I, and min_eig_P then holds that certified lower bound
+  /// (summary.min_eig_P_is_bound); the eigenvalue solver runs only when the certificate fails.
+  bool exact_min_eigenvalue = false;
   /// When Newton fails (singular step, no convergence, or a failed check), solve by Schur.
   bool newton_fallback_to_schur = true;
   /// Relative tolerance of the PBH test used to diagnose "not_stabilizable" after a failure.
@@ -108,7 +119,11 @@ struct GameRiccatiSummary {
   RiccatiMethod method = RiccatiMethod::kSchur;
   /// ||A^T P + P A - P G P + Q||_F / (||Q||_F + ||A^T P + P A||_F + ||P G P||_F).
   double residual_rel = std::numeric_limits<double>::quiet_NaN();
+  /// lambda_min(P), or a certified lower bound of it when min_eig_P_is_bound.
   double min_eig_P = std::numeric_limits<double>::quiet_NaN();
+  /// min_eig_P is the bound -psd_tolerance max(1, ||P||_F) certified by Cholesky, not
+  /// lambda_min itself (TrackingRiccatiSolver with exact_min_eigenvalue = false).
+  bool min_eig_P_is_bound = false;
   /// max Re(lambda(A - G P)).
   double max_real_closed_loop = std::numeric_limits<double>::quiet_NaN();
   /// Newton iterations (including refinement steps of the Schur path).

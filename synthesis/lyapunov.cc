@@ -151,12 +151,16 @@ void LyapunovSolver::Resize(int n) {
   factored_ = false;
   if (kronecker_) {
     M_.resize(N, N);
+    Minv_.resize(N, N);
     z_.resize(N);
+    w_.resize(N);
     pivots_.assign(N, 0);
     schur_.Resize(0);
   } else {
     M_.resize(0, 0);
+    Minv_.resize(0, 0);
     z_.resize(0);
+    w_.resize(0);
     pivots_.clear();
     tmp_.resize(n, n);
     Y_.resize(n, n);
@@ -170,9 +174,10 @@ bool LyapunovSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
   return Factor(A) && SolveFactored(C, X);
 }
 
-bool LyapunovSolver::Factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {
+bool LyapunovSolver::Factor(const Eigen::Ref<const Eigen::MatrixXd>& A, bool many_solves) {
   const int n = n_;
   factored_ = false;
+  inverse_ = false;
   if (!kronecker_) {
     factored_ = schur_.Compute(A);
     return factored_;
@@ -189,6 +194,16 @@ bool LyapunovSolver::Factor(const Eigen::Ref<const Eigen::MatrixXd>& A) {
       }
     }
   factored_ = internal::LuFactorInPlace(M_, pivots_.data(), options_.singular_pivot_tolerance);
+  if (factored_ && many_solves) {
+    const Eigen::Index N = M_.rows();
+    for (Eigen::Index j = 0; j < N; ++j) {
+      w_.setZero();
+      w_(j) = 1.0;
+      if (!internal::LuSolveFactored(M_, pivots_.data(), w_)) return factored_ = false;
+      Minv_.col(j) = w_;
+    }
+    inverse_ = true;
+  }
   return factored_;
 }
 
@@ -209,7 +224,13 @@ bool LyapunovSolver::SolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& C,
   const auto idx = [&](int i, int j) { return index_[static_cast<std::size_t>(j) * n + i]; };
   for (int j = 0; j < n; ++j)
     for (int i = 0; i <= j; ++i) z_(idx(i, j)) = -C(i, j);
-  if (!internal::LuSolveFactored(M_, pivots_.data(), z_)) return false;
+  if (inverse_) {
+    w_.noalias() = Minv_ * z_;
+    z_.swap(w_);
+    if (!z_.allFinite()) return false;
+  } else if (!internal::LuSolveFactored(M_, pivots_.data(), z_)) {
+    return false;
+  }
   for (int j = 0; j < n; ++j)
     for (int i = 0; i <= j; ++i) X(i, j) = X(j, i) = z_(idx(i, j));
   return true;

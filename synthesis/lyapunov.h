@@ -70,7 +70,10 @@ class LyapunovSolver {
              Eigen::Ref<Eigen::MatrixXd> X);
   /// Factors the operator X -> A^T X + X A (Kronecker: LU of the packed system; Bartels-Stewart:
   /// the real Schur form of A) for any number of SolveFactored calls. False when singular.
-  bool Factor(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  /// many_solves (Kronecker path only): also form the inverse of the packed system, so that each
+  /// SolveFactored is one matrix-vector product instead of two triangular solves (worth it from
+  /// a handful of solves on).
+  bool Factor(const Eigen::Ref<const Eigen::MatrixXd>& A, bool many_solves = false);
   /// Solves A^T X + X A + C = 0 with the A of the last successful Factor. False on a non-finite
   /// solution (or when nothing was factored).
   bool SolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> X);
@@ -82,10 +85,11 @@ class LyapunovSolver {
   int n_ = 0;
   bool kronecker_ = true;
   bool factored_ = false;
+  bool inverse_ = false;
   std::vector<int> index_;  // packed index of (i, j), i <= j
   std::vector<int> pivots_;
-  Eigen::MatrixXd M_, tmp_, Y_;
-  Eigen::VectorXd z_;
+  Eigen::MatrixXd M_, Minv_, tmp_, Y_;
+  Eigen::VectorXd z_, w_;
   internal::SchurWorkspace schur_;
 };
 

@@ -177,6 +177,124 @@ NewtonKleinman::Outcome NewtonKleinman::Run(const Eigen::Ref<const Eigen::Matrix
   return Outcome::kMaxIterations;
 }
 
+WarmRiccatiIteration::WarmRiccatiIteration(int n, const LinearMatrixEquationOptions& o)
+    : lyap_(0, o) {
+  Resize(n);
+}
+
+void WarmRiccatiIteration::Resize(int n) {
+  for (Eigen::MatrixXd* M : {&Acl_, &GP_, &S_, &PGP_, &Res_, &D_, &certificate_}) M->setZero(n, n);
+  identity_ = Eigen::MatrixXd::Identity(n, n);
+  certificate_llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  lyap_.Resize(n);
+  Invalidate();
+}
+
+const Eigen::MatrixXd* WarmRiccatiIteration::LyapunovCertificate() {
+  if (!factor_valid_) return nullptr;
+  if (certificate_state_ == 0) {
+    certificate_state_ = -1;
+    if (lyap_.SolveFactored(identity_, certificate_)) {
+      certificate_llt_.compute(certificate_);
+      if (certificate_llt_.info() == Eigen::Success) certificate_state_ = 1;
+    }
+  }
+  return certificate_state_ == 1 ? &certificate_ : nullptr;
+}
+
+void WarmRiccatiIteration::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& G,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& P) {
+  // Plain loops over column-major storage: for the n <= ~10 of an SDRE sample they cost a
+  // fraction of Eigen's dynamic-size product expressions.
+  const Eigen::Index n = P.rows();
+  const Eigen::Index la = A.outerStride(), lg = G.outerStride(), lq = Q.outerStride(),
+                     lp = P.outerStride();
+  const double *a = A.data(), *g = G.data(), *q = Q.data(), *p = P.data();
+  double *gp = GP_.data(), *acl = Acl_.data(), *sm = S_.data(), *pgp = PGP_.data(),
+         *res = Res_.data();
+  // GP = G P (column axpys), Acl = A - GP.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* c = gp + j * n;
+    for (Eigen::Index i = 0; i < n; ++i) c[i] = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double pkj = p[j * lp + k];
+      const double* gk = g + k * lg;
+      for (Eigen::Index i = 0; i < n; ++i) c[i] += gk[i] * pkj;
+    }
+    for (Eigen::Index i = 0; i < n; ++i) acl[j * n + i] = a[j * la + i] - c[i];
+  }
+  // S = A^T P + P A: (A^T P)_ij = a_i . p_j (columns), then S = T + T^T.
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double *ai = a + i * la, *pj = p + j * lp;
+      double t = 0;
+      for (Eigen::Index k = 0; k < n; ++k) t += ai[k] * pj[k];
+      sm[j * n + i] = t;
+    }
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i <= j; ++i)
+      sm[j * n + i] = sm[i * n + j] = sm[j * n + i] + sm[i * n + j];
+  // PGP = P (G P): symmetric, entries (i, j) = p_i . gp_j with P symmetric (row i = column i).
+  double r2 = 0, s2 = 0, g2 = 0, q2 = 0;
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i <= j; ++i) {
+      const double *pi = p + i * lp, *gpj = gp + j * n;
+      double t = 0;
+      for (Eigen::Index k = 0; k < n; ++k) t += pi[k] * gpj[k];
+      const double qij = 0.5 * (q[j * lq + i] + q[i * lq + j]);
+      const double sij = sm[j * n + i];
+      const double rij = sij - t + qij;
+      pgp[j * n + i] = pgp[i * n + j] = t;
+      res[j * n + i] = res[i * n + j] = rij;
+      const double w = i == j ? 1.0 : 2.0;
+      r2 += w * rij * rij;
+      s2 += w * sij * sij;
+      g2 += w * t * t;
+      q2 += w * qij * qij;
+    }
+  residual_norm = std::sqrt(r2);
+  q_norm = std::sqrt(q2);
+  lyapunov_norm = std::sqrt(s2);
+  pgp_norm = std::sqrt(g2);
+}
+
+double WarmRiccatiIteration::residual_rel() const {
+  const double den = q_norm + lyapunov_norm + pgp_norm;
+  return den > 0 ? residual_norm / den : residual_norm;
+}
+
+WarmRiccatiIteration::Outcome WarmRiccatiIteration::Run(
+    const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& G,
+    const Eigen::Ref<const Eigen::MatrixXd>& Q, int max_iterations, double residual_target,
+    double refresh_ratio, Eigen::Ref<Eigen::MatrixXd> P, int* iterations) {
+  *iterations = 0;
+  refactorizations_ = 0;
+  double previous = std::numeric_limits<double>::infinity();
+  bool last_was_newton = false;
+  for (int k = 0;; ++k) {
+    Evaluate(A, G, Q, P);
+    const double rel = residual_rel();
+    if (!std::isfinite(rel)) return Outcome::kNonFinite;
+    if (rel <= residual_target) return Outcome::kConverged;
+    if (last_was_newton && k >= 3 && rel > 0.5 * previous)
+      return rel <= 100 * residual_target ? Outcome::kConverged : Outcome::kNoContraction;
+    if (k == max_iterations) return Outcome::kMaxIterations;
+    last_was_newton = !factor_valid_ || rel > refresh_ratio * previous;
+    if (last_was_newton) {
+      certificate_state_ = 0;
+      factor_valid_ = lyap_.Factor(Acl_, /*many_solves=*/true);
+      if (!factor_valid_) return Outcome::kSingular;
+      ++refactorizations_;
+    }
+    if (!lyap_.SolveFactored(Res_, D_)) return Outcome::kNonFinite;
+    P += D_;
+    *iterations = k + 1;
+    previous = rel;
+  }
+}
+
 bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tol,
                             std::complex<double>* mode) {
   const Eigen::Index n = A.rows();
@@ -198,6 +316,66 @@ bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, 
     }
   }
   return false;
+}
+
+void SmallGemm(bool transpose_a, bool transpose_b, double alpha,
+               const Eigen::Ref<const Eigen::MatrixXd>& A,
+               const Eigen::Ref<const Eigen::MatrixXd>& B, double beta,
+               Eigen::Ref<Eigen::MatrixXd> C) {
+  const Eigen::Index m = C.rows(), n = C.cols(), k = transpose_a ? A.rows() : A.cols();
+  const Eigen::Index la = A.outerStride(), lb = B.outerStride(), lc = C.outerStride();
+  const double *a = A.data(), *b = B.data();
+  double* c = C.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* cj = c + j * lc;
+    if (beta == 0.0) {
+      for (Eigen::Index i = 0; i < m; ++i) cj[i] = 0.0;
+    } else if (beta != 1.0) {
+      for (Eigen::Index i = 0; i < m; ++i) cj[i] *= beta;
+    }
+    if (!transpose_a) {  // C(:, j) += alpha sum_l A(:, l) op(B)(l, j): column axpys
+      for (Eigen::Index l = 0; l < k; ++l) {
+        const double blj = alpha * (transpose_b ? b[l * lb + j] : b[j * lb + l]);
+        if (blj == 0.0) continue;
+        const double* al = a + l * la;
+        for (Eigen::Index i = 0; i < m; ++i) cj[i] += al[i] * blj;
+      }
+    } else {  // C(i, j) += alpha A(:, i) . op(B)(:, j): dot products of columns
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double* ai = a + i * la;
+        double t = 0;
+        if (!transpose_b) {
+          const double* bj = b + j * lb;
+          for (Eigen::Index l = 0; l < k; ++l) t += ai[l] * bj[l];
+        } else {
+          for (Eigen::Index l = 0; l < k; ++l) t += ai[l] * b[l * lb + j];
+        }
+        cj[i] += alpha * t;
+      }
+    }
+  }
+}
+
+bool CholeskySucceeds(const Eigen::Ref<const Eigen::MatrixXd>& M,
+                      Eigen::Ref<Eigen::MatrixXd> work) {
+  const Eigen::Index n = M.rows(), lm = M.outerStride(), lw = work.outerStride();
+  const double* m = M.data();
+  double* L = work.data();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* lj = L + j * lw;
+    for (Eigen::Index i = j; i < n; ++i) lj[i] = m[j * lm + i];
+    for (Eigen::Index l = 0; l < j; ++l) {  // lj -= L(:, l) L(j, l), rows j..n-1
+      const double* ll = L + l * lw;
+      const double f = ll[j];
+      if (f == 0.0) continue;
+      for (Eigen::Index i = j; i < n; ++i) lj[i] -= ll[i] * f;
+    }
+    const double d = lj[j];
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    const double r = 1.0 / std::sqrt(d);
+    for (Eigen::Index i = j; i < n; ++i) lj[i] *= r;
+  }
+  return true;
 }
 
 void SymmetrizeInPlace(Eigen::Ref<Eigen::MatrixXd> M) {

@@ -3,6 +3,7 @@
 // kernel and the verdict. Not part of the public API.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <complex>
@@ -81,10 +82,84 @@ class NewtonKleinman {
   LyapunovSolver lyap_;
 };
 
+/// Warm iteration for a sequence of nearby equations F(P) = A^T P + P A - P G P + Q = 0 (the SDRE
+/// sample after sample). Each step solves
+///   (A - G P0)^T D + D (A - G P0) + F(P_k) = 0,   P_{k+1} = P_k + D,
+/// with the Lyapunov operator of the closed loop at an earlier iterate P0 factored once and kept
+/// across calls (a chord step; with P0 = P_k it is the Newton-Kleinman step). The operator is
+/// refactored at the current iterate when the kept one reduced the residual by less than
+/// refresh_ratio, so near a slowly moving solution most steps cost two triangular solves. It
+/// stops on the exact relative residual of F (no extra step to measure convergence).
+/// Allocation-free after construction.
+class WarmRiccatiIteration {
+ public:
+  using Outcome = NewtonKleinman::Outcome;
+  static const char* ToString(Outcome o) { return NewtonKleinman::ToString(o); }
+
+  explicit WarmRiccatiIteration(int n = 0, const LinearMatrixEquationOptions& o = {});
+  void Resize(int n);
+  /// The next Run factors the operator afresh (call after a cold solve or a change of problem).
+  void Invalidate() {
+    factor_valid_ = false;
+    certificate_state_ = 0;
+  }
+  /// Iterates from *P (in/out, symmetric): at most max_iterations Lyapunov solves; kConverged
+  /// once residual_rel() <= residual_target. A Newton step (fresh factorization) that fails to
+  /// halve the residual after the third step ends with kNoContraction, unless the residual is
+  /// already within 100 residual_target (the rounding floor of an ill-conditioned equation).
+  Outcome Run(const Eigen::Ref<const Eigen::MatrixXd>& A,
+              const Eigen::Ref<const Eigen::MatrixXd>& G,
+              const Eigen::Ref<const Eigen::MatrixXd>& Q, int max_iterations,
+              double residual_target, double refresh_ratio, Eigen::Ref<Eigen::MatrixXd> P,
+              int* iterations);
+  /// Evaluates F at P: fills closed_loop(), GP(), lyapunov_term(), PGP(), residual() and the
+  /// norms. Run leaves them evaluated at its final iterate.
+  void Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                const Eigen::Ref<const Eigen::MatrixXd>& G,
+                const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                const Eigen::Ref<const Eigen::MatrixXd>& P);
+  int refactorizations() const { return refactorizations_; }
+  /// X0 > 0 with Acl0^T X0 + X0 Acl0 + I = 0 for the closed loop Acl0 at which the kept operator
+  /// was factored (solved and checked once per factorization), or nullptr when there is no
+  /// factorization or X0 is not positive definite. Any X0 > 0 with
+  /// Acl^T X0 + X0 Acl + 2 s X0 < 0 proves max Re(lambda(Acl)) < -s (Lyapunov), so this one
+  /// certifies nearby closed loops at the cost of one product and one Cholesky factorization.
+  const Eigen::MatrixXd* LyapunovCertificate();
+  const Eigen::MatrixXd& closed_loop() const { return Acl_; }  ///< A - G P
+  const Eigen::MatrixXd& GP() const { return GP_; }            ///< G P
+  const Eigen::MatrixXd& lyapunov_term() const { return S_; }  ///< A^T P + P A
+  const Eigen::MatrixXd& PGP() const { return PGP_; }          ///< P G P
+  const Eigen::MatrixXd& residual() const { return Res_; }     ///< F(P)
+  /// Frobenius norms of F(P), Q, A^T P + P A and P G P; residual_rel() = ratio as in the summary.
+  double residual_norm = 0, q_norm = 0, lyapunov_norm = 0, pgp_norm = 0;
+  double residual_rel() const;
+
+ private:
+  Eigen::MatrixXd Acl_, GP_, S_, PGP_, Res_, D_, identity_, certificate_;
+  Eigen::LLT<Eigen::MatrixXd> certificate_llt_;
+  LyapunovSolver lyap_;
+  bool factor_valid_ = false;
+  int certificate_state_ = 0;  // 0: not computed for this factorization, 1: X0 > 0, -1: not
+  int refactorizations_ = 0;
+};
+
 /// PBH test: an eigenvalue of A with Re >= -tol max(1, ||A||) for which [A - lambda I, B] loses
 /// rank (sigma_min <= tol max(1, ||[A B]||_F)). Allocates; failure diagnosis only.
 bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tol,
                             std::complex<double>* mode);
+
+/// C = alpha op(A) op(B) + beta C with op(X) = X or X^T, for the small matrices of an SDRE
+/// sample: plain loops over column-major storage, no temporaries, no kernel dispatch (Eigen's
+/// dynamic-size product expressions cost more than the arithmetic below n ~ 10). beta = 0
+/// overwrites C (whatever it held).
+void SmallGemm(bool transpose_a, bool transpose_b, double alpha,
+               const Eigen::Ref<const Eigen::MatrixXd>& A,
+               const Eigen::Ref<const Eigen::MatrixXd>& B, double beta,
+               Eigen::Ref<Eigen::MatrixXd> C);
+
+/// True when the symmetric M (its lower triangle is read) is numerically positive definite: the
+/// unblocked Cholesky factorization completes with positive pivots. work: at least n x n.
+bool CholeskySucceeds(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> work);
 
 /// Symmetric in place: M = (M + M^T) / 2 without a temporary.
 void SymmetrizeInPlace(Eigen::Ref<Eigen::MatrixXd> M);

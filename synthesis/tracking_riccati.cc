@@ -27,11 +27,15 @@ TrackingRiccatiSolver::TrackingRiccatiSolver(int na, int nd, int m, int q,
       C22_(nd, nd),
       GP12_(na, nd),
       T22_(nd, nd),
-      A_(Eigen::MatrixXd::Zero(na + nd, na + nd)),
-      G_(Eigen::MatrixXd::Zero(na + nd, na + nd)),
-      Q_(Eigen::MatrixXd::Zero(na + nd, na + nd)),
+      M11_(na, na),
+      Pshift_(na + nd, na + nd),
+      S12_(na, nd),
+      R12_(na, nd),
+      S22_(nd, nd),
+      R22_(nd, nd),
       llt_(m),
-      newton_(na, options.linear_equation),
+      chol_work_(na + nd, na + nd),
+      warm_iteration_(na, options.linear_equation),
       sylvester_(na, nd, options.linear_equation),
       sylvester_d_(nd, nd, options.linear_equation),
       check_a_(na),
@@ -104,29 +108,33 @@ double TrackingRiccatiSolver::MaxRealAd(const Eigen::Ref<const Eigen::MatrixXd>&
   return check_d_.MaxRealEigenvalue(Ad);
 }
 
-double TrackingRiccatiSolver::ClosedLoopMaxReal11(const Eigen::Ref<const Eigen::MatrixXd>& Aa) {
-  check_a_.closed_loop.noalias() = -G11_ * P11_;
-  check_a_.closed_loop += Aa;
-  return check_a_.MaxRealEigenvalue(check_a_.closed_loop);
+double TrackingRiccatiSolver::ClosedLoopMaxReal11() {
+  return check_a_.MaxRealEigenvalue(warm_iteration_.closed_loop());
 }
 
-bool TrackingRiccatiSolver::SolveP11ByNewton(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                                             const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                                             const char** reason, double* max_real) {
+bool TrackingRiccatiSolver::CertifyHurwitz11(double shift) {
+  // X0 > 0 and (Acl + s I)^T X0 + X0 (Acl + s I) < 0 make Acl + s I Hurwitz (Lyapunov). X0 is
+  // the warm iteration's: the solution of Acl0^T X0 + X0 Acl0 + I = 0 at a nearby closed loop.
+  if (na_ == 0) return true;
+  const Eigen::MatrixXd* X0 = warm_iteration_.LyapunovCertificate();
+  if (!X0) return false;
+  const Eigen::MatrixXd& Acl = warm_iteration_.closed_loop();
+  internal::SmallGemm(true, false, -1.0, Acl, *X0, 0.0, M11_);
+  for (int j = 0; j < na_; ++j)  // -(Acl^T X0 + X0 Acl) - 2 s X0, symmetric
+    for (int i = 0; i <= j; ++i)
+      M11_(i, j) = M11_(j, i) = M11_(i, j) + M11_(j, i) - 2.0 * shift * (*X0)(i, j);
+  return internal::CholeskySucceeds(M11_, chol_work_);
+}
+
+bool TrackingRiccatiSolver::SolveP11Warm(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& Qa,
+                                         const char** reason) {
   P11_ = warm_P11_;
-  const auto outcome = newton_.Run(Aa, G11_, Qa, options_.max_newton_iterations,
-                                   options_.newton_step_tolerance, P11_, &summary_.iterations);
-  if (outcome != internal::NewtonKleinman::Outcome::kConverged) {
-    *reason = internal::NewtonKleinman::ToString(outcome);
-    return false;
-  }
-  *max_real = ClosedLoopMaxReal11(Aa);
-  if (!(*max_real < -options_.hurwitz_tolerance * std::max(1.0, check_a_.closed_loop.norm()))) {
-    *reason = "Newton converged to a non-stabilizing P11";
-    return false;
-  }
-  if (!(check_a_.RelativeResidual(Aa, G11_, Qa, P11_, na_) <= options_.max_residual_rel)) {
-    *reason = "Newton P11 residual too large";
+  const auto outcome = warm_iteration_.Run(
+      Aa, G11_, Qa, options_.max_newton_iterations, options_.warm_residual_target,
+      options_.chord_refresh_ratio, P11_, &summary_.iterations);
+  if (outcome != internal::WarmRiccatiIteration::Outcome::kConverged) {
+    *reason = internal::WarmRiccatiIteration::ToString(outcome);
     return false;
   }
   return true;
@@ -146,6 +154,7 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
   s.status = RiccatiStatus::kInvalidInput;
   s.method = RiccatiMethod::kStructured;
   s.fell_back = false;
+  s.min_eig_P_is_bound = false;
   s.iterations = 0;
   s.residual_rel = s.min_eig_P = s.max_real_closed_loop = s.rcond_u11 =
       std::numeric_limits<double>::quiet_NaN();
@@ -167,10 +176,27 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
   G11_.noalias() = W_.transpose() * W_;
   if (has_b2) G11_.noalias() -= (1.0 / (gamma * gamma)) * (B2a * B2a.transpose());
 
-  // Block (1,1): warm Newton, else (cold start or failure) the robust Schur path.
+  // Block (1,1): warm iteration, else (cold start or failure) the robust Schur path. A chord
+  // iteration can converge to a non-stabilizing solution of the equation: the warm P11 is kept
+  // only if Aa - G11 P11 is Hurwitz (certified when possible, else by its Schur form).
+  const internal::WarmRiccatiIteration& w = warm_iteration_;
   const char* reason = nullptr;
-  double max_real_11 = 0;
-  if (!(warm_ && SolveP11ByNewton(Aa, Qa, &reason, &max_real_11))) {
+  bool warm_ok = warm_ && SolveP11Warm(Aa, Qa, &reason);
+  double max_real = std::numeric_limits<double>::quiet_NaN(), closed_loop_norm = 0;
+  const auto margin = [&] { return options_.hurwitz_tolerance * std::max(1.0, closed_loop_norm); };
+  if (warm_ok) {
+    closed_loop_norm = std::max(w.closed_loop().norm(), Ad.norm());
+    if (nd_ > 0 && -ad_max_real >= margin() && CertifyHurwitz11(-ad_max_real)) {
+      max_real = ad_max_real;  // spec(A - G P) = spec(Acl) u spec(Ad), Acl's part certified
+    } else {
+      max_real = std::max(ClosedLoopMaxReal11(), ad_max_real);
+      if (!(max_real < -margin())) {
+        warm_ok = false;
+        reason = "the warm iteration converged to a non-stabilizing P11";
+      }
+    }
+  }
+  if (!warm_ok) {
     if (warm_ && !options_.newton_fallback_to_schur) {
       s.status = RiccatiStatus::kNoConvergence;
       s.message = Format("block (1,1): %s; fallback to Schur disabled", reason);
@@ -188,26 +214,30 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
       s.min_eig_P = s11.min_eig_P;
       s.max_real_closed_loop = s11.max_real_closed_loop;
       s.message = std::string("block (1,1): ") + s11.message;
-      if (warm_) s.message += Format(" (after warm Newton: %s)", reason);
+      if (warm_) s.message += Format(" (after the warm iteration: %s)", reason);
       return finish();
     }
     P11_ = P11;
-    max_real_11 = ClosedLoopMaxReal11(Aa);
+    warm_iteration_.Invalidate();  // its factorization belongs to another equation
+    warm_iteration_.Evaluate(Aa, G11_, Qa, P11_);
+    closed_loop_norm = std::max(w.closed_loop().norm(), Ad.norm());
+    max_real = std::max(ClosedLoopMaxReal11(), ad_max_real);
   }
+  const Eigen::MatrixXd& Acl = w.closed_loop();  // Aa - G11 P11
 
-  // Block (1,2): (Aa - G11 P11)^T P12 + P12 Ad + P11 Aad = 0; closed_loop = Aa - G11 P11.
-  C12_.noalias() = P11_ * Aad;
-  if (!sylvester_.Solve(check_a_.closed_loop, Ad, C12_, P12_)) {
+  // Block (1,2): Acl^T P12 + P12 Ad + P11 Aad = 0.
+  internal::SmallGemm(false, false, 1.0, P11_, Aad, 0.0, C12_);
+  if (!sylvester_.Solve(Acl, Ad, C12_, P12_)) {
     s.status = RiccatiStatus::kIllConditioned;
     s.message = "the Sylvester equation for P12 is singular";
     return finish();
   }
+  internal::SmallGemm(false, false, 1.0, G11_, P12_, 0.0, GP12_);
   // Block (2,2): Ad^T P22 + P22 Ad + Aad^T P12 + P12^T Aad - P12^T G11 P12 = 0.
+  internal::SmallGemm(true, false, 1.0, Aad, P12_, 0.0, T22_);
   if (options_.compute_p22) {
-    T22_.noalias() = Aad.transpose() * P12_;
-    GP12_.noalias() = G11_ * P12_;
     C22_ = T22_ + T22_.transpose();
-    C22_.noalias() -= P12_.transpose() * GP12_;
+    internal::SmallGemm(true, false, -1.0, P12_, GP12_, 1.0, C22_);
     // As a Sylvester equation: column by column when Ad is triangular (the usual -alpha I).
     if (!sylvester_d_.Solve(Ad, Ad, C22_, P22_)) {
       s.status = RiccatiStatus::kIllConditioned;
@@ -218,33 +248,65 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
   } else {
     P22_.setZero();
   }
-
-  // The full equation, for the residual and P >= 0.
-  const int n = na_ + nd_;
-  A_.topLeftCorner(na_, na_) = Aa;
-  A_.topRightCorner(na_, nd_) = Aad;
-  A_.bottomRightCorner(nd_, nd_) = Ad;
-  G_.topLeftCorner(na_, na_) = G11_;
-  Q_.topLeftCorner(na_, na_) = Qa;
   P_.topLeftCorner(na_, na_) = P11_;
   P_.topRightCorner(na_, nd_) = P12_;
   P_.bottomLeftCorner(nd_, na_) = P12_.transpose();
   P_.bottomRightCorner(nd_, nd_) = P22_;
 
+  // The residual of the full equation, block by block (A21 = 0, G and Q only in block (1,1)):
+  //   (A^T P + P A)_12 = Aa^T P12 + P11 Aad + P12 Ad,  (P G P)_12 = P11 G11 P12,
+  //   (A^T P + P A)_22 = Aad^T P12 + P12^T Aad + Ad^T P22 + P22 Ad,  (P G P)_22 = P12^T G11 P12.
+  // Frobenius norms of the symmetric whole: |X11|^2 + 2 |X12|^2 + |X22|^2 (first block row:
+  // |X11|^2 + |X12|^2).
   internal::CandidateMetrics m;
   m.finite = P_.allFinite();
-  const int rows = options_.compute_p22 ? n : na_;
-  m.residual_rel = m.finite ? check_full_.RelativeResidual(A_, G_, Q_, P_, rows) : NAN;
-  m.max_real = std::max(max_real_11, ad_max_real);
-  m.closed_loop_norm = std::max(check_a_.closed_loop.norm(), Ad.norm());
+  S12_ = C12_;
+  internal::SmallGemm(true, false, 1.0, Aa, P12_, 1.0, S12_);
+  internal::SmallGemm(false, false, 1.0, P12_, Ad, 1.0, S12_);
+  internal::SmallGemm(true, false, 1.0, w.GP(), P12_, 0.0, R12_);  // (P G P)_12 = P11 G11 P12
+  const double pgp12 = R12_.squaredNorm();
+  R12_ = S12_ - R12_;
+  double res2 = w.residual_norm * w.residual_norm, sym2 = w.lyapunov_norm * w.lyapunov_norm,
+         pgp2 = w.pgp_norm * w.pgp_norm;
+  const double weight12 = options_.compute_p22 ? 2.0 : 1.0;
+  res2 += weight12 * R12_.squaredNorm();
+  sym2 += weight12 * S12_.squaredNorm();
+  pgp2 += weight12 * pgp12;
   if (options_.compute_p22) {
-    m.min_eig = m.finite ? check_full_.MinEigenvalue(P_) : NAN;
-    m.p_norm = P_.norm();
+    S22_ = T22_ + T22_.transpose();
+    internal::SmallGemm(true, false, 1.0, Ad, P22_, 1.0, S22_);
+    internal::SmallGemm(false, false, 1.0, P22_, Ad, 1.0, S22_);
+    internal::SmallGemm(true, false, 1.0, P12_, GP12_, 0.0, R22_);  // (P G P)_22
+    pgp2 += R22_.squaredNorm();
+    R22_ = S22_ - R22_;
+    res2 += R22_.squaredNorm();
+    sym2 += S22_.squaredNorm();
+  }
+  const double den = w.q_norm + std::sqrt(sym2) + std::sqrt(pgp2);
+  m.residual_rel = m.finite ? (den > 0 ? std::sqrt(res2) / den : std::sqrt(res2)) : NAN;
+  m.max_real = max_real;
+  m.closed_loop_norm = closed_loop_norm;
+
+  // P >= 0: Cholesky of P + delta I certifies lambda_min(P) > -delta; eigenvalues otherwise.
+  const Eigen::MatrixXd& Pc = options_.compute_p22 ? P_ : P11_;
+  m.p_norm = Pc.norm();
+  const double delta = options_.psd_tolerance * std::max(1.0, m.p_norm);
+  bool psd_certified = false;
+  if (m.finite && !options_.exact_min_eigenvalue && Pc.rows() > 0) {
+    Eigen::Ref<Eigen::MatrixXd> shifted = Pshift_.topLeftCorner(Pc.rows(), Pc.cols());
+    shifted = Pc;
+    shifted.diagonal().array() += delta;
+    psd_certified = internal::CholeskySucceeds(shifted, chol_work_);
+  }
+  if (psd_certified) {
+    m.min_eig = -delta;
   } else {
-    m.min_eig = m.finite ? check_a_.MinEigenvalue(P11_) : NAN;
-    m.p_norm = P11_.norm();
+    m.min_eig = !m.finite              ? NAN
+                : options_.compute_p22 ? check_full_.MinEigenvalue(P_)
+                                       : check_a_.MinEigenvalue(P11_);
   }
   internal::ApplyVerdict(m, has_b2, options_, &s);
+  s.min_eig_P_is_bound = psd_certified;
   s.method = RiccatiMethod::kStructured;
   if (s.ok()) {
     warm_P11_ = P11_;

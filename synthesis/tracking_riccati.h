@@ -16,18 +16,26 @@
 //   * Ad Hurwitz (else "not_stabilizable": the reference modes are uncontrollable);
 //   * Aa - G11 P11 Hurwitz (then A - G P is Hurwitz);
 //   * residual_rel of the full (na + nd) equation <= max_residual_rel (first block row only when
-//     compute_p22 = false);
+//     compute_p22 = false), computed block by block (the zero blocks of A, G, Q skipped);
 //   * with a B2 term (q > 0, gamma finite): the full P >= 0 (P11 >= 0 only when compute_p22 =
 //   false).
+// The warm path certifies instead of computing spectra where it can: Aa - G11 P11 + s I is
+// Hurwitz, s = -max Re(lambda(Ad)), when P11 > 0 and M - 2 s P11 > 0 (two Cholesky
+// factorizations) with M = -((Aa - G11 P11)^T P11 + P11 (Aa - G11 P11)) evaluated at the computed
+// P11 (Lyapunov's theorem for the shifted matrix); then max_real_closed_loop = max Re(lambda(Ad))
+// exactly. P >= 0 is certified by the Cholesky factorization of P + psd_tolerance max(1, ||P||) I
+// (min_eig_P is then that bound, summary.min_eig_P_is_bound). When a certificate fails, the real
+// Schur form or the symmetric eigenvalue solver decides, as on the cold path.
 //
 //   etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2);          // allocates here only
 //   for (each sample) {
 //     const auto& s = solver.Solve(Aa, Aad, Ad, B1a, B2a, Qa, R, gamma);
 //     if (!s.ok()) { ... s.message ... }   // P11(), P12(), P22() must not be used
 //   }
-// The first Solve (and any after ResetWarmStart) uses the Schur path for P11; later ones run
-// Newton-Kleinman from the last admissible P11 and fall back to Schur on failure (that fallback
-// allocates; the warm path does not).
+// The first Solve (and any after ResetWarmStart) uses the Schur path for P11; later ones iterate
+// from the last admissible P11 (internal::WarmRiccatiIteration: chord steps with the Lyapunov
+// operator factored at an earlier sample, refactored when it stops contracting fast) and fall back
+// to Schur on failure (that fallback allocates; the warm path does not).
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -63,7 +71,12 @@ class TrackingRiccatiSolver {
   const Eigen::MatrixXd& G11() const { return G11_; }
   const GameRiccatiSummary& summary() const { return summary_; }
   /// The next Solve starts cold (Schur for P11).
-  void ResetWarmStart() { warm_ = false; }
+  void ResetWarmStart() {
+    warm_ = false;
+    warm_iteration_.Invalidate();
+  }
+  /// Lyapunov-operator factorizations made by the last Solve's warm iteration.
+  int refactorizations() const { return warm_iteration_.refactorizations(); }
   bool warm() const { return warm_; }
   const GameRiccatiOptions& options() const { return options_; }
 
@@ -75,12 +88,14 @@ class TrackingRiccatiSolver {
                       const Eigen::Ref<const Eigen::MatrixXd>& B2a,
                       const Eigen::Ref<const Eigen::MatrixXd>& Qa,
                       const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma);
-  /// Warm Newton for P11 from the last admissible one; false (with *reason) when it fails.
-  /// On success check_a_.closed_loop = Aa - G11 P11 and *max_real its spectral abscissa.
-  bool SolveP11ByNewton(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                        const Eigen::Ref<const Eigen::MatrixXd>& Qa, const char** reason,
-                        double* max_real);
-  double ClosedLoopMaxReal11(const Eigen::Ref<const Eigen::MatrixXd>& Aa);
+  /// Warm iteration for P11 from the last admissible one; false (with *reason) when it fails.
+  bool SolveP11Warm(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
+                    const Eigen::Ref<const Eigen::MatrixXd>& Qa, const char** reason);
+  /// max Re(lambda(Aa - G11 P11)) < -shift certified by Lyapunov (see the file comment), using
+  /// warm_iteration_'s evaluation at P11_.
+  bool CertifyHurwitz11(double shift);
+  /// max Re(lambda) of warm_iteration_.closed_loop() by the real Schur form.
+  double ClosedLoopMaxReal11();
   double MaxRealAd(const Eigen::Ref<const Eigen::MatrixXd>& Ad);
 
   int na_, nd_, m_, q_;
@@ -89,9 +104,11 @@ class TrackingRiccatiSolver {
   bool warm_ = false;
   Eigen::MatrixXd P11_, P12_, P22_, P_, warm_P11_;
   Eigen::MatrixXd G11_, W_, C12_, C22_, GP12_, T22_;
-  Eigen::MatrixXd A_, G_, Q_;  // the assembled full equation (constant zero blocks set once)
+  Eigen::MatrixXd M11_, Pshift_;           // certificate workspaces (na x na, n x n)
+  Eigen::MatrixXd S12_, R12_, S22_, R22_;  // blocks (1,2), (2,2) of A^T P + P A and the residual
+  Eigen::MatrixXd chol_work_;              // Cholesky tests (n x n)
   Eigen::LLT<Eigen::MatrixXd> llt_;
-  internal::NewtonKleinman newton_;
+  internal::WarmRiccatiIteration warm_iteration_;
   SylvesterSolver sylvester_;
   SylvesterSolver sylvester_d_;  // P22 (nd x nd)
   internal::CandidateChecker check_a_, check_d_, check_full_;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "etsdre/synthesis/gamma_star.h"
 #include "riccati_test_problems.h"
 #include "slicot.h"
@@ -59,12 +61,18 @@ TEST(tracking_riccati, WarmStartedSequenceStaysOnTheNewtonPath) {
   TrackingProblem t = RovLikeProblem(2, 40.0);
   TrackingRiccatiSolver solver(5, 4, 1, 2);
   std::mt19937_64 rng(3);
-  int max_iterations = 0;
+  int max_iterations = 0, factorizations = 0;
   for (int k = 0; k < 300; ++k) {
     const GameRiccatiSummary& s = SolveTracking(solver, t);
     ASSERT_TRUE(s.ok()) << k << ": " << s.BriefReport();
     EXPECT_FALSE(s.fell_back) << k;
-    if (k > 0) max_iterations = std::max(max_iterations, s.iterations);
+    // The warm path certifies P >= 0 by Cholesky and reports the certified bound.
+    if (k > 0) EXPECT_TRUE(s.min_eig_P_is_bound) << k;
+    EXPECT_LE(s.residual_rel, 1e-11) << k;
+    if (k > 0) {
+      max_iterations = std::max(max_iterations, s.iterations);
+      factorizations += solver.refactorizations();
+    }
     if (k % 50 == 0) {
       Eigen::MatrixXd P;
       ASSERT_TRUE(SolveGameRiccati(t.Full(), {}, &P).ok());
@@ -73,15 +81,56 @@ TEST(tracking_riccati, WarmStartedSequenceStaysOnTheNewtonPath) {
     }
     testing::RandomWalkStep(&t, rng);
   }
-  EXPECT_LE(max_iterations, 4);
+  // Chord steps with a kept factorization, refactored (a Newton step) now and then.
+  EXPECT_LE(max_iterations, 10);
+  EXPECT_LT(factorizations, 100);
+  EXPECT_GT(factorizations, 0);
   EXPECT_TRUE(solver.warm());
+}
+
+// The warm path's certificates (Lyapunov for Hurwitz, Cholesky for P >= 0) give the verdicts
+// and numbers of the spectral checks: on a sequence that crosses gamma* (so that P >= 0 fails
+// and is decided by the eigenvalue solver) statuses agree step by step, P agrees, and wherever P
+// >= 0 was certified, lambda_min(P) is indeed above the bound.
+TEST(tracking_riccati, CertificatesAgreeWithSpectralChecks) {
+  TrackingProblem t = RovLikeProblem(6, 40.0);
+  const GammaStarResult g =
+      FindGammaStar(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, GammaStarOptions{}, {});
+  ASSERT_TRUE(g.found) << g.message;
+  GameRiccatiOptions exact;
+  exact.exact_min_eigenvalue = true;
+  TrackingRiccatiSolver cheap(5, 4, 1, 2), spectral(5, 4, 1, 2, exact);
+  std::mt19937_64 rng(11);
+  int certified = 0, failed = 0;
+  for (int k = 0; k < 120; ++k) {
+    // gamma sweeps from 1.3 gamma* down to 0.9 gamma* and back.
+    const double phase = std::abs((k % 60) - 30) / 30.0;
+    t.gamma = g.gamma_star * (0.9 + 0.4 * phase);
+    const GameRiccatiSummary a = SolveTracking(cheap, t);
+    const GameRiccatiSummary b = SolveTracking(spectral, t);
+    ASSERT_EQ(a.status, b.status) << k << ": " << a.BriefReport() << " | " << b.BriefReport();
+    EXPECT_FALSE(b.min_eig_P_is_bound);
+    if (a.ok()) {
+      EXPECT_LE(RelDiff(cheap.P(), spectral.P()), 1e-9) << k;
+      EXPECT_EQ(a.max_real_closed_loop, b.max_real_closed_loop) << k;
+      if (a.min_eig_P_is_bound) {
+        ++certified;
+        EXPECT_GE(b.min_eig_P, a.min_eig_P) << k;
+      }
+    } else {
+      ++failed;
+    }
+    testing::RandomWalkStep(&t, rng, 1e-4);
+  }
+  EXPECT_GT(certified, 0);
+  EXPECT_GT(failed, 0);
 }
 
 TEST(tracking_riccati, NewtonFailureFallsBackToSchur) {
   TrackingProblem t = RovLikeProblem(4, 40.0);
   GameRiccatiOptions o;
   o.max_newton_iterations = 1;
-  o.newton_step_tolerance = 1e-300;  // Newton can never "converge": forces the fallback
+  o.warm_residual_target = 1e-300;  // the warm iteration can never "converge": forces the fallback
   TrackingRiccatiSolver solver(5, 4, 1, 2, o);
   ASSERT_TRUE(SolveTracking(solver, t).ok());
   EXPECT_FALSE(solver.summary().fell_back);  // cold: Schur directly

@@ -1,0 +1,176 @@
+// Tests of the small dense kernels behind the per-sample Riccati solve (synthesis/lyapunov.h,
+// synthesis/riccati_internal.h): LU factor/solve halves, factored Lyapunov and Sylvester solves,
+// SmallGemm against Eigen's products, CholeskySucceeds against Eigen's LLT, and the warm
+// (chord/Newton) Riccati iteration with its Lyapunov certificate.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <random>
+
+#include "etsdre/synthesis/game_riccati.h"
+#include "etsdre/synthesis/lyapunov.h"
+#include "etsdre/synthesis/riccati_internal.h"
+#include "riccati_test_problems.h"
+
+namespace etsdre {
+namespace {
+
+using testing::SpdMatrix;
+using testing::Uniform;
+
+Eigen::MatrixXd Stable(int n, std::mt19937_64& rng) {
+  return Uniform(n, n, rng) - 2.0 * Eigen::MatrixXd::Identity(n, n);
+}
+
+TEST(small_dense, LuHalvesAgreeWithEigenAndTheOneShotSolve) {
+  std::mt19937_64 rng(1);
+  for (int n : {1, 2, 5, 15, 40}) {
+    const Eigen::MatrixXd M = Uniform(n, n, rng);
+    const Eigen::VectorXd b = Uniform(n, 1, rng);
+    Eigen::MatrixXd LU = M;
+    std::vector<int> piv(n);
+    ASSERT_TRUE(internal::LuFactorInPlace(LU, piv.data(), 1e-14));
+    Eigen::VectorXd x = b;
+    ASSERT_TRUE(internal::LuSolveFactored(LU, piv.data(), x));
+    const Eigen::VectorXd ref = M.partialPivLu().solve(b);
+    EXPECT_LE((x - ref).norm(), 1e-10 * ref.norm()) << n;
+    Eigen::MatrixXd M2 = M;
+    Eigen::VectorXd y = b;
+    ASSERT_TRUE(internal::LuSolveInPlace(M2, y, 1e-14));
+    EXPECT_EQ(x, y) << "the halves must give the one-shot result bit for bit, n = " << n;
+  }
+  Eigen::MatrixXd singular = Eigen::MatrixXd::Ones(3, 3);
+  int piv[3];
+  EXPECT_FALSE(internal::LuFactorInPlace(singular, piv, 1e-14));
+}
+
+TEST(small_dense, FactoredLyapunovSolvesManyRightHandSides) {
+  std::mt19937_64 rng(2);
+  for (int n : {1, 3, 5, 9, 14}) {  // 14: 105 unknowns, Bartels-Stewart
+    const Eigen::MatrixXd A = Stable(n, rng);
+    LyapunovSolver lyap(n);
+    for (bool many : {false, true}) {
+      ASSERT_TRUE(lyap.Factor(A, many)) << n;
+      for (int r = 0; r < 3; ++r) {
+        const Eigen::MatrixXd C = SpdMatrix(n, rng);
+        Eigen::MatrixXd X(n, n), Y(n, n);
+        ASSERT_TRUE(lyap.SolveFactored(C, X));
+        const double res = (A.transpose() * X + X * A + C).norm() / C.norm();
+        EXPECT_LE(res, 1e-12) << n << " many " << many;
+        EXPECT_LE((X - X.transpose()).norm(), 0.0);
+        LyapunovSolver fresh(n);
+        ASSERT_TRUE(fresh.Solve(A, C, Y));
+        EXPECT_LE((X - Y).norm(), 1e-12 * Y.norm());
+      }
+    }
+  }
+  LyapunovSolver unfactored(3);
+  Eigen::MatrixXd X(3, 3);
+  EXPECT_FALSE(unfactored.SolveFactored(Eigen::MatrixXd::Identity(3, 3), X));
+}
+
+TEST(small_dense, SylvesterTriangularPathSharesFactorizationsCorrectly) {
+  std::mt19937_64 rng(3);
+  const int n = 5, m = 4;
+  const Eigen::MatrixXd A = Stable(n, rng);
+  // Upper triangular B with repeated and distinct diagonal entries.
+  Eigen::MatrixXd B = -1e-4 * Eigen::MatrixXd::Identity(m, m);
+  B(1, 1) = B(2, 2) = -0.5;
+  B(0, 2) = 0.3;
+  B(1, 3) = -0.2;
+  const Eigen::MatrixXd C = Uniform(n, m, rng);
+  Eigen::MatrixXd X(n, m);
+  SylvesterSolver syl(n, m);
+  ASSERT_TRUE(syl.Solve(A, B, C, X));
+  EXPECT_LE((A.transpose() * X + X * B + C).norm(), 1e-12 * C.norm());
+}
+
+TEST(small_dense, SmallGemmMatchesEigenForEveryTransposeAndBeta) {
+  std::mt19937_64 rng(4);
+  const int m = 5, n = 4, k = 3;
+  for (bool ta : {false, true})
+    for (bool tb : {false, true})
+      for (double beta : {0.0, 1.0, -0.5}) {
+        const Eigen::MatrixXd A = ta ? Uniform(k, m, rng) : Uniform(m, k, rng);
+        const Eigen::MatrixXd B = tb ? Uniform(n, k, rng) : Uniform(k, n, rng);
+        const Eigen::MatrixXd C0 = Uniform(m, n, rng);
+        Eigen::MatrixXd C = C0;
+        if (beta == 0.0) C.setConstant(std::numeric_limits<double>::quiet_NaN());
+        internal::SmallGemm(ta, tb, 2.0, A, B, beta, C);
+        const Eigen::MatrixXd opA = ta ? Eigen::MatrixXd(A.transpose()) : A;
+        const Eigen::MatrixXd opB = tb ? Eigen::MatrixXd(B.transpose()) : B;
+        const Eigen::MatrixXd ref = 2.0 * opA * opB + (beta == 0.0 ? 0.0 * C0 : beta * C0);
+        EXPECT_LE((C - ref).norm(), 1e-14 * ref.norm()) << ta << tb << beta;
+      }
+  // Blocks with an outer stride (what the tracking solver passes).
+  Eigen::MatrixXd big = Uniform(9, 9, rng), out = Eigen::MatrixXd::Zero(9, 9);
+  internal::SmallGemm(true, false, 1.0, big.topLeftCorner(5, 5), big.topRightCorner(5, 4), 0.0,
+                      out.topRightCorner(5, 4));
+  const Eigen::MatrixXd ref = big.topLeftCorner(5, 5).transpose() * big.topRightCorner(5, 4);
+  EXPECT_LE((out.topRightCorner(5, 4) - ref).norm(), 1e-14 * ref.norm());
+}
+
+TEST(small_dense, CholeskySucceedsExactlyOnPositiveDefiniteMatrices) {
+  std::mt19937_64 rng(5);
+  Eigen::MatrixXd work(9, 9);
+  for (int n : {1, 4, 9}) {
+    const Eigen::MatrixXd S = SpdMatrix(n, rng);
+    EXPECT_TRUE(internal::CholeskySucceeds(S, work));
+    // Shift below lambda_min: indefinite by a margin; just above: definite.
+    const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S).eigenvalues()(0);
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+    EXPECT_FALSE(internal::CholeskySucceeds(S - 1.01 * lmin * I, work)) << n;
+    EXPECT_TRUE(internal::CholeskySucceeds(S - 0.99 * lmin * I, work)) << n;
+    EXPECT_EQ(internal::CholeskySucceeds(S, work), S.llt().info() == Eigen::Success);
+  }
+  Eigen::MatrixXd nan = Eigen::MatrixXd::Identity(3, 3);
+  nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(internal::CholeskySucceeds(nan, work));
+  EXPECT_FALSE(internal::CholeskySucceeds(Eigen::MatrixXd::Zero(2, 2), work));
+}
+
+TEST(small_dense, WarmIterationConvergesToTheSchurSolutionAndCertifies) {
+  const GameRiccatiProblem p = testing::RandomProblem(5, 1, 2, 7);
+  GameRiccatiProblem q = p;
+  q.gamma = 50;
+  Eigen::MatrixXd Pref;
+  ASSERT_TRUE(SolveGameRiccati(q, {}, &Pref).ok());
+  const Eigen::MatrixXd G = GameRiccatiG(q);
+  internal::WarmRiccatiIteration it(5);
+  EXPECT_EQ(it.LyapunovCertificate(), nullptr);  // nothing factored yet
+  Eigen::MatrixXd P = Pref + 1e-3 * Pref.norm() * Eigen::MatrixXd::Identity(5, 5);
+  int iterations = 0;
+  ASSERT_EQ(it.Run(q.A, G, q.Q, 25, 1e-13, 0.05, P, &iterations),
+            internal::WarmRiccatiIteration::Outcome::kConverged);
+  EXPECT_GE(it.refactorizations(), 1);
+  EXPECT_LE(it.residual_rel(), 1e-13);
+  EXPECT_LE((P - Pref).norm(), 1e-10 * Pref.norm());
+  // The certificate solves Acl0^T X0 + X0 Acl0 + I = 0 at some iterate's closed loop and is > 0;
+  // it certifies the final closed loop (Acl^T X0 + X0 Acl < 0).
+  const Eigen::MatrixXd* X0 = it.LyapunovCertificate();
+  ASSERT_NE(X0, nullptr);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(*X0).eigenvalues()(0), 0);
+  const Eigen::MatrixXd Acl = q.A - G * P;
+  EXPECT_LT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Acl.transpose() * *X0 + *X0 * Acl)
+                .eigenvalues()
+                .maxCoeff(),
+            0);
+  // A nearby equation reuses the kept factorization (no refactorization).
+  GameRiccatiProblem r = q;
+  r.A(0, 1) += 1e-6;
+  ASSERT_EQ(it.Run(r.A, G, r.Q, 25, 1e-13, 0.05, P, &iterations),
+            internal::WarmRiccatiIteration::Outcome::kConverged);
+  EXPECT_EQ(it.refactorizations(), 0);
+  EXPECT_GE(iterations, 1);
+  // From far away (a non-stabilizing start) and with no iterations allowed it does not claim
+  // convergence.
+  Eigen::MatrixXd bad = -10 * Pref;
+  it.Invalidate();
+  EXPECT_NE(it.Run(q.A, G, q.Q, 1, 1e-13, 0.05, bad, &iterations),
+            internal::WarmRiccatiIteration::Outcome::kConverged);
+}
+
+}  // namespace
+}  // namespace etsdre
