@@ -276,6 +276,29 @@ bool SylvesterSolver::Solve(const Eigen::Ref<const Eigen::MatrixXd>& A,
         b_upper_triangular = false;
         break;
       }
+  bool a_diagonal = b_upper_triangular;
+  for (int j = 0; j < n && a_diagonal; ++j)
+    for (int i = 0; i < n; ++i)
+      if (i != j && A(i, j) != 0.0) {
+        a_diagonal = false;
+        break;
+      }
+  if (a_diagonal) {
+    // Diagonal A, triangular B (P22 with Ad = -alpha I): x_ij = -(c_ij + sum_{l<j} x_il B_lj)
+    // / (A_ii + B_jj), column by column.
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < n; ++i) {
+        double v = C(i, j);
+        for (int l = 0; l < j; ++l) v += X(i, l) * B(l, j);
+        const double d = A(i, i) + B(j, j);
+        if (!(std::abs(d) >
+              options_.singular_pivot_tolerance * std::max(std::abs(A(i, i)), std::abs(B(j, j)))))
+          return false;
+        X(i, j) = -v / d;
+        if (!std::isfinite(X(i, j))) return false;
+      }
+    return true;
+  }
   if (b_upper_triangular) {
     // Column j: (A^T + B_jj I) x_j = -c_j - sum_{l < j} B_lj x_l, one n x n solve per column.
     // Columns with the same B_jj (B = -alpha I, say) share one factorization.

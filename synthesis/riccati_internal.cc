@@ -202,10 +202,75 @@ const Eigen::MatrixXd* WarmRiccatiIteration::LyapunovCertificate() {
   return certificate_state_ == 1 ? &certificate_ : nullptr;
 }
 
+namespace {
+
+/// The evaluation of F(P) for a compile-time n: Eigen unrolls and vectorizes the fixed-size
+/// products, which for n <= 8 is several times faster than the loops below.
+template <int N>
+void EvaluateFixed(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                   const Eigen::Ref<const Eigen::MatrixXd>& G,
+                   const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                   const Eigen::Ref<const Eigen::MatrixXd>& P, Eigen::MatrixXd& GPo,
+                   Eigen::MatrixXd& Aclo, Eigen::MatrixXd& So, Eigen::MatrixXd& PGPo,
+                   Eigen::MatrixXd& Reso, double norms[4]) {
+  using M = Eigen::Matrix<double, N, N>;
+  const M a = A, g = G, p = P;
+  const M q = 0.5 * (Q + Q.transpose());
+  const M gp = (g * p).eval();
+  const M t = (a.transpose() * p).eval();
+  const M sm = t + t.transpose();
+  const M pgp = (p * gp).eval();
+  const M res = sm - pgp + q;
+  GPo = gp;
+  Aclo = a - gp;
+  So = sm;
+  PGPo = pgp;
+  Reso = res;
+  norms[0] = res.norm();
+  norms[1] = q.norm();
+  norms[2] = sm.norm();
+  norms[3] = pgp.norm();
+}
+
+}  // namespace
+
 void WarmRiccatiIteration::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                     const Eigen::Ref<const Eigen::MatrixXd>& G,
                                     const Eigen::Ref<const Eigen::MatrixXd>& Q,
                                     const Eigen::Ref<const Eigen::MatrixXd>& P) {
+  double norms[4] = {0, 0, 0, 0};
+  bool fixed = true;
+  switch (P.rows()) {
+#define ETSDRE_EVALUATE_FIXED(N)                                    \
+  case N:                                                           \
+    EvaluateFixed<N>(A, G, Q, P, GP_, Acl_, S_, PGP_, Res_, norms); \
+    break;
+    ETSDRE_EVALUATE_FIXED(1)
+    ETSDRE_EVALUATE_FIXED(2)
+    ETSDRE_EVALUATE_FIXED(3)
+    ETSDRE_EVALUATE_FIXED(4)
+    ETSDRE_EVALUATE_FIXED(5)
+    ETSDRE_EVALUATE_FIXED(6)
+    ETSDRE_EVALUATE_FIXED(7)
+    ETSDRE_EVALUATE_FIXED(8)
+#undef ETSDRE_EVALUATE_FIXED
+    default:
+      fixed = false;
+  }
+  if (fixed) {
+    residual_norm = norms[0];
+    q_norm = norms[1];
+    lyapunov_norm = norms[2];
+    pgp_norm = norms[3];
+    return;
+  }
+  EvaluateLoops(A, G, Q, P);
+}
+
+void WarmRiccatiIteration::EvaluateLoops(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& G,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                                         const Eigen::Ref<const Eigen::MatrixXd>& P) {
   // Plain loops over column-major storage: for the n <= ~10 of an SDRE sample they cost a
   // fraction of Eigen's dynamic-size product expressions.
   const Eigen::Index n = P.rows();

@@ -135,6 +135,11 @@ class WarmRiccatiIteration {
   double residual_rel() const;
 
  private:
+  /// Evaluate for any n by plain loops (n > 8).
+  void EvaluateLoops(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                     const Eigen::Ref<const Eigen::MatrixXd>& G,
+                     const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                     const Eigen::Ref<const Eigen::MatrixXd>& P);
   Eigen::MatrixXd Acl_, GP_, S_, PGP_, Res_, D_, identity_, certificate_;
   Eigen::LLT<Eigen::MatrixXd> certificate_llt_;
   LyapunovSolver lyap_;

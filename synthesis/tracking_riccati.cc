@@ -43,6 +43,8 @@ TrackingRiccatiSolver::TrackingRiccatiSolver(int na, int nd, int m, int q,
       check_full_(na + nd) {
   summary_.method = RiccatiMethod::kStructured;
   summary_.message.reserve(512);
+  options_valid_ = options_.IsValid(&options_error_);
+  if (!options_valid_) options_error_ = "invalid options: " + options_error_;
 }
 
 bool TrackingRiccatiSolver::ValidateInputs(
@@ -51,8 +53,8 @@ bool TrackingRiccatiSolver::ValidateInputs(
     const Eigen::Ref<const Eigen::MatrixXd>& B2a, const Eigen::Ref<const Eigen::MatrixXd>& Qa,
     const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma) {
   std::string& msg = summary_.message;
-  if (!options_.IsValid(&msg)) {
-    msg = "invalid options: " + msg;
+  if (!options_valid_) {  // checked once, in the constructor (options_ cannot change)
+    msg = options_error_;
     return false;
   }
   struct Item {

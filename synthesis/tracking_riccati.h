@@ -100,6 +100,8 @@ class TrackingRiccatiSolver {
 
   int na_, nd_, m_, q_;
   GameRiccatiOptions options_;
+  bool options_valid_ = false;
+  std::string options_error_;
   GameRiccatiSummary summary_;
   bool warm_ = false;
   Eigen::MatrixXd P11_, P12_, P22_, P_, warm_P11_;

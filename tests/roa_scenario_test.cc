@@ -90,7 +90,9 @@ TEST(roa_scenario, ShippedRoaScenariosGiveTheExpectedLevels) {
     EXPECT_EQ(p.V->kind(), c.kind);
     const RoaReport r = RunRoa(p);
     ASSERT_EQ(r.level.status, "ok") << r.level.message;
-    if (!std::isnan(c.c_star)) EXPECT_NEAR(r.level.c_star, c.c_star, c.tol * c.c_star);
+    if (!std::isnan(c.c_star)) {
+      EXPECT_NEAR(r.level.c_star, c.c_star, c.tol * c.c_star);
+    }
     EXPECT_TRUE(r.validation.c_star_passed);
     EXPECT_TRUE(r.boundary.computed);
     if (p.fit) {

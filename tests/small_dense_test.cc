@@ -85,6 +85,14 @@ TEST(small_dense, SylvesterTriangularPathSharesFactorizationsCorrectly) {
   SylvesterSolver syl(n, m);
   ASSERT_TRUE(syl.Solve(A, B, C, X));
   EXPECT_LE((A.transpose() * X + X * B + C).norm(), 1e-12 * C.norm());
+  // Diagonal A (the P22 equation with Ad = -alpha I): the elementwise path.
+  const Eigen::MatrixXd D = Eigen::VectorXd::LinSpaced(n, -0.3, -2.0).asDiagonal();
+  ASSERT_TRUE(syl.Solve(D, B, C, X));
+  EXPECT_LE((D.transpose() * X + X * B + C).norm(), 1e-12 * C.norm());
+  // A singular one (A_ii + B_jj = 0) is reported.
+  Eigen::MatrixXd Dsing = D;
+  Dsing(0, 0) = 0.5;  // + B(1, 1) = -0.5
+  EXPECT_FALSE(syl.Solve(Dsing, B, C, X));
 }
 
 TEST(small_dense, SmallGemmMatchesEigenForEveryTransposeAndBeta) {

@@ -110,7 +110,7 @@ struct Evaluator {
 class LevelSetNlp final : public Ipopt::TNLP {
  public:
   LevelSetNlp(Evaluator& ev, const Domain& D, double r_min, const Eigen::VectorXd& x0, bool hessian)
-      : ev_(ev), D_(D), r_min_(r_min), x0_(x0), x_(x0), hessian_(hessian) {}
+      : x_(x0), ev_(ev), D_(D), r_min_(r_min), x0_(x0), hessian_(hessian) {}
   using Index = Ipopt::Index;
   using Number = Ipopt::Number;
 
@@ -267,7 +267,7 @@ NloptCheck RunNlopt(const VectorField& g, const LyapunovCandidate& V, const Doma
   NloptCheck out;
   out.ran = true;
   const int n = g.dim();
-  RadialProblem prob{g, V, D, o};
+  RadialProblem prob{g, V, D, o, 0, kInf, Eigen::VectorXd()};
   if (n == 1) {
     out.algorithm = "both rays (n = 1)";
     for (double s : {-1.0, 1.0}) prob(Eigen::VectorXd::Constant(1, s));
