@@ -71,7 +71,7 @@ class ReferenceExosystem {
     int offset;  // first exosystem state
     double amplitude = 0, decay = 0, frequency = 0, phase = 0, start = 0;
     double initial = 0;
-    std::vector<ReferenceStep> steps;
+    std::vector<ReferenceStep> steps = {};
   };
   void Grow(int k);
   std::vector<Component> components_;

@@ -205,7 +205,7 @@ const Eigen::MatrixXd* WarmRiccatiIteration::LyapunovCertificate() {
 namespace {
 
 /// The evaluation of F(P) for a compile-time n: Eigen unrolls and vectorizes the fixed-size
-/// products, which for n <= 8 is several times faster than the loops below.
+/// products, which for 2 <= n <= 8 is several times faster than the loops below.
 template <int N>
 void EvaluateFixed(const Eigen::Ref<const Eigen::MatrixXd>& A,
                    const Eigen::Ref<const Eigen::MatrixXd>& G,
@@ -245,7 +245,6 @@ void WarmRiccatiIteration::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
   case N:                                                           \
     EvaluateFixed<N>(A, G, Q, P, GP_, Acl_, S_, PGP_, Res_, norms); \
     break;
-    ETSDRE_EVALUATE_FIXED(1)
     ETSDRE_EVALUATE_FIXED(2)
     ETSDRE_EVALUATE_FIXED(3)
     ETSDRE_EVALUATE_FIXED(4)

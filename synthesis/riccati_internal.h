@@ -135,7 +135,7 @@ class WarmRiccatiIteration {
   double residual_rel() const;
 
  private:
-  /// Evaluate for any n by plain loops (n > 8).
+  /// Evaluate for any n by plain loops (n = 1 and n > 8).
   void EvaluateLoops(const Eigen::Ref<const Eigen::MatrixXd>& A,
                      const Eigen::Ref<const Eigen::MatrixXd>& G,
                      const Eigen::Ref<const Eigen::MatrixXd>& Q,

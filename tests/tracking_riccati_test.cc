@@ -67,9 +67,9 @@ TEST(tracking_riccati, WarmStartedSequenceStaysOnTheNewtonPath) {
     ASSERT_TRUE(s.ok()) << k << ": " << s.BriefReport();
     EXPECT_FALSE(s.fell_back) << k;
     // The warm path certifies P >= 0 by Cholesky and reports the certified bound.
-    if (k > 0) EXPECT_TRUE(s.min_eig_P_is_bound) << k;
     EXPECT_LE(s.residual_rel, 1e-11) << k;
     if (k > 0) {
+      EXPECT_TRUE(s.min_eig_P_is_bound) << k;
       max_iterations = std::max(max_iterations, s.iterations);
       factorizations += solver.refactorizations();
     }
