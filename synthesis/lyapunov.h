@@ -22,9 +22,9 @@ namespace etsdre {
 struct LinearMatrixEquationOptions {
   /// Crossover: equations with at most this many unknowns are solved in Kronecker form (dense LU,
   /// O(N^3) in the number N of unknowns); larger ones by Bartels-Stewart (O(n^3), LAPACK, with
-  /// a large constant for tiny n). 78 = a 12 x 12 Lyapunov equation, where the two cost about
-  /// the same (benchmarks/riccati_benchmark.cc, docs/riccati.md).
-  int kronecker_max_unknowns = 78;
+  /// a large constant for tiny n). 55 = a 10 x 10 Lyapunov equation, where the two cost about
+  /// the same with the reference LAPACK (benchmarks/riccati_benchmark.cc, docs/riccati.md).
+  int kronecker_max_unknowns = 55;
   /// A Kronecker-form pivot below this fraction of the largest coefficient means the equation is
   /// singular (A has eigenvalues with lambda_i + mu_j ~ 0).
   double singular_pivot_tolerance = 1e-14;
