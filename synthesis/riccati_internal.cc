@@ -270,58 +270,19 @@ void WarmRiccatiIteration::EvaluateLoops(const Eigen::Ref<const Eigen::MatrixXd>
                                          const Eigen::Ref<const Eigen::MatrixXd>& G,
                                          const Eigen::Ref<const Eigen::MatrixXd>& Q,
                                          const Eigen::Ref<const Eigen::MatrixXd>& P) {
-  // Plain loops over column-major storage: for the n <= ~10 of an SDRE sample they cost a
-  // fraction of Eigen's dynamic-size product expressions.
   const Eigen::Index n = P.rows();
-  const Eigen::Index la = A.outerStride(), lg = G.outerStride(), lq = Q.outerStride(),
-                     lp = P.outerStride();
-  const double *a = A.data(), *g = G.data(), *q = Q.data(), *p = P.data();
-  double *gp = GP_.data(), *acl = Acl_.data(), *sm = S_.data(), *pgp = PGP_.data(),
-         *res = Res_.data();
-  // GP = G P (column axpys), Acl = A - GP.
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* c = gp + j * n;
-    for (Eigen::Index i = 0; i < n; ++i) c[i] = 0;
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const double pkj = p[j * lp + k];
-      const double* gk = g + k * lg;
-      for (Eigen::Index i = 0; i < n; ++i) c[i] += gk[i] * pkj;
-    }
-    for (Eigen::Index i = 0; i < n; ++i) acl[j * n + i] = a[j * la + i] - c[i];
-  }
-  // S = A^T P + P A: (A^T P)_ij = a_i . p_j (columns), then S = T + T^T.
+  SmallGemm(false, false, 1.0, G, P, 0.0, GP_);  // G P
+  Acl_ = A - GP_;
+  SmallGemm(true, false, 1.0, A, P, 0.0, S_);  // A^T P, then S = A^T P + (A^T P)^T
   for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double *ai = a + i * la, *pj = p + j * lp;
-      double t = 0;
-      for (Eigen::Index k = 0; k < n; ++k) t += ai[k] * pj[k];
-      sm[j * n + i] = t;
-    }
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i <= j; ++i)
-      sm[j * n + i] = sm[i * n + j] = sm[j * n + i] + sm[i * n + j];
-  // PGP = P (G P): symmetric, entries (i, j) = p_i . gp_j with P symmetric (row i = column i).
-  double r2 = 0, s2 = 0, g2 = 0, q2 = 0;
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i <= j; ++i) {
-      const double *pi = p + i * lp, *gpj = gp + j * n;
-      double t = 0;
-      for (Eigen::Index k = 0; k < n; ++k) t += pi[k] * gpj[k];
-      const double qij = 0.5 * (q[j * lq + i] + q[i * lq + j]);
-      const double sij = sm[j * n + i];
-      const double rij = sij - t + qij;
-      pgp[j * n + i] = pgp[i * n + j] = t;
-      res[j * n + i] = res[i * n + j] = rij;
-      const double w = i == j ? 1.0 : 2.0;
-      r2 += w * rij * rij;
-      s2 += w * sij * sij;
-      g2 += w * t * t;
-      q2 += w * qij * qij;
-    }
-  residual_norm = std::sqrt(r2);
-  q_norm = std::sqrt(q2);
-  lyapunov_norm = std::sqrt(s2);
-  pgp_norm = std::sqrt(g2);
+    for (Eigen::Index i = 0; i <= j; ++i) S_(i, j) = S_(j, i) = S_(i, j) + S_(j, i);
+  SmallGemm(false, false, 1.0, P, GP_, 0.0, PGP_);  // P G P
+  SymmetrizeInPlace(PGP_);
+  Res_ = S_ - PGP_ + 0.5 * (Q + Q.transpose());
+  residual_norm = Res_.norm();
+  q_norm = (0.5 * (Q + Q.transpose())).norm();
+  lyapunov_norm = S_.norm();
+  pgp_norm = PGP_.norm();
 }
 
 double WarmRiccatiIteration::residual_rel() const {

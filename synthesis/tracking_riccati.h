@@ -19,13 +19,14 @@
 //     compute_p22 = false), computed block by block (the zero blocks of A, G, Q skipped);
 //   * with a B2 term (q > 0, gamma finite): the full P >= 0 (P11 >= 0 only when compute_p22 =
 //   false).
-// The warm path certifies instead of computing spectra where it can: Aa - G11 P11 + s I is
-// Hurwitz, s = -max Re(lambda(Ad)), when P11 > 0 and M - 2 s P11 > 0 (two Cholesky
-// factorizations) with M = -((Aa - G11 P11)^T P11 + P11 (Aa - G11 P11)) evaluated at the computed
-// P11 (Lyapunov's theorem for the shifted matrix); then max_real_closed_loop = max Re(lambda(Ad))
-// exactly. P >= 0 is certified by the Cholesky factorization of P + psd_tolerance max(1, ||P||) I
-// (min_eig_P is then that bound, summary.min_eig_P_is_bound). When a certificate fails, the real
-// Schur form or the symmetric eigenvalue solver decides, as on the cold path.
+// The warm path certifies instead of computing spectra where it can: Acl + s I, Acl = Aa - G11 P11
+// and s = -max Re(lambda(Ad)), is Hurwitz when (Acl + s I)^T X0 + X0 (Acl + s I) < 0 (one
+// Cholesky factorization) for the X0 > 0 that solves Acl0^T X0 + X0 Acl0 + I = 0 at the closed
+// loop where the warm iteration's operator was factored (Lyapunov's theorem; any X0 > 0 will do);
+// then max_real_closed_loop = max Re(lambda(Ad)) exactly. P >= 0 is certified by the Cholesky
+// factorization of P + psd_tolerance max(1, ||P||) I (min_eig_P is then that bound,
+// summary.min_eig_P_is_bound). When a certificate fails, the real Schur form or the symmetric
+// eigenvalue solver decides, as on the cold path.
 //
 //   etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2);          // allocates here only
 //   for (each sample) {

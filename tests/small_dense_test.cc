@@ -139,6 +139,25 @@ TEST(small_dense, CholeskySucceedsExactlyOnPositiveDefiniteMatrices) {
   EXPECT_FALSE(internal::CholeskySucceeds(Eigen::MatrixXd::Zero(2, 2), work));
 }
 
+// F(P) = A^T P + P A - P G P + Q and its parts, for the fixed-size (2..8) and loop (1, > 8) paths.
+TEST(small_dense, WarmIterationEvaluatesTheRiccatiResidual) {
+  std::mt19937_64 rng(6);
+  for (int n : {1, 2, 5, 8, 9, 12}) {
+    const Eigen::MatrixXd A = Uniform(n, n, rng), G = SpdMatrix(n, rng), Q = SpdMatrix(n, rng);
+    const Eigen::MatrixXd P = SpdMatrix(n, rng);
+    internal::WarmRiccatiIteration it(n);
+    it.Evaluate(A, G, Q, P);
+    const Eigen::MatrixXd S = A.transpose() * P + P * A, PGP = P * G * P;
+    const Eigen::MatrixXd F = S - PGP + Q;
+    const double scale = F.norm() + S.norm() + PGP.norm();
+    EXPECT_LE((it.residual() - F).norm(), 1e-13 * scale) << n;
+    EXPECT_LE((it.closed_loop() - (A - G * P)).norm(), 1e-13 * scale) << n;
+    EXPECT_LE((it.lyapunov_term() - S).norm(), 1e-13 * scale) << n;
+    EXPECT_LE((it.PGP() - PGP).norm(), 1e-13 * scale) << n;
+    EXPECT_NEAR(it.residual_rel(), F.norm() / (Q.norm() + S.norm() + PGP.norm()), 1e-12) << n;
+  }
+}
+
 TEST(small_dense, WarmIterationConvergesToTheSchurSolutionAndCertifies) {
   const GameRiccatiProblem p = testing::RandomProblem(5, 1, 2, 7);
   GameRiccatiProblem q = p;
