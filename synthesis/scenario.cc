@@ -12,119 +12,14 @@
 #include <sstream>
 
 #include "etsdre/models/registry.h"
+#include "etsdre/synthesis/strict_yaml.h"
 
 namespace etsdre {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string Join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
-
-// Reads one YAML mapping strictly: every key read is recorded, Finish() rejects the rest.
-class MapReader {
- public:
-  MapReader(const YAML::Node& node, std::string path, std::string source)
-      : node_(node), path_(std::move(path)), source_(std::move(source)) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) Fail(path_, "expected a mapping");
-  }
-
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw ScenarioError(source_ + ": key '" + key + "': " + what);
-  }
-  std::string Key(const std::string& k) const { return path_.empty() ? k : path_ + "." + k; }
-  bool Has(const std::string& k) {
-    known_.insert(k);
-    return node_ && node_.IsMap() && node_[k] && !node_[k].IsNull();
-  }
-  YAML::Node Get(const std::string& k) {
-    known_.insert(k);
-    return node_ && node_.IsMap() ? node_[k] : YAML::Node();
-  }
-
-  double Number(const std::string& k, double def, const std::function<bool(double)>& ok,
-                const std::string& expectation) {
-    if (!Has(k)) return def;
-    const double v = ParseNumber(Get(k), Key(k), expectation);
-    if (!ok(v)) Fail(Key(k), "expected " + expectation + ", got " + Get(k).as<std::string>());
-    return v;
-  }
-  double ParseNumber(const YAML::Node& n, const std::string& key,
-                     const std::string& expectation) const {
-    if (!n.IsScalar()) Fail(key, "expected " + expectation);
-    const std::string s = n.as<std::string>();
-    if (s == "inf" || s == ".inf" || s == "Inf") return kInf;
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(key, "expected " + expectation + ", got '" + s + "'");
-    }
-    if (std::isnan(v)) Fail(key, "expected " + expectation + ", got NaN");
-    return v;
-  }
-  std::string Choice(const std::string& k, const std::string& def,
-                     const std::vector<std::string>& options) {
-    if (!Has(k)) return def;
-    const YAML::Node n = Get(k);
-    if (!n.IsScalar()) Fail(Key(k), "expected one of " + Join(options));
-    const std::string v = n.as<std::string>();
-    if (std::find(options.begin(), options.end(), v) == options.end())
-      Fail(Key(k), "expected one of " + Join(options) + ", got '" + v + "'");
-    return v;
-  }
-  std::string String(const std::string& k, const std::string& def) {
-    if (!Has(k)) return def;
-    const YAML::Node n = Get(k);
-    if (!n.IsScalar()) Fail(Key(k), "expected a string");
-    return n.as<std::string>();
-  }
-  bool Bool(const std::string& k, bool def) {
-    if (!Has(k)) return def;
-    try {
-      return Get(k).as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail(Key(k), "expected true or false");
-    }
-  }
-  std::vector<double> Vector(const std::string& k, int size, const std::vector<double>& def,
-                             bool required) {
-    if (!Has(k)) {
-      if (required)
-        Fail(Key(k), "is required: expected a list of " + std::to_string(size) + " numbers");
-      return def;
-    }
-    const YAML::Node n = Get(k);
-    if (!n.IsSequence() || static_cast<int>(n.size()) != size)
-      Fail(Key(k), "expected a list of " + std::to_string(size) + " numbers");
-    std::vector<double> v;
-    for (size_t i = 0; i < n.size(); ++i) {
-      const double x = ParseNumber(n[i], Key(k) + "[" + std::to_string(i) + "]", "a finite number");
-      if (!std::isfinite(x))
-        Fail(Key(k) + "[" + std::to_string(i) + "]", "expected a finite number");
-      v.push_back(x);
-    }
-    return v;
-  }
-  void Finish() const {
-    if (!node_ || !node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!known_.count(k)) {
-        std::vector<std::string> names(known_.begin(), known_.end());
-        Fail(Key(k), "unknown key (expected one of: " + Join(names) + ")");
-      }
-    }
-  }
-
- private:
-  YAML::Node node_;
-  std::string path_, source_;
-  std::set<std::string> known_;
-};
+using MapReader = StrictYamlMap;
 
 YAML::Node Seq(const std::vector<double>& v) {
   YAML::Node n(YAML::NodeType::Sequence);
@@ -178,7 +73,7 @@ int StateIndex(const YAML::Node& n, const std::vector<std::string>& names, const
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == s) return static_cast<int>(i);
   throw ScenarioError(source + ": key '" + key + "': unknown state '" + s +
-                      "' (expected one of: " + Join(names) + ")");
+                      "' (expected one of: " + JoinNames(names) + ")");
 }
 
 Eigen::MatrixXd Matrix(const YAML::Node& n, int rows, int cols, const std::string& key,
@@ -232,7 +127,7 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
   const std::string mname = mr.String("name", "");
   const std::string mplugin = mr.String("plugin", "");
   if (mname.empty() == mplugin.empty())
-    mr.Fail("model", "expected exactly one of 'name' (built-in: " + Join(BuiltinModelNames()) +
+    mr.Fail("model", "expected exactly one of 'name' (built-in: " + JoinNames(BuiltinModelNames()) +
                          ") or 'plugin' (path to a model plugin)");
   const YAML::Node mparams = mr.Get("parameters");
   auto base = MakeModel(mname, mplugin, base_dir, source);
@@ -252,7 +147,7 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
       const std::string fn = f.as<std::string>();
       if (design->FactorizationIndex(fn) < 0)
         mr.Fail("model.factorization", "unknown factorization '" + fn + "' (expected one of: " +
-                                           Join(fnames) + ", or a mapping name: weight)");
+                                           JoinNames(fnames) + ", or a mapping name: weight)");
       fout[fn] = 1.0;
     } else if (f.IsMap()) {
       double sum = 0;
@@ -260,7 +155,7 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
         const std::string fn = kv.first.as<std::string>();
         if (design->FactorizationIndex(fn) < 0)
           mr.Fail("model.factorization." + fn,
-                  "unknown factorization (expected one of: " + Join(fnames) + ")");
+                  "unknown factorization (expected one of: " + JoinNames(fnames) + ")");
         const double w = mr.ParseNumber(kv.second, "model.factorization." + fn, "a weight >= 0");
         if (!(w >= 0) || !std::isfinite(w))
           mr.Fail("model.factorization." + fn, "expected a weight >= 0");
@@ -343,7 +238,7 @@ YAML::Node Resolve(const YAML::Node& raw, const std::string& source, const std::
       MapReader rr(rl[i], key, source);
       YAML::Node c;
       if (!rr.Has("state"))
-        rr.Fail(key + ".state", "is required: expected a state name (" + Join(dnames) + ")");
+        rr.Fail(key + ".state", "is required: expected a state name (" + JoinNames(dnames) + ")");
       StateIndex(rr.Get("state"), dnames, key + ".state", source);
       c["state"] = rr.Get("state").as<std::string>();
       const std::string type =

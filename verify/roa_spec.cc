@@ -3,133 +3,19 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <functional>
-#include <set>
 
 #include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/strict_yaml.h"
 
 namespace etsdre {
 namespace {
 
-std::string Join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
-
-// Strict reader of one mapping: reads record the key, Finish() rejects the others.
-class Section {
- public:
-  Section(const YAML::Node& node, std::string path, const std::string& source)
-      : node_(node), path_(std::move(path)), source_(source) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) Fail("", "expected a mapping");
-  }
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw ScenarioError(source_ + ": key '" + Key(key) + "': " + what);
-  }
-  std::string Key(const std::string& k) const { return k.empty() ? path_ : path_ + "." + k; }
-  YAML::Node Get(const std::string& k) {
-    known_.insert(k);
-    if (!node_ || !node_.IsMap() || !node_[k] || node_[k].IsNull())
-      return YAML::Node(YAML::NodeType::Undefined);
-    return node_[k];
-  }
-  double Number(const std::string& k, double def, const std::function<bool(double)>& ok,
-                const std::string& expectation) {
-    const YAML::Node n = Get(k);
-    if (!n) return def;
-    const double v = ToNumber(n, k, expectation);
-    if (!ok(v)) Fail(k, "expected " + expectation + ", got " + n.as<std::string>());
-    return v;
-  }
-  int Int(const std::string& k, int def, int lo, int hi) {
-    const std::string what =
-        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    const double v = Number(
-        k, def, [&](double x) { return x == std::floor(x) && x >= lo && x <= hi; }, what);
-    return static_cast<int>(v);
-  }
-  bool Bool(const std::string& k, bool def) {
-    const YAML::Node n = Get(k);
-    if (!n) return def;
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail(k, "expected true or false");
-    }
-  }
-  std::string Choice(const std::string& k, const std::string& def,
-                     const std::vector<std::string>& options) {
-    const YAML::Node n = Get(k);
-    if (!n) return def;
-    if (!n.IsScalar()) Fail(k, "expected one of " + Join(options));
-    const std::string v = n.as<std::string>();
-    for (const auto& o : options)
-      if (o == v) return v;
-    Fail(k, "expected one of " + Join(options) + ", got '" + v + "'");
-  }
-  std::vector<double> Vector(const std::string& k, int size) {
-    const YAML::Node n = Get(k);
-    if (!n) return {};
-    if (!n.IsSequence() || static_cast<int>(n.size()) != size)
-      Fail(k, "expected a list of " + std::to_string(size) + " numbers");
-    std::vector<double> v;
-    for (size_t i = 0; i < n.size(); ++i) {
-      const double x = ToNumber(n[i], k + "[" + std::to_string(i) + "]", "a finite number");
-      if (!std::isfinite(x)) Fail(k + "[" + std::to_string(i) + "]", "expected a finite number");
-      v.push_back(x);
-    }
-    return v;
-  }
-  Eigen::MatrixXd Matrix(const std::string& k, int n) {
-    const YAML::Node node = Get(k);
-    if (!node) return {};
-    const std::string shape =
-        "a " + std::to_string(n) + "x" + std::to_string(n) + " matrix (list of rows)";
-    if (!node.IsSequence() || static_cast<int>(node.size()) != n) Fail(k, "expected " + shape);
-    Eigen::MatrixXd M(n, n);
-    for (int i = 0; i < n; ++i) {
-      if (!node[i].IsSequence() || static_cast<int>(node[i].size()) != n)
-        Fail(k, "expected " + shape);
-      for (int j = 0; j < n; ++j) {
-        M(i, j) = ToNumber(node[i][j], k, shape + " of finite numbers");
-        if (!std::isfinite(M(i, j))) Fail(k, "expected " + shape + " of finite numbers");
-      }
-    }
-    return M;
-  }
-  double ToNumber(const YAML::Node& n, const std::string& k, const std::string& expectation) const {
-    if (!n.IsScalar()) Fail(k, "expected " + expectation);
-    try {
-      const double v = n.as<double>();
-      if (std::isnan(v)) Fail(k, "expected " + expectation + ", got NaN");
-      return v;
-    } catch (const YAML::Exception&) {
-      Fail(k, "expected " + expectation + ", got '" + n.as<std::string>() + "'");
-    }
-  }
-  void Finish() const {
-    if (!node_ || !node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!known_.count(k))
-        Fail(k, "unknown key (expected one of: " +
-                    Join(std::vector<std::string>(known_.begin(), known_.end())) + ")");
-    }
-  }
-
- private:
-  YAML::Node node_;
-  std::string path_;
-  const std::string& source_;
-  std::set<std::string> known_;
-};
-
 const auto kPositive = [](double v) { return v > 0 && std::isfinite(v); };
 const auto kNonNegative = [](double v) { return v >= 0 && std::isfinite(v); };
 
-int CoordinateIndex(const YAML::Node& n, const std::vector<std::string>& names, Section& s,
+int CoordinateIndex(const YAML::Node& n, const std::vector<std::string>& names, StrictYamlMap& s,
                     const std::string& key) {
-  if (!n.IsScalar()) s.Fail(key, "expected a coordinate name or index");
+  if (!n.IsScalar()) s.FailAt(key, "expected a coordinate name or index");
   const std::string v = n.as<std::string>();
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == v || names[i] == "e_" + v) return static_cast<int>(i);
@@ -138,7 +24,8 @@ int CoordinateIndex(const YAML::Node& n, const std::vector<std::string>& names, 
     if (i >= 0 && i < static_cast<int>(names.size())) return i;
   } catch (const YAML::Exception&) {
   }
-  s.Fail(key, "unknown coordinate '" + v + "' (expected one of: " + Join(names) + ", or an index)");
+  s.FailAt(key, "unknown coordinate '" + v + "' (expected one of: " + JoinNames(names) +
+                    ", or an index)");
 }
 
 }  // namespace
@@ -146,7 +33,7 @@ int CoordinateIndex(const YAML::Node& n, const std::vector<std::string>& names, 
 RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names, bool loop,
                      const std::string& source) {
   RoaSpec r;
-  Section top(roa, "roa", source);
+  StrictYamlMap top(roa, "roa", source);
   std::vector<std::string> kinds = {"lyapunov_equation", "quadratic", "polynomial", "fitted"};
   if (loop) {
     kinds.push_back("sdre");
@@ -155,43 +42,43 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
     kinds.push_back("sdc_lyapunov");
   }
   r.candidate = top.Choice("candidate", "lyapunov_equation", kinds);
-  r.Q = top.Matrix("Q", n);
+  r.Q = top.Matrix("Q", n, n);
   if (r.Q.size()) {
     Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (r.Q + r.Q.transpose()));
     if (llt.info() != Eigen::Success || (r.Q - r.Q.transpose()).norm() > 1e-12 * (1 + r.Q.norm()))
-      top.Fail("Q", "expected a symmetric positive definite matrix");
+      top.FailAt("Q", "expected a symmetric positive definite matrix");
   }
-  r.P = top.Matrix("P", n);
+  r.P = top.Matrix("P", n, n);
   if (r.candidate == "quadratic") {
     if (!r.P.size())
-      top.Fail("P", "is required for candidate: quadratic: expected a " + std::to_string(n) + "x" +
-                        std::to_string(n) + " matrix");
+      top.FailAt("P", "is required for candidate: quadratic: expected a " + std::to_string(n) +
+                          "x" + std::to_string(n) + " matrix");
     Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (r.P + r.P.transpose()));
-    if (llt.info() != Eigen::Success) top.Fail("P", "expected a positive definite matrix");
+    if (llt.info() != Eigen::Success) top.FailAt("P", "expected a positive definite matrix");
   } else if (r.P.size()) {
-    top.Fail("P", "is only used with candidate: quadratic");
+    top.FailAt("P", "is only used with candidate: quadratic");
   }
   const YAML::Node terms = top.Get("terms");
   if (r.candidate == "polynomial") {
     if (!terms || !terms.IsSequence() || terms.size() == 0)
-      top.Fail(
+      top.FailAt(
           "terms",
           "is required for candidate: polynomial: expected a list of {coefficient, exponents}");
     for (size_t i = 0; i < terms.size(); ++i) {
       const std::string key = "terms[" + std::to_string(i) + "]";
-      Section t(terms[i], "roa." + key, source);
+      StrictYamlMap t(terms[i], "roa." + key, source);
       PolynomialTerm term;
       term.coefficient = t.Number(
           "coefficient", NAN, [](double v) { return std::isfinite(v); }, "a finite number");
       if (std::isnan(term.coefficient))
-        t.Fail("coefficient", "is required: expected a finite number");
+        t.FailAt("coefficient", "is required: expected a finite number");
       const std::vector<double> e = t.Vector("exponents", n);
       if (e.empty())
-        t.Fail("exponents",
-               "is required: expected a list of " + std::to_string(n) + " integers >= 0");
+        t.FailAt("exponents",
+                 "is required: expected a list of " + std::to_string(n) + " integers >= 0");
       for (double x : e) {
         if (!(x >= 0 && x == std::floor(x) && x <= 20))
-          t.Fail("exponents", "expected integers in [0, 20]");
+          t.FailAt("exponents", "expected integers in [0, 20]");
         term.exponents.push_back(static_cast<int>(x));
       }
       t.Finish();
@@ -201,17 +88,17 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
       PolynomialLyapunov check(n, r.terms);
       Eigen::LLT<Eigen::MatrixXd> llt(check.QuadraticPart());
       if (llt.info() != Eigen::Success)
-        top.Fail("terms",
-                 "expected a polynomial with a positive definite quadratic part (V must be "
-                 "positive definite near 0)");
+        top.FailAt("terms",
+                   "expected a polynomial with a positive definite quadratic part (V must be "
+                   "positive definite near 0)");
     } catch (const std::invalid_argument& e) {
-      top.Fail("terms", e.what());
+      top.FailAt("terms", e.what());
     }
   } else if (terms) {
-    top.Fail("terms", "is only used with candidate: polynomial");
+    top.FailAt("terms", "is only used with candidate: polynomial");
   }
 
-  Section fit(top.Get("fit"), "roa.fit", source);
+  StrictYamlMap fit(top.Get("fit"), "roa.fit", source);
   r.fit.degree = fit.Int("degree", r.fit.degree, 1, 4);
   r.fit.delta = fit.Number("delta", r.fit.delta, kPositive, "a positive number");
   r.fit.decrease_rate =
@@ -232,18 +119,18 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   r.fit_seed = static_cast<std::uint64_t>(fit.Int("seed", 1, 0, 2147483647));
   fit.Finish();
 
-  Section ls(top.Get("level_set"), "roa.level_set", source);
+  StrictYamlMap ls(top.Get("level_set"), "roa.level_set", source);
   LevelSetOptions& L = r.level_set;
   L.r_min = ls.Number("r_min", L.r_min, kPositive, "a positive number");
-  Section dom(ls.Get("domain"), "roa.level_set.domain", source);
+  StrictYamlMap dom(ls.Get("domain"), "roa.level_set.domain", source);
   L.domain_lower = dom.Vector("lower", n);
   L.domain_upper = dom.Vector("upper", n);
   if (L.domain_lower.empty() != L.domain_upper.empty())
-    dom.Fail("", "expected both 'lower' and 'upper'");
+    dom.FailAt("", "expected both 'lower' and 'upper'");
   for (size_t i = 0; i < L.domain_lower.size(); ++i)
     if (!(L.domain_lower[i] < 0 && L.domain_upper[i] > 0))
-      dom.Fail("",
-               "expected lower < 0 < upper in every coordinate (the box contains the equilibrium)");
+      dom.FailAt(
+          "", "expected lower < 0 < upper in every coordinate (the box contains the equilibrium)");
   dom.Finish();
   L.default_domain_radius = ls.Number("radius", L.default_domain_radius, kPositive,
                                       "a positive number (domain half-width when no box is given)");
@@ -260,7 +147,7 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   ls.Finish();
   r.fit_data.divergence_radius = r.autonomous.divergence_radius;
 
-  Section va(top.Get("validation"), "roa.validation", source);
+  StrictYamlMap va(top.Get("validation"), "roa.validation", source);
   RoaValidationOptions& V = r.validation;
   r.validate = va.Bool("enabled", true);
   V.samples_at_c_star = va.Int("samples_at_c_star", V.samples_at_c_star, 0, 100000000);
@@ -291,13 +178,14 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   r.reference_time = top.Number("reference_time", 0.0, kNonNegative, "a time >= 0 [s]");
   const YAML::Node sl = top.Get("slices");
   if (sl) {
-    if (!sl.IsSequence()) top.Fail("slices", "expected a list of coordinate pairs");
+    if (!sl.IsSequence()) top.FailAt("slices", "expected a list of coordinate pairs");
     for (size_t i = 0; i < sl.size(); ++i) {
       const std::string key = "slices[" + std::to_string(i) + "]";
-      if (!sl[i].IsSequence() || sl[i].size() != 2) top.Fail(key, "expected a pair of coordinates");
+      if (!sl[i].IsSequence() || sl[i].size() != 2)
+        top.FailAt(key, "expected a pair of coordinates");
       const int a = CoordinateIndex(sl[i][0], names, top, key),
                 b = CoordinateIndex(sl[i][1], names, top, key);
-      if (a == b) top.Fail(key, "expected two different coordinates");
+      if (a == b) top.FailAt(key, "expected two different coordinates");
       r.slices.emplace_back(a, b);
     }
   } else if (n >= 2) {

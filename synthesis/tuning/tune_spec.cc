@@ -3,42 +3,24 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <set>
 
 #include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/strict_yaml.h"
 
 namespace etsdre {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Strict reader of one mapping of the tune section: records the keys read, rejects the rest.
-class Reader {
+// The strict mapping reader with the tune section's two additions: every number must be finite,
+// and a searched parameter is a fixed number or a range {min, max, scale}.
+class Reader : public StrictYamlMap {
  public:
-  Reader(const YAML::Node& node, std::string path, const std::string& source)
-      : node_(node), path_(std::move(path)), source_(source) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) Fail(path_, "expected a mapping");
-  }
-  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
-    throw ScenarioError(source_ + ": key '" + key + "': " + what);
-  }
-  std::string Key(const std::string& k) const { return path_ + "." + k; }
-  // The value at k, or an undefined node when absent or null (const access: never inserts).
-  YAML::Node Get(const std::string& k) {
-    known_.insert(k);
-    if (!node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    const YAML::Node v = node_[k];
-    return v && !v.IsNull() ? v : YAML::Node(YAML::NodeType::Undefined);
-  }
+  using StrictYamlMap::StrictYamlMap;
+  // A finite number at the full key `key` for which ok holds.
   double Number(const YAML::Node& n, const std::string& key, const std::string& expect,
                 const std::function<bool(double)>& ok) const {
-    double v = kNaN;
-    if (!n.IsScalar()) Fail(key, "expected " + expect);
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      Fail(key, "expected " + expect + ", got '" + n.as<std::string>() + "'");
-    }
+    const double v = ParseNumber(n, key, expect);
     if (!std::isfinite(v) || !ok(v))
       Fail(key, "expected " + expect + ", got " + n.as<std::string>());
     return v;
@@ -47,34 +29,6 @@ class Reader {
              const std::function<bool(double)>& ok) {
     const YAML::Node n = Get(k);
     return n ? Number(n, Key(k), expect, ok) : def;
-  }
-  int Int(const std::string& k, int def, int lo, int hi) {
-    const std::string expect =
-        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    const double v =
-        Num(k, def, expect, [&](double x) { return x == std::floor(x) && x >= lo && x <= hi; });
-    return static_cast<int>(v);
-  }
-  bool Bool(const std::string& k, bool def) {
-    const YAML::Node n = Get(k);
-    if (!n) return def;
-    try {
-      return n.as<bool>();
-    } catch (const YAML::Exception&) {
-      Fail(Key(k), "expected true or false");
-    }
-  }
-  std::string Choice(const std::string& k, const std::string& def,
-                     const std::vector<std::string>& options) {
-    const YAML::Node n = Get(k);
-    if (!n) return def;
-    std::string all;
-    for (const auto& o : options) all += (all.empty() ? "" : ", ") + o;
-    if (!n.IsScalar()) Fail(Key(k), "expected one of " + all);
-    const std::string v = n.as<std::string>();
-    for (const auto& o : options)
-      if (o == v) return v;
-    Fail(Key(k), "expected one of " + all + ", got '" + v + "'");
   }
   // A fixed number, or {min, max, scale}. `ok` checks each bound/value.
   TuneRange Range(const std::string& k, bool default_log, const std::string& expect,
@@ -89,7 +43,7 @@ class Reader {
       r.value = Number(n, key, expect, ok);
       return r;
     }
-    Reader m(n, key, source_);
+    Reader m(n, key, source());
     const YAML::Node lo = m.Get("min"), hi = m.Get("max");
     if (!lo || !hi) Fail(key, "expected a number (fixed) or a mapping {min, max[, scale]}");
     r.free = true;
@@ -101,22 +55,6 @@ class Reader {
     m.Finish();
     return r;
   }
-  void Finish() const {
-    if (!node_ || !node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!known_.count(k)) {
-        std::string names;
-        for (const auto& s : known_) names += (names.empty() ? "" : ", ") + s;
-        Fail(Key(k), "unknown key (expected one of: " + names + ")");
-      }
-    }
-  }
-
- private:
-  const YAML::Node node_;
-  std::string path_, source_;
-  std::set<std::string> known_;
 };
 
 }  // namespace
