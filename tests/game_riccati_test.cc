@@ -63,17 +63,6 @@ double ScalarStabilizingP(double a, double b1, double b2, double q, double r, do
   return (a + std::sqrt(a * a + g * q)) / g;
 }
 
-GameRiccatiProblem Scalar(double a, double b1, double b2, double q, double r, double gamma) {
-  GameRiccatiProblem p;
-  p.A = Eigen::MatrixXd::Constant(1, 1, a);
-  p.B1 = Eigen::MatrixXd::Constant(1, 1, b1);
-  p.B2 = Eigen::MatrixXd::Constant(1, 1, b2);
-  p.Q = Eigen::MatrixXd::Constant(1, 1, q);
-  p.R = Eigen::MatrixXd::Constant(1, 1, r);
-  p.gamma = gamma;
-  return p;
-}
-
 TEST(game_riccati, ScalarClosedForm) {
   struct Case {
     double a, b1, b2, q, r, gamma;
@@ -86,7 +75,7 @@ TEST(game_riccati, ScalarClosedForm) {
                                                 // gamma_star)
                         {0, 1, 1, 2, 1, 2}};
   for (const Case& c : cases) {
-    const GameRiccatiProblem p = Scalar(c.a, c.b1, c.b2, c.q, c.r, c.gamma);
+    const GameRiccatiProblem p = testing::ScalarProblem(c.a, c.b1, c.b2, c.q, c.r, c.gamma);
     Eigen::MatrixXd P;
     const GameRiccatiSummary s = SolveGameRiccati(p, {}, &P);
     ASSERT_TRUE(s.ok()) << s.BriefReport();
@@ -123,12 +112,14 @@ TEST(game_riccati, DiagonalClosedForm) {
 //   gamma = 0.5: g = -3, s^2 = -2 < 0: Hamiltonian eigenvalues +-i sqrt(2): "imaginary_axis".
 TEST(game_riccati, GammaTooSmallIsIndefiniteOrImaginaryAxis) {
   Eigen::MatrixXd P;
-  const GameRiccatiSummary s1 = SolveGameRiccati(Scalar(1, 1, 1, 1, 1, 0.8), {}, &P);
+  const GameRiccatiSummary s1 =
+      SolveGameRiccati(testing::ScalarProblem(1, 1, 1, 1, 1, 0.8), {}, &P);
   EXPECT_EQ(s1.status, RiccatiStatus::kIndefinite) << s1.BriefReport();
   ASSERT_EQ(P.size(), 1);  // the rejected candidate, for diagnosis
   EXPECT_NEAR(P(0, 0), ScalarStabilizingP(1, 1, 1, 1, 1, 0.8), 1e-12);
   EXPECT_NEAR(s1.min_eig_P, -2.953, 1e-3);
-  const GameRiccatiSummary s2 = SolveGameRiccati(Scalar(1, 1, 1, 1, 1, 0.5), {}, &P);
+  const GameRiccatiSummary s2 =
+      SolveGameRiccati(testing::ScalarProblem(1, 1, 1, 1, 1, 0.5), {}, &P);
   EXPECT_EQ(s2.status, RiccatiStatus::kImaginaryAxis) << s2.BriefReport();
   EXPECT_FALSE(s2.ok());
 }

@@ -10,16 +10,6 @@
 namespace etsdre {
 namespace {
 
-GameRiccatiProblem Scalar(double a, double b1, double b2, double q, double r) {
-  GameRiccatiProblem p;
-  p.A = Eigen::MatrixXd::Constant(1, 1, a);
-  p.B1 = Eigen::MatrixXd::Constant(1, 1, b1);
-  p.B2 = Eigen::MatrixXd::Constant(1, 1, b2);
-  p.Q = Eigen::MatrixXd::Constant(1, 1, q);
-  p.R = Eigen::MatrixXd::Constant(1, 1, r);
-  return p;
-}
-
 // Scalar xdot = a x + b1 u + b2 d, q > 0: with g = b1^2 / r - b2^2 / gamma^2 the ARE is
 // g p^2 - 2 a p - q = 0 with roots p = (a +- s) / g, s = sqrt(a^2 + g q), and the closed loop of
 // the root (a + s) / g is a - g p = -s. Hence:
@@ -46,14 +36,15 @@ TEST(gamma_star, ScalarClosedForm) {
   go.relative_tolerance = 1e-7;
   for (const Case& c : cases) {
     const double expected = ScalarGammaStar(c.a, c.b1, c.b2, c.q, c.r);
-    const GammaStarResult g = FindGammaStar(Scalar(c.a, c.b1, c.b2, c.q, c.r), go, {});
+    const GammaStarResult g =
+        FindGammaStar(testing::ScalarProblem(c.a, c.b1, c.b2, c.q, c.r), go, {});
     ASSERT_TRUE(g.found) << g.message;
     EXPECT_NEAR(g.gamma_star, expected, 2e-7 * expected) << "a = " << c.a;
     EXPECT_GE(g.gamma_star, expected * (1 - 1e-12));  // the admissible end of the bracket
   }
   // For a < 0 the formula |b2| sqrt(r) / |b1| would be too large: check an admissible gamma
   // below it directly.
-  GameRiccatiProblem p = Scalar(-1, 1, 2, 1, 1);
+  GameRiccatiProblem p = testing::ScalarProblem(-1, 1, 2, 1, 1);
   p.gamma = 1.5;  // |b2| sqrt(r) / |b1| = 2 > 1.5 > gamma* = 2 / sqrt(2) = 1.414
   Eigen::MatrixXd P;
   EXPECT_TRUE(SolveGameRiccati(p, {}, &P).ok());
@@ -100,7 +91,7 @@ TEST(gamma_star, EdgeCases) {
   EXPECT_TRUE(g.found);
   EXPECT_EQ(g.gamma_star, 0.0);
   // Not stabilizable: no gamma works.
-  p = Scalar(1, 0, 1, 1, 1);
+  p = testing::ScalarProblem(1, 0, 1, 1, 1);
   g = FindGammaStar(p, {}, {});
   EXPECT_FALSE(g.found);
   EXPECT_NE(g.message.find("no admissible gamma"), std::string::npos) << g.message;
@@ -108,11 +99,11 @@ TEST(gamma_star, EdgeCases) {
   GammaStarOptions bad;
   bad.gamma_min = 10;
   bad.gamma_max = 1;
-  g = FindGammaStar(Scalar(1, 1, 1, 1, 1), bad, {});
+  g = FindGammaStar(testing::ScalarProblem(1, 1, 1, 1, 1), bad, {});
   EXPECT_FALSE(g.found);
   EXPECT_NE(g.message.find("gamma_min"), std::string::npos);
   // Admissible down to gamma_min: a tiny disturbance gain.
-  g = FindGammaStar(Scalar(1, 1, 1e-9, 1, 1), {}, {});
+  g = FindGammaStar(testing::ScalarProblem(1, 1, 1e-9, 1, 1), {}, {});
   EXPECT_TRUE(g.found);
   EXPECT_EQ(g.gamma_star, GammaStarOptions{}.gamma_min);
 }

@@ -8,6 +8,7 @@
 #include <Eigen/QR>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 
 #include "etsdre/synthesis/game_riccati.h"
@@ -30,6 +31,19 @@ inline Eigen::MatrixXd SpdMatrix(int n, std::mt19937_64& rng, double lo = 0.1, d
   for (int i = 0; i < n; ++i) d(i) = e(rng);
   Eigen::MatrixXd S = U * d.asDiagonal() * U.transpose();
   return 0.5 * (S + S.transpose());
+}
+
+/// The scalar game a, b1, b2, q, r (closed forms in game_riccati_test.cc and gamma_star_test.cc).
+inline GameRiccatiProblem ScalarProblem(double a, double b1, double b2, double q, double r,
+                                        double gamma = std::numeric_limits<double>::infinity()) {
+  GameRiccatiProblem p;
+  p.A = Eigen::MatrixXd::Constant(1, 1, a);
+  p.B1 = Eigen::MatrixXd::Constant(1, 1, b1);
+  p.B2 = Eigen::MatrixXd::Constant(1, 1, b2);
+  p.Q = Eigen::MatrixXd::Constant(1, 1, q);
+  p.R = Eigen::MatrixXd::Constant(1, 1, r);
+  p.gamma = gamma;
+  return p;
 }
 
 /// A random problem: A with entries in [-1, 1] / sqrt(n) (spectral radius about 0.6, generically
