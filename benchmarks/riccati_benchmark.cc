@@ -82,9 +82,10 @@ void NewtonFull(benchmark::State& state) {
 }
 BENCHMARK(NewtonFull);
 
-void Structured(benchmark::State& state) {
+/// The warm structured solve with the given options.
+void RunStructured(benchmark::State& state, const etsdre::GameRiccatiOptions& o) {
   const Sequence& seq = TheSequence();
-  etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2);
+  etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2, o);
   size_t k = 0;
   int64_t fallbacks = 0, iterations = 0, solves = 0, factorizations = 0;
   for (auto _ : state) {
@@ -103,7 +104,25 @@ void Structured(benchmark::State& state) {
   state.counters["factorizations"] =
       static_cast<double>(factorizations) / static_cast<double>(solves);
 }
+
+void Structured(benchmark::State& state) { RunStructured(state, {}); }
 BENCHMARK(Structured);
+
+/// The same on the dynamic-size implementation (what na > 8 or nd > 8 run).
+void StructuredDynamicSize(benchmark::State& state) {
+  etsdre::GameRiccatiOptions o;
+  o.fixed_size_kernels = false;
+  RunStructured(state, o);
+}
+BENCHMARK(StructuredDynamicSize);
+
+/// The chord/Newton trade-off: chord_refresh_ratio = arg / 1000 (the default is 50).
+void StructuredRefresh(benchmark::State& state) {
+  etsdre::GameRiccatiOptions o;
+  o.chord_refresh_ratio = 1e-3 * static_cast<double>(state.range(0));
+  RunStructured(state, o);
+}
+BENCHMARK(StructuredRefresh)->Arg(200)->Arg(100)->Arg(50)->Arg(20)->Arg(10)->Arg(5);
 
 void SlicotFull(benchmark::State& state) {
   const Sequence& seq = TheSequence();

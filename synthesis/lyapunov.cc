@@ -41,63 +41,12 @@ bool SchurWorkspace::Compute(const Eigen::Ref<const Eigen::MatrixXd>& M) {
 }
 
 bool LuFactorInPlace(Eigen::Ref<Eigen::MatrixXd> M, int* pivots, double singular_pivot_tolerance) {
-  // Right-looking LU with partial pivoting on raw column-major storage: for the small dense
-  // systems here (N <= ~80) Eigen's dynamic block expressions cost more than the arithmetic.
-  const Eigen::Index N = M.rows(), ld = M.outerStride();
-  if (N == 0) return true;
-  double* a = M.data();
-  double scale = 0;
-  for (Eigen::Index j = 0; j < N; ++j)
-    for (Eigen::Index i = 0; i < N; ++i) scale = std::max(scale, std::abs(a[j * ld + i]));
-  if (!(scale > 0) || !std::isfinite(scale)) return false;
-  const double tiny = singular_pivot_tolerance * scale;
-  for (Eigen::Index k = 0; k < N; ++k) {
-    double* ck = a + k * ld;
-    Eigen::Index p = k;
-    double pivot = std::abs(ck[k]);
-    for (Eigen::Index i = k + 1; i < N; ++i)
-      if (std::abs(ck[i]) > pivot) {
-        pivot = std::abs(ck[i]);
-        p = i;
-      }
-    if (!(pivot > tiny)) return false;
-    pivots[k] = static_cast<int>(p);
-    if (p != k)
-      for (Eigen::Index j = 0; j < N; ++j) std::swap(a[j * ld + k], a[j * ld + p]);
-    const double inv = 1.0 / ck[k];
-    for (Eigen::Index i = k + 1; i < N; ++i) ck[i] *= inv;
-    for (Eigen::Index j = k + 1; j < N; ++j) {
-      double* cj = a + j * ld;
-      const double u = cj[k];
-      if (u == 0.0) continue;
-      for (Eigen::Index i = k + 1; i < N; ++i) cj[i] -= ck[i] * u;
-    }
-  }
-  return true;
+  return LuFactor(M, pivots, singular_pivot_tolerance);
 }
 
 bool LuSolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
                      Eigen::Ref<Eigen::VectorXd> b) {
-  const Eigen::Index N = LU.rows(), ld = LU.outerStride();
-  const double* a = LU.data();
-  double* x = b.data();
-  // All row interchanges first (they were applied to whole rows of L as well), then L y = P b.
-  for (Eigen::Index k = 0; k < N; ++k)
-    if (pivots[k] != k) std::swap(x[k], x[pivots[k]]);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const double xk = x[k];
-    if (xk == 0.0) continue;
-    const double* ck = a + k * ld;
-    for (Eigen::Index i = k + 1; i < N; ++i) x[i] -= ck[i] * xk;
-  }
-  for (Eigen::Index k = N - 1; k >= 0; --k) {
-    double sum = x[k];
-    for (Eigen::Index j = k + 1; j < N; ++j) sum -= a[j * ld + k] * x[j];
-    x[k] = sum / a[k * ld + k];
-  }
-  for (Eigen::Index i = 0; i < N; ++i)
-    if (!std::isfinite(x[i])) return false;
-  return true;
+  return LuSolveColumns(LU, pivots, b);
 }
 
 bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
@@ -111,6 +60,31 @@ bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b
     pivots = heap.data();
   }
   return LuFactorInPlace(M, pivots, singular_pivot_tolerance) && LuSolveFactored(M, pivots, b);
+}
+
+void BuildPackedLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                         Eigen::Ref<Eigen::MatrixXd> M) {
+  // Row (i, j), i <= j, of (A^T X)_ij + (X A)_ij = sum_k A_ki X_kj + sum_k X_ik A_kj.
+  const int n = static_cast<int>(A.rows());
+  const auto idx = [](int i, int j) {
+    const int lo = std::min(i, j), hi = std::max(i, j);
+    return hi * (hi + 1) / 2 + lo;
+  };
+  M.setZero();
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i <= j; ++i) {
+      const int r = idx(i, j);
+      for (int k = 0; k < n; ++k) {
+        M(r, idx(k, j)) += A(k, i);
+        M(r, idx(i, k)) += A(k, j);
+      }
+    }
+}
+
+bool InvertFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
+                    Eigen::Ref<Eigen::MatrixXd> Minv) {
+  Minv.setIdentity();
+  return LuSolveColumns(LU, pivots, Minv);
 }
 
 namespace {
@@ -182,26 +156,10 @@ bool LyapunovSolver::Factor(const Eigen::Ref<const Eigen::MatrixXd>& A, bool man
     factored_ = schur_.Compute(A);
     return factored_;
   }
-  // Row (i, j), i <= j, of (A^T X)_ij + (X A)_ij = sum_k A_ki X_kj + sum_k X_ik A_kj.
-  M_.setZero();
-  const auto idx = [&](int i, int j) { return index_[static_cast<std::size_t>(j) * n + i]; };
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i <= j; ++i) {
-      const int r = idx(i, j);
-      for (int k = 0; k < n; ++k) {
-        M_(r, idx(k, j)) += A(k, i);
-        M_(r, idx(i, k)) += A(k, j);
-      }
-    }
+  internal::BuildPackedLyapunov(A.topLeftCorner(n, n), M_);
   factored_ = internal::LuFactorInPlace(M_, pivots_.data(), options_.singular_pivot_tolerance);
   if (factored_ && many_solves) {
-    const Eigen::Index N = M_.rows();
-    for (Eigen::Index j = 0; j < N; ++j) {
-      w_.setZero();
-      w_(j) = 1.0;
-      if (!internal::LuSolveFactored(M_, pivots_.data(), w_)) return factored_ = false;
-      Minv_.col(j) = w_;
-    }
+    if (!internal::InvertFactored(M_, pivots_.data(), Minv_)) return factored_ = false;
     inverse_ = true;
   }
   return factored_;

@@ -14,6 +14,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace etsdre {
@@ -44,16 +47,92 @@ class SchurWorkspace {
   int bwork_dummy_ = 0;
 };
 
+/// Every entry finite (no NaN, no Inf): a plain loop, cheaper than Eigen's allFinite.
+template <class Derived>
+bool AllFinite(const Eigen::DenseBase<Derived>& M) {
+  for (Eigen::Index j = 0; j < M.cols(); ++j)
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+      if (!std::isfinite(M(i, j))) return false;
+  return true;
+}
+
+/// M = P L U in place by LU with partial pivoting (right-looking, unblocked: for the small
+/// systems here Eigen's blocked kernels cost more than the arithmetic), row interchange
+/// k <-> pivots[k] (pivots: M.rows() entries). False when M has a non-finite entry or a pivot is
+/// below singular_pivot_tolerance max |M_ij|. With compile-time sizes the loops unroll.
+template <class Derived>
+bool LuFactor(Eigen::MatrixBase<Derived>& M, int* pivots, double singular_pivot_tolerance) {
+  constexpr int kRows = Derived::RowsAtCompileTime;
+  const Eigen::Index n = kRows == Eigen::Dynamic ? M.rows() : kRows;
+  if (n == 0) return true;
+  if (!AllFinite(M)) return false;
+  const double scale = M.cwiseAbs().maxCoeff();
+  if (!(scale > 0)) return false;
+  const double tiny = singular_pivot_tolerance * scale;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Index p = k;
+    double pivot = std::abs(M(k, k));
+    for (Eigen::Index i = k + 1; i < n; ++i)
+      if (std::abs(M(i, k)) > pivot) {
+        pivot = std::abs(M(i, k));
+        p = i;
+      }
+    if (!(pivot > tiny)) return false;
+    pivots[k] = static_cast<int>(p);
+    if (p != k) M.row(k).swap(M.row(p));
+    const double inv = 1.0 / M(k, k);
+    for (Eigen::Index i = k + 1; i < n; ++i) M(i, k) *= inv;
+    for (Eigen::Index j = k + 1; j < n; ++j) {
+      const double u = M(k, j);
+      if (u == 0.0) continue;
+      for (Eigen::Index i = k + 1; i < n; ++i) M(i, j) -= M(i, k) * u;
+    }
+  }
+  return true;
+}
+
+/// Solves M X = B in place (X holds B on entry, any number of columns) with LuFactor's
+/// factorization of M: column-oriented substitutions (contiguous axpys). False on a non-finite X.
+template <class MatLU, class Rhs>
+bool LuSolveColumns(const Eigen::MatrixBase<MatLU>& LU, const int* pivots,
+                    Eigen::MatrixBase<Rhs>& X) {
+  constexpr int kRows = MatLU::RowsAtCompileTime;
+  const Eigen::Index n = kRows == Eigen::Dynamic ? LU.rows() : kRows;
+  for (Eigen::Index r = 0; r < n; ++r)  // every interchange first, as they were applied to L
+    if (pivots[r] != r) X.row(r).swap(X.row(pivots[r]));
+  // Row by row across all columns: one reciprocal per pivot and independent columns interleave
+  // (a division per entry would sit on the dependency chain of the substitution).
+  const Eigen::Index m = X.cols();
+  for (Eigen::Index r = 0; r < n; ++r)  // L y = P b (unit diagonal)
+    for (Eigen::Index c = 0; c < m; ++c) {
+      const double x = X(r, c);
+      for (Eigen::Index i = r + 1; i < n; ++i) X(i, c) -= LU(i, r) * x;
+    }
+  for (Eigen::Index r = n - 1; r >= 0; --r) {  // U x = y
+    const double inv = 1.0 / LU(r, r);
+    for (Eigen::Index c = 0; c < m; ++c) {
+      const double x = X(r, c) * inv;
+      X(r, c) = x;
+      for (Eigen::Index i = 0; i < r; ++i) X(i, c) -= LU(i, r) * x;
+    }
+  }
+  return AllFinite(X);
+}
+
 /// Solves M z = b in place by LU with partial pivoting (M is overwritten). False when singular.
 bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b,
                     double singular_pivot_tolerance);
-/// The factorization half: M = P L U in place, row interchange k <-> pivots[k] (pivots holds
-/// M.rows() entries). False when a pivot is below singular_pivot_tolerance * max |M_ij|.
+/// LuFactor on a dynamic-size block.
 bool LuFactorInPlace(Eigen::Ref<Eigen::MatrixXd> M, int* pivots, double singular_pivot_tolerance);
-/// The solve half, with a factorization from LuFactorInPlace; b in place. False on a non-finite
-/// solution.
+/// LuSolveColumns for one right-hand side of a dynamic-size system.
 bool LuSolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
                      Eigen::Ref<Eigen::VectorXd> b);
+/// The packed Kronecker matrix M (K x K, K = n (n + 1) / 2) of the Lyapunov operator
+/// X -> A^T X + X A on symmetric X, the unknown X(i, j), i <= j, at j (j + 1) / 2 + i.
+void BuildPackedLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Ref<Eigen::MatrixXd> M);
+/// Minv = M^-1 from LuFactor's factorization of M. False on a non-finite entry.
+bool InvertFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
+                    Eigen::Ref<Eigen::MatrixXd> Minv);
 }  // namespace internal
 
 /// Solves A^T X + X A + C = 0 for the symmetric X (C symmetric: the Kronecker path reads its

@@ -177,129 +177,84 @@ NewtonKleinman::Outcome NewtonKleinman::Run(const Eigen::Ref<const Eigen::Matrix
   return Outcome::kMaxIterations;
 }
 
-WarmRiccatiIteration::WarmRiccatiIteration(int n, const LinearMatrixEquationOptions& o)
-    : lyap_(0, o) {
+template <int N>
+WarmRiccatiIterationT<N>::WarmRiccatiIterationT(int n, const LinearMatrixEquationOptions& o)
+    : lyap_(n, o) {
   Resize(n);
 }
 
-void WarmRiccatiIteration::Resize(int n) {
-  for (Eigen::MatrixXd* M : {&Acl_, &GP_, &S_, &PGP_, &Res_, &D_, &certificate_}) M->setZero(n, n);
-  identity_ = Eigen::MatrixXd::Identity(n, n);
-  certificate_llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+template <int N>
+void WarmRiccatiIterationT<N>::Resize(int n) {
+  if constexpr (kFixed) n = N;
+  for (Mat* M : {&Acl_, &GP_, &S_, &PGP_, &Res_, &D_, &certificate_, &q_}) M->setZero(n, n);
+  identity_.setIdentity(n, n);
   lyap_.Resize(n);
   Invalidate();
 }
 
-const Eigen::MatrixXd* WarmRiccatiIteration::LyapunovCertificate() {
+template <int N>
+auto WarmRiccatiIterationT<N>::LyapunovCertificate() -> const Mat* {
   if (!factor_valid_) return nullptr;
   if (certificate_state_ == 0) {
     certificate_state_ = -1;
     if (lyap_.SolveFactored(identity_, certificate_)) {
-      certificate_llt_.compute(certificate_);
-      if (certificate_llt_.info() == Eigen::Success) certificate_state_ = 1;
+      D_ = certificate_;  // D_ is free between Runs
+      if (CholeskyInPlace(D_)) certificate_state_ = 1;
     }
   }
   return certificate_state_ == 1 ? &certificate_ : nullptr;
 }
 
-namespace {
-
-/// The evaluation of F(P) for a compile-time n: Eigen unrolls and vectorizes the fixed-size
-/// products, which for 2 <= n <= 8 is several times faster than the loops below.
 template <int N>
-void EvaluateFixed(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                   const Eigen::Ref<const Eigen::MatrixXd>& G,
-                   const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                   const Eigen::Ref<const Eigen::MatrixXd>& P, Eigen::MatrixXd& GPo,
-                   Eigen::MatrixXd& Aclo, Eigen::MatrixXd& So, Eigen::MatrixXd& PGPo,
-                   Eigen::MatrixXd& Reso, double norms[4]) {
-  using M = Eigen::Matrix<double, N, N>;
-  const M a = A, g = G, p = P;
-  const M q = 0.5 * (Q + Q.transpose());
-  const M gp = (g * p).eval();
-  const M t = (a.transpose() * p).eval();
-  const M sm = t + t.transpose();
-  const M pgp = (p * gp).eval();
-  const M res = sm - pgp + q;
-  GPo = gp;
-  Aclo = a - gp;
-  So = sm;
-  PGPo = pgp;
-  Reso = res;
-  norms[0] = res.norm();
-  norms[1] = q.norm();
-  norms[2] = sm.norm();
-  norms[3] = pgp.norm();
+void WarmRiccatiIterationT<N>::Evaluate(const In& A, const In& G, const In& Q, const In& P) {
+  q_ = 0.5 * (Q + Q.transpose());
+  q_norm = q_.norm();
+  EvaluateSymmetricQ(A, G, P);
 }
 
-}  // namespace
-
-void WarmRiccatiIteration::Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                    const Eigen::Ref<const Eigen::MatrixXd>& G,
-                                    const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                                    const Eigen::Ref<const Eigen::MatrixXd>& P) {
-  double norms[4] = {0, 0, 0, 0};
-  bool fixed = true;
-  switch (P.rows()) {
-#define ETSDRE_EVALUATE_FIXED(N)                                    \
-  case N:                                                           \
-    EvaluateFixed<N>(A, G, Q, P, GP_, Acl_, S_, PGP_, Res_, norms); \
-    break;
-    ETSDRE_EVALUATE_FIXED(2)
-    ETSDRE_EVALUATE_FIXED(3)
-    ETSDRE_EVALUATE_FIXED(4)
-    ETSDRE_EVALUATE_FIXED(5)
-    ETSDRE_EVALUATE_FIXED(6)
-    ETSDRE_EVALUATE_FIXED(7)
-    ETSDRE_EVALUATE_FIXED(8)
-#undef ETSDRE_EVALUATE_FIXED
-    default:
-      fixed = false;
+template <int N>
+void WarmRiccatiIterationT<N>::EvaluateSymmetricQ(const In& A, const In& G, const In& P) {
+  if constexpr (kFixed) {
+    // Compile-time size: Eigen unrolls the products (several times faster than loops for n <= 8).
+    GP_.noalias() = G.lazyProduct(P);
+    Acl_ = A - GP_;
+    const Mat t = A.transpose().lazyProduct(P);
+    S_ = t + t.transpose();
+    PGP_.noalias() = P.lazyProduct(GP_);
+  } else {
+    const Eigen::Index n = P.rows();
+    SmallGemm(false, false, 1.0, G, P, 0.0, GP_);  // G P
+    Acl_ = A - GP_;
+    SmallGemm(true, false, 1.0, A, P, 0.0, S_);  // A^T P, then S = A^T P + (A^T P)^T
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i <= j; ++i) S_(i, j) = S_(j, i) = S_(i, j) + S_(j, i);
+    SmallGemm(false, false, 1.0, P, GP_, 0.0, PGP_);  // P G P
+    SymmetrizeInPlace(PGP_);
   }
-  if (fixed) {
-    residual_norm = norms[0];
-    q_norm = norms[1];
-    lyapunov_norm = norms[2];
-    pgp_norm = norms[3];
-    return;
-  }
-  EvaluateLoops(A, G, Q, P);
-}
-
-void WarmRiccatiIteration::EvaluateLoops(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                         const Eigen::Ref<const Eigen::MatrixXd>& G,
-                                         const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                                         const Eigen::Ref<const Eigen::MatrixXd>& P) {
-  const Eigen::Index n = P.rows();
-  SmallGemm(false, false, 1.0, G, P, 0.0, GP_);  // G P
-  Acl_ = A - GP_;
-  SmallGemm(true, false, 1.0, A, P, 0.0, S_);  // A^T P, then S = A^T P + (A^T P)^T
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = 0; i <= j; ++i) S_(i, j) = S_(j, i) = S_(i, j) + S_(j, i);
-  SmallGemm(false, false, 1.0, P, GP_, 0.0, PGP_);  // P G P
-  SymmetrizeInPlace(PGP_);
-  Res_ = S_ - PGP_ + 0.5 * (Q + Q.transpose());
+  Res_ = S_ - PGP_ + q_;
   residual_norm = Res_.norm();
-  q_norm = (0.5 * (Q + Q.transpose())).norm();
   lyapunov_norm = S_.norm();
   pgp_norm = PGP_.norm();
 }
 
-double WarmRiccatiIteration::residual_rel() const {
+template <int N>
+double WarmRiccatiIterationT<N>::residual_rel() const {
   const double den = q_norm + lyapunov_norm + pgp_norm;
   return den > 0 ? residual_norm / den : residual_norm;
 }
 
-WarmRiccatiIteration::Outcome WarmRiccatiIteration::Run(
-    const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& G,
-    const Eigen::Ref<const Eigen::MatrixXd>& Q, int max_iterations, double residual_target,
-    double refresh_ratio, Eigen::Ref<Eigen::MatrixXd> P, int* iterations) {
+template <int N>
+auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int max_iterations,
+                                   double residual_target, double refresh_ratio, InOut P,
+                                   int* iterations) -> Outcome {
   *iterations = 0;
   refactorizations_ = 0;
   double previous = std::numeric_limits<double>::infinity();
   bool last_was_newton = false;
+  q_ = 0.5 * (Q + Q.transpose());
+  q_norm = q_.norm();
   for (int k = 0;; ++k) {
-    Evaluate(A, G, Q, P);
+    EvaluateSymmetricQ(A, G, P);
     const double rel = residual_rel();
     if (!std::isfinite(rel)) return Outcome::kNonFinite;
     if (rel <= residual_target) return Outcome::kConverged;
@@ -319,6 +274,17 @@ WarmRiccatiIteration::Outcome WarmRiccatiIteration::Run(
     previous = rel;
   }
 }
+
+template class WarmRiccatiIterationT<Eigen::Dynamic>;
+template class WarmRiccatiIterationT<1>;
+template class WarmRiccatiIterationT<2>;
+template class WarmRiccatiIterationT<3>;
+template class WarmRiccatiIterationT<4>;
+template class WarmRiccatiIterationT<5>;
+template class WarmRiccatiIterationT<6>;
+template class WarmRiccatiIterationT<7>;
+template class WarmRiccatiIterationT<8>;
+static_assert(kMaxFixedSize == 8, "instantiate WarmRiccatiIterationT for every fixed size");
 
 bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tol,
                             std::complex<double>* mode) {
@@ -383,24 +349,10 @@ void SmallGemm(bool transpose_a, bool transpose_b, double alpha,
 
 bool CholeskySucceeds(const Eigen::Ref<const Eigen::MatrixXd>& M,
                       Eigen::Ref<Eigen::MatrixXd> work) {
-  const Eigen::Index n = M.rows(), lm = M.outerStride(), lw = work.outerStride();
-  const double* m = M.data();
-  double* L = work.data();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* lj = L + j * lw;
-    for (Eigen::Index i = j; i < n; ++i) lj[i] = m[j * lm + i];
-    for (Eigen::Index l = 0; l < j; ++l) {  // lj -= L(:, l) L(j, l), rows j..n-1
-      const double* ll = L + l * lw;
-      const double f = ll[j];
-      if (f == 0.0) continue;
-      for (Eigen::Index i = j; i < n; ++i) lj[i] -= ll[i] * f;
-    }
-    const double d = lj[j];
-    if (!(d > 0.0) || !std::isfinite(d)) return false;
-    const double r = 1.0 / std::sqrt(d);
-    for (Eigen::Index i = j; i < n; ++i) lj[i] *= r;
-  }
-  return true;
+  const Eigen::Index n = M.rows();
+  Eigen::Ref<Eigen::MatrixXd> L = work.topLeftCorner(n, n);
+  L.triangularView<Eigen::Lower>() = M.triangularView<Eigen::Lower>();
+  return CholeskyInPlace(L);
 }
 
 void SymmetrizeInPlace(Eigen::Ref<Eigen::MatrixXd> M) {

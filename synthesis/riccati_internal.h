@@ -6,8 +6,10 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <complex>
 #include <string>
+#include <type_traits>
 
 #include "game_riccati.h"
 #include "lyapunov.h"
@@ -82,6 +84,47 @@ class NewtonKleinman {
   LyapunovSolver lyap_;
 };
 
+/// The Lyapunov operator X -> A^T X + X A for a compile-time size N in the packed Kronecker form
+/// of LyapunovSolver (K = N (N + 1) / 2 unknowns), always factored with its explicit inverse, so
+/// that SolveFactored is one fixed-size K x K matrix-vector product. Allocation-free (the
+/// storage is inside the object). The same interface as LyapunovSolver's Factor/SolveFactored.
+template <int N>
+class PackedLyapunov {
+ public:
+  static constexpr int K = N * (N + 1) / 2;
+  using Mat = Eigen::Matrix<double, N, N>;
+
+  explicit PackedLyapunov(int = N, const LinearMatrixEquationOptions& o = {}) : options_(o) {}
+  void Resize(int) { factored_ = false; }
+  /// Singular (false) when a pivot of the LU factorization is below singular_pivot_tolerance
+  /// max |M_ij| (LuFactor).
+  bool Factor(const Mat& A, bool /*many_solves*/ = true) {
+    BuildPackedLyapunov(A, M_);
+    Minv_.setIdentity();
+    factored_ = LuFactor(M_, pivots_, options_.singular_pivot_tolerance) &&
+                LuSolveColumns(M_, pivots_, Minv_);
+    return factored_;
+  }
+  /// A^T X + X A + C = 0 (C symmetric, its upper triangle read). False on a non-finite X.
+  bool SolveFactored(const Mat& C, Mat& X) {
+    if (!factored_) return false;
+    Eigen::Matrix<double, K, 1> z;
+    for (int j = 0, r = 0; j < N; ++j)
+      for (int i = 0; i <= j; ++i) z[r++] = -C(i, j);
+    w_.noalias() = Minv_.lazyProduct(z);
+    for (int j = 0, r = 0; j < N; ++j)
+      for (int i = 0; i <= j; ++i, ++r) X(i, j) = X(j, i) = w_[r];
+    return AllFinite(w_);
+  }
+
+ private:
+  LinearMatrixEquationOptions options_;
+  bool factored_ = false;
+  Eigen::Matrix<double, K, K> M_, Minv_;
+  Eigen::Matrix<double, K, 1> w_;
+  int pivots_[K];
+};
+
 /// Warm iteration for a sequence of nearby equations F(P) = A^T P + P A - P G P + Q = 0 (the SDRE
 /// sample after sample). Each step solves
 ///   (A - G P0)^T D + D (A - G P0) + F(P_k) = 0,   P_{k+1} = P_k + D,
@@ -90,13 +133,22 @@ class NewtonKleinman {
 /// refactored at the current iterate when the kept one reduced the residual by less than
 /// refresh_ratio, so near a slowly moving solution most steps cost two triangular solves. It
 /// stops on the exact relative residual of F (no extra step to measure convergence).
-/// Allocation-free after construction.
-class WarmRiccatiIteration {
+/// N: the size at compile time (1..8: fixed-size Eigen matrices and PackedLyapunov, the products
+/// unrolled) or Eigen::Dynamic (any n, given to the constructor; LyapunovSolver, so
+/// Bartels-Stewart above its Kronecker crossover). Allocation-free after construction.
+/// Q is used as (Q + Q^T) / 2.
+template <int N>
+class WarmRiccatiIterationT {
  public:
   using Outcome = NewtonKleinman::Outcome;
   static const char* ToString(Outcome o) { return NewtonKleinman::ToString(o); }
+  static constexpr bool kFixed = N != Eigen::Dynamic;
+  using Mat = Eigen::Matrix<double, N, N>;
+  /// Inputs: a fixed-size matrix, or any column-major block for the dynamic size.
+  using In = std::conditional_t<kFixed, Mat, Eigen::Ref<const Eigen::MatrixXd>>;
+  using InOut = std::conditional_t<kFixed, Mat&, Eigen::Ref<Eigen::MatrixXd>>;
 
-  explicit WarmRiccatiIteration(int n = 0, const LinearMatrixEquationOptions& o = {});
+  explicit WarmRiccatiIterationT(int n = kFixed ? N : 0, const LinearMatrixEquationOptions& o = {});
   void Resize(int n);
   /// The next Run factors the operator afresh (call after a cold solve or a change of problem).
   void Invalidate() {
@@ -107,46 +159,42 @@ class WarmRiccatiIteration {
   /// once residual_rel() <= residual_target. A Newton step (fresh factorization) that fails to
   /// halve the residual after the third step ends with kNoContraction, unless the residual is
   /// already within 100 residual_target (the rounding floor of an ill-conditioned equation).
-  Outcome Run(const Eigen::Ref<const Eigen::MatrixXd>& A,
-              const Eigen::Ref<const Eigen::MatrixXd>& G,
-              const Eigen::Ref<const Eigen::MatrixXd>& Q, int max_iterations,
-              double residual_target, double refresh_ratio, Eigen::Ref<Eigen::MatrixXd> P,
-              int* iterations);
+  Outcome Run(const In& A, const In& G, const In& Q, int max_iterations, double residual_target,
+              double refresh_ratio, InOut P, int* iterations);
   /// Evaluates F at P: fills closed_loop(), GP(), lyapunov_term(), PGP(), residual() and the
   /// norms. Run leaves them evaluated at its final iterate.
-  void Evaluate(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                const Eigen::Ref<const Eigen::MatrixXd>& G,
-                const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                const Eigen::Ref<const Eigen::MatrixXd>& P);
+  void Evaluate(const In& A, const In& G, const In& Q, const In& P);
   int refactorizations() const { return refactorizations_; }
   /// X0 > 0 with Acl0^T X0 + X0 Acl0 + I = 0 for the closed loop Acl0 at which the kept operator
   /// was factored (solved and checked once per factorization), or nullptr when there is no
   /// factorization or X0 is not positive definite. Any X0 > 0 with
   /// Acl^T X0 + X0 Acl + 2 s X0 < 0 proves max Re(lambda(Acl)) < -s (Lyapunov), so this one
   /// certifies nearby closed loops at the cost of one product and one Cholesky factorization.
-  const Eigen::MatrixXd* LyapunovCertificate();
-  const Eigen::MatrixXd& closed_loop() const { return Acl_; }  ///< A - G P
-  const Eigen::MatrixXd& GP() const { return GP_; }            ///< G P
-  const Eigen::MatrixXd& lyapunov_term() const { return S_; }  ///< A^T P + P A
-  const Eigen::MatrixXd& PGP() const { return PGP_; }          ///< P G P
-  const Eigen::MatrixXd& residual() const { return Res_; }     ///< F(P)
+  const Mat* LyapunovCertificate();
+  const Mat& closed_loop() const { return Acl_; }  ///< A - G P
+  const Mat& GP() const { return GP_; }            ///< G P
+  const Mat& lyapunov_term() const { return S_; }  ///< A^T P + P A
+  const Mat& PGP() const { return PGP_; }          ///< P G P
+  const Mat& residual() const { return Res_; }     ///< F(P)
   /// Frobenius norms of F(P), Q, A^T P + P A and P G P; residual_rel() = ratio as in the summary.
   double residual_norm = 0, q_norm = 0, lyapunov_norm = 0, pgp_norm = 0;
   double residual_rel() const;
 
  private:
-  /// Evaluate for any n by plain loops (n = 1 and n > 8).
-  void EvaluateLoops(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                     const Eigen::Ref<const Eigen::MatrixXd>& G,
-                     const Eigen::Ref<const Eigen::MatrixXd>& Q,
-                     const Eigen::Ref<const Eigen::MatrixXd>& P);
-  Eigen::MatrixXd Acl_, GP_, S_, PGP_, Res_, D_, identity_, certificate_;
-  Eigen::LLT<Eigen::MatrixXd> certificate_llt_;
-  LyapunovSolver lyap_;
+  using Operator = std::conditional_t<kFixed, PackedLyapunov<N>, LyapunovSolver>;
+  /// Evaluate with q_ = (Q + Q^T) / 2 and q_norm already set.
+  void EvaluateSymmetricQ(const In& A, const In& G, const In& P);
+  Mat Acl_, GP_, S_, PGP_, Res_, D_, identity_, certificate_, q_;
+  Operator lyap_;
   bool factor_valid_ = false;
   int certificate_state_ = 0;  // 0: not computed for this factorization, 1: X0 > 0, -1: not
   int refactorizations_ = 0;
 };
+
+using WarmRiccatiIteration = WarmRiccatiIterationT<Eigen::Dynamic>;
+
+/// The largest size with compile-time kernels (WarmRiccatiIterationT, TrackingRiccatiSolver).
+constexpr int kMaxFixedSize = 8;
 
 /// PBH test: an eigenvalue of A with Re >= -tol max(1, ||A||) for which [A - lambda I, B] loses
 /// rank (sigma_min <= tol max(1, ||[A B]||_F)). Allocates; failure diagnosis only.
@@ -171,5 +219,55 @@ void SymmetrizeInPlace(Eigen::Ref<Eigen::MatrixXd> M);
 
 /// max |M - M^T| and max |M| of a square matrix.
 double MaxAsymmetry(const Eigen::Ref<const Eigen::MatrixXd>& M);
+
+/// True when the symmetric M (its lower triangle is read) is numerically positive definite: the
+/// unblocked Cholesky factorization M = L L^T completes with positive pivots. The lower triangle
+/// of M is overwritten by L. With compile-time sizes the loops unroll.
+template <class Derived>
+bool CholeskyInPlace(Eigen::MatrixBase<Derived>& M) {
+  constexpr int kRows = Derived::RowsAtCompileTime;
+  const Eigen::Index n = kRows == Eigen::Dynamic ? M.rows() : kRows;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double d = M(j, j);
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    const double r = 1.0 / std::sqrt(d);
+    for (Eigen::Index i = j; i < n; ++i) M(i, j) *= r;
+    for (Eigen::Index l = j + 1; l < n; ++l) {  // right-looking: column l -= L(l, j) L(:, j)
+      const double f = M(l, j);
+      for (Eigen::Index i = l; i < n; ++i) M(i, l) -= M(i, j) * f;
+    }
+  }
+  return true;
+}
+
+/// C = alpha op(A) op(B) + beta C for the matrices of the per-sample path: Eigen's unrolled lazy
+/// product when every operand has compile-time bounds, SmallGemm otherwise.
+template <bool kTransA, bool kTransB, class MA, class MB, class MC>
+void Gemm(double alpha, const MA& A, const MB& B, double beta, MC& C) {
+  constexpr bool kBounded =
+      MA::MaxRowsAtCompileTime != Eigen::Dynamic && MA::MaxColsAtCompileTime != Eigen::Dynamic &&
+      MB::MaxRowsAtCompileTime != Eigen::Dynamic && MB::MaxColsAtCompileTime != Eigen::Dynamic &&
+      MC::MaxRowsAtCompileTime != Eigen::Dynamic && MC::MaxColsAtCompileTime != Eigen::Dynamic;
+  if constexpr (!kBounded) {
+    SmallGemm(kTransA, kTransB, alpha, A, B, beta, C);
+  } else {
+    const auto accumulate = [&](const auto& product) {
+      if (beta == 0.0) {
+        C.noalias() = alpha * product;
+      } else {
+        if (beta != 1.0) C *= beta;
+        C.noalias() += alpha * product;
+      }
+    };
+    if constexpr (kTransA && kTransB)
+      accumulate(A.transpose().lazyProduct(B.transpose()));
+    else if constexpr (kTransA)
+      accumulate(A.transpose().lazyProduct(B));
+    else if constexpr (kTransB)
+      accumulate(A.lazyProduct(B.transpose()));
+    else
+      accumulate(A.lazyProduct(B));
+  }
+}
 
 }  // namespace etsdre::internal

@@ -4,56 +4,122 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <vector>
+
+#include "lyapunov.h"
+#include "riccati_internal.h"
 
 namespace etsdre {
+namespace internal {
+namespace {
 
-using internal::Format;
+/// The structured solve for a compile-time plant size NA (2..kMaxFixedSize, with nd bounded by
+/// kMaxFixedSize) or for any size (NA = Eigen::Dynamic). One code for both: with NA fixed the
+/// matrices below have compile-time sizes or bounds, so Eigen unrolls every product (Gemm),
+/// the Cholesky and LU loops have constant trip counts, and nothing is dispatched at run time.
+template <int NA>
+class TrackingCore final : public TrackingCoreBase {
+ public:
+  static constexpr bool kFixed = NA != Eigen::Dynamic;
+  static constexpr int kMaxNd = kFixed ? kMaxFixedSize : Eigen::Dynamic;
+  static constexpr int kMaxN = kFixed ? NA + kMaxFixedSize : Eigen::Dynamic;
+  using MatA = Eigen::Matrix<double, NA, NA>;                                             // na x na
+  using MatAD = Eigen::Matrix<double, NA, Eigen::Dynamic, 0, NA, kMaxNd>;                 // na x nd
+  using MatD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxNd, kMaxNd>;  // nd
+  using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxN, kMaxN>;    // n
 
-TrackingRiccatiSolver::TrackingRiccatiSolver(int na, int nd, int m, int q,
-                                             const GameRiccatiOptions& options)
+  TrackingCore(int na, int nd, int m, int q, const GameRiccatiOptions& o);
+  std::unique_ptr<TrackingCoreBase> Clone() const override {
+    return std::make_unique<TrackingCore>(*this);
+  }
+  void Solve(const TrackingInputs& in) override;
+  void ResetWarmStart() override {
+    warm = false;
+    warm_iteration_.Invalidate();
+  }
+  int refactorizations() const override { return warm_iteration_.refactorizations(); }
+  bool fixed_size() const override { return kFixed; }
+
+ private:
+  bool ValidateInputs(const TrackingInputs& in);
+  /// max Re(lambda(Aa - G11 P11)) < -shift certified by Lyapunov (see tracking_riccati.h),
+  /// using warm_iteration_'s evaluation at p11_.
+  bool CertifyHurwitz11(double shift);
+  /// Acl^T P12 + P12 Ad + C12 = 0: one LU factorization and all columns at once when
+  /// Ad = d I, else SylvesterSolver (column by column for a triangular Ad, Kronecker or
+  /// Bartels-Stewart otherwise).
+  bool SolveP12(const MatA& Acl);
+  double MaxRealAd();
+  void Publish();
+
+  int na_, nd_, m_, q_;
+  bool options_valid_ = false;
+  std::string options_error_;
+  MatA aa_, qa_, g11_, p11_, warm_p11_, m11_, lu_;
+  MatAD aad_, c12_, p12_, gp12_, s12_, r12_;
+  MatD ad_, c22_, p22_, t22_, s22_, r22_;
+  MatN p_, pshift_;
+  std::vector<int> pivots_;
+  Eigen::MatrixXd rchol_;  // R = L L^T, L in the lower triangle (m x m)
+  Eigen::MatrixXd W_;      // L^-1 B1a^T (m x na)
+  WarmRiccatiIterationT<NA> warm_iteration_;
+  SylvesterSolver sylvester_;    // P12 when Ad is not triangular
+  SylvesterSolver sylvester_d_;  // P22 (nd x nd)
+  CandidateChecker check_a_, check_d_, check_full_;
+};
+
+template <int NA>
+TrackingCore<NA>::TrackingCore(int na, int nd, int m, int q, const GameRiccatiOptions& o)
     : na_(na),
       nd_(nd),
       m_(m),
       q_(q),
-      options_(options),
-      P11_(Eigen::MatrixXd::Zero(na, na)),
-      P12_(Eigen::MatrixXd::Zero(na, nd)),
-      P22_(Eigen::MatrixXd::Zero(nd, nd)),
-      P_(Eigen::MatrixXd::Zero(na + nd, na + nd)),
-      warm_P11_(Eigen::MatrixXd::Zero(na, na)),
-      G11_(na, na),
+      aa_(na, na),
+      qa_(na, na),
+      g11_(na, na),
+      p11_(MatA::Zero(na, na)),
+      warm_p11_(MatA::Zero(na, na)),
+      m11_(na, na),
+      lu_(na, na),
+      aad_(na, nd),
+      c12_(na, nd),
+      p12_(MatAD::Zero(na, nd)),
+      gp12_(na, nd),
+      s12_(na, nd),
+      r12_(na, nd),
+      ad_(nd, nd),
+      c22_(nd, nd),
+      p22_(MatD::Zero(nd, nd)),
+      t22_(nd, nd),
+      s22_(nd, nd),
+      r22_(nd, nd),
+      p_(MatN::Zero(na + nd, na + nd)),
+      pshift_(na + nd, na + nd),
+      pivots_(static_cast<std::size_t>(na), 0),
+      rchol_(m, m),
       W_(m, na),
-      C12_(na, nd),
-      C22_(nd, nd),
-      GP12_(na, nd),
-      T22_(nd, nd),
-      M11_(na, na),
-      Pshift_(na + nd, na + nd),
-      S12_(na, nd),
-      R12_(na, nd),
-      S22_(nd, nd),
-      R22_(nd, nd),
-      chol_work_(na + nd, na + nd),
-      llt_(m),
-      warm_iteration_(na, options.linear_equation),
-      sylvester_(na, nd, options.linear_equation),
-      sylvester_d_(nd, nd, options.linear_equation),
+      warm_iteration_(na, o.linear_equation),
+      sylvester_(na, nd, o.linear_equation),
+      sylvester_d_(nd, nd, o.linear_equation),
       check_a_(na),
       check_d_(nd),
       check_full_(na + nd) {
-  summary_.method = RiccatiMethod::kStructured;
-  summary_.message.reserve(512);
-  options_valid_ = options_.IsValid(&options_error_);
+  options = o;
+  summary.method = RiccatiMethod::kStructured;
+  summary.message.reserve(512);
+  options_valid_ = options.IsValid(&options_error_);
   if (!options_valid_) options_error_ = "invalid options: " + options_error_;
+  P11 = p11_;
+  P12 = p12_;
+  P22 = p22_;
+  P = p_;
+  G11 = Eigen::MatrixXd::Zero(na, na);
 }
 
-bool TrackingRiccatiSolver::ValidateInputs(
-    const Eigen::Ref<const Eigen::MatrixXd>& Aa, const Eigen::Ref<const Eigen::MatrixXd>& Aad,
-    const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const Eigen::MatrixXd>& B1a,
-    const Eigen::Ref<const Eigen::MatrixXd>& B2a, const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-    const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma) {
-  std::string& msg = summary_.message;
-  if (!options_valid_) {  // checked once, in the constructor (options_ cannot change)
+template <int NA>
+bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
+  std::string& msg = summary.message;
+  if (!options_valid_) {  // checked once, in the constructor (options cannot change)
     msg = options_error_;
     return false;
   }
@@ -62,97 +128,104 @@ bool TrackingRiccatiSolver::ValidateInputs(
     const Eigen::Ref<const Eigen::MatrixXd>* M;
     int rows, cols;
   };
-  const Item items[] = {{"Aa", &Aa, na_, na_},  {"Aad", &Aad, na_, nd_}, {"Ad", &Ad, nd_, nd_},
-                        {"B1a", &B1a, na_, m_}, {"B2a", &B2a, na_, q_},  {"Qa", &Qa, na_, na_},
-                        {"R", &R, m_, m_}};
+  const Item items[] = {{"Aa", &in.Aa, na_, na_},  {"Aad", &in.Aad, na_, nd_},
+                        {"Ad", &in.Ad, nd_, nd_},  {"B1a", &in.B1a, na_, m_},
+                        {"B2a", &in.B2a, na_, q_}, {"Qa", &in.Qa, na_, na_},
+                        {"R", &in.R, m_, m_}};
   for (const Item& it : items) {
     if (it.M->rows() != it.rows || it.M->cols() != it.cols) {
       msg = Format("%s: expected %d x %d, got %ld x %ld", it.key, it.rows, it.cols,
                    long(it.M->rows()), long(it.M->cols()));
       return false;
     }
-    if (!it.M->allFinite()) {
+    if (!AllFinite(*it.M)) {
       msg = Format("%s: expected finite numbers", it.key);
       return false;
     }
   }
   for (const Item* it : {&items[5], &items[6]}) {
-    const double asym = internal::MaxAsymmetry(*it->M);
+    const double asym = MaxAsymmetry(*it->M);
     const double scale = it->M->size() ? it->M->cwiseAbs().maxCoeff() : 0.0;
-    if (asym > options_.symmetry_tolerance * std::max(1.0, scale)) {
+    if (asym > options.symmetry_tolerance * std::max(1.0, scale)) {
       msg = Format("%s: expected a symmetric matrix (max |%s - %s^T| = %.3e)", it->key, it->key,
                    it->key, asym);
       return false;
     }
   }
-  llt_.compute(R);
-  if (llt_.info() != Eigen::Success) {
+  rchol_ = in.R;
+  if (!CholeskyInPlace(rchol_)) {
     msg = "R: expected a positive definite matrix (Cholesky failed)";
     return false;
   }
-  if (!(gamma > 0)) {
-    msg = Format("gamma: expected a number > 0 (or +inf), got %g", gamma);
+  if (!(in.gamma > 0)) {
+    msg = Format("gamma: expected a number > 0 (or +inf), got %g", in.gamma);
     return false;
   }
   return true;
 }
 
-double TrackingRiccatiSolver::MaxRealAd(const Eigen::Ref<const Eigen::MatrixXd>& Ad) {
+template <int NA>
+double TrackingCore<NA>::MaxRealAd() {
   bool upper_triangular = true;
   for (int j = 0; j < nd_ && upper_triangular; ++j)
     for (int i = j + 1; i < nd_; ++i)
-      if (Ad(i, j) != 0.0) {
+      if (ad_(i, j) != 0.0) {
         upper_triangular = false;
         break;
       }
   if (upper_triangular)
-    return nd_ ? Ad.diagonal().maxCoeff() : -std::numeric_limits<double>::infinity();
-  return check_d_.MaxRealEigenvalue(Ad);
+    return nd_ ? ad_.diagonal().maxCoeff() : -std::numeric_limits<double>::infinity();
+  return check_d_.MaxRealEigenvalue(ad_);
 }
 
-double TrackingRiccatiSolver::ClosedLoopMaxReal11() {
-  return check_a_.MaxRealEigenvalue(warm_iteration_.closed_loop());
-}
-
-bool TrackingRiccatiSolver::CertifyHurwitz11(double shift) {
+template <int NA>
+bool TrackingCore<NA>::CertifyHurwitz11(double shift) {
   // X0 > 0 and (Acl + s I)^T X0 + X0 (Acl + s I) < 0 make Acl + s I Hurwitz (Lyapunov). X0 is
   // the warm iteration's: the solution of Acl0^T X0 + X0 Acl0 + I = 0 at a nearby closed loop.
   if (na_ == 0) return true;
-  const Eigen::MatrixXd* X0 = warm_iteration_.LyapunovCertificate();
+  const MatA* X0 = warm_iteration_.LyapunovCertificate();
   if (!X0) return false;
-  const Eigen::MatrixXd& Acl = warm_iteration_.closed_loop();
-  internal::SmallGemm(true, false, -1.0, Acl, *X0, 0.0, M11_);
+  Gemm<true, false>(-1.0, warm_iteration_.closed_loop(), *X0, 0.0, m11_);
   for (int j = 0; j < na_; ++j)  // -(Acl^T X0 + X0 Acl) - 2 s X0, symmetric
     for (int i = 0; i <= j; ++i)
-      M11_(i, j) = M11_(j, i) = M11_(i, j) + M11_(j, i) - 2.0 * shift * (*X0)(i, j);
-  return internal::CholeskySucceeds(M11_, chol_work_);
+      m11_(i, j) = m11_(j, i) = m11_(i, j) + m11_(j, i) - 2.0 * shift * (*X0)(i, j);
+  return CholeskyInPlace(m11_);
 }
 
-bool TrackingRiccatiSolver::SolveP11Warm(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                                         const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                                         const char** reason) {
-  P11_ = warm_P11_;
-  const auto outcome = warm_iteration_.Run(
-      Aa, G11_, Qa, options_.max_newton_iterations, options_.warm_residual_target,
-      options_.chord_refresh_ratio, P11_, &summary_.iterations);
-  if (outcome != internal::WarmRiccatiIteration::Outcome::kConverged) {
-    *reason = internal::WarmRiccatiIteration::ToString(outcome);
+template <int NA>
+bool TrackingCore<NA>::SolveP12(const MatA& Acl) {
+  for (int j = 0; j < nd_; ++j)  // anything but Ad = d I (the usual -alpha I): SylvesterSolver
+    for (int i = 0; i < nd_; ++i)
+      if (i == j ? ad_(i, i) != ad_(0, 0) : ad_(i, j) != 0.0)
+        return sylvester_.Solve(Acl, ad_, c12_, p12_);
+  if (nd_ == 0) return true;
+  // (Acl^T + d I) P12 = -C12: one factorization, every column at once.
+  lu_ = Acl.transpose();
+  lu_.diagonal().array() += ad_(0, 0);
+  if (!LuFactor(lu_, pivots_.data(), options.linear_equation.singular_pivot_tolerance))
     return false;
-  }
-  return true;
+  p12_ = -c12_;
+  return LuSolveColumns(lu_, pivots_.data(), p12_);
 }
 
-const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
-    const Eigen::Ref<const Eigen::MatrixXd>& Aa, const Eigen::Ref<const Eigen::MatrixXd>& Aad,
-    const Eigen::Ref<const Eigen::MatrixXd>& Ad, const Eigen::Ref<const Eigen::MatrixXd>& B1a,
-    const Eigen::Ref<const Eigen::MatrixXd>& B2a, const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-    const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma) {
+template <int NA>
+void TrackingCore<NA>::Publish() {
+  P11 = p11_;
+  P12 = p12_;
+  P22 = p22_;
+  P = p_;
+  G11 = g11_;
+}
+
+template <int NA>
+void TrackingCore<NA>::Solve(const TrackingInputs& in) {
+  const auto& [Aa, Aad, Ad, B1a, B2a, Qa, R, gamma] = in;
   const auto t0 = std::chrono::steady_clock::now();
-  const auto finish = [&]() -> const GameRiccatiSummary& {
-    summary_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return summary_;
+  GameRiccatiSummary& s = summary;
+  const auto finish = [&](bool publish) {
+    if (publish) Publish();
+    s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  GameRiccatiSummary& s = summary_;
   s.status = RiccatiStatus::kInvalidInput;
   s.method = RiccatiMethod::kStructured;
   s.fell_back = false;
@@ -160,38 +233,57 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
   s.iterations = 0;
   s.residual_rel = s.min_eig_P = s.max_real_closed_loop = s.rcond_u11 =
       std::numeric_limits<double>::quiet_NaN();
-  if (!ValidateInputs(Aa, Aad, Ad, B1a, B2a, Qa, R, gamma)) return finish();
+  if (!ValidateInputs(in)) return finish(false);
+  aa_ = Aa;
+  qa_ = Qa;
+  aad_ = Aad;
+  ad_ = Ad;
 
-  const double ad_max_real = MaxRealAd(Ad);
-  if (!(ad_max_real < -options_.hurwitz_tolerance * std::max(1.0, Ad.norm()))) {
+  const double ad_max_real = MaxRealAd();
+  const double ad_norm = ad_.norm();
+  if (!(ad_max_real < -options.hurwitz_tolerance * std::max(1.0, ad_norm))) {
     s.status = RiccatiStatus::kNotStabilizable;
     s.message = Format(
         "the reference block Ad is not Hurwitz (max Re(lambda) = %.6e): its modes are "
         "uncontrollable",
         ad_max_real);
-    return finish();
+    return finish(false);
   }
   const bool has_b2 = q_ > 0 && std::isfinite(gamma);
   // G11 = (L^-1 B1a^T)^T (L^-1 B1a^T) - gamma^-2 B2a B2a^T with R = L L^T.
   W_ = B1a.transpose();
-  llt_.matrixL().solveInPlace(W_);
-  G11_.noalias() = W_.transpose() * W_;
-  if (has_b2) G11_.noalias() -= (1.0 / (gamma * gamma)) * (B2a * B2a.transpose());
+  for (int r = 0; r < m_; ++r) {  // W = L^-1 B1a^T, forward substitution, all columns
+    const double inv = 1.0 / rchol_(r, r);
+    for (int c = 0; c < na_; ++c) {
+      const double x = W_(r, c) *= inv;
+      for (int i = r + 1; i < m_; ++i) W_(i, c) -= rchol_(i, r) * x;
+    }
+  }
+  SmallGemm(true, false, 1.0, W_, W_, 0.0, g11_);
+  if (has_b2) SmallGemm(false, true, -1.0 / (gamma * gamma), B2a, B2a, 1.0, g11_);
 
   // Block (1,1): warm iteration, else (cold start or failure) the robust Schur path. A chord
   // iteration can converge to a non-stabilizing solution of the equation: the warm P11 is kept
   // only if Aa - G11 P11 is Hurwitz (certified when possible, else by its Schur form).
-  const internal::WarmRiccatiIteration& w = warm_iteration_;
+  const WarmRiccatiIterationT<NA>& w = warm_iteration_;
   const char* reason = nullptr;
-  bool warm_ok = warm_ && SolveP11Warm(Aa, Qa, &reason);
+  bool warm_ok = false;
+  if (warm) {
+    p11_ = warm_p11_;
+    const auto outcome = warm_iteration_.Run(aa_, g11_, qa_, options.max_newton_iterations,
+                                             options.warm_residual_target,
+                                             options.chord_refresh_ratio, p11_, &s.iterations);
+    warm_ok = outcome == WarmRiccatiIteration::Outcome::kConverged;
+    if (!warm_ok) reason = WarmRiccatiIteration::ToString(outcome);
+  }
   double max_real = std::numeric_limits<double>::quiet_NaN(), closed_loop_norm = 0;
-  const auto margin = [&] { return options_.hurwitz_tolerance * std::max(1.0, closed_loop_norm); };
+  const auto margin = [&] { return options.hurwitz_tolerance * std::max(1.0, closed_loop_norm); };
   if (warm_ok) {
-    closed_loop_norm = std::max(w.closed_loop().norm(), Ad.norm());
+    closed_loop_norm = std::max(w.closed_loop().norm(), ad_norm);
     if (nd_ > 0 && -ad_max_real >= margin() && CertifyHurwitz11(-ad_max_real)) {
       max_real = ad_max_real;  // spec(A - G P) = spec(Acl) u spec(Ad), Acl's part certified
     } else {
-      max_real = std::max(ClosedLoopMaxReal11(), ad_max_real);
+      max_real = std::max(check_a_.MaxRealEigenvalue(w.closed_loop()), ad_max_real);
       if (!(max_real < -margin())) {
         warm_ok = false;
         reason = "the warm iteration converged to a non-stabilizing P11";
@@ -199,15 +291,15 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
     }
   }
   if (!warm_ok) {
-    if (warm_ && !options_.newton_fallback_to_schur) {
+    if (warm && !options.newton_fallback_to_schur) {
       s.status = RiccatiStatus::kNoConvergence;
       s.message = Format("block (1,1): %s; fallback to Schur disabled", reason);
-      return finish();
+      return finish(false);
     }
-    Eigen::MatrixXd P11;
+    Eigen::MatrixXd P11_schur;
     const GameRiccatiSummary s11 = SolveGameRiccati(
-        GameRiccatiProblem{Aa, B1a, B2a, Qa, R, q_ > 0 ? gamma : INFINITY}, options_, &P11);
-    s.fell_back = warm_;
+        GameRiccatiProblem{Aa, B1a, B2a, Qa, R, q_ > 0 ? gamma : INFINITY}, options, &P11_schur);
+    s.fell_back = warm;
     s.iterations += s11.iterations;
     s.rcond_u11 = s11.rcond_u11;
     if (!s11.ok()) {
@@ -216,73 +308,73 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
       s.min_eig_P = s11.min_eig_P;
       s.max_real_closed_loop = s11.max_real_closed_loop;
       s.message = std::string("block (1,1): ") + s11.message;
-      if (warm_) s.message += Format(" (after the warm iteration: %s)", reason);
-      return finish();
+      if (warm) s.message += Format(" (after the warm iteration: %s)", reason);
+      return finish(false);
     }
-    P11_ = P11;
+    p11_ = P11_schur;
     warm_iteration_.Invalidate();  // its factorization belongs to another equation
-    warm_iteration_.Evaluate(Aa, G11_, Qa, P11_);
-    closed_loop_norm = std::max(w.closed_loop().norm(), Ad.norm());
-    max_real = std::max(ClosedLoopMaxReal11(), ad_max_real);
+    warm_iteration_.Evaluate(aa_, g11_, qa_, p11_);
+    closed_loop_norm = std::max(w.closed_loop().norm(), ad_norm);
+    max_real = std::max(check_a_.MaxRealEigenvalue(w.closed_loop()), ad_max_real);
   }
-  const Eigen::MatrixXd& Acl = w.closed_loop();  // Aa - G11 P11
+  const MatA& Acl = w.closed_loop();  // Aa - G11 P11
 
   // Block (1,2): Acl^T P12 + P12 Ad + P11 Aad = 0.
-  internal::SmallGemm(false, false, 1.0, P11_, Aad, 0.0, C12_);
-  if (!sylvester_.Solve(Acl, Ad, C12_, P12_)) {
+  Gemm<false, false>(1.0, p11_, aad_, 0.0, c12_);
+  if (!SolveP12(Acl)) {
     s.status = RiccatiStatus::kIllConditioned;
     s.message = "the Sylvester equation for P12 is singular";
-    return finish();
+    return finish(true);
   }
-  internal::SmallGemm(false, false, 1.0, G11_, P12_, 0.0, GP12_);
+  Gemm<false, false>(1.0, g11_, p12_, 0.0, gp12_);
   // Block (2,2): Ad^T P22 + P22 Ad + Aad^T P12 + P12^T Aad - P12^T G11 P12 = 0.
-  internal::SmallGemm(true, false, 1.0, Aad, P12_, 0.0, T22_);
-  if (options_.compute_p22) {
-    C22_ = T22_ + T22_.transpose();
-    internal::SmallGemm(true, false, -1.0, P12_, GP12_, 1.0, C22_);
-    // As a Sylvester equation: column by column when Ad is triangular (the usual -alpha I).
-    if (!sylvester_d_.Solve(Ad, Ad, C22_, P22_)) {
+  Gemm<true, false>(1.0, aad_, p12_, 0.0, t22_);
+  if (options.compute_p22) {
+    c22_ = t22_ + t22_.transpose();
+    Gemm<true, false>(-1.0, p12_, gp12_, 1.0, c22_);
+    // As a Sylvester equation: elementwise when Ad is diagonal (the usual -alpha I).
+    if (!sylvester_d_.Solve(ad_, ad_, c22_, p22_)) {
       s.status = RiccatiStatus::kIllConditioned;
       s.message = "the Lyapunov equation for P22 is singular";
-      return finish();
+      return finish(true);
     }
-    internal::SymmetrizeInPlace(P22_);
+    SymmetrizeInPlace(p22_);
   } else {
-    P22_.setZero();
+    p22_.setZero();
   }
-  P_.topLeftCorner(na_, na_) = P11_;
-  P_.topRightCorner(na_, nd_) = P12_;
-  P_.bottomLeftCorner(nd_, na_) = P12_.transpose();
-  P_.bottomRightCorner(nd_, nd_) = P22_;
+  p_.topLeftCorner(na_, na_) = p11_;
+  p_.topRightCorner(na_, nd_) = p12_;
+  p_.bottomLeftCorner(nd_, na_) = p12_.transpose();
+  p_.bottomRightCorner(nd_, nd_) = p22_;
 
   // The residual of the full equation, block by block (A21 = 0, G and Q only in block (1,1)):
   //   (A^T P + P A)_12 = Aa^T P12 + P11 Aad + P12 Ad,  (P G P)_12 = P11 G11 P12,
   //   (A^T P + P A)_22 = Aad^T P12 + P12^T Aad + Ad^T P22 + P22 Ad,  (P G P)_22 = P12^T G11 P12.
   // Frobenius norms of the symmetric whole: |X11|^2 + 2 |X12|^2 + |X22|^2 (first block row:
   // |X11|^2 + |X12|^2).
-  internal::CandidateMetrics m;
-  m.finite = P_.allFinite();
-  S12_ = C12_;
-  internal::SmallGemm(true, false, 1.0, Aa, P12_, 1.0, S12_);
-  internal::SmallGemm(false, false, 1.0, P12_, Ad, 1.0, S12_);
-  internal::SmallGemm(true, false, 1.0, w.GP(), P12_, 0.0, R12_);  // (P G P)_12 = P11 G11 P12
-  const double pgp12 = R12_.squaredNorm();
-  R12_ = S12_ - R12_;
+  CandidateMetrics m;
+  m.finite = AllFinite(p_);
+  s12_ = c12_;
+  Gemm<true, false>(1.0, aa_, p12_, 1.0, s12_);
+  Gemm<false, false>(1.0, p12_, ad_, 1.0, s12_);
+  Gemm<true, false>(1.0, w.GP(), p12_, 0.0, r12_);  // (P G P)_12 = P11 G11 P12
+  const double pgp12 = r12_.squaredNorm();
+  r12_ = s12_ - r12_;
   double res2 = w.residual_norm * w.residual_norm, sym2 = w.lyapunov_norm * w.lyapunov_norm,
          pgp2 = w.pgp_norm * w.pgp_norm;
-  const double weight12 = options_.compute_p22 ? 2.0 : 1.0;
-  res2 += weight12 * R12_.squaredNorm();
-  sym2 += weight12 * S12_.squaredNorm();
+  const double weight12 = options.compute_p22 ? 2.0 : 1.0;
+  res2 += weight12 * r12_.squaredNorm();
+  sym2 += weight12 * s12_.squaredNorm();
   pgp2 += weight12 * pgp12;
-  if (options_.compute_p22) {
-    S22_ = T22_ + T22_.transpose();
-    internal::SmallGemm(true, false, 1.0, Ad, P22_, 1.0, S22_);
-    internal::SmallGemm(false, false, 1.0, P22_, Ad, 1.0, S22_);
-    internal::SmallGemm(true, false, 1.0, P12_, GP12_, 0.0, R22_);  // (P G P)_22
-    pgp2 += R22_.squaredNorm();
-    R22_ = S22_ - R22_;
-    res2 += R22_.squaredNorm();
-    sym2 += S22_.squaredNorm();
+  if (options.compute_p22) {
+    s22_ = t22_ + t22_.transpose();
+    Gemm<true, false>(1.0, ad_, p22_, 1.0, s22_);
+    Gemm<false, false>(1.0, p22_, ad_, 1.0, s22_);
+    Gemm<true, false>(1.0, p12_, gp12_, 0.0, r22_);  // (P G P)_22
+    pgp2 += r22_.squaredNorm();
+    r22_ = s22_ - r22_;
+    res2 += r22_.squaredNorm();
+    sym2 += s22_.squaredNorm();
   }
   const double den = w.q_norm + std::sqrt(sym2) + std::sqrt(pgp2);
   m.residual_rel = m.finite ? (den > 0 ? std::sqrt(res2) / den : std::sqrt(res2)) : NAN;
@@ -290,31 +382,72 @@ const GameRiccatiSummary& TrackingRiccatiSolver::Solve(
   m.closed_loop_norm = closed_loop_norm;
 
   // P >= 0: Cholesky of P + delta I certifies lambda_min(P) > -delta; eigenvalues otherwise.
-  const Eigen::MatrixXd& Pc = options_.compute_p22 ? P_ : P11_;
-  m.p_norm = Pc.norm();
-  const double delta = options_.psd_tolerance * std::max(1.0, m.p_norm);
+  const bool full = options.compute_p22;
+  m.p_norm = full ? p_.norm() : p11_.norm();
+  const double delta = options.psd_tolerance * std::max(1.0, m.p_norm);
   bool psd_certified = false;
-  if (m.finite && !options_.exact_min_eigenvalue && Pc.rows() > 0) {
-    Eigen::Ref<Eigen::MatrixXd> shifted = Pshift_.topLeftCorner(Pc.rows(), Pc.cols());
-    shifted = Pc;
-    shifted.diagonal().array() += delta;
-    psd_certified = internal::CholeskySucceeds(shifted, chol_work_);
+  if (m.finite && !options.exact_min_eigenvalue && na_ + (full ? nd_ : 0) > 0) {
+    if (full) {
+      pshift_ = p_;
+      pshift_.diagonal().array() += delta;
+      psd_certified = CholeskyInPlace(pshift_);
+    } else {
+      m11_ = p11_;
+      m11_.diagonal().array() += delta;
+      psd_certified = CholeskyInPlace(m11_);
+    }
   }
   if (psd_certified) {
     m.min_eig = -delta;
   } else {
-    m.min_eig = !m.finite              ? NAN
-                : options_.compute_p22 ? check_full_.MinEigenvalue(P_)
-                                       : check_a_.MinEigenvalue(P11_);
+    m.min_eig = !m.finite ? NAN
+                : full    ? check_full_.MinEigenvalue(p_)
+                          : check_a_.MinEigenvalue(p11_);
   }
-  internal::ApplyVerdict(m, has_b2, options_, &s);
+  ApplyVerdict(m, has_b2, options, &s);
   s.min_eig_P_is_bound = psd_certified;
   s.method = RiccatiMethod::kStructured;
   if (s.ok()) {
-    warm_P11_ = P11_;
-    warm_ = true;
+    warm_p11_ = p11_;
+    warm = true;
   }
-  return finish();
+  finish(true);
 }
+
+/// TrackingCore<N> for N = na if N <= na <= kMaxFixedSize, else nullptr.
+template <int N>
+std::unique_ptr<TrackingCoreBase> MakeFixed(int na, int nd, int m, int q,
+                                            const GameRiccatiOptions& o) {
+  if constexpr (N > kMaxFixedSize) {
+    return nullptr;
+  } else {
+    if (na == N) return std::make_unique<TrackingCore<N>>(na, nd, m, q, o);
+    return MakeFixed<N + 1>(na, nd, m, q, o);
+  }
+}
+
+std::unique_ptr<TrackingCoreBase> MakeTrackingCore(int na, int nd, int m, int q,
+                                                   const GameRiccatiOptions& o) {
+  if (o.fixed_size_kernels && nd <= kMaxFixedSize)
+    if (auto core = MakeFixed<2>(na, nd, m, q, o)) return core;
+  return std::make_unique<TrackingCore<Eigen::Dynamic>>(na, nd, m, q, o);
+}
+
+}  // namespace
+}  // namespace internal
+
+TrackingRiccatiSolver::TrackingRiccatiSolver(int na, int nd, int m, int q,
+                                             const GameRiccatiOptions& options)
+    : core_(internal::MakeTrackingCore(na, nd, m, q, options)) {}
+
+TrackingRiccatiSolver::TrackingRiccatiSolver(const TrackingRiccatiSolver& other)
+    : core_(other.core_->Clone()) {}
+
+TrackingRiccatiSolver& TrackingRiccatiSolver::operator=(const TrackingRiccatiSolver& other) {
+  if (this != &other) core_ = other.core_->Clone();
+  return *this;
+}
+
+TrackingRiccatiSolver::~TrackingRiccatiSolver() = default;
 
 }  // namespace etsdre

@@ -34,24 +34,58 @@
 //     if (!s.ok()) { ... s.message ... }   // P11(), P12(), P22() must not be used
 //   }
 // The first Solve (and any after ResetWarmStart) uses the Schur path for P11; later ones iterate
-// from the last admissible P11 (internal::WarmRiccatiIteration: chord steps with the Lyapunov
+// from the last admissible P11 (internal::WarmRiccatiIterationT: chord steps with the Lyapunov
 // operator factored at an earlier sample, refactored when it stops contracting fast) and fall back
 // to Schur on failure (that fallback allocates; the warm path does not).
+// Sizes: for 2 <= na <= 8 and nd <= 8 (options.fixed_size_kernels, the default) the whole solve
+// runs on compile-time-size matrices (na fixed, nd bounded), so every product, factorization and
+// triangular solve is unrolled; other sizes use the same code on dynamic matrices. The two give
+// the same P to rounding (tests/tracking_riccati_test.cc).
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <memory>
+#include <string>
 
 #include "game_riccati.h"
-#include "lyapunov.h"
-#include "riccati_internal.h"
 
 namespace etsdre {
+
+namespace internal {
+/// The solver behind TrackingRiccatiSolver, one implementation per compile-time na (and the
+/// dynamic one), chosen at construction. Not part of the API.
+/// The arguments of one TrackingRiccatiSolver::Solve.
+struct TrackingInputs {
+  const Eigen::Ref<const Eigen::MatrixXd>&Aa, &Aad, &Ad, &B1a, &B2a, &Qa, &R;
+  double gamma;
+};
+
+class TrackingCoreBase {
+ public:
+  virtual ~TrackingCoreBase() = default;
+  virtual std::unique_ptr<TrackingCoreBase> Clone() const = 0;
+  virtual void Solve(const TrackingInputs& in) = 0;
+  virtual void ResetWarmStart() = 0;
+  virtual int refactorizations() const = 0;
+  /// Whether this core runs on compile-time sizes.
+  virtual bool fixed_size() const = 0;
+
+  GameRiccatiOptions options;
+  GameRiccatiSummary summary;
+  bool warm = false;
+  Eigen::MatrixXd P11, P12, P22, P, G11;  // the results, as MatrixXd for every core
+};
+}  // namespace internal
 
 class TrackingRiccatiSolver {
  public:
   /// na plant states, nd reference states, m control inputs, q disturbance inputs (q may be 0).
   TrackingRiccatiSolver(int na, int nd, int m, int q, const GameRiccatiOptions& options = {});
+  TrackingRiccatiSolver(const TrackingRiccatiSolver& other);
+  TrackingRiccatiSolver& operator=(const TrackingRiccatiSolver& other);
+  TrackingRiccatiSolver(TrackingRiccatiSolver&&) noexcept = default;
+  TrackingRiccatiSolver& operator=(TrackingRiccatiSolver&&) noexcept = default;
+  ~TrackingRiccatiSolver();
 
   /// Solves for P11, P12 (and P22 when options.compute_p22, the default). See the file comment.
   const GameRiccatiSummary& Solve(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
@@ -60,61 +94,31 @@ class TrackingRiccatiSolver {
                                   const Eigen::Ref<const Eigen::MatrixXd>& B1a,
                                   const Eigen::Ref<const Eigen::MatrixXd>& B2a,
                                   const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                                  const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma);
-
-  const Eigen::MatrixXd& P11() const { return P11_; }
-  const Eigen::MatrixXd& P12() const { return P12_; }
-  /// Valid after Solve when options.compute_p22 (default true), else zero.
-  const Eigen::MatrixXd& P22() const { return P22_; }
-  /// The assembled (na + nd) x (na + nd) P (P22 block zero when compute_p22 = false).
-  const Eigen::MatrixXd& P() const { return P_; }
-  /// G11 = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T of the last Solve.
-  const Eigen::MatrixXd& G11() const { return G11_; }
-  const GameRiccatiSummary& summary() const { return summary_; }
-  /// The next Solve starts cold (Schur for P11).
-  void ResetWarmStart() {
-    warm_ = false;
-    warm_iteration_.Invalidate();
+                                  const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma) {
+    core_->Solve(internal::TrackingInputs{Aa, Aad, Ad, B1a, B2a, Qa, R, gamma});
+    return core_->summary;
   }
+
+  const Eigen::MatrixXd& P11() const { return core_->P11; }
+  const Eigen::MatrixXd& P12() const { return core_->P12; }
+  /// Valid after Solve when options.compute_p22 (default true), else zero.
+  const Eigen::MatrixXd& P22() const { return core_->P22; }
+  /// The assembled (na + nd) x (na + nd) P (P22 block zero when compute_p22 = false).
+  const Eigen::MatrixXd& P() const { return core_->P; }
+  /// G11 = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T of the last Solve.
+  const Eigen::MatrixXd& G11() const { return core_->G11; }
+  const GameRiccatiSummary& summary() const { return core_->summary; }
+  /// The next Solve starts cold (Schur for P11).
+  void ResetWarmStart() { core_->ResetWarmStart(); }
   /// Lyapunov-operator factorizations made by the last Solve's warm iteration.
-  int refactorizations() const { return warm_iteration_.refactorizations(); }
-  bool warm() const { return warm_; }
-  const GameRiccatiOptions& options() const { return options_; }
+  int refactorizations() const { return core_->refactorizations(); }
+  bool warm() const { return core_->warm; }
+  const GameRiccatiOptions& options() const { return core_->options; }
+  /// True when this solver runs on compile-time sizes (2 <= na <= 8, nd <= 8, fixed_size_kernels).
+  bool fixed_size() const { return core_->fixed_size(); }
 
  private:
-  bool ValidateInputs(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Aad,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Ad,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B1a,
-                      const Eigen::Ref<const Eigen::MatrixXd>& B2a,
-                      const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                      const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma);
-  /// Warm iteration for P11 from the last admissible one; false (with *reason) when it fails.
-  bool SolveP11Warm(const Eigen::Ref<const Eigen::MatrixXd>& Aa,
-                    const Eigen::Ref<const Eigen::MatrixXd>& Qa, const char** reason);
-  /// max Re(lambda(Aa - G11 P11)) < -shift certified by Lyapunov (see the file comment), using
-  /// warm_iteration_'s evaluation at P11_.
-  bool CertifyHurwitz11(double shift);
-  /// max Re(lambda) of warm_iteration_.closed_loop() by the real Schur form.
-  double ClosedLoopMaxReal11();
-  double MaxRealAd(const Eigen::Ref<const Eigen::MatrixXd>& Ad);
-
-  int na_, nd_, m_, q_;
-  GameRiccatiOptions options_;
-  bool options_valid_ = false;
-  std::string options_error_;
-  GameRiccatiSummary summary_;
-  bool warm_ = false;
-  Eigen::MatrixXd P11_, P12_, P22_, P_, warm_P11_;
-  Eigen::MatrixXd G11_, W_, C12_, C22_, GP12_, T22_;
-  Eigen::MatrixXd M11_, Pshift_;           // certificate workspaces (na x na, n x n)
-  Eigen::MatrixXd S12_, R12_, S22_, R22_;  // blocks (1,2), (2,2) of A^T P + P A and the residual
-  Eigen::MatrixXd chol_work_;              // Cholesky tests (n x n)
-  Eigen::LLT<Eigen::MatrixXd> llt_;
-  internal::WarmRiccatiIteration warm_iteration_;
-  SylvesterSolver sylvester_;
-  SylvesterSolver sylvester_d_;  // P22 (nd x nd)
-  internal::CandidateChecker check_a_, check_d_, check_full_;
+  std::unique_ptr<internal::TrackingCoreBase> core_;
 };
 
 }  // namespace etsdre
