@@ -11,12 +11,16 @@
 // LinearMatrixEquationOptions::kronecker_max_unknowns. Results: docs/riccati.md.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
 #include "etsdre/synthesis/game_riccati.h"
 #include "etsdre/synthesis/lyapunov.h"
+#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/tracking_form.h"
 #include "etsdre/synthesis/tracking_riccati.h"
+#include "etsdre/version.h"
 #include "riccati_test_problems.h"
 #include "slicot.h"
 
@@ -45,6 +49,56 @@ struct Sequence {
 
 const Sequence& TheSequence() {
   static const Sequence s;
+  return s;
+}
+
+/// The ROV's own SDRE sequence: the equations (8) the controller solves at the 225 samples of
+/// the paper's closed-loop run (scenarios/rov-paper.yaml, periodic trigger), rebuilt from the
+/// run's trajectory rows, played forward then backward so that consecutive equations are always
+/// neighbouring samples.
+struct RovSequence {
+  std::vector<TrackingProblem> tracking;
+  std::vector<etsdre::GameRiccatiProblem> full;
+  std::vector<Eigen::MatrixXd> G;
+  RovSequence() {
+    using namespace etsdre;
+    const BuiltLoop b =
+        BuildLoop(LoadScenario(std::string(ETSDRE_SOURCE_DIR) + "/scenarios/rov-paper.yaml",
+                               {"controller.trigger=periodic"}));
+    const LoopSpec& L = b.spec;
+    const RunResult r = RunClosedLoop(L);
+    if (r.status != "ok") throw std::runtime_error("the paper run failed: " + r.status);
+    TrackingForm form(*L.design, L.reference, L.sdc_weights, L.augment_input, L.alpha);
+    const int n = L.design->num_states();
+    std::vector<TrackingProblem> forward;
+    for (const double t : r.sample_time) {
+      const auto row = static_cast<size_t>(std::lround(t / L.simulation.output_dt));
+      Eigen::VectorXd x(n), u(1);
+      for (int k = 0; k < n; ++k) x(k) = r.rows[row][1 + k];
+      u(0) = r.rows[row][1 + n];
+      form.Evaluate(x, u);
+      TrackingProblem p;
+      p.Aa = form.Aa();
+      p.Aad = form.Aad();
+      p.Ad = form.Ad();
+      p.B1a = form.B1a();
+      p.B2a = form.B2a();
+      p.Qa = L.Qa;
+      p.R = L.R;
+      p.gamma = b.gamma;
+      forward.push_back(p);
+    }
+    tracking = forward;
+    tracking.insert(tracking.end(), forward.rbegin(), forward.rend());
+    for (const TrackingProblem& t : tracking) {
+      full.push_back(t.Full());
+      G.push_back(etsdre::GameRiccatiG(full.back()));
+    }
+  }
+};
+
+const RovSequence& TheRovSequence() {
+  static const RovSequence s;
   return s;
 }
 
@@ -82,15 +136,17 @@ void NewtonFull(benchmark::State& state) {
 }
 BENCHMARK(NewtonFull);
 
-/// The warm structured solve with the given options.
-void RunStructured(benchmark::State& state, const etsdre::GameRiccatiOptions& o) {
-  const Sequence& seq = TheSequence();
-  etsdre::TrackingRiccatiSolver solver(5, 4, 1, 2, o);
+/// The warm structured solve with the given options on a sequence (random walk or ROV).
+template <class Seq>
+void RunStructured(benchmark::State& state, const Seq& seq, const etsdre::GameRiccatiOptions& o) {
+  const TrackingProblem& t0 = seq.tracking[0];
+  etsdre::TrackingRiccatiSolver solver(t0.na(), t0.nd(), static_cast<int>(t0.B1a.cols()),
+                                       static_cast<int>(t0.B2a.cols()), o);
   size_t k = 0;
   int64_t fallbacks = 0, iterations = 0, solves = 0, factorizations = 0;
   for (auto _ : state) {
     const TrackingProblem& t = seq.tracking[k];
-    const auto& s = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, kGamma);
+    const auto& s = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma);
     if (!s.ok()) return Fail(state, s);
     fallbacks += s.fell_back;
     iterations += s.iterations;
@@ -105,14 +161,14 @@ void RunStructured(benchmark::State& state, const etsdre::GameRiccatiOptions& o)
       static_cast<double>(factorizations) / static_cast<double>(solves);
 }
 
-void Structured(benchmark::State& state) { RunStructured(state, {}); }
+void Structured(benchmark::State& state) { RunStructured(state, TheSequence(), {}); }
 BENCHMARK(Structured);
 
 /// The same on the dynamic-size implementation (what na > 8 or nd > 8 run).
 void StructuredDynamicSize(benchmark::State& state) {
   etsdre::GameRiccatiOptions o;
   o.fixed_size_kernels = false;
-  RunStructured(state, o);
+  RunStructured(state, TheSequence(), o);
 }
 BENCHMARK(StructuredDynamicSize);
 
@@ -120,13 +176,13 @@ BENCHMARK(StructuredDynamicSize);
 void StructuredRefresh(benchmark::State& state) {
   etsdre::GameRiccatiOptions o;
   o.chord_refresh_ratio = 1e-3 * static_cast<double>(state.range(0));
-  RunStructured(state, o);
+  RunStructured(state, TheSequence(), o);
 }
 BENCHMARK(StructuredRefresh)->Arg(200)->Arg(100)->Arg(50)->Arg(20)->Arg(10)->Arg(5);
 
-void SlicotFull(benchmark::State& state) {
-  const Sequence& seq = TheSequence();
-  etsdre::testing::SlicotCare slicot(9);
+template <class Seq>
+void RunSlicot(benchmark::State& state, const Seq& seq) {
+  etsdre::testing::SlicotCare slicot(static_cast<int>(seq.full[0].A.rows()));
   Eigen::MatrixXd X;
   size_t k = 0;
   for (auto _ : state) {
@@ -136,7 +192,14 @@ void SlicotFull(benchmark::State& state) {
     k = (k + 1) % seq.full.size();
   }
 }
+void SlicotFull(benchmark::State& state) { RunSlicot(state, TheSequence()); }
 BENCHMARK(SlicotFull);
+
+/// The same two on the ROV's own SDRE sequence.
+void StructuredRov(benchmark::State& state) { RunStructured(state, TheRovSequence(), {}); }
+BENCHMARK(StructuredRov);
+void SlicotRov(benchmark::State& state) { RunSlicot(state, TheRovSequence()); }
+BENCHMARK(SlicotRov);
 
 /// One Lyapunov solve A^T X + X A + C = 0 of size n (arg 0), Kronecker (arg 1 = 1) or
 /// Bartels-Stewart (arg 1 = 0).

@@ -14,7 +14,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -47,13 +49,25 @@ class SchurWorkspace {
   int bwork_dummy_ = 0;
 };
 
-/// Every entry finite (no NaN, no Inf): a plain loop, cheaper than Eigen's allFinite.
+/// Every entry finite (no NaN, no Inf). Branch-free on the bits: x is not finite exactly when its
+/// 11-bit exponent field e is all ones, i.e. when e + 1 has bit 11 set; OR-ing e + 1 over the
+/// entries vectorizes (several times faster than Eigen's allFinite on the small matrices here).
+/// M: a column-major matrix, map, block or Ref (data() and outerStride()).
 template <class Derived>
 bool AllFinite(const Eigen::DenseBase<Derived>& M) {
-  for (Eigen::Index j = 0; j < M.cols(); ++j)
-    for (Eigen::Index i = 0; i < M.rows(); ++i)
-      if (!std::isfinite(M(i, j))) return false;
-  return true;
+  static_assert(!(Derived::Flags & Eigen::RowMajorBit) || Derived::IsVectorAtCompileTime,
+                "column-major storage expected");
+  const double* data = M.derived().data();
+  const Eigen::Index rows = Derived::IsRowMajor ? M.cols() : M.rows();
+  const Eigen::Index cols = Derived::IsRowMajor ? M.rows() : M.cols();
+  const Eigen::Index stride = M.derived().outerStride();
+  std::uint64_t any = 0;
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* column = data + j * stride;
+    for (Eigen::Index i = 0; i < rows; ++i)
+      any |= ((std::bit_cast<std::uint64_t>(column[i]) >> 52) & 0x7ff) + 1;
+  }
+  return (any & 0x800) == 0;
 }
 
 /// M = P L U in place by LU with partial pivoting (right-looking, unblocked: for the small

@@ -199,7 +199,7 @@ auto WarmRiccatiIterationT<N>::LyapunovCertificate() -> const Mat* {
     certificate_state_ = -1;
     if (lyap_.SolveFactored(identity_, certificate_)) {
       D_ = certificate_;  // D_ is free between Runs
-      if (CholeskyInPlace(D_)) certificate_state_ = 1;
+      if (PositiveDefiniteInPlace(D_)) certificate_state_ = 1;
     }
   }
   return certificate_state_ == 1 ? &certificate_ : nullptr;
@@ -209,11 +209,12 @@ template <int N>
 void WarmRiccatiIterationT<N>::Evaluate(const In& A, const In& G, const In& Q, const In& P) {
   q_ = 0.5 * (Q + Q.transpose());
   q_norm = q_.norm();
-  EvaluateSymmetricQ(A, G, P);
+  EvaluateSymmetricQ(A, G, P, /*all_norms=*/true);
 }
 
 template <int N>
-void WarmRiccatiIterationT<N>::EvaluateSymmetricQ(const In& A, const In& G, const In& P) {
+void WarmRiccatiIterationT<N>::EvaluateSymmetricQ(const In& A, const In& G, const In& P,
+                                                  bool all_norms) {
   if constexpr (kFixed) {
     // Compile-time size: Eigen unrolls the products (several times faster than loops for n <= 8).
     GP_.noalias() = G.lazyProduct(P);
@@ -233,6 +234,7 @@ void WarmRiccatiIterationT<N>::EvaluateSymmetricQ(const In& A, const In& G, cons
   }
   Res_ = S_ - PGP_ + q_;
   residual_norm = Res_.norm();
+  if (!all_norms) return;
   lyapunov_norm = S_.norm();
   pgp_norm = PGP_.norm();
 }
@@ -253,13 +255,23 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
   bool last_was_newton = false;
   q_ = 0.5 * (Q + Q.transpose());
   q_norm = q_.norm();
+  // Between the first and the last iterate the tests use the denominator of residual_rel at the
+  // start (the norms of A^T P + P A and P G P move by O(||D|| / ||P||)); a pass is confirmed
+  // with the exact one, so the final iterate's norms and residual_rel() are exact.
+  double den = 0;
+  const auto exact_rel = [&] {
+    lyapunov_norm = S_.norm();
+    pgp_norm = PGP_.norm();
+    return residual_rel();
+  };
   for (int k = 0;; ++k) {
-    EvaluateSymmetricQ(A, G, P);
-    const double rel = residual_rel();
+    EvaluateSymmetricQ(A, G, P, /*all_norms=*/k == 0);
+    if (k == 0) den = q_norm + lyapunov_norm + pgp_norm;
+    double rel = den > 0 ? residual_norm / den : residual_norm;
     if (!std::isfinite(rel)) return Outcome::kNonFinite;
-    if (rel <= residual_target) return Outcome::kConverged;
+    if (rel <= residual_target && (rel = exact_rel()) <= residual_target) return Outcome::kConverged;
     if (last_was_newton && k >= 3 && rel > 0.5 * previous)
-      return rel <= 100 * residual_target ? Outcome::kConverged : Outcome::kNoContraction;
+      return exact_rel() <= 100 * residual_target ? Outcome::kConverged : Outcome::kNoContraction;
     if (k == max_iterations) return Outcome::kMaxIterations;
     last_was_newton = !factor_valid_ || rel > refresh_ratio * previous;
     if (last_was_newton) {
@@ -352,7 +364,7 @@ bool CholeskySucceeds(const Eigen::Ref<const Eigen::MatrixXd>& M,
   const Eigen::Index n = M.rows();
   Eigen::Ref<Eigen::MatrixXd> L = work.topLeftCorner(n, n);
   L.triangularView<Eigen::Lower>() = M.triangularView<Eigen::Lower>();
-  return CholeskyInPlace(L);
+  return PositiveDefiniteInPlace(L);
 }
 
 void SymmetrizeInPlace(Eigen::Ref<Eigen::MatrixXd> M) {

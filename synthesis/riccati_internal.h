@@ -86,8 +86,10 @@ class NewtonKleinman {
 
 /// The Lyapunov operator X -> A^T X + X A for a compile-time size N in the packed Kronecker form
 /// of LyapunovSolver (K = N (N + 1) / 2 unknowns), always factored with its explicit inverse, so
-/// that SolveFactored is one fixed-size K x K matrix-vector product. Allocation-free (the
-/// storage is inside the object). The same interface as LyapunovSolver's Factor/SolveFactored.
+/// that SolveFactored is one fixed-size K x K matrix-vector product (measured: cheaper than
+/// the two triangular solves even when a factorization serves only a few solves, as on the ROV's
+/// own SDRE sequence). Allocation-free (the storage is inside the object). The same interface
+/// as LyapunovSolver's Factor/SolveFactored.
 template <int N>
 class PackedLyapunov {
  public:
@@ -182,8 +184,9 @@ class WarmRiccatiIterationT {
 
  private:
   using Operator = std::conditional_t<kFixed, PackedLyapunov<N>, LyapunovSolver>;
-  /// Evaluate with q_ = (Q + Q^T) / 2 and q_norm already set.
-  void EvaluateSymmetricQ(const In& A, const In& G, const In& P);
+  /// Evaluate with q_ = (Q + Q^T) / 2 and q_norm already set; the norms of S_ and PGP_ only
+  /// when all_norms.
+  void EvaluateSymmetricQ(const In& A, const In& G, const In& P, bool all_norms);
   Mat Acl_, GP_, S_, PGP_, Res_, D_, identity_, certificate_, q_;
   Operator lyap_;
   bool factor_valid_ = false;
@@ -234,6 +237,27 @@ bool CholeskyInPlace(Eigen::MatrixBase<Derived>& M) {
     for (Eigen::Index i = j; i < n; ++i) M(i, j) *= r;
     for (Eigen::Index l = j + 1; l < n; ++l) {  // right-looking: column l -= L(l, j) L(:, j)
       const double f = M(l, j);
+      for (Eigen::Index i = l; i < n; ++i) M(i, l) -= M(i, j) * f;
+    }
+  }
+  return true;
+}
+
+/// True when the symmetric M (its lower triangle is read and overwritten) is numerically positive
+/// definite: the pivots d_j of M = L D L^T (unit L, no pivoting; d_j = L_jj^2 of the Cholesky
+/// factorization) are all positive. One reciprocal per pivot and no square roots, so the
+/// dependency chain is half that of CholeskyInPlace. With compile-time sizes the loops unroll.
+template <class Derived>
+bool PositiveDefiniteInPlace(Eigen::MatrixBase<Derived>& M) {
+  constexpr int kRows = Derived::RowsAtCompileTime;
+  const Eigen::Index n = kRows == Eigen::Dynamic ? M.rows() : kRows;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double d = M(j, j);
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    const double inv = 1.0 / d;
+    for (Eigen::Index l = j + 1; l < n;
+         ++l) {  // Schur complement: M(l:, l) -= M(l:, j) M(l, j) / d
+      const double f = M(l, j) * inv;
       for (Eigen::Index i = l; i < n; ++i) M(i, l) -= M(i, j) * f;
     }
   }

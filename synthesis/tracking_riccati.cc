@@ -21,12 +21,14 @@ template <int NA>
 class TrackingCore final : public TrackingCoreBase {
  public:
   static constexpr bool kFixed = NA != Eigen::Dynamic;
-  static constexpr int kMaxNd = kFixed ? kMaxFixedSize : Eigen::Dynamic;
+  static constexpr int kMaxSmall = kFixed ? kMaxFixedSize : Eigen::Dynamic;  // nd, m, q
   static constexpr int kMaxN = kFixed ? NA + kMaxFixedSize : Eigen::Dynamic;
-  using MatA = Eigen::Matrix<double, NA, NA>;                                             // na x na
-  using MatAD = Eigen::Matrix<double, NA, Eigen::Dynamic, 0, NA, kMaxNd>;                 // na x nd
-  using MatD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxNd, kMaxNd>;  // nd
-  using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxN, kMaxN>;    // n
+  using MatA = Eigen::Matrix<double, NA, NA>;  // na x na
+  using MatAD = Eigen::Matrix<double, NA, Eigen::Dynamic, 0, NA, kMaxSmall>;
+  using MatDA = Eigen::Matrix<double, Eigen::Dynamic, NA, 0, kMaxSmall, NA>;  // m x na
+  using MatD =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSmall, kMaxSmall>;   // nd
+  using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxN, kMaxN>;  // n
 
   TrackingCore(int na, int nd, int m, int q, const GameRiccatiOptions& o);
   std::unique_ptr<TrackingCoreBase> Clone() const override {
@@ -60,8 +62,10 @@ class TrackingCore final : public TrackingCoreBase {
   MatD ad_, c22_, p22_, t22_, s22_, r22_;
   MatN p_, pshift_;
   std::vector<int> pivots_;
-  Eigen::MatrixXd rchol_;  // R = L L^T, L in the lower triangle (m x m)
-  Eigen::MatrixXd W_;      // L^-1 B1a^T (m x na)
+  MatD rchol_;              // R = L L^T, L in the lower triangle (m x m)
+  MatDA w_;                 // L^-1 B1a^T (m x na)
+  MatAD b2_;                // B2a (na x q)
+  bool ad_scalar_ = false;  // Ad = d I
   WarmRiccatiIterationT<NA> warm_iteration_;
   SylvesterSolver sylvester_;    // P12 when Ad is not triangular
   SylvesterSolver sylvester_d_;  // P22 (nd x nd)
@@ -97,7 +101,8 @@ TrackingCore<NA>::TrackingCore(int na, int nd, int m, int q, const GameRiccatiOp
       pshift_(na + nd, na + nd),
       pivots_(static_cast<std::size_t>(na), 0),
       rchol_(m, m),
-      W_(m, na),
+      w_(m, na),
+      b2_(na, q),
       warm_iteration_(na, o.linear_equation),
       sylvester_(na, nd, o.linear_equation),
       sylvester_d_(nd, nd, o.linear_equation),
@@ -189,16 +194,13 @@ bool TrackingCore<NA>::CertifyHurwitz11(double shift) {
   for (int j = 0; j < na_; ++j)  // -(Acl^T X0 + X0 Acl) - 2 s X0, symmetric
     for (int i = 0; i <= j; ++i)
       m11_(i, j) = m11_(j, i) = m11_(i, j) + m11_(j, i) - 2.0 * shift * (*X0)(i, j);
-  return CholeskyInPlace(m11_);
+  return PositiveDefiniteInPlace(m11_);
 }
 
 template <int NA>
 bool TrackingCore<NA>::SolveP12(const MatA& Acl) {
-  for (int j = 0; j < nd_; ++j)  // anything but Ad = d I (the usual -alpha I): SylvesterSolver
-    for (int i = 0; i < nd_; ++i)
-      if (i == j ? ad_(i, i) != ad_(0, 0) : ad_(i, j) != 0.0)
-        return sylvester_.Solve(Acl, ad_, c12_, p12_);
   if (nd_ == 0) return true;
+  if (!ad_scalar_) return sylvester_.Solve(Acl, ad_, c12_, p12_);
   // (Acl^T + d I) P12 = -C12: one factorization, every column at once.
   lu_ = Acl.transpose();
   lu_.diagonal().array() += ad_(0, 0);
@@ -239,7 +241,14 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   aad_ = Aad;
   ad_ = Ad;
 
-  const double ad_max_real = MaxRealAd();
+  ad_scalar_ = nd_ > 0;
+  for (int j = 0; j < nd_ && ad_scalar_; ++j)
+    for (int i = 0; i < nd_; ++i)
+      if (i == j ? ad_(i, i) != ad_(0, 0) : ad_(i, j) != 0.0) {
+        ad_scalar_ = false;
+        break;
+      }
+  const double ad_max_real = ad_scalar_ ? ad_(0, 0) : MaxRealAd();
   const double ad_norm = ad_.norm();
   if (!(ad_max_real < -options.hurwitz_tolerance * std::max(1.0, ad_norm))) {
     s.status = RiccatiStatus::kNotStabilizable;
@@ -251,16 +260,19 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   }
   const bool has_b2 = q_ > 0 && std::isfinite(gamma);
   // G11 = (L^-1 B1a^T)^T (L^-1 B1a^T) - gamma^-2 B2a B2a^T with R = L L^T.
-  W_ = B1a.transpose();
+  w_ = B1a.transpose();
   for (int r = 0; r < m_; ++r) {  // W = L^-1 B1a^T, forward substitution, all columns
     const double inv = 1.0 / rchol_(r, r);
     for (int c = 0; c < na_; ++c) {
-      const double x = W_(r, c) *= inv;
-      for (int i = r + 1; i < m_; ++i) W_(i, c) -= rchol_(i, r) * x;
+      const double x = w_(r, c) *= inv;
+      for (int i = r + 1; i < m_; ++i) w_(i, c) -= rchol_(i, r) * x;
     }
   }
-  SmallGemm(true, false, 1.0, W_, W_, 0.0, g11_);
-  if (has_b2) SmallGemm(false, true, -1.0 / (gamma * gamma), B2a, B2a, 1.0, g11_);
+  Gemm<true, false>(1.0, w_, w_, 0.0, g11_);
+  if (has_b2) {
+    b2_ = B2a;
+    Gemm<false, true>(-1.0 / (gamma * gamma), b2_, b2_, 1.0, g11_);
+  }
 
   // Block (1,1): warm iteration, else (cold start or failure) the robust Schur path. A chord
   // iteration can converge to a non-stabilizing solution of the equation: the warm P11 is kept
@@ -329,11 +341,12 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   Gemm<false, false>(1.0, g11_, p12_, 0.0, gp12_);
   // Block (2,2): Ad^T P22 + P22 Ad + Aad^T P12 + P12^T Aad - P12^T G11 P12 = 0.
   Gemm<true, false>(1.0, aad_, p12_, 0.0, t22_);
+  Gemm<true, false>(1.0, p12_, gp12_, 0.0, r22_);  // (P G P)_22 = P12^T G11 P12
   if (options.compute_p22) {
-    c22_ = t22_ + t22_.transpose();
-    Gemm<true, false>(-1.0, p12_, gp12_, 1.0, c22_);
-    // As a Sylvester equation: elementwise when Ad is diagonal (the usual -alpha I).
-    if (!sylvester_d_.Solve(ad_, ad_, c22_, p22_)) {
+    c22_ = t22_ + t22_.transpose() - r22_;
+    if (ad_scalar_) {  // 2 d P22 + C22 = 0 (d < 0: Ad is Hurwitz)
+      p22_ = (-0.5 / ad_(0, 0)) * c22_;
+    } else if (!sylvester_d_.Solve(ad_, ad_, c22_, p22_)) {
       s.status = RiccatiStatus::kIllConditioned;
       s.message = "the Lyapunov equation for P22 is singular";
       return finish(true);
@@ -356,7 +369,10 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   m.finite = AllFinite(p_);
   s12_ = c12_;
   Gemm<true, false>(1.0, aa_, p12_, 1.0, s12_);
-  Gemm<false, false>(1.0, p12_, ad_, 1.0, s12_);
+  if (ad_scalar_)
+    s12_ += ad_(0, 0) * p12_;
+  else
+    Gemm<false, false>(1.0, p12_, ad_, 1.0, s12_);
   Gemm<true, false>(1.0, w.GP(), p12_, 0.0, r12_);  // (P G P)_12 = P11 G11 P12
   const double pgp12 = r12_.squaredNorm();
   r12_ = s12_ - r12_;
@@ -368,9 +384,12 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   pgp2 += weight12 * pgp12;
   if (options.compute_p22) {
     s22_ = t22_ + t22_.transpose();
-    Gemm<true, false>(1.0, ad_, p22_, 1.0, s22_);
-    Gemm<false, false>(1.0, p22_, ad_, 1.0, s22_);
-    Gemm<true, false>(1.0, p12_, gp12_, 0.0, r22_);  // (P G P)_22
+    if (ad_scalar_) {
+      s22_ += (2.0 * ad_(0, 0)) * p22_;
+    } else {
+      Gemm<true, false>(1.0, ad_, p22_, 1.0, s22_);
+      Gemm<false, false>(1.0, p22_, ad_, 1.0, s22_);
+    }
     pgp2 += r22_.squaredNorm();
     r22_ = s22_ - r22_;
     res2 += r22_.squaredNorm();
@@ -390,11 +409,11 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
     if (full) {
       pshift_ = p_;
       pshift_.diagonal().array() += delta;
-      psd_certified = CholeskyInPlace(pshift_);
+      psd_certified = PositiveDefiniteInPlace(pshift_);
     } else {
       m11_ = p11_;
       m11_.diagonal().array() += delta;
-      psd_certified = CholeskyInPlace(m11_);
+      psd_certified = PositiveDefiniteInPlace(m11_);
     }
   }
   if (psd_certified) {
@@ -428,7 +447,7 @@ std::unique_ptr<TrackingCoreBase> MakeFixed(int na, int nd, int m, int q,
 
 std::unique_ptr<TrackingCoreBase> MakeTrackingCore(int na, int nd, int m, int q,
                                                    const GameRiccatiOptions& o) {
-  if (o.fixed_size_kernels && nd <= kMaxFixedSize)
+  if (o.fixed_size_kernels && nd <= kMaxFixedSize && m <= kMaxFixedSize && q <= kMaxFixedSize)
     if (auto core = MakeFixed<2>(na, nd, m, q, o)) return core;
   return std::make_unique<TrackingCore<Eigen::Dynamic>>(na, nd, m, q, o);
 }

@@ -37,9 +37,9 @@
 // from the last admissible P11 (internal::WarmRiccatiIterationT: chord steps with the Lyapunov
 // operator factored at an earlier sample, refactored when it stops contracting fast) and fall back
 // to Schur on failure (that fallback allocates; the warm path does not).
-// Sizes: for 2 <= na <= 8 and nd <= 8 (options.fixed_size_kernels, the default) the whole solve
-// runs on compile-time-size matrices (na fixed, nd bounded), so every product, factorization and
-// triangular solve is unrolled; other sizes use the same code on dynamic matrices. The two give
+// Sizes: for 2 <= na <= 8 and nd, m, q <= 8 (options.fixed_size_kernels, the default) the whole
+// solve runs on compile-time-size matrices (na fixed, nd bounded), so every product, factorization
+// and triangular solve is unrolled; other sizes use the same code on dynamic matrices. The two give
 // the same P to rounding (tests/tracking_riccati_test.cc).
 #pragma once
 
@@ -114,7 +114,7 @@ class TrackingRiccatiSolver {
   int refactorizations() const { return core_->refactorizations(); }
   bool warm() const { return core_->warm; }
   const GameRiccatiOptions& options() const { return core_->options; }
-  /// True when this solver runs on compile-time sizes (2 <= na <= 8, nd <= 8, fixed_size_kernels).
+  /// True when this solver runs on compile-time sizes (2 <= na <= 8; nd, m, q <= 8).
   bool fixed_size() const { return core_->fixed_size(); }
 
  private:
