@@ -108,10 +108,10 @@ struct GameRiccatiOptions {
   /// P >= 0 of the full P). When false, only P11 >= 0 is checked and residual_rel covers the
   /// first block row [P11 P12] of the equation.
   bool compute_p22 = true;
-  /// TrackingRiccatiSolver only: run on compile-time-size matrices when 2 <= na <= 8 and
-  /// nd, m, q <= 8
-  /// (several times faster on the per-sample path; the same results to rounding). false: the
-  /// dynamic-size implementation for every size.
+  /// TrackingRiccatiSolver only: run on compile-time-size matrices when 2 <= na <= 8,
+  /// nd, m, q <= 8 and na (na + 1) / 2 <= linear_equation.kronecker_max_unknowns (about twice as
+  /// fast on the per-sample path; the same results to rounding). false: the dynamic-size
+  /// implementation for every size.
   bool fixed_size_kernels = true;
 
   bool IsValid(std::string* error) const;

@@ -269,7 +269,8 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
     if (k == 0) den = q_norm + lyapunov_norm + pgp_norm;
     double rel = den > 0 ? residual_norm / den : residual_norm;
     if (!std::isfinite(rel)) return Outcome::kNonFinite;
-    if (rel <= residual_target && (rel = exact_rel()) <= residual_target) return Outcome::kConverged;
+    if (rel <= residual_target && (rel = exact_rel()) <= residual_target)
+      return Outcome::kConverged;
     if (last_was_newton && k >= 3 && rel > 0.5 * previous)
       return exact_rel() <= 100 * residual_target ? Outcome::kConverged : Outcome::kNoContraction;
     if (k == max_iterations) return Outcome::kMaxIterations;

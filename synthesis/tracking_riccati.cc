@@ -447,7 +447,10 @@ std::unique_ptr<TrackingCoreBase> MakeFixed(int na, int nd, int m, int q,
 
 std::unique_ptr<TrackingCoreBase> MakeTrackingCore(int na, int nd, int m, int q,
                                                    const GameRiccatiOptions& o) {
-  if (o.fixed_size_kernels && nd <= kMaxFixedSize && m <= kMaxFixedSize && q <= kMaxFixedSize)
+  // The fixed-size core solves the Lyapunov equations in Kronecker form only: a crossover set
+  // below na (na + 1) / 2 unknowns (Bartels-Stewart wanted) selects the dynamic core.
+  if (o.fixed_size_kernels && nd <= kMaxFixedSize && m <= kMaxFixedSize && q <= kMaxFixedSize &&
+      na * (na + 1) / 2 <= o.linear_equation.kronecker_max_unknowns)
     if (auto core = MakeFixed<2>(na, nd, m, q, o)) return core;
   return std::make_unique<TrackingCore<Eigen::Dynamic>>(na, nd, m, q, o);
 }

@@ -114,7 +114,7 @@ class TrackingRiccatiSolver {
   int refactorizations() const { return core_->refactorizations(); }
   bool warm() const { return core_->warm; }
   const GameRiccatiOptions& options() const { return core_->options; }
-  /// True when this solver runs on compile-time sizes (2 <= na <= 8; nd, m, q <= 8).
+  /// True when this solver runs on compile-time sizes (options.fixed_size_kernels).
   bool fixed_size() const { return core_->fixed_size(); }
 
  private:

@@ -164,6 +164,14 @@ TEST(riccati_alloc, WarmSolveWithoutP22IsAllocationFree) {
   EXPECT_EQ(g_mallocs.load(), 0);
 }
 
+TEST(riccati_alloc, DynamicSizeCoreIsAllocationFree) {
+  GameRiccatiOptions o;
+  o.fixed_size_kernels = false;  // what na > 8 or nd > 8 run
+  EXPECT_EQ(WarmSequence(o, 40.0, 2, 100), 100);
+  EXPECT_EQ(g_mallocs.load(), 0);
+  EXPECT_EQ(g_news.load(), 0);
+}
+
 TEST(riccati_alloc, BartelsStewartPathIsAllocationFree) {
   GameRiccatiOptions o;
   o.linear_equation.kronecker_max_unknowns = 0;  // LAPACK dgees + dtrsyl

@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <limits>
 #include <random>
 
 #include "etsdre/synthesis/game_riccati.h"
@@ -158,13 +159,88 @@ TEST(small_dense, WarmIterationEvaluatesTheRiccatiResidual) {
   }
 }
 
+/// A random 5-state game (gamma = 50), its Schur solution and G.
+struct ReferenceGame {
+  GameRiccatiProblem q;
+  Eigen::MatrixXd P, G;
+  bool ok = false;
+};
+ReferenceGame MakeReferenceGame(std::uint64_t seed) {
+  ReferenceGame r;
+  r.q = testing::RandomProblem(5, 1, 2, seed);
+  r.q.gamma = 50;
+  r.ok = SolveGameRiccati(r.q, {}, &r.P).ok();
+  r.G = GameRiccatiG(r.q);
+  return r;
+}
+
+// The compile-time-size iteration (what TrackingRiccatiSolver runs for na <= 8) evaluates the same
+// F(P) and converges to the same P as the dynamic one, step for step.
+TEST(small_dense, FixedSizeWarmIterationMatchesTheDynamicOne) {
+  const ReferenceGame ref = MakeReferenceGame(9);
+  ASSERT_TRUE(ref.ok);
+  const GameRiccatiProblem& q = ref.q;
+  const Eigen::MatrixXd &Pref = ref.P, &G = ref.G;
+  internal::WarmRiccatiIteration dyn(5);
+  internal::WarmRiccatiIterationT<5> fix;
+  using M5 = Eigen::Matrix<double, 5, 5>;
+  const M5 A = q.A, G5 = G, Q5 = q.Q;
+  Eigen::MatrixXd Pd = Pref + 1e-3 * Pref.norm() * Eigen::MatrixXd::Identity(5, 5);
+  M5 Pf = Pd;
+  dyn.Evaluate(q.A, G, q.Q, Pd);
+  fix.Evaluate(A, G5, Q5, Pf);
+  EXPECT_LE((fix.residual() - dyn.residual()).norm(), 1e-13 * dyn.residual().norm());
+  EXPECT_LE((fix.closed_loop() - dyn.closed_loop()).norm(), 1e-13 * dyn.closed_loop().norm());
+  int it_d = 0, it_f = 0;
+  ASSERT_EQ(dyn.Run(q.A, G, q.Q, 25, 1e-13, 0.05, Pd, &it_d),
+            internal::WarmRiccatiIteration::Outcome::kConverged);
+  ASSERT_EQ(fix.Run(A, G5, Q5, 25, 1e-13, 0.05, Pf, &it_f),
+            internal::WarmRiccatiIteration::Outcome::kConverged);
+  EXPECT_EQ(it_d, it_f);
+  EXPECT_EQ(dyn.refactorizations(), fix.refactorizations());
+  EXPECT_LE((Eigen::MatrixXd(Pf) - Pd).norm(), 1e-12 * Pref.norm());
+  EXPECT_LE((Pd - Pref).norm(), 1e-10 * Pref.norm());
+  ASSERT_NE(fix.LyapunovCertificate(), nullptr);
+  EXPECT_LE((Eigen::MatrixXd(*fix.LyapunovCertificate()) - *dyn.LyapunovCertificate()).norm(),
+            1e-10 * dyn.LyapunovCertificate()->norm());
+}
+
+// LuFactor / LuSolveColumns with several right-hand sides, fixed and dynamic sizes.
+TEST(small_dense, LuSolvesManyColumnsAtOnce) {
+  std::mt19937_64 rng(8);
+  const Eigen::MatrixXd M = Uniform(6, 6, rng) + 3 * Eigen::MatrixXd::Identity(6, 6);
+  const Eigen::MatrixXd B = Uniform(6, 4, rng);
+  Eigen::Matrix<double, 6, 6> LU = M;
+  Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 8> X = B;
+  int piv[6];
+  ASSERT_TRUE(internal::LuFactor(LU, piv, 1e-14));
+  ASSERT_TRUE(internal::LuSolveColumns(LU, piv, X));
+  EXPECT_LE((M * Eigen::MatrixXd(X) - B).norm(), 1e-13 * B.norm());
+  Eigen::MatrixXd LUd = M, Xd = B;
+  ASSERT_TRUE(internal::LuFactor(LUd, piv, 1e-14));
+  ASSERT_TRUE(internal::LuSolveColumns(LUd, piv, Xd));
+  EXPECT_LE((Xd - Eigen::MatrixXd(X)).norm(), 1e-15 * Xd.norm());
+  Eigen::MatrixXd nan = M;
+  nan(2, 3) = NAN;
+  EXPECT_FALSE(internal::LuFactor(nan, piv, 1e-14));
+  EXPECT_TRUE(internal::AllFinite(M));
+  EXPECT_FALSE(internal::AllFinite(nan));
+  Eigen::MatrixXd inf = M;
+  inf(5, 5) = -INFINITY;
+  EXPECT_FALSE(internal::AllFinite(inf));
+  EXPECT_FALSE(internal::AllFinite(inf.block(4, 4, 2, 2)));
+  EXPECT_TRUE(internal::AllFinite(inf.block(0, 0, 5, 6)));
+  Eigen::MatrixXd huge = Eigen::MatrixXd::Constant(3, 3, std::numeric_limits<double>::max());
+  EXPECT_TRUE(internal::AllFinite(huge));
+  huge(1, 1) = std::numeric_limits<double>::denorm_min();
+  EXPECT_TRUE(internal::AllFinite(huge));
+}
+
 TEST(small_dense, WarmIterationConvergesToTheSchurSolutionAndCertifies) {
-  const GameRiccatiProblem p = testing::RandomProblem(5, 1, 2, 7);
-  GameRiccatiProblem q = p;
-  q.gamma = 50;
-  Eigen::MatrixXd Pref;
-  ASSERT_TRUE(SolveGameRiccati(q, {}, &Pref).ok());
-  const Eigen::MatrixXd G = GameRiccatiG(q);
+  const ReferenceGame ref = MakeReferenceGame(7);
+  ASSERT_TRUE(ref.ok);
+  const GameRiccatiProblem& q = ref.q;
+  const Eigen::MatrixXd &Pref = ref.P, &G = ref.G;
   internal::WarmRiccatiIteration it(5);
   EXPECT_EQ(it.LyapunovCertificate(), nullptr);  // nothing factored yet
   Eigen::MatrixXd P = Pref + 1e-3 * Pref.norm() * Eigen::MatrixXd::Identity(5, 5);

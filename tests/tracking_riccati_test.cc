@@ -242,6 +242,8 @@ TEST(tracking_riccati, BartelsStewartPathAgreesWithKronecker) {
   GameRiccatiOptions o;
   o.linear_equation.kronecker_max_unknowns = 0;  // every Lyapunov/Sylvester by Bartels-Stewart
   TrackingRiccatiSolver bs(5, 4, 1, 2, o), kr(5, 4, 1, 2);
+  EXPECT_FALSE(bs.fixed_size());  // the fixed-size core is Kronecker-only
+  EXPECT_TRUE(kr.fixed_size());
   std::mt19937_64 rng(1);
   for (int k = 0; k < 5; ++k) {
     ASSERT_TRUE(SolveTracking(bs, t).ok()) << bs.summary().BriefReport();
@@ -249,6 +251,70 @@ TEST(tracking_riccati, BartelsStewartPathAgreesWithKronecker) {
     EXPECT_LE(RelDiff(bs.P(), kr.P()), 1e-11);
     testing::RandomWalkStep(&t, rng);
   }
+}
+
+// The compile-time-size core (2 <= na <= 8) and the dynamic one are one template: along warm
+// sequences they must give the same P to rounding, the same verdicts and the same iteration
+// counts, for Ad = -alpha I (closed-form P22), a triangular and a full Ad (SylvesterSolver),
+// without P22 and without a disturbance channel. The copy of a solver continues its sequence.
+TEST(tracking_riccati, FixedAndDynamicSizeCoresAgree) {
+  struct Case {
+    const char* name;
+    int seed, q;
+    double gamma;
+    bool p22;
+    int ad;  // 0: -1e-4 I, 1: upper triangular, 2: full
+  };
+  for (const Case& c :
+       {Case{"scalar Ad", 1, 2, 40.0, true, 0}, Case{"triangular Ad", 2, 2, 40.0, true, 1},
+        Case{"full Ad", 3, 2, 40.0, true, 2}, Case{"no P22", 4, 2, 30.0, false, 0},
+        Case{"LQR", 5, 0, INFINITY, true, 0}}) {
+    SCOPED_TRACE(c.name);
+    TrackingProblem t = RovLikeProblem(c.seed, c.gamma);
+    if (c.q == 0) t.B2a.resize(5, 0);
+    if (c.ad >= 1) {
+      t.Ad.diagonal() << -1e-4, -2e-4, -3e-4, -5e-4;
+      t.Ad(0, 2) = 1e-4;
+      if (c.ad == 2) t.Ad(3, 1) = -1e-4;
+    }
+    GameRiccatiOptions fixed_options, dynamic_options;
+    fixed_options.compute_p22 = dynamic_options.compute_p22 = c.p22;
+    dynamic_options.fixed_size_kernels = false;
+    TrackingRiccatiSolver fixed(5, 4, 1, c.q, fixed_options),
+        dynamic(5, 4, 1, c.q, dynamic_options);
+    ASSERT_TRUE(fixed.fixed_size());
+    ASSERT_FALSE(dynamic.fixed_size());
+    std::mt19937_64 rng(c.seed);
+    for (int k = 0; k < 40; ++k) {
+      const GameRiccatiSummary& a = SolveTracking(fixed, t);
+      const GameRiccatiSummary& b = SolveTracking(dynamic, t);
+      ASSERT_TRUE(a.ok()) << a.BriefReport();
+      ASSERT_TRUE(b.ok()) << b.BriefReport();
+      EXPECT_EQ(a.fell_back, b.fell_back) << k;
+      EXPECT_EQ(a.iterations, b.iterations) << k;
+      EXPECT_EQ(a.min_eig_P_is_bound, b.min_eig_P_is_bound) << k;
+      EXPECT_LE(RelDiff(fixed.P(), dynamic.P()), 1e-12) << k;
+      EXPECT_LE(RelDiff(fixed.G11(), dynamic.G11()), 1e-14) << k;
+      EXPECT_NEAR(a.residual_rel, b.residual_rel, 1e-13) << k;
+      EXPECT_EQ(a.max_real_closed_loop, b.max_real_closed_loop) << k;
+      if (c.p22) EXPECT_LE(testing::IndependentResidual(t.Full(), fixed.P()), 1e-11) << k;
+      testing::RandomWalkStep(&t, rng, 3e-3);
+    }
+    // A copy carries the warm start (and the kept factorization) with it.
+    TrackingRiccatiSolver copy = fixed;
+    EXPECT_TRUE(copy.fixed_size());
+    const GameRiccatiSummary a = SolveTracking(fixed, t);
+    const GameRiccatiSummary b = SolveTracking(copy, t);
+    ASSERT_TRUE(b.ok());
+    EXPECT_FALSE(b.fell_back);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(fixed.P(), copy.P());
+  }
+  // Sizes outside the fixed range take the dynamic core.
+  EXPECT_FALSE(TrackingRiccatiSolver(1, 1, 1, 0).fixed_size());
+  EXPECT_FALSE(TrackingRiccatiSolver(9, 1, 1, 1).fixed_size());
+  EXPECT_FALSE(TrackingRiccatiSolver(5, 9, 1, 1).fixed_size());
+  EXPECT_TRUE(TrackingRiccatiSolver(8, 8, 8, 8).fixed_size());
 }
 
 }  // namespace
