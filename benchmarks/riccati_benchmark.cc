@@ -53,9 +53,9 @@ const Sequence& TheSequence() {
 }
 
 /// The ROV's own SDRE sequence: the equations (8) the controller solves at the 225 samples of
-/// the paper's closed-loop run (scenarios/rov-paper.yaml, periodic trigger), rebuilt from the
-/// run's trajectory rows, played forward then backward so that consecutive equations are always
-/// neighbouring samples.
+/// the paper's closed-loop run (scenarios/rov-paper.yaml, periodic trigger; na = 5, nd = 1, so
+/// 6 states in full), rebuilt from the run's trajectory rows, played forward then backward so
+/// that consecutive equations are always neighbouring samples (T = 0.2 s apart).
 struct RovSequence {
   std::vector<TrackingProblem> tracking;
   std::vector<etsdre::GameRiccatiProblem> full;
@@ -88,8 +88,9 @@ struct RovSequence {
       p.gamma = b.gamma;
       forward.push_back(p);
     }
-    tracking = forward;
-    tracking.insert(tracking.end(), forward.rbegin(), forward.rend());
+    // Sample 0 (the loop's cold start) is left out: the warm path never sees the step 1 -> 0.
+    tracking.assign(forward.begin() + 1, forward.end());
+    tracking.insert(tracking.end(), forward.rbegin(), forward.rend() - 1);
     for (const TrackingProblem& t : tracking) {
       full.push_back(t.Full());
       G.push_back(etsdre::GameRiccatiG(full.back()));
@@ -200,6 +201,12 @@ void StructuredRov(benchmark::State& state) { RunStructured(state, TheRovSequenc
 BENCHMARK(StructuredRov);
 void SlicotRov(benchmark::State& state) { RunSlicot(state, TheRovSequence()); }
 BENCHMARK(SlicotRov);
+void StructuredRovRefresh(benchmark::State& state) {
+  etsdre::GameRiccatiOptions o;
+  o.chord_refresh_ratio = 1e-3 * static_cast<double>(state.range(0));
+  RunStructured(state, TheRovSequence(), o);
+}
+BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(50)->Arg(20);
 
 /// One Lyapunov solve A^T X + X A + C = 0 of size n (arg 0), Kronecker (arg 1 = 1) or
 /// Bartels-Stewart (arg 1 = 0).

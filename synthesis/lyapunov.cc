@@ -62,25 +62,6 @@ bool LuSolveInPlace(Eigen::Ref<Eigen::MatrixXd> M, Eigen::Ref<Eigen::VectorXd> b
   return LuFactorInPlace(M, pivots, singular_pivot_tolerance) && LuSolveFactored(M, pivots, b);
 }
 
-void BuildPackedLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                         Eigen::Ref<Eigen::MatrixXd> M) {
-  // Row (i, j), i <= j, of (A^T X)_ij + (X A)_ij = sum_k A_ki X_kj + sum_k X_ik A_kj.
-  const int n = static_cast<int>(A.rows());
-  const auto idx = [](int i, int j) {
-    const int lo = std::min(i, j), hi = std::max(i, j);
-    return hi * (hi + 1) / 2 + lo;
-  };
-  M.setZero();
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i <= j; ++i) {
-      const int r = idx(i, j);
-      for (int k = 0; k < n; ++k) {
-        M(r, idx(k, j)) += A(k, i);
-        M(r, idx(i, k)) += A(k, j);
-      }
-    }
-}
-
 bool InvertFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
                     Eigen::Ref<Eigen::MatrixXd> Minv) {
   Minv.setIdentity();

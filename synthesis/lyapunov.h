@@ -120,6 +120,7 @@ bool LuSolveColumns(const Eigen::MatrixBase<MatLU>& LU, const int* pivots,
   for (Eigen::Index r = 0; r < n; ++r)  // L y = P b (unit diagonal)
     for (Eigen::Index c = 0; c < m; ++c) {
       const double x = X(r, c);
+      if (x == 0.0) continue;  // the leading zeros of a sparse B (an inverse: a permutation)
       for (Eigen::Index i = r + 1; i < n; ++i) X(i, c) -= LU(i, r) * x;
     }
   for (Eigen::Index r = n - 1; r >= 0; --r) {  // U x = y
@@ -143,7 +144,23 @@ bool LuSolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* piv
                      Eigen::Ref<Eigen::VectorXd> b);
 /// The packed Kronecker matrix M (K x K, K = n (n + 1) / 2) of the Lyapunov operator
 /// X -> A^T X + X A on symmetric X, the unknown X(i, j), i <= j, at j (j + 1) / 2 + i.
-void BuildPackedLyapunov(const Eigen::Ref<const Eigen::MatrixXd>& A, Eigen::Ref<Eigen::MatrixXd> M);
+/// With compile-time sizes the loops unroll (the per-sample refactorization).
+template <class MatA, class MatM>
+void BuildPackedLyapunov(const Eigen::MatrixBase<MatA>& A, Eigen::MatrixBase<MatM>& M) {
+  // Row (i, j), i <= j, of (A^T X)_ij + (X A)_ij = sum_k A_ki X_kj + sum_k X_ik A_kj.
+  constexpr int kRows = MatA::RowsAtCompileTime;
+  const int n = kRows == Eigen::Dynamic ? static_cast<int>(A.rows()) : kRows;
+  const auto idx = [](int i, int j) { return i <= j ? j * (j + 1) / 2 + i : i * (i + 1) / 2 + j; };
+  M.setZero();
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i <= j; ++i) {
+      const int r = idx(i, j);
+      for (int k = 0; k < n; ++k) {
+        M(r, idx(k, j)) += A(k, i);
+        M(r, idx(i, k)) += A(k, j);
+      }
+    }
+}
 /// Minv = M^-1 from LuFactor's factorization of M. False on a non-finite entry.
 bool InvertFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* pivots,
                     Eigen::Ref<Eigen::MatrixXd> Minv);

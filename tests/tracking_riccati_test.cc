@@ -297,7 +297,9 @@ TEST(tracking_riccati, FixedAndDynamicSizeCoresAgree) {
       EXPECT_LE(RelDiff(fixed.G11(), dynamic.G11()), 1e-14) << k;
       EXPECT_NEAR(a.residual_rel, b.residual_rel, 1e-13) << k;
       EXPECT_EQ(a.max_real_closed_loop, b.max_real_closed_loop) << k;
-      if (c.p22) EXPECT_LE(testing::IndependentResidual(t.Full(), fixed.P()), 1e-11) << k;
+      if (c.p22) {
+        EXPECT_LE(testing::IndependentResidual(t.Full(), fixed.P()), 1e-11) << k;
+      }
       testing::RandomWalkStep(&t, rng, 3e-3);
     }
     // A copy carries the warm start (and the kept factorization) with it.
