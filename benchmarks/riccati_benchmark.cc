@@ -7,6 +7,10 @@
 //   NewtonFull      SolveGameRiccatiNewton on the full 9 x 9, warm-started from the previous P
 //   Structured      TrackingRiccatiSolver::Solve, warm-started (the per-sample path)
 //   SlicotFull      SLICOT SB02MD on the full 9 x 9 (G given, preallocated workspace)
+//   StructuredDynamicSize  Structured on the dynamic-size core (what na > 8 or nd > 8 run)
+//   StructuredRefresh/r    Structured with chord_refresh_ratio = r / 1000
+// and on the ROV's own SDRE sequence (the paper's closed loop, 6 states):
+//   StructuredRov, SlicotRov, StructuredRovRefresh/r
 // plus the Lyapunov solver crossover (Kronecker form vs Bartels-Stewart) behind
 // LinearMatrixEquationOptions::kronecker_max_unknowns. Results: docs/riccati.md.
 #include <benchmark/benchmark.h>
