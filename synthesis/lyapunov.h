@@ -106,7 +106,8 @@ bool LuFactor(Eigen::MatrixBase<Derived>& M, int* pivots, double singular_pivot_
 }
 
 /// Solves M X = B in place (X holds B on entry, any number of columns) with LuFactor's
-/// factorization of M: column-oriented substitutions (contiguous axpys). False on a non-finite X.
+/// factorization of M: the substitutions go pivot row by pivot row across all columns, each
+/// update a contiguous axpy down a column. False on a non-finite X.
 template <class MatLU, class Rhs>
 bool LuSolveColumns(const Eigen::MatrixBase<MatLU>& LU, const int* pivots,
                     Eigen::MatrixBase<Rhs>& X) {

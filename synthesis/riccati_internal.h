@@ -171,7 +171,7 @@ class WarmRiccatiIterationT {
   /// was factored (solved and checked once per factorization), or nullptr when there is no
   /// factorization or X0 is not positive definite. Any X0 > 0 with
   /// Acl^T X0 + X0 Acl + 2 s X0 < 0 proves max Re(lambda(Acl)) < -s (Lyapunov), so this one
-  /// certifies nearby closed loops at the cost of one product and one Cholesky factorization.
+  /// certifies nearby closed loops at the cost of one product and one L D L^T factorization.
   const Mat* LyapunovCertificate();
   const Mat& closed_loop() const { return Acl_; }  ///< A - G P
   const Mat& GP() const { return GP_; }            ///< G P
@@ -213,8 +213,9 @@ void SmallGemm(bool transpose_a, bool transpose_b, double alpha,
                const Eigen::Ref<const Eigen::MatrixXd>& B, double beta,
                Eigen::Ref<Eigen::MatrixXd> C);
 
-/// True when the symmetric M (its lower triangle is read) is numerically positive definite: the
-/// unblocked Cholesky factorization completes with positive pivots. work: at least n x n.
+/// True when the symmetric M (its lower triangle is read) is numerically positive definite, by
+/// PositiveDefiniteInPlace on a copy in work (at least n x n); the same verdict as the unblocked
+/// Cholesky factorization (its pivots are the square roots of the L D L^T pivots).
 bool CholeskySucceeds(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> work);
 
 /// Symmetric in place: M = (M + M^T) / 2 without a temporary.
@@ -255,8 +256,8 @@ bool PositiveDefiniteInPlace(Eigen::MatrixBase<Derived>& M) {
     const double d = M(j, j);
     if (!(d > 0.0) || !std::isfinite(d)) return false;
     const double inv = 1.0 / d;
-    for (Eigen::Index l = j + 1; l < n;
-         ++l) {  // Schur complement: M(l:, l) -= M(l:, j) M(l, j) / d
+    // The Schur complement of the pivot: M(l:, l) -= M(l:, j) M(l, j) / d.
+    for (Eigen::Index l = j + 1; l < n; ++l) {
       const double f = M(l, j) * inv;
       for (Eigen::Index i = l; i < n; ++i) M(i, l) -= M(i, j) * f;
     }

@@ -52,14 +52,14 @@
 namespace etsdre {
 
 namespace internal {
-/// The solver behind TrackingRiccatiSolver, one implementation per compile-time na (and the
-/// dynamic one), chosen at construction. Not part of the API.
 /// The arguments of one TrackingRiccatiSolver::Solve.
 struct TrackingInputs {
   const Eigen::Ref<const Eigen::MatrixXd>&Aa, &Aad, &Ad, &B1a, &B2a, &Qa, &R;
   double gamma;
 };
 
+/// The solver behind TrackingRiccatiSolver, one implementation per compile-time na (and the
+/// dynamic one), chosen at construction (tracking_riccati.cc). Not part of the API.
 class TrackingCoreBase {
  public:
   virtual ~TrackingCoreBase() = default;
