@@ -11,8 +11,9 @@
 //   StructuredRefresh/r    Structured with chord_refresh_ratio = r / 1000
 // and on the ROV's own SDRE sequence (the paper's closed loop, 6 states):
 //   StructuredRov, SlicotRov, StructuredRovRefresh/r
-// plus the Lyapunov solver crossover (Kronecker form vs Bartels-Stewart) behind
-// LinearMatrixEquationOptions::kronecker_max_unknowns. Results: docs/riccati.md.
+// plus the refactorization kernels at na = 5 (Kernel*) and the Lyapunov solver crossover (Kronecker
+// form vs Bartels-Stewart) behind LinearMatrixEquationOptions::kronecker_max_unknowns. Results:
+// docs/riccati.md.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -21,6 +22,7 @@
 
 #include "etsdre/synthesis/game_riccati.h"
 #include "etsdre/synthesis/lyapunov.h"
+#include "etsdre/synthesis/riccati_internal.h"
 #include "etsdre/synthesis/scenario.h"
 #include "etsdre/synthesis/tracking_form.h"
 #include "etsdre/synthesis/tracking_riccati.h"
@@ -211,6 +213,67 @@ void StructuredRovRefresh(benchmark::State& state) {
   RunStructured(state, TheRovSequence(), o);
 }
 BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(50)->Arg(20);
+
+/// The refactorization kernels of the warm path at na = 5 (the packed 15 x 15 Kronecker system of
+/// the Lyapunov operator of a 5 x 5 closed loop): the whole PackedLyapunov<5>::Factor (build, LU,
+/// explicit inverse), the LU alone, and one solve by the two triangular substitutions against one
+/// product with the inverse (what a chord step does).
+using M5 = Eigen::Matrix<double, 5, 5>;
+using M15 = Eigen::Matrix<double, 15, 15>;
+using V15 = Eigen::Matrix<double, 15, 1>;
+M5 KernelClosedLoop() {
+  std::mt19937_64 rng(3);
+  return M5(etsdre::testing::Uniform(5, 5, rng)) - 3.0 * M5::Identity();
+}
+void KernelPackedFactor(benchmark::State& state) {
+  const M5 A = KernelClosedLoop();
+  etsdre::internal::PackedLyapunov<5> op;
+  for (auto _ : state) {
+    if (!op.Factor(A)) return state.SkipWithError("singular");
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(KernelPackedFactor);
+void KernelLu15(benchmark::State& state) {
+  M15 M0, M;
+  etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M0);
+  int piv[15];
+  for (auto _ : state) {
+    M = M0;
+    if (!etsdre::internal::LuFactor(M, piv, 1e-14)) return state.SkipWithError("singular");
+    benchmark::DoNotOptimize(M.data());
+  }
+}
+BENCHMARK(KernelLu15);
+void KernelLuSolve15(benchmark::State& state) {
+  M15 M;
+  etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M);
+  int piv[15];
+  etsdre::internal::LuFactor(M, piv, 1e-14);
+  const V15 b = V15::Ones();
+  V15 x;
+  for (auto _ : state) {
+    x = b;
+    etsdre::internal::LuSolveColumns(M, piv, x);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(KernelLuSolve15);
+void KernelInverseProduct15(benchmark::State& state) {
+  M15 M, Minv = M15::Identity();
+  etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M);
+  int piv[15];
+  etsdre::internal::LuFactor(M, piv, 1e-14);
+  etsdre::internal::LuSolveColumns(M, piv, Minv);
+  const V15 b = V15::Ones();
+  V15 x;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(b.data());
+    x.noalias() = Minv.lazyProduct(b);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(KernelInverseProduct15);
 
 /// One Lyapunov solve A^T X + X A + C = 0 of size n (arg 0), Kronecker (arg 1 = 1) or
 /// Bartels-Stewart (arg 1 = 0).

@@ -289,7 +289,6 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
 }
 
 template class WarmRiccatiIterationT<Eigen::Dynamic>;
-template class WarmRiccatiIterationT<1>;
 template class WarmRiccatiIterationT<2>;
 template class WarmRiccatiIterationT<3>;
 template class WarmRiccatiIterationT<4>;

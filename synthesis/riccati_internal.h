@@ -135,7 +135,7 @@ class PackedLyapunov {
 /// refactored at the current iterate when the kept one reduced the residual by less than
 /// refresh_ratio, so near a slowly moving solution most steps cost two triangular solves. It
 /// stops on the exact relative residual of F (no extra step to measure convergence).
-/// N: the size at compile time (1..8: fixed-size Eigen matrices and PackedLyapunov, the products
+/// N: the size at compile time (2..8: fixed-size Eigen matrices and PackedLyapunov, the products
 /// unrolled) or Eigen::Dynamic (any n, given to the constructor; LyapunovSolver, so
 /// Bartels-Stewart above its Kronecker crossover). Allocation-free after construction.
 /// Q is used as (Q + Q^T) / 2.
@@ -224,30 +224,11 @@ void SymmetrizeInPlace(Eigen::Ref<Eigen::MatrixXd> M);
 /// max |M - M^T| and max |M| of a square matrix.
 double MaxAsymmetry(const Eigen::Ref<const Eigen::MatrixXd>& M);
 
-/// True when the symmetric M (its lower triangle is read) is numerically positive definite: the
-/// unblocked Cholesky factorization M = L L^T completes with positive pivots. The lower triangle
-/// of M is overwritten by L. With compile-time sizes the loops unroll.
-template <class Derived>
-bool CholeskyInPlace(Eigen::MatrixBase<Derived>& M) {
-  constexpr int kRows = Derived::RowsAtCompileTime;
-  const Eigen::Index n = kRows == Eigen::Dynamic ? M.rows() : kRows;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double d = M(j, j);
-    if (!(d > 0.0) || !std::isfinite(d)) return false;
-    const double r = 1.0 / std::sqrt(d);
-    for (Eigen::Index i = j; i < n; ++i) M(i, j) *= r;
-    for (Eigen::Index l = j + 1; l < n; ++l) {  // right-looking: column l -= L(l, j) L(:, j)
-      const double f = M(l, j);
-      for (Eigen::Index i = l; i < n; ++i) M(i, l) -= M(i, j) * f;
-    }
-  }
-  return true;
-}
-
 /// True when the symmetric M (its lower triangle is read and overwritten) is numerically positive
 /// definite: the pivots d_j of M = L D L^T (unit L, no pivoting; d_j = L_jj^2 of the Cholesky
 /// factorization) are all positive. One reciprocal per pivot and no square roots, so the
-/// dependency chain is half that of CholeskyInPlace. With compile-time sizes the loops unroll.
+/// dependency chain is half that of a Cholesky factorization. With compile-time sizes the loops
+/// unroll.
 template <class Derived>
 bool PositiveDefiniteInPlace(Eigen::MatrixBase<Derived>& M) {
   constexpr int kRows = Derived::RowsAtCompileTime;

@@ -1,5 +1,6 @@
 #include "tracking_riccati.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -62,7 +63,7 @@ class TrackingCore final : public TrackingCoreBase {
   MatD ad_, c22_, p22_, t22_, s22_, r22_;
   MatN p_, pshift_;
   std::vector<int> pivots_;
-  MatD rchol_;              // R = L L^T, L in the lower triangle (m x m)
+  Eigen::LLT<MatD> rllt_;   // R = L L^T (m x m)
   MatDA w_;                 // L^-1 B1a^T (m x na)
   MatAD b2_;                // B2a (na x q)
   bool ad_scalar_ = false;  // Ad = d I
@@ -100,7 +101,7 @@ TrackingCore<NA>::TrackingCore(int na, int nd, int m, int q, const GameRiccatiOp
       p_(MatN::Zero(na + nd, na + nd)),
       pshift_(na + nd, na + nd),
       pivots_(static_cast<std::size_t>(na), 0),
-      rchol_(m, m),
+      rllt_(m),
       w_(m, na),
       b2_(na, q),
       warm_iteration_(na, o.linear_equation),
@@ -157,8 +158,8 @@ bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
       return false;
     }
   }
-  rchol_ = in.R;
-  if (!CholeskyInPlace(rchol_)) {
+  rllt_.compute(in.R);
+  if (rllt_.info() != Eigen::Success) {
     msg = "R: expected a positive definite matrix (Cholesky failed)";
     return false;
   }
@@ -261,13 +262,7 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   const bool has_b2 = q_ > 0 && std::isfinite(gamma);
   // G11 = (L^-1 B1a^T)^T (L^-1 B1a^T) - gamma^-2 B2a B2a^T with R = L L^T.
   w_ = B1a.transpose();
-  for (int r = 0; r < m_; ++r) {  // W = L^-1 B1a^T, forward substitution, all columns
-    const double inv = 1.0 / rchol_(r, r);
-    for (int c = 0; c < na_; ++c) {
-      const double x = w_(r, c) *= inv;
-      for (int i = r + 1; i < m_; ++i) w_(i, c) -= rchol_(i, r) * x;
-    }
-  }
+  rllt_.matrixL().solveInPlace(w_);  // W = L^-1 B1a^T
   Gemm<true, false>(1.0, w_, w_, 0.0, g11_);
   if (has_b2) {
     b2_ = B2a;
