@@ -1,6 +1,5 @@
 #include "tracking_riccati.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -63,9 +62,9 @@ class TrackingCore final : public TrackingCoreBase {
   MatD ad_, c22_, p22_, t22_, s22_, r22_;
   MatN p_, pshift_;
   std::vector<int> pivots_;
-  Eigen::LLT<MatD> rllt_;   // R = L L^T (m x m)
-  MatDA w_;                 // L^-1 B1a^T (m x na)
-  MatAD b2_;                // B2a (na x q)
+  MatD rldl_;  // R = L D L^T by PositiveDefiniteInPlace: d_j on the diagonal, L(i, j) d_j below
+  MatDA w_;    // L^-1 B1a^T (m x na)
+  MatAD b2_;   // B2a (na x q)
   bool ad_scalar_ = false;  // Ad = d I
   WarmRiccatiIterationT<NA> warm_iteration_;
   SylvesterSolver sylvester_;    // P12 when Ad is not triangular
@@ -101,7 +100,7 @@ TrackingCore<NA>::TrackingCore(int na, int nd, int m, int q, const GameRiccatiOp
       p_(MatN::Zero(na + nd, na + nd)),
       pshift_(na + nd, na + nd),
       pivots_(static_cast<std::size_t>(na), 0),
-      rllt_(m),
+      rldl_(m, m),
       w_(m, na),
       b2_(na, q),
       warm_iteration_(na, o.linear_equation),
@@ -158,8 +157,8 @@ bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
       return false;
     }
   }
-  rllt_.compute(in.R);
-  if (rllt_.info() != Eigen::Success) {
+  rldl_ = in.R;
+  if (!PositiveDefiniteInPlace(rldl_)) {
     msg = "R: expected a positive definite matrix (Cholesky failed)";
     return false;
   }
@@ -262,7 +261,16 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   const bool has_b2 = q_ > 0 && std::isfinite(gamma);
   // G11 = (L^-1 B1a^T)^T (L^-1 B1a^T) - gamma^-2 B2a B2a^T with R = L L^T.
   w_ = B1a.transpose();
-  rllt_.matrixL().solveInPlace(w_);  // W = L^-1 B1a^T
+  // W = D^-1/2 L^-1 B1a^T, so that W^T W = B1a R^-1 B1a^T: unit-L forward substitution, then
+  // row r scaled by 1 / sqrt(d_r).
+  for (int r = 0; r < m_; ++r) {
+    const double d = rldl_(r, r);
+    for (int i = r + 1; i < m_; ++i) {
+      const double l = rldl_(i, r) / d;
+      for (int c = 0; c < na_; ++c) w_(i, c) -= l * w_(r, c);
+    }
+    w_.row(r) /= std::sqrt(d);
+  }
   Gemm<true, false>(1.0, w_, w_, 0.0, g11_);
   if (has_b2) {
     b2_ = B2a;

@@ -253,6 +253,30 @@ TEST(tracking_riccati, BartelsStewartPathAgreesWithKronecker) {
   }
 }
 
+// G11 = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T from the L D L^T factors of a coupled R (m = 3), and
+// P against the full Schur solve, on both cores.
+TEST(tracking_riccati, CoupledControlWeightOnBothCores) {
+  TrackingProblem t = RovLikeProblem(3, 40.0);
+  std::mt19937_64 rng(4);
+  t.B1a = testing::Uniform(5, 3, rng);
+  const Eigen::MatrixXd X = testing::Uniform(3, 3, rng);
+  t.R = X * X.transpose() + 0.5 * Eigen::MatrixXd::Identity(3, 3);
+  const Eigen::MatrixXd G =
+      t.B1a * t.R.inverse() * t.B1a.transpose() - t.B2a * t.B2a.transpose() / (40.0 * 40.0);
+  Eigen::MatrixXd P;
+  ASSERT_TRUE(SolveGameRiccati(t.Full(), {}, &P).ok());
+  for (const bool fixed : {true, false}) {
+    GameRiccatiOptions o;
+    o.fixed_size_kernels = fixed;
+    TrackingRiccatiSolver solver(5, 4, 3, 2, o);
+    ASSERT_EQ(solver.fixed_size(), fixed);
+    const GameRiccatiSummary& s = SolveTracking(solver, t);
+    ASSERT_TRUE(s.ok()) << s.BriefReport();
+    EXPECT_LE(RelDiff(solver.G11(), G), 1e-13) << fixed;
+    EXPECT_LE(RelDiff(solver.P(), P), 1e-9) << fixed;
+  }
+}
+
 // The compile-time-size core (2 <= na <= 8) and the dynamic one are one template: along warm
 // sequences they must give the same P to rounding, the same verdicts and the same iteration
 // counts, for Ad = -alpha I (closed-form P22), a triangular and a full Ad (SylvesterSolver),
