@@ -215,9 +215,10 @@ void StructuredRovRefresh(benchmark::State& state) {
 BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(50)->Arg(20);
 
 /// The refactorization kernels of the warm path at na = 5 (the packed 15 x 15 Kronecker system of
-/// the Lyapunov operator of a 5 x 5 closed loop): the whole PackedLyapunov<5>::Factor (build, LU,
-/// explicit inverse), the LU alone, and one solve by the two triangular substitutions against one
-/// product with the inverse (what a chord step does).
+/// the Lyapunov operator of a 5 x 5 closed loop): the whole PackedLyapunov<5>::Factor (build and
+/// Gauss-Jordan inverse), the Gauss-Jordan inverse alone, the LU alone and the LU with the inverse
+/// from it by triangular solves (the factorization before Gauss-Jordan), and one solve by the two
+/// triangular substitutions against one product with the inverse (what a chord step does).
 using M5 = Eigen::Matrix<double, 5, 5>;
 using M15 = Eigen::Matrix<double, 15, 15>;
 using V15 = Eigen::Matrix<double, 15, 1>;
@@ -245,6 +246,31 @@ void KernelLu15(benchmark::State& state) {
   }
 }
 BENCHMARK(KernelLu15);
+void KernelLuInverse15(benchmark::State& state) {
+  M15 M0, M, Minv;
+  etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M0);
+  int piv[15];
+  for (auto _ : state) {
+    M = M0;
+    if (!etsdre::internal::LuFactor(M, piv, 1e-14)) return state.SkipWithError("singular");
+    Minv.setIdentity();
+    etsdre::internal::LuSolveColumns(M, piv, Minv);
+    benchmark::DoNotOptimize(Minv.data());
+  }
+}
+BENCHMARK(KernelLuInverse15);
+void KernelGaussJordan15(benchmark::State& state) {
+  Eigen::Matrix<double, 16, 15> M0 = Eigen::Matrix<double, 16, 15>::Zero(), M;
+  auto top = M0.topRows<15>();
+  etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), top);
+  for (auto _ : state) {
+    M = M0;
+    if (!etsdre::internal::GaussJordanInverse<15, 16>(M.data(), 1e-14))
+      return state.SkipWithError("singular");
+    benchmark::DoNotOptimize(M.data());
+  }
+}
+BENCHMARK(KernelGaussJordan15);
 void KernelLuSolve15(benchmark::State& state) {
   M15 M;
   etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M);

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -133,6 +134,60 @@ bool LuSolveColumns(const Eigen::MatrixBase<MatLU>& LU, const int* pivots,
     }
   }
   return AllFinite(X);
+}
+
+/// M^-1 in place by Gauss-Jordan elimination with partial pivoting, for a compile-time size K:
+/// `a` holds M column-major in K columns of R >= K rows, rows K..R-1 zero (padding, so that R
+/// can be a multiple of the SIMD width: every update below is a full-column axpy of R entries
+/// with no remainder). The pivots are those of LuFactor (the rows below the diagonal evolve as in
+/// LU), so singularity is judged the same way: false when M has a non-finite entry or a pivot is
+/// below singular_pivot_tolerance max |M_ij|. K^3 multiply-adds, the same count as LuFactor plus
+/// LuSolveColumns on the identity, but every one in a constant-length vector loop (measured on
+/// the 15 x 15 system of a 5 x 5 Lyapunov operator: about half the time of the two,
+/// benchmarks/riccati_benchmark.cc, KernelGaussJordan15).
+template <int K, int R>
+bool GaussJordanInverse(double* a, double singular_pivot_tolerance) {
+  static_assert(K >= 1 && R >= K, "K columns of R >= K rows");
+  // Non-finite entries need no scan of their own: an Inf makes the scale infinite and every
+  // pivot test fail, a NaN that is never a pivot reaches the inverse (checked at the end).
+  const double scale = Eigen::Map<const Eigen::Matrix<double, R, K>>(a).cwiseAbs().maxCoeff();
+  if (!(scale > 0) || !std::isfinite(scale)) return false;
+  const double tiny = singular_pivot_tolerance * scale;
+  int pivots[K];
+  alignas(16) double c[R];
+  for (int k = 0; k < K; ++k) {
+    double* ak = a + k * R;
+    int p = k;
+    double best = std::abs(ak[k]);
+    for (int i = k + 1; i < K; ++i)
+      if (std::abs(ak[i]) > best) {
+        best = std::abs(ak[i]);
+        p = i;
+      }
+    if (!(best > tiny)) return false;
+    pivots[k] = p;
+    if (p != k)
+      for (int j = 0; j < K; ++j) std::swap(a[j * R + k], a[j * R + p]);
+    // One step on all columns at once. With c = column k minus e_k and r_j = M(k, j) / M(k, k),
+    // column j -= r_j c is the whole update of column j != k, its row k included (it becomes
+    // r_j); column k becomes -c / M(k, k) with M(k, k) -> 1 / M(k, k).
+    const double inv = 1.0 / ak[k];
+    for (int i = 0; i < R; ++i) c[i] = ak[i];
+    c[k] -= 1.0;
+    for (int j = 0; j < K; ++j) {
+      if (j == k) continue;
+      double* aj = a + j * R;
+      const double r = aj[k] * inv;
+      for (int i = 0; i < R; ++i) aj[i] -= r * c[i];
+    }
+    for (int i = 0; i < R; ++i) ak[i] = -inv * c[i];
+    ak[k] = inv;
+  }
+  // The row interchanges make the result M^-1 with permuted columns: undone in reverse order.
+  for (int k = K - 1; k >= 0; --k)
+    if (pivots[k] != k)
+      for (int i = 0; i < R; ++i) std::swap(a[k * R + i], a[pivots[k] * R + i]);
+  return AllFinite(Eigen::Map<const Eigen::Matrix<double, R, K>>(a));
 }
 
 /// Solves M z = b in place by LU with partial pivoting (M is overwritten). False when singular.

@@ -85,26 +85,29 @@ class NewtonKleinman {
 };
 
 /// The Lyapunov operator X -> A^T X + X A for a compile-time size N in the packed Kronecker form
-/// of LyapunovSolver (K = N (N + 1) / 2 unknowns), always factored with its explicit inverse, so
-/// that SolveFactored is one fixed-size K x K matrix-vector product (measured: cheaper than
-/// the two triangular solves even when a factorization serves only a few solves, as on the ROV's
-/// own SDRE sequence). Allocation-free (the storage is inside the object). The same interface
-/// as LyapunovSolver's Factor/SolveFactored.
+/// of LyapunovSolver (K = N (N + 1) / 2 unknowns), always with its explicit inverse (Gauss-Jordan,
+/// GaussJordanInverse), so that SolveFactored is one fixed-size matrix-vector product (measured:
+/// cheaper than two triangular solves even when a factorization serves only a few solves, as on
+/// the ROV's own SDRE sequence). The K x K inverse is stored in R = K rounded up to even rows
+/// (zero padding), so that its columns are whole SSE2 packets. Allocation-free (the storage is
+/// inside the object). The same interface as LyapunovSolver's Factor/SolveFactored.
 template <int N>
 class PackedLyapunov {
  public:
   static constexpr int K = N * (N + 1) / 2;
+  static constexpr int R = K + (K & 1);
   using Mat = Eigen::Matrix<double, N, N>;
 
-  explicit PackedLyapunov(int = N, const LinearMatrixEquationOptions& o = {}) : options_(o) {}
+  explicit PackedLyapunov(int = N, const LinearMatrixEquationOptions& o = {}) : options_(o) {
+    Minv_.setZero();
+  }
   void Resize(int) { factored_ = false; }
-  /// Singular (false) when a pivot of the LU factorization is below singular_pivot_tolerance
-  /// max |M_ij| (LuFactor).
+  /// Singular (false) when a pivot is below singular_pivot_tolerance max |M_ij| (the test of
+  /// LuFactor) or the inverse is not finite.
   bool Factor(const Mat& A, bool /*many_solves*/ = true) {
-    BuildPackedLyapunov(A, M_);
-    Minv_.setIdentity();
-    factored_ = LuFactor(M_, pivots_, options_.singular_pivot_tolerance) &&
-                LuSolveColumns(M_, pivots_, Minv_);
+    auto top = Minv_.template topRows<K>();
+    BuildPackedLyapunov(A, top);
+    factored_ = GaussJordanInverse<K, R>(Minv_.data(), options_.singular_pivot_tolerance);
     return factored_;
   }
   /// A^T X + X A + C = 0 (C symmetric, its upper triangle read). False on a non-finite X.
@@ -122,9 +125,8 @@ class PackedLyapunov {
  private:
   LinearMatrixEquationOptions options_;
   bool factored_ = false;
-  Eigen::Matrix<double, K, K> M_, Minv_;
-  Eigen::Matrix<double, K, 1> w_;
-  int pivots_[K];
+  Eigen::Matrix<double, R, K> Minv_;  // rows K..R-1: zero
+  Eigen::Matrix<double, R, 1> w_;
 };
 
 /// Warm iteration for a sequence of nearby equations F(P) = A^T P + P A - P G P + Q = 0 (the SDRE

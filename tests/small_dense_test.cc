@@ -236,6 +236,65 @@ TEST(small_dense, LuSolvesManyColumnsAtOnce) {
   EXPECT_TRUE(internal::AllFinite(huge));
 }
 
+TEST(small_dense, GaussJordanInverseMatchesLuAndJudgesSingularityTheSameWay) {
+  std::mt19937_64 rng(9);
+  // A zero leading diagonal forces row interchanges from the first step on.
+  Eigen::Matrix<double, 7, 7> M = Uniform(7, 7, rng);
+  M(0, 0) = 0.0;
+  M(1, 1) = 1e-12;
+  alignas(16) double a[7 * 8];
+  const auto load = [&](const Eigen::Matrix<double, 7, 7>& A) {
+    Eigen::Map<Eigen::Matrix<double, 8, 7>> map(a);
+    map.setZero();
+    map.topRows<7>() = A;
+  };
+  load(M);
+  ASSERT_TRUE((internal::GaussJordanInverse<7, 8>(a, 1e-14)));
+  const Eigen::Map<const Eigen::Matrix<double, 8, 7>> inv(a);
+  EXPECT_TRUE(inv.bottomRows<1>().isZero(0.0));  // the padding stays zero
+  Eigen::MatrixXd LU = M, ref = Eigen::MatrixXd::Identity(7, 7);
+  int piv[7];
+  ASSERT_TRUE(internal::LuFactor(LU, piv, 1e-14));
+  ASSERT_TRUE(internal::LuSolveColumns(LU, piv, ref));
+  EXPECT_LE((Eigen::MatrixXd(inv.topRows<7>()) - ref).norm(), 1e-13 * ref.norm());
+  EXPECT_LE((inv.topRows<7>() * M - Eigen::Matrix<double, 7, 7>::Identity()).norm(), 1e-13);
+  // Unpadded storage gives the same numbers.
+  double b[49];
+  Eigen::Map<Eigen::Matrix<double, 7, 7>> unpadded(b);
+  unpadded = M;
+  ASSERT_TRUE((internal::GaussJordanInverse<7, 7>(b, 1e-14)));
+  EXPECT_LE((Eigen::Map<Eigen::Matrix<double, 7, 7>>(b) - inv.topRows<7>()).norm(),
+            1e-14 * ref.norm());
+  // Singular: a column that is a combination of two others (exactly, in binary), so the last
+  // pivot is at rounding level; LU says singular too.
+  Eigen::Matrix<double, 7, 7> S = M;
+  S.col(4) = 0.5 * S.col(1) + 0.25 * S.col(2);
+  load(S);
+  Eigen::MatrixXd LUs = S;
+  EXPECT_EQ((internal::GaussJordanInverse<7, 8>(a, 1e-14)), internal::LuFactor(LUs, piv, 1e-14));
+  load(S);
+  EXPECT_FALSE((internal::GaussJordanInverse<7, 8>(a, 1e-14)));
+  load(Eigen::Matrix<double, 7, 7>::Zero());
+  EXPECT_FALSE((internal::GaussJordanInverse<7, 8>(a, 1e-14)));
+  for (const double bad : {double(NAN), double(INFINITY)}) {
+    Eigen::Matrix<double, 7, 7> B = M;
+    B(3, 5) = bad;
+    load(B);
+    EXPECT_FALSE((internal::GaussJordanInverse<7, 8>(a, 1e-14))) << bad;
+  }
+  // Through PackedLyapunov: the packed 15 x 15 system of a 5 x 5 operator.
+  const Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>(Uniform(5, 5, rng)) -
+                                        2.0 * Eigen::Matrix<double, 5, 5>::Identity();
+  Eigen::Matrix<double, 5, 5> C = Uniform(5, 5, rng), X;
+  C = (C + C.transpose()).eval();
+  internal::PackedLyapunov<5> op;
+  ASSERT_TRUE(op.Factor(A));
+  ASSERT_TRUE(op.SolveFactored(C, X));
+  EXPECT_LE((A.transpose() * X + X * A + C).norm(), 1e-13 * C.norm());
+  EXPECT_FALSE(op.Factor(Eigen::Matrix<double, 5, 5>::Zero()));
+  EXPECT_FALSE(op.SolveFactored(C, X));
+}
+
 TEST(small_dense, WarmIterationConvergesToTheSchurSolutionAndCertifies) {
   const ReferenceGame ref = MakeReferenceGame(7);
   ASSERT_TRUE(ref.ok);
