@@ -16,7 +16,10 @@
 // docs/riccati.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <vector>
 
@@ -214,6 +217,66 @@ void StructuredRovRefresh(benchmark::State& state) {
 }
 BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(50)->Arg(20);
 
+/// The per-solve time distribution on the ROV's own sequence: every solve timed alone
+/// (steady_clock around it), the structured warm solve over the whole sequence, then SB02MD over
+/// it, once per benchmark iteration. Counters: median, 90th percentile and mean of each (ns),
+/// the ratios SB02MD / structured of the medians and of the means, and the clock's own cost per
+/// reading pair (timer_ns, included in every per-solve time, not subtracted).
+void RovPerSolve(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const RovSequence& seq = TheRovSequence();
+  const TrackingProblem& t0 = seq.tracking[0];
+  etsdre::TrackingRiccatiSolver solver(t0.na(), t0.nd(), static_cast<int>(t0.B1a.cols()),
+                                       static_cast<int>(t0.B2a.cols()));
+  etsdre::testing::SlicotCare slicot(static_cast<int>(seq.full[0].A.rows()));
+  Eigen::MatrixXd X;
+  std::vector<double> structured, sb02md;
+  const auto ns = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::nano>(b - a).count();
+  };
+  for (auto _ : state) {
+    for (const TrackingProblem& t : seq.tracking) {
+      const auto a = Clock::now();
+      const auto& s = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma);
+      const auto b = Clock::now();
+      if (!s.ok()) return Fail(state, s);
+      structured.push_back(ns(a, b));
+    }
+    for (size_t k = 0; k < seq.full.size(); ++k) {
+      const auto a = Clock::now();
+      const int info = slicot.Solve(seq.full[k].A, seq.G[k], seq.full[k].Q, &X);
+      const auto b = Clock::now();
+      if (info != 0) return state.SkipWithError("SB02MD failed");
+      sb02md.push_back(ns(a, b));
+    }
+  }
+  std::vector<double> timer(1000);
+  for (double& v : timer) {
+    const auto a = Clock::now();
+    v = ns(a, Clock::now());
+  }
+  const auto quantile = [](std::vector<double> v, double p) {
+    const auto k = static_cast<std::ptrdiff_t>(p * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[static_cast<size_t>(k)];
+  };
+  const auto mean = [](const std::vector<double>& v) {
+    return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  };
+  if (structured.empty()) return;
+  const double ms = quantile(structured, 0.5), ml = quantile(sb02md, 0.5);
+  state.counters["structured_median_ns"] = ms;
+  state.counters["structured_p90_ns"] = quantile(structured, 0.9);
+  state.counters["structured_mean_ns"] = mean(structured);
+  state.counters["sb02md_median_ns"] = ml;
+  state.counters["sb02md_p90_ns"] = quantile(sb02md, 0.9);
+  state.counters["sb02md_mean_ns"] = mean(sb02md);
+  state.counters["median_ratio"] = ml / ms;
+  state.counters["mean_ratio"] = mean(sb02md) / mean(structured);
+  state.counters["timer_ns"] = quantile(timer, 0.5);
+}
+BENCHMARK(RovPerSolve)->Unit(benchmark::kMillisecond);
+
 /// The refactorization kernels of the warm path at na = 5 (the packed 15 x 15 Kronecker system of
 /// the Lyapunov operator of a 5 x 5 closed loop): the whole PackedLyapunov<5>::Factor (build and
 /// Gauss-Jordan inverse), the Gauss-Jordan inverse alone, the LU alone and the LU with the inverse
@@ -265,7 +328,7 @@ void KernelGaussJordan15(benchmark::State& state) {
   etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), top);
   for (auto _ : state) {
     M = M0;
-    if (!etsdre::internal::GaussJordanInverse<15, 16>(M.data(), 1e-14))
+    if (!etsdre::internal::GaussJordanInverse<double, 15, 16>(M.data(), 1e-14))
       return state.SkipWithError("singular");
     benchmark::DoNotOptimize(M.data());
   }

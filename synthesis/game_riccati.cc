@@ -79,6 +79,9 @@ bool GameRiccatiOptions::IsValid(std::string* error) const {
     return fail("linear_equation.kronecker_max_unknowns must be >= 0");
   if (!(linear_equation.singular_pivot_tolerance >= 0))
     return fail("linear_equation.singular_pivot_tolerance must be >= 0");
+  if (!(linear_equation.single_precision_tolerance > 0 &&
+        linear_equation.single_precision_tolerance < 1))
+    return fail("linear_equation.single_precision_tolerance must be in (0, 1)");
   return true;
 }
 

@@ -34,6 +34,15 @@ struct LinearMatrixEquationOptions {
   /// A Kronecker-form pivot below this fraction of the largest coefficient means the equation is
   /// singular (A has eigenvalues with lambda_i + mu_j ~ 0).
   double singular_pivot_tolerance = 1e-14;
+  /// The Kronecker inverse that the warm Riccati iteration keeps on compile-time sizes
+  /// (internal::PackedLyapunov, na <= 8) is formed and applied in single precision when it passes
+  /// a check: for a probe v, ||M^-1 (M v) - v||_inf <= single_precision_tolerance ||v||_inf
+  /// (else, or when the single-precision elimination fails, it is formed in double). The iteration
+  /// computes its residuals and updates in double, so the inverse only sets how fast the chord
+  /// steps contract, not what they converge to (mixed-precision iterative refinement; the
+  /// single-precision Gauss-Jordan costs about half the double one, docs/riccati.md).
+  bool single_precision_inverse = true;
+  double single_precision_tolerance = 1e-3;
 };
 
 namespace internal {
@@ -136,29 +145,37 @@ bool LuSolveColumns(const Eigen::MatrixBase<MatLU>& LU, const int* pivots,
   return AllFinite(X);
 }
 
-/// M^-1 in place by Gauss-Jordan elimination with partial pivoting, for a compile-time size K:
-/// `a` holds M column-major in K columns of R >= K rows, rows K..R-1 zero (padding, so that R
-/// can be a multiple of the SIMD width: every update below is a full-column axpy of R entries
-/// with no remainder). The pivots are those of LuFactor (the rows below the diagonal evolve as in
-/// LU), so singularity is judged the same way: false when M has a non-finite entry or a pivot is
-/// below singular_pivot_tolerance max |M_ij|. K^3 multiply-adds, the same count as LuFactor plus
-/// LuSolveColumns on the identity, but every one in a constant-length vector loop (measured on
-/// the 15 x 15 system of a 5 x 5 Lyapunov operator: about half the time of the two,
-/// benchmarks/riccati_benchmark.cc, KernelGaussJordan15).
-template <int K, int R>
-bool GaussJordanInverse(double* a, double singular_pivot_tolerance) {
+/// Every entry of a float array finite: the bit test of AllFinite on the 8-bit exponent field.
+inline bool AllFiniteFloats(const float* a, int n) {
+  std::uint32_t any = 0;
+  for (int i = 0; i < n; ++i) any |= ((std::bit_cast<std::uint32_t>(a[i]) >> 23) & 0xff) + 1;
+  return (any & 0x100) == 0;
+}
+
+/// M^-1 in place by Gauss-Jordan elimination with partial pivoting, for a compile-time size K
+/// and T = double or float: `a` holds M column-major in K columns of R >= K rows, rows K..R-1
+/// zero (padding, so that R can be a multiple of the SIMD width: every update below is a
+/// full-column axpy of R entries with no remainder). The pivots are those of LuFactor (the rows
+/// below the diagonal evolve as in LU), so singularity is judged the same way: false when M has a
+/// non-finite entry or a pivot is below singular_pivot_tolerance max |M_ij|, or when the inverse
+/// is not finite. K^3 multiply-adds, the count of LuFactor plus LuSolveColumns on the identity,
+/// but each in a constant-length vector loop (benchmarks/riccati_benchmark.cc, Kernel*).
+template <class T, int K, int R>
+bool GaussJordanInverse(T* a, double singular_pivot_tolerance) {
   static_assert(K >= 1 && R >= K, "K columns of R >= K rows");
+  static_assert(std::is_same_v<T, double> || std::is_same_v<T, float>);
+  using Map = Eigen::Map<const Eigen::Matrix<T, R, K>>;
   // Non-finite entries need no scan of their own: an Inf makes the scale infinite and every
   // pivot test fail, a NaN that is never a pivot reaches the inverse (checked at the end).
-  const double scale = Eigen::Map<const Eigen::Matrix<double, R, K>>(a).cwiseAbs().maxCoeff();
+  const double scale = static_cast<double>(Map(a).cwiseAbs().maxCoeff());
   if (!(scale > 0) || !std::isfinite(scale)) return false;
-  const double tiny = singular_pivot_tolerance * scale;
+  const T tiny = static_cast<T>(singular_pivot_tolerance * scale);
   int pivots[K];
-  alignas(16) double c[R];
+  alignas(16) T c[R];
   for (int k = 0; k < K; ++k) {
-    double* ak = a + k * R;
+    T* ak = a + k * R;
     int p = k;
-    double best = std::abs(ak[k]);
+    T best = std::abs(ak[k]);
     for (int i = k + 1; i < K; ++i)
       if (std::abs(ak[i]) > best) {
         best = std::abs(ak[i]);
@@ -171,13 +188,13 @@ bool GaussJordanInverse(double* a, double singular_pivot_tolerance) {
     // One step on all columns at once. With c = column k minus e_k and r_j = M(k, j) / M(k, k),
     // column j -= r_j c is the whole update of column j != k, its row k included (it becomes
     // r_j); column k becomes -c / M(k, k) with M(k, k) -> 1 / M(k, k).
-    const double inv = 1.0 / ak[k];
+    const T inv = T(1) / ak[k];
     for (int i = 0; i < R; ++i) c[i] = ak[i];
-    c[k] -= 1.0;
+    c[k] -= T(1);
     for (int j = 0; j < K; ++j) {
       if (j == k) continue;
-      double* aj = a + j * R;
-      const double r = aj[k] * inv;
+      T* aj = a + j * R;
+      const T r = aj[k] * inv;
       for (int i = 0; i < R; ++i) aj[i] -= r * c[i];
     }
     for (int i = 0; i < R; ++i) ak[i] = -inv * c[i];
@@ -187,7 +204,10 @@ bool GaussJordanInverse(double* a, double singular_pivot_tolerance) {
   for (int k = K - 1; k >= 0; --k)
     if (pivots[k] != k)
       for (int i = 0; i < R; ++i) std::swap(a[k * R + i], a[pivots[k] * R + i]);
-  return AllFinite(Eigen::Map<const Eigen::Matrix<double, R, K>>(a));
+  if constexpr (std::is_same_v<T, double>)
+    return AllFinite(Map(a));
+  else
+    return AllFiniteFloats(a, K * R);
 }
 
 /// Solves M z = b in place by LU with partial pivoting (M is overwritten). False when singular.

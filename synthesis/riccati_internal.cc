@@ -210,6 +210,7 @@ void WarmRiccatiIterationT<N>::Evaluate(const In& A, const In& G, const In& Q, c
   q_ = 0.5 * (Q + Q.transpose());
   q_norm = q_.norm();
   EvaluateSymmetricQ(A, G, P, /*all_norms=*/true);
+  Acl_ = A - GP_;
 }
 
 template <int N>
@@ -218,15 +219,13 @@ void WarmRiccatiIterationT<N>::EvaluateSymmetricQ(const In& A, const In& G, cons
   if constexpr (kFixed) {
     // Compile-time size: Eigen unrolls the products (several times faster than loops for n <= 8).
     GP_.noalias() = G.lazyProduct(P);
-    Acl_ = A - GP_;
     const Mat t = A.transpose().lazyProduct(P);
     S_ = t + t.transpose();
     PGP_.noalias() = P.lazyProduct(GP_);
   } else {
     const Eigen::Index n = P.rows();
     SmallGemm(false, false, 1.0, G, P, 0.0, GP_);  // G P
-    Acl_ = A - GP_;
-    SmallGemm(true, false, 1.0, A, P, 0.0, S_);  // A^T P, then S = A^T P + (A^T P)^T
+    SmallGemm(true, false, 1.0, A, P, 0.0, S_);    // A^T P, then S = A^T P + (A^T P)^T
     for (Eigen::Index j = 0; j < n; ++j)
       for (Eigen::Index i = 0; i <= j; ++i) S_(i, j) = S_(j, i) = S_(i, j) + S_(j, i);
     SmallGemm(false, false, 1.0, P, GP_, 0.0, PGP_);  // P G P
@@ -264,24 +263,32 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
     pgp_norm = PGP_.norm();
     return residual_rel();
   };
+  // The closed loop A - G P is formed only where it is used: for a factorization and at the
+  // exit (closed_loop() is then the final iterate's).
+  const auto done = [&](Outcome o) {
+    Acl_ = A - GP_;
+    return o;
+  };
   for (int k = 0;; ++k) {
     EvaluateSymmetricQ(A, G, P, /*all_norms=*/k == 0);
     if (k == 0) den = q_norm + lyapunov_norm + pgp_norm;
     double rel = den > 0 ? residual_norm / den : residual_norm;
-    if (!std::isfinite(rel)) return Outcome::kNonFinite;
+    if (!std::isfinite(rel)) return done(Outcome::kNonFinite);
     if (rel <= residual_target && (rel = exact_rel()) <= residual_target)
-      return Outcome::kConverged;
+      return done(Outcome::kConverged);
     if (last_was_newton && k >= 3 && rel > 0.5 * previous)
-      return exact_rel() <= 100 * residual_target ? Outcome::kConverged : Outcome::kNoContraction;
-    if (k == max_iterations) return Outcome::kMaxIterations;
+      return done(exact_rel() <= 100 * residual_target ? Outcome::kConverged
+                                                       : Outcome::kNoContraction);
+    if (k == max_iterations) return done(Outcome::kMaxIterations);
     last_was_newton = !factor_valid_ || rel > refresh_ratio * previous;
     if (last_was_newton) {
+      Acl_ = A - GP_;
       certificate_state_ = 0;
       factor_valid_ = lyap_.Factor(Acl_, /*many_solves=*/true);
-      if (!factor_valid_) return Outcome::kSingular;
+      if (!factor_valid_) return done(Outcome::kSingular);
       ++refactorizations_;
     }
-    if (!lyap_.SolveFactored(Res_, D_)) return Outcome::kNonFinite;
+    if (!lyap_.SolveFactored(Res_, D_)) return done(Outcome::kNonFinite);
     P += D_;
     *iterations = k + 1;
     previous = rel;

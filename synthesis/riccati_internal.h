@@ -88,26 +88,48 @@ class NewtonKleinman {
 /// of LyapunovSolver (K = N (N + 1) / 2 unknowns), always with its explicit inverse (Gauss-Jordan,
 /// GaussJordanInverse), so that SolveFactored is one fixed-size matrix-vector product (measured:
 /// cheaper than two triangular solves even when a factorization serves only a few solves, as on
-/// the ROV's own SDRE sequence). The K x K inverse is stored in R = K rounded up to even rows
-/// (zero padding), so that its columns are whole SSE2 packets. Allocation-free (the storage is
-/// inside the object). The same interface as LyapunovSolver's Factor/SolveFactored.
+/// the ROV's own SDRE sequence). The inverse is single precision when it passes the check of
+/// LinearMatrixEquationOptions::single_precision_inverse, else double; either is stored in rows
+/// padded to whole SSE2 packets (zero rows below K). Allocation-free (the storage is inside the
+/// object). The same interface as LyapunovSolver's Factor/SolveFactored.
 template <int N>
 class PackedLyapunov {
  public:
   static constexpr int K = N * (N + 1) / 2;
-  static constexpr int R = K + (K & 1);
+  static constexpr int R = K + (K & 1);    // double rows: a multiple of 2
+  static constexpr int Rf = (K + 3) & ~3;  // float rows: a multiple of 4
   using Mat = Eigen::Matrix<double, N, N>;
 
   explicit PackedLyapunov(int = N, const LinearMatrixEquationOptions& o = {}) : options_(o) {
     Minv_.setZero();
+    Minvf_.setZero();
+    // The probe of the single-precision check: entries of both signs and several magnitudes.
+    for (int i = 0; i < K; ++i) probe_[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + 0.37 * (i % 5));
   }
   void Resize(int) { factored_ = false; }
   /// Singular (false) when a pivot is below singular_pivot_tolerance max |M_ij| (the test of
-  /// LuFactor) or the inverse is not finite.
+  /// LuFactor, made in double) or the inverse is not finite.
   bool Factor(const Mat& A, bool /*many_solves*/ = true) {
     auto top = Minv_.template topRows<K>();
     BuildPackedLyapunov(A, top);
-    factored_ = GaussJordanInverse<K, R>(Minv_.data(), options_.singular_pivot_tolerance);
+    single_ = false;
+    if (options_.single_precision_inverse) {
+      Minvf_.template topRows<K>() = top.template cast<float>();
+      if (GaussJordanInverse<float, K, Rf>(Minvf_.data(), options_.singular_pivot_tolerance)) {
+        // ||M^-1 (M v) - v||: M v in double from the matrix still in Minv_, M^-1 in float.
+        const Eigen::Matrix<double, K, 1> mv = top.lazyProduct(probe_);
+        const double s = mv.cwiseAbs().maxCoeff();
+        if (s > 0 && std::isfinite(s)) {
+          const Eigen::Matrix<float, K, 1> y = (mv / s).template cast<float>();
+          const Eigen::Matrix<float, Rf, 1> x = Minvf_.lazyProduct(y);
+          const double err =
+              (s * x.template head<K>().template cast<double>() - probe_).cwiseAbs().maxCoeff();
+          single_ = err <= options_.single_precision_tolerance * probe_.cwiseAbs().maxCoeff();
+        }
+      }
+      if (single_) return factored_ = true;
+    }
+    factored_ = GaussJordanInverse<double, K, R>(Minv_.data(), options_.singular_pivot_tolerance);
     return factored_;
   }
   /// A^T X + X A + C = 0 (C symmetric, its upper triangle read). False on a non-finite X.
@@ -116,17 +138,38 @@ class PackedLyapunov {
     Eigen::Matrix<double, K, 1> z;
     for (int j = 0, r = 0; j < N; ++j)
       for (int i = 0; i <= j; ++i) z[r++] = -C(i, j);
+    if (single_) {
+      // Right sides outside [2^-100, 2^100] in max norm are scaled by a power of two first, so
+      // that neither z nor M^-1 z leaves the single-precision range (exact, no rounding).
+      const double s = z.cwiseAbs().maxCoeff();
+      if (!std::isfinite(s)) return false;
+      int e = 0;
+      if (s != 0.0 && (s > 0x1p100 || s < 0x1p-100)) {
+        std::frexp(s, &e);
+        z = (z.array() * std::ldexp(1.0, -e)).matrix();
+      }
+      const Eigen::Matrix<float, K, 1> zf = z.template cast<float>();
+      const Eigen::Matrix<float, Rf, 1> wf = Minvf_.lazyProduct(zf);
+      const double back = e == 0 ? 1.0 : std::ldexp(1.0, e);
+      for (int j = 0, r = 0; j < N; ++j)
+        for (int i = 0; i <= j; ++i, ++r) X(i, j) = X(j, i) = back * double(wf[r]);
+      return AllFiniteFloats(wf.data(), K) && AllFinite(X);
+    }
     w_.noalias() = Minv_.lazyProduct(z);
     for (int j = 0, r = 0; j < N; ++j)
       for (int i = 0; i <= j; ++i, ++r) X(i, j) = X(j, i) = w_[r];
     return AllFinite(w_);
   }
+  /// Whether the last successful Factor kept the single-precision inverse.
+  bool single_precision() const { return factored_ && single_; }
 
  private:
   LinearMatrixEquationOptions options_;
-  bool factored_ = false;
-  Eigen::Matrix<double, R, K> Minv_;  // rows K..R-1: zero
+  bool factored_ = false, single_ = false;
+  Eigen::Matrix<double, R, K> Minv_;   // rows K..R-1: zero
+  Eigen::Matrix<float, Rf, K> Minvf_;  // rows K..Rf-1: zero
   Eigen::Matrix<double, R, 1> w_;
+  Eigen::Matrix<double, K, 1> probe_;
 };
 
 /// Warm iteration for a sequence of nearby equations F(P) = A^T P + P A - P G P + Q = 0 (the SDRE

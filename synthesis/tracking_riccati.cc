@@ -25,7 +25,6 @@ class TrackingCore final : public TrackingCoreBase {
   static constexpr int kMaxN = kFixed ? NA + kMaxFixedSize : Eigen::Dynamic;
   using MatA = Eigen::Matrix<double, NA, NA>;  // na x na
   using MatAD = Eigen::Matrix<double, NA, Eigen::Dynamic, 0, NA, kMaxSmall>;
-  using MatDA = Eigen::Matrix<double, Eigen::Dynamic, NA, 0, kMaxSmall, NA>;  // m x na
   using MatD =
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSmall, kMaxSmall>;   // nd
   using MatN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxN, kMaxN>;  // n
@@ -47,9 +46,9 @@ class TrackingCore final : public TrackingCoreBase {
   /// max Re(lambda(Aa - G11 P11)) < -shift certified by Lyapunov (see tracking_riccati.h),
   /// using warm_iteration_'s evaluation at p11_.
   bool CertifyHurwitz11(double shift);
-  /// Acl^T P12 + P12 Ad + C12 = 0: one LU factorization and all columns at once when
-  /// Ad = d I, else SylvesterSolver (column by column for a triangular Ad, Kronecker or
-  /// Bartels-Stewart otherwise).
+  /// Acl^T P12 + P12 Ad + C12 = 0: P12 = 0 when C12 = 0, else one LU factorization and all
+  /// columns at once when Ad = d I, else SylvesterSolver (column by column for a triangular Ad,
+  /// Kronecker or Bartels-Stewart otherwise).
   bool SolveP12(const MatA& Acl);
   double MaxRealAd();
   void Publish();
@@ -63,7 +62,7 @@ class TrackingCore final : public TrackingCoreBase {
   MatN p_, pshift_;
   std::vector<int> pivots_;
   MatD rldl_;  // R = L D L^T by PositiveDefiniteInPlace: d_j on the diagonal, L(i, j) d_j below
-  MatDA w_;    // L^-1 B1a^T (m x na)
+  MatAD wt_;   // B1a, then W^T = B1a L^-T D^-1/2 (na x m)
   MatAD b2_;   // B2a (na x q)
   bool ad_scalar_ = false;  // Ad = d I
   WarmRiccatiIterationT<NA> warm_iteration_;
@@ -101,7 +100,7 @@ TrackingCore<NA>::TrackingCore(int na, int nd, int m, int q, const GameRiccatiOp
       pshift_(na + nd, na + nd),
       pivots_(static_cast<std::size_t>(na), 0),
       rldl_(m, m),
-      w_(m, na),
+      wt_(na, m),
       b2_(na, q),
       warm_iteration_(na, o.linear_equation),
       sylvester_(na, nd, o.linear_equation),
@@ -137,27 +136,35 @@ bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
                         {"Ad", &in.Ad, nd_, nd_},  {"B1a", &in.B1a, na_, m_},
                         {"B2a", &in.B2a, na_, q_}, {"Qa", &in.Qa, na_, na_},
                         {"R", &in.R, m_, m_}};
-  for (const Item& it : items) {
+  for (const Item& it : items)
     if (it.M->rows() != it.rows || it.M->cols() != it.cols) {
       msg = Format("%s: expected %d x %d, got %ld x %ld", it.key, it.rows, it.cols,
                    long(it.M->rows()), long(it.M->cols()));
       return false;
     }
-    if (!AllFinite(*it.M)) {
-      msg = Format("%s: expected finite numbers", it.key);
-      return false;
-    }
-  }
-  for (const Item* it : {&items[5], &items[6]}) {
-    const double asym = MaxAsymmetry(*it->M);
-    const double scale = it->M->size() ? it->M->cwiseAbs().maxCoeff() : 0.0;
-    if (asym > options.symmetry_tolerance * std::max(1.0, scale)) {
-      msg = Format("%s: expected a symmetric matrix (max |%s - %s^T| = %.3e)", it->key, it->key,
-                   it->key, asym);
-      return false;
-    }
-  }
+  // The checks run on the solver's own copies (compile-time sizes or bounds: unrolled).
+  aa_ = in.Aa;
+  aad_ = in.Aad;
+  ad_ = in.Ad;
+  wt_ = in.B1a;
+  b2_ = in.B2a;
+  qa_ = in.Qa;
   rldl_ = in.R;
+  const bool finite[] = {AllFinite(aa_), AllFinite(aad_), AllFinite(ad_),  AllFinite(wt_),
+                         AllFinite(b2_), AllFinite(qa_),  AllFinite(rldl_)};
+  for (int i = 0; i < 7; ++i)
+    if (!finite[i]) {
+      msg = Format("%s: expected finite numbers", items[i].key);
+      return false;
+    }
+  const auto symmetric = [&](const auto& M, const char* key) {
+    const double asym = M.size() ? (M - M.transpose()).cwiseAbs().maxCoeff() : 0.0;
+    const double scale = M.size() ? M.cwiseAbs().maxCoeff() : 0.0;
+    if (asym <= options.symmetry_tolerance * std::max(1.0, scale)) return true;
+    msg = Format("%s: expected a symmetric matrix (max |%s - %s^T| = %.3e)", key, key, key, asym);
+    return false;
+  };
+  if (!symmetric(qa_, "Qa") || !symmetric(rldl_, "R")) return false;
   if (!PositiveDefiniteInPlace(rldl_)) {
     msg = "R: expected a positive definite matrix (Cholesky failed)";
     return false;
@@ -200,6 +207,12 @@ bool TrackingCore<NA>::CertifyHurwitz11(double shift) {
 template <int NA>
 bool TrackingCore<NA>::SolveP12(const MatA& Acl) {
   if (nd_ == 0) return true;
+  // C12 = P11 Aad = 0 (no coupling, Aad = 0): P12 = 0 exactly, the operator being nonsingular
+  // (Acl and Ad are both Hurwitz here, so no lambda_i(Acl) + mu_j(Ad) vanishes).
+  if (c12_.isZero(0.0)) {
+    p12_.setZero();
+    return true;
+  }
   if (!ad_scalar_) return sylvester_.Solve(Acl, ad_, c12_, p12_);
   // (Acl^T + d I) P12 = -C12: one factorization, every column at once.
   lu_ = Acl.transpose();
@@ -235,11 +248,7 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   s.iterations = 0;
   s.residual_rel = s.min_eig_P = s.max_real_closed_loop = s.rcond_u11 =
       std::numeric_limits<double>::quiet_NaN();
-  if (!ValidateInputs(in)) return finish(false);
-  aa_ = Aa;
-  qa_ = Qa;
-  aad_ = Aad;
-  ad_ = Ad;
+  if (!ValidateInputs(in)) return finish(false);  // copies Aa, Aad, Ad, B1a, B2a, Qa, R
 
   ad_scalar_ = nd_ > 0;
   for (int j = 0; j < nd_ && ad_scalar_; ++j)
@@ -259,22 +268,20 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
     return finish(false);
   }
   const bool has_b2 = q_ > 0 && std::isfinite(gamma);
-  // G11 = (L^-1 B1a^T)^T (L^-1 B1a^T) - gamma^-2 B2a B2a^T with R = L L^T.
-  w_ = B1a.transpose();
-  // W = D^-1/2 L^-1 B1a^T, so that W^T W = B1a R^-1 B1a^T: unit-L forward substitution, then
-  // row r scaled by 1 / sqrt(d_r).
+  // G11 = W^T W - gamma^-2 B2a B2a^T with W = D^-1/2 L^-1 B1a^T (R = L D L^T), so that
+  // W^T W = B1a R^-1 B1a^T: W^T = B1a L^-T D^-1/2 by column operations on the copy of B1a
+  // (unit-L substitution, then column r scaled by 1 / sqrt(d_r)), G11 a sum of rank-one terms.
   for (int r = 0; r < m_; ++r) {
     const double d = rldl_(r, r);
-    for (int i = r + 1; i < m_; ++i) {
-      const double l = rldl_(i, r) / d;
-      for (int c = 0; c < na_; ++c) w_(i, c) -= l * w_(r, c);
-    }
-    w_.row(r) /= std::sqrt(d);
+    for (int i = r + 1; i < m_; ++i) wt_.col(i) -= (rldl_(i, r) / d) * wt_.col(r);
+    wt_.col(r) /= std::sqrt(d);
   }
-  Gemm<true, false>(1.0, w_, w_, 0.0, g11_);
+  g11_.setZero();
+  for (int r = 0; r < m_; ++r) g11_.noalias() += wt_.col(r) * wt_.col(r).transpose();
   if (has_b2) {
-    b2_ = B2a;
-    Gemm<false, true>(-1.0 / (gamma * gamma), b2_, b2_, 1.0, g11_);
+    m11_.setZero();
+    for (int c = 0; c < q_; ++c) m11_.noalias() += b2_.col(c) * b2_.col(c).transpose();
+    g11_ += (-1.0 / (gamma * gamma)) * m11_;
   }
 
   // Block (1,1): warm iteration, else (cold start or failure) the robust Schur path. A chord

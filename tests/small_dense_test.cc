@@ -181,28 +181,43 @@ TEST(small_dense, FixedSizeWarmIterationMatchesTheDynamicOne) {
   ASSERT_TRUE(ref.ok);
   const GameRiccatiProblem& q = ref.q;
   const Eigen::MatrixXd &Pref = ref.P, &G = ref.G;
-  internal::WarmRiccatiIteration dyn(5);
-  internal::WarmRiccatiIterationT<5> fix;
   using M5 = Eigen::Matrix<double, 5, 5>;
   const M5 A = q.A, G5 = G, Q5 = q.Q;
-  Eigen::MatrixXd Pd = Pref + 1e-3 * Pref.norm() * Eigen::MatrixXd::Identity(5, 5);
-  M5 Pf = Pd;
-  dyn.Evaluate(q.A, G, q.Q, Pd);
-  fix.Evaluate(A, G5, Q5, Pf);
-  EXPECT_LE((fix.residual() - dyn.residual()).norm(), 1e-13 * dyn.residual().norm());
-  EXPECT_LE((fix.closed_loop() - dyn.closed_loop()).norm(), 1e-13 * dyn.closed_loop().norm());
-  int it_d = 0, it_f = 0;
-  ASSERT_EQ(dyn.Run(q.A, G, q.Q, 25, 1e-13, 0.05, Pd, &it_d),
-            internal::WarmRiccatiIteration::Outcome::kConverged);
-  ASSERT_EQ(fix.Run(A, G5, Q5, 25, 1e-13, 0.05, Pf, &it_f),
-            internal::WarmRiccatiIteration::Outcome::kConverged);
-  EXPECT_EQ(it_d, it_f);
-  EXPECT_EQ(dyn.refactorizations(), fix.refactorizations());
-  EXPECT_LE((Eigen::MatrixXd(Pf) - Pd).norm(), 1e-12 * Pref.norm());
-  EXPECT_LE((Pd - Pref).norm(), 1e-10 * Pref.norm());
-  ASSERT_NE(fix.LyapunovCertificate(), nullptr);
-  EXPECT_LE((Eigen::MatrixXd(*fix.LyapunovCertificate()) - *dyn.LyapunovCertificate()).norm(),
-            1e-10 * dyn.LyapunovCertificate()->norm());
+  // With the inverse in double the two are the same algorithm step for step; in single precision
+  // (the default) the chord steps contract differently but converge to the same P.
+  for (const bool single : {false, true}) {
+    SCOPED_TRACE(single ? "single-precision inverse" : "double inverse");
+    LinearMatrixEquationOptions lo;
+    lo.single_precision_inverse = single;
+    internal::WarmRiccatiIteration dyn(5, lo);
+    internal::WarmRiccatiIterationT<5> fix(5, lo);
+    Eigen::MatrixXd Pd = Pref + 1e-3 * Pref.norm() * Eigen::MatrixXd::Identity(5, 5);
+    M5 Pf = Pd;
+    dyn.Evaluate(q.A, G, q.Q, Pd);
+    fix.Evaluate(A, G5, Q5, Pf);
+    EXPECT_LE((fix.residual() - dyn.residual()).norm(), 1e-13 * dyn.residual().norm());
+    EXPECT_LE((fix.closed_loop() - dyn.closed_loop()).norm(), 1e-13 * dyn.closed_loop().norm());
+    int it_d = 0, it_f = 0;
+    ASSERT_EQ(dyn.Run(q.A, G, q.Q, 25, 1e-13, 0.05, Pd, &it_d),
+              internal::WarmRiccatiIteration::Outcome::kConverged);
+    ASSERT_EQ(fix.Run(A, G5, Q5, 25, 1e-13, 0.05, Pf, &it_f),
+              internal::WarmRiccatiIteration::Outcome::kConverged);
+    EXPECT_LE(fix.residual_rel(), 1e-13);
+    EXPECT_LE((Eigen::MatrixXd(Pf) - Pd).norm(), 1e-12 * Pref.norm());
+    EXPECT_LE((Pd - Pref).norm(), 1e-10 * Pref.norm());
+    ASSERT_NE(fix.LyapunovCertificate(), nullptr);
+    const double cert =
+        (Eigen::MatrixXd(*fix.LyapunovCertificate()) - *dyn.LyapunovCertificate()).norm() /
+        dyn.LyapunovCertificate()->norm();
+    if (single) {
+      EXPECT_LE(it_f, it_d + 2);
+      EXPECT_LE(cert, 1e-4);
+    } else {
+      EXPECT_EQ(it_d, it_f);
+      EXPECT_EQ(dyn.refactorizations(), fix.refactorizations());
+      EXPECT_LE(cert, 1e-10);
+    }
+  }
 }
 
 // LuFactor / LuSolveColumns with several right-hand sides, fixed and dynamic sizes.
@@ -249,7 +264,7 @@ TEST(small_dense, GaussJordanInverseMatchesLuAndJudgesSingularityTheSameWay) {
     map.topRows<7>() = A;
   };
   load(M);
-  ASSERT_TRUE((internal::GaussJordanInverse<7, 8>(a, 1e-14)));
+  ASSERT_TRUE((internal::GaussJordanInverse<double, 7, 8>(a, 1e-14)));
   const Eigen::Map<const Eigen::Matrix<double, 8, 7>> inv(a);
   EXPECT_TRUE(inv.bottomRows<1>().isZero(0.0));  // the padding stays zero
   Eigen::MatrixXd LU = M, ref = Eigen::MatrixXd::Identity(7, 7);
@@ -262,7 +277,7 @@ TEST(small_dense, GaussJordanInverseMatchesLuAndJudgesSingularityTheSameWay) {
   double b[49];
   Eigen::Map<Eigen::Matrix<double, 7, 7>> unpadded(b);
   unpadded = M;
-  ASSERT_TRUE((internal::GaussJordanInverse<7, 7>(b, 1e-14)));
+  ASSERT_TRUE((internal::GaussJordanInverse<double, 7, 7>(b, 1e-14)));
   EXPECT_LE((Eigen::Map<Eigen::Matrix<double, 7, 7>>(b) - inv.topRows<7>()).norm(),
             1e-14 * ref.norm());
   // Singular: a column that is a combination of two others (exactly, in binary), so the last
@@ -271,28 +286,75 @@ TEST(small_dense, GaussJordanInverseMatchesLuAndJudgesSingularityTheSameWay) {
   S.col(4) = 0.5 * S.col(1) + 0.25 * S.col(2);
   load(S);
   Eigen::MatrixXd LUs = S;
-  EXPECT_EQ((internal::GaussJordanInverse<7, 8>(a, 1e-14)), internal::LuFactor(LUs, piv, 1e-14));
+  EXPECT_EQ((internal::GaussJordanInverse<double, 7, 8>(a, 1e-14)),
+            internal::LuFactor(LUs, piv, 1e-14));
   load(S);
-  EXPECT_FALSE((internal::GaussJordanInverse<7, 8>(a, 1e-14)));
+  EXPECT_FALSE((internal::GaussJordanInverse<double, 7, 8>(a, 1e-14)));
   load(Eigen::Matrix<double, 7, 7>::Zero());
-  EXPECT_FALSE((internal::GaussJordanInverse<7, 8>(a, 1e-14)));
+  EXPECT_FALSE((internal::GaussJordanInverse<double, 7, 8>(a, 1e-14)));
   for (const double bad : {double(NAN), double(INFINITY)}) {
     Eigen::Matrix<double, 7, 7> B = M;
     B(3, 5) = bad;
     load(B);
-    EXPECT_FALSE((internal::GaussJordanInverse<7, 8>(a, 1e-14))) << bad;
+    EXPECT_FALSE((internal::GaussJordanInverse<double, 7, 8>(a, 1e-14))) << bad;
   }
-  // Through PackedLyapunov: the packed 15 x 15 system of a 5 x 5 operator.
-  const Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>(Uniform(5, 5, rng)) -
-                                        2.0 * Eigen::Matrix<double, 5, 5>::Identity();
-  Eigen::Matrix<double, 5, 5> C = Uniform(5, 5, rng), X;
+  // In single precision: the same inverse to single-precision rounding.
+  float f[7 * 8];
+  Eigen::Map<Eigen::Matrix<float, 8, 7>> fmap(f);
+  fmap.setZero();
+  fmap.topRows<7>() = M.cast<float>();
+  ASSERT_TRUE((internal::GaussJordanInverse<float, 7, 8>(f, 1e-14)));
+  EXPECT_LE((fmap.topRows<7>().cast<double>() - ref).norm(), 1e-5 * ref.norm());
+  EXPECT_TRUE(fmap.bottomRows<1>().isZero(0.0f));
+  fmap.setZero();
+  EXPECT_FALSE((internal::GaussJordanInverse<float, 7, 8>(f, 1e-14)));
+}
+
+// PackedLyapunov (the warm iteration's kept operator on compile-time sizes): its inverse in double
+// and, by default, in single precision when the probe check passes; an operator whose condition
+// number defeats single precision falls back to double.
+TEST(small_dense, PackedLyapunovKeepsASinglePrecisionInverseOnlyWhenAccurate) {
+  std::mt19937_64 rng(10);
+  using M5 = Eigen::Matrix<double, 5, 5>;
+  const M5 A = M5(Uniform(5, 5, rng)) - 2.0 * M5::Identity();
+  M5 C = Uniform(5, 5, rng), X;
   C = (C + C.transpose()).eval();
-  internal::PackedLyapunov<5> op;
-  ASSERT_TRUE(op.Factor(A));
-  ASSERT_TRUE(op.SolveFactored(C, X));
-  EXPECT_LE((A.transpose() * X + X * A + C).norm(), 1e-13 * C.norm());
-  EXPECT_FALSE(op.Factor(Eigen::Matrix<double, 5, 5>::Zero()));
-  EXPECT_FALSE(op.SolveFactored(C, X));
+  const auto residual = [&](const M5& Acl) { return (Acl.transpose() * X + X * Acl + C).norm(); };
+  LinearMatrixEquationOptions dbl;
+  dbl.single_precision_inverse = false;
+  internal::PackedLyapunov<5> op_d(5, dbl), op_s;
+  ASSERT_TRUE(op_d.Factor(A));
+  EXPECT_FALSE(op_d.single_precision());
+  ASSERT_TRUE(op_d.SolveFactored(C, X));
+  EXPECT_LE(residual(A), 1e-13 * C.norm());
+  const M5 Xd = X;
+  ASSERT_TRUE(op_s.Factor(A));
+  EXPECT_TRUE(op_s.single_precision());
+  ASSERT_TRUE(op_s.SolveFactored(C, X));
+  EXPECT_LE((X - Xd).norm(), 1e-5 * Xd.norm());
+  // Right sides far outside the single-precision range are scaled exactly.
+  for (const double scale : {1e-200, 1e200}) {
+    const M5 Cs = scale * C;
+    ASSERT_TRUE(op_s.SolveFactored(Cs, X));
+    EXPECT_LE((X / scale - Xd).norm(), 1e-5 * Xd.norm()) << scale;
+  }
+  ASSERT_TRUE(op_s.SolveFactored(M5::Zero(), X));
+  EXPECT_TRUE(X.isZero(0.0));
+  // Nearly singular (eigenvalues -1e-9 and -1 mixed by a non-orthogonal V): the single-precision
+  // inverse fails its check, the double one is kept and solves to the accuracy the condition
+  // number allows.
+  M5 V = M5(Uniform(5, 5, rng)) + 2.0 * M5::Identity();
+  const Eigen::Matrix<double, 5, 1> lambda(-1e-9, -1.0, -2.0, -0.5, -3.0);
+  const M5 Abad = V * lambda.asDiagonal() * V.inverse();
+  ASSERT_TRUE(op_s.Factor(Abad));
+  EXPECT_FALSE(op_s.single_precision());
+  ASSERT_TRUE(op_s.SolveFactored(C, X));
+  EXPECT_LE(residual(Abad), 1e-6 * C.norm());
+  EXPECT_FALSE(op_s.Factor(M5::Zero()));
+  EXPECT_FALSE(op_s.SolveFactored(C, X));
+  M5 nan = A;
+  nan(1, 2) = NAN;
+  EXPECT_FALSE(op_s.Factor(nan));
 }
 
 TEST(small_dense, WarmIterationConvergesToTheSchurSolutionAndCertifies) {

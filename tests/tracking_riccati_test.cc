@@ -57,6 +57,38 @@ TEST(tracking_riccati, AgreesWithFullSchurAndSlicotOnRovLikeProblem) {
   }
 }
 
+// Aad = 0 (the reference does not drive the plant block, as in the ROV's paper scenario): P12 and
+// P22 vanish exactly, and the structured P still solves the full equation (Schur, SLICOT).
+TEST(tracking_riccati, UncoupledReferenceGivesZeroOffDiagonalBlocks) {
+  for (const bool fixed_size : {true, false}) {
+    SCOPED_TRACE(fixed_size ? "fixed-size core" : "dynamic-size core");
+    TrackingProblem t = RovLikeProblem(6, 40.0);
+    t.Aad.setZero();
+    GameRiccatiOptions o;
+    o.fixed_size_kernels = fixed_size;
+    TrackingRiccatiSolver solver(5, 4, 1, 2, o);
+    EXPECT_EQ(solver.fixed_size(), fixed_size);
+    std::mt19937_64 rng(6);
+    Eigen::MatrixXd P, X;
+    testing::SlicotCare slicot(9);
+    for (int k = 0; k < 5; ++k) {  // a cold solve, then warm ones
+      const GameRiccatiSummary& s = SolveTracking(solver, t);
+      ASSERT_TRUE(s.ok()) << s.BriefReport();
+      EXPECT_TRUE(solver.P12().isZero(0.0));
+      EXPECT_TRUE(solver.P22().isZero(0.0));
+      const GameRiccatiProblem full = t.Full();
+      EXPECT_LE(testing::IndependentResidual(full, solver.P()), 1e-12);
+      ASSERT_TRUE(SolveGameRiccati(full, {}, &P).ok());
+      EXPECT_LE(RelDiff(solver.P11(), P.topLeftCorner(5, 5)), 1e-9);
+      EXPECT_LE(P.rightCols(4).norm(), 1e-9 * P.norm());
+      ASSERT_EQ(slicot.Solve(full.A, GameRiccatiG(full), full.Q, &X), 0);
+      EXPECT_LE(RelDiff(solver.P(), X), 1e-8);
+      testing::RandomWalkStep(&t, rng, 3e-3);
+      t.Aad.setZero();
+    }
+  }
+}
+
 TEST(tracking_riccati, WarmStartedSequenceStaysOnTheNewtonPath) {
   TrackingProblem t = RovLikeProblem(2, 40.0);
   TrackingRiccatiSolver solver(5, 4, 1, 2);
@@ -289,53 +321,61 @@ TEST(tracking_riccati, FixedAndDynamicSizeCoresAgree) {
     bool p22;
     int ad;  // 0: -1e-4 I, 1: upper triangular, 2: full
   };
-  for (const Case& c :
-       {Case{"scalar Ad", 1, 2, 40.0, true, 0}, Case{"triangular Ad", 2, 2, 40.0, true, 1},
-        Case{"full Ad", 3, 2, 40.0, true, 2}, Case{"no P22", 4, 2, 30.0, false, 0},
-        Case{"LQR", 5, 0, INFINITY, true, 0}}) {
-    SCOPED_TRACE(c.name);
-    TrackingProblem t = RovLikeProblem(c.seed, c.gamma);
-    if (c.q == 0) t.B2a.resize(5, 0);
-    if (c.ad >= 1) {
-      t.Ad.diagonal() << -1e-4, -2e-4, -3e-4, -5e-4;
-      t.Ad(0, 2) = 1e-4;
-      if (c.ad == 2) t.Ad(3, 1) = -1e-4;
-    }
-    GameRiccatiOptions fixed_options, dynamic_options;
-    fixed_options.compute_p22 = dynamic_options.compute_p22 = c.p22;
-    dynamic_options.fixed_size_kernels = false;
-    TrackingRiccatiSolver fixed(5, 4, 1, c.q, fixed_options),
-        dynamic(5, 4, 1, c.q, dynamic_options);
-    ASSERT_TRUE(fixed.fixed_size());
-    ASSERT_FALSE(dynamic.fixed_size());
-    std::mt19937_64 rng(c.seed);
-    for (int k = 0; k < 40; ++k) {
-      const GameRiccatiSummary& a = SolveTracking(fixed, t);
-      const GameRiccatiSummary& b = SolveTracking(dynamic, t);
-      ASSERT_TRUE(a.ok()) << a.BriefReport();
-      ASSERT_TRUE(b.ok()) << b.BriefReport();
-      EXPECT_EQ(a.fell_back, b.fell_back) << k;
-      EXPECT_EQ(a.iterations, b.iterations) << k;
-      EXPECT_EQ(a.min_eig_P_is_bound, b.min_eig_P_is_bound) << k;
-      EXPECT_LE(RelDiff(fixed.P(), dynamic.P()), 1e-12) << k;
-      EXPECT_LE(RelDiff(fixed.G11(), dynamic.G11()), 1e-14) << k;
-      EXPECT_NEAR(a.residual_rel, b.residual_rel, 1e-13) << k;
-      EXPECT_EQ(a.max_real_closed_loop, b.max_real_closed_loop) << k;
-      if (c.p22) {
-        EXPECT_LE(testing::IndependentResidual(t.Full(), fixed.P()), 1e-11) << k;
+  // The fixed core's kept inverse in double: the same algorithm as the dynamic core step for
+  // step. In single precision (its default): the same P by other chord steps.
+  for (const bool single : {false, true})
+    for (const Case& c :
+         {Case{"scalar Ad", 1, 2, 40.0, true, 0}, Case{"triangular Ad", 2, 2, 40.0, true, 1},
+          Case{"full Ad", 3, 2, 40.0, true, 2}, Case{"no P22", 4, 2, 30.0, false, 0},
+          Case{"LQR", 5, 0, INFINITY, true, 0}}) {
+      SCOPED_TRACE(c.name);
+      SCOPED_TRACE(single ? "single-precision inverse" : "double inverse");
+      TrackingProblem t = RovLikeProblem(c.seed, c.gamma);
+      if (c.q == 0) t.B2a.resize(5, 0);
+      if (c.ad >= 1) {
+        t.Ad.diagonal() << -1e-4, -2e-4, -3e-4, -5e-4;
+        t.Ad(0, 2) = 1e-4;
+        if (c.ad == 2) t.Ad(3, 1) = -1e-4;
       }
-      testing::RandomWalkStep(&t, rng, 3e-3);
+      GameRiccatiOptions fixed_options, dynamic_options;
+      fixed_options.compute_p22 = dynamic_options.compute_p22 = c.p22;
+      dynamic_options.fixed_size_kernels = false;
+      fixed_options.linear_equation.single_precision_inverse = single;
+      TrackingRiccatiSolver fixed(5, 4, 1, c.q, fixed_options),
+          dynamic(5, 4, 1, c.q, dynamic_options);
+      ASSERT_TRUE(fixed.fixed_size());
+      ASSERT_FALSE(dynamic.fixed_size());
+      std::mt19937_64 rng(c.seed);
+      for (int k = 0; k < 40; ++k) {
+        const GameRiccatiSummary& a = SolveTracking(fixed, t);
+        const GameRiccatiSummary& b = SolveTracking(dynamic, t);
+        ASSERT_TRUE(a.ok()) << a.BriefReport();
+        ASSERT_TRUE(b.ok()) << b.BriefReport();
+        EXPECT_EQ(a.fell_back, b.fell_back) << k;
+        if (single)
+          EXPECT_LE(a.iterations, b.iterations + 2) << k;
+        else
+          EXPECT_EQ(a.iterations, b.iterations) << k;
+        EXPECT_EQ(a.min_eig_P_is_bound, b.min_eig_P_is_bound) << k;
+        EXPECT_LE(RelDiff(fixed.P(), dynamic.P()), single ? 1e-11 : 1e-12) << k;
+        EXPECT_LE(RelDiff(fixed.G11(), dynamic.G11()), 1e-14) << k;
+        EXPECT_NEAR(a.residual_rel, b.residual_rel, 1e-13) << k;
+        EXPECT_EQ(a.max_real_closed_loop, b.max_real_closed_loop) << k;
+        if (c.p22) {
+          EXPECT_LE(testing::IndependentResidual(t.Full(), fixed.P()), 1e-11) << k;
+        }
+        testing::RandomWalkStep(&t, rng, 3e-3);
+      }
+      // A copy carries the warm start (and the kept factorization) with it.
+      TrackingRiccatiSolver copy = fixed;
+      EXPECT_TRUE(copy.fixed_size());
+      const GameRiccatiSummary a = SolveTracking(fixed, t);
+      const GameRiccatiSummary b = SolveTracking(copy, t);
+      ASSERT_TRUE(b.ok());
+      EXPECT_FALSE(b.fell_back);
+      EXPECT_EQ(a.iterations, b.iterations);
+      EXPECT_EQ(fixed.P(), copy.P());
     }
-    // A copy carries the warm start (and the kept factorization) with it.
-    TrackingRiccatiSolver copy = fixed;
-    EXPECT_TRUE(copy.fixed_size());
-    const GameRiccatiSummary a = SolveTracking(fixed, t);
-    const GameRiccatiSummary b = SolveTracking(copy, t);
-    ASSERT_TRUE(b.ok());
-    EXPECT_FALSE(b.fell_back);
-    EXPECT_EQ(a.iterations, b.iterations);
-    EXPECT_EQ(fixed.P(), copy.P());
-  }
   // Sizes outside the fixed range take the dynamic core.
   EXPECT_FALSE(TrackingRiccatiSolver(1, 1, 1, 0).fixed_size());
   EXPECT_FALSE(TrackingRiccatiSolver(9, 1, 1, 1).fixed_size());
