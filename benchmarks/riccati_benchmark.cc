@@ -10,7 +10,8 @@
 //   StructuredDynamicSize  Structured on the dynamic-size core (what na > 8 or nd > 8 run)
 //   StructuredRefresh/r    Structured with chord_refresh_ratio = r / 1000
 // and on the ROV's own SDRE sequence (the paper's closed loop, 6 states):
-//   StructuredRov, SlicotRov, StructuredRovRefresh/r
+//   StructuredRov, SlicotRov, StructuredRovDoubleInverse (the kept inverse in double),
+//   StructuredRovRefresh/r, RovPerSolve (per-solve medians and means of the two)
 // plus the refactorization kernels at na = 5 (Kernel*) and the Lyapunov solver crossover (Kronecker
 // form vs Bartels-Stewart) behind LinearMatrixEquationOptions::kronecker_max_unknowns. Results:
 // docs/riccati.md.
@@ -210,12 +211,19 @@ void StructuredRov(benchmark::State& state) { RunStructured(state, TheRovSequenc
 BENCHMARK(StructuredRov);
 void SlicotRov(benchmark::State& state) { RunSlicot(state, TheRovSequence()); }
 BENCHMARK(SlicotRov);
+/// The kept chord inverse in double (linear_equation.single_precision_inverse = false).
+void StructuredRovDoubleInverse(benchmark::State& state) {
+  etsdre::GameRiccatiOptions o;
+  o.linear_equation.single_precision_inverse = false;
+  RunStructured(state, TheRovSequence(), o);
+}
+BENCHMARK(StructuredRovDoubleInverse);
 void StructuredRovRefresh(benchmark::State& state) {
   etsdre::GameRiccatiOptions o;
   o.chord_refresh_ratio = 1e-3 * static_cast<double>(state.range(0));
   RunStructured(state, TheRovSequence(), o);
 }
-BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(50)->Arg(20);
+BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(70)->Arg(50)->Arg(35)->Arg(20);
 
 /// The per-solve time distribution on the ROV's own sequence: every solve timed alone
 /// (steady_clock around it), the structured warm solve over the whole sequence, then SB02MD over
@@ -278,10 +286,12 @@ void RovPerSolve(benchmark::State& state) {
 BENCHMARK(RovPerSolve)->Unit(benchmark::kMillisecond);
 
 /// The refactorization kernels of the warm path at na = 5 (the packed 15 x 15 Kronecker system of
-/// the Lyapunov operator of a 5 x 5 closed loop): the whole PackedLyapunov<5>::Factor (build and
-/// Gauss-Jordan inverse), the Gauss-Jordan inverse alone, the LU alone and the LU with the inverse
-/// from it by triangular solves (the factorization before Gauss-Jordan), and one solve by the two
-/// triangular substitutions against one product with the inverse (what a chord step does).
+/// the Lyapunov operator of a 5 x 5 closed loop): the whole PackedLyapunov<5>::Factor (build, the
+/// single-precision Gauss-Jordan inverse and its probe check; KernelPackedFactorDouble: the same
+/// with the inverse in double), the Gauss-Jordan inverse alone in double and in single
+/// precision, the LU alone and the LU with the inverse from it by triangular solves (the
+/// factorization before Gauss-Jordan), and one solve by the two triangular substitutions against
+/// one product with the inverse (what a chord step does).
 using M5 = Eigen::Matrix<double, 5, 5>;
 using M15 = Eigen::Matrix<double, 15, 15>;
 using V15 = Eigen::Matrix<double, 15, 1>;
@@ -298,6 +308,17 @@ void KernelPackedFactor(benchmark::State& state) {
   }
 }
 BENCHMARK(KernelPackedFactor);
+void KernelPackedFactorDouble(benchmark::State& state) {
+  const M5 A = KernelClosedLoop();
+  etsdre::LinearMatrixEquationOptions lo;
+  lo.single_precision_inverse = false;
+  etsdre::internal::PackedLyapunov<5> op(5, lo);
+  for (auto _ : state) {
+    if (!op.Factor(A)) return state.SkipWithError("singular");
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(KernelPackedFactorDouble);
 void KernelLu15(benchmark::State& state) {
   M15 M0, M;
   etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M0);
@@ -334,6 +355,20 @@ void KernelGaussJordan15(benchmark::State& state) {
   }
 }
 BENCHMARK(KernelGaussJordan15);
+void KernelGaussJordan15Float(benchmark::State& state) {
+  Eigen::Matrix<double, 16, 15> M0 = Eigen::Matrix<double, 16, 15>::Zero();
+  auto top = M0.topRows<15>();
+  etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), top);
+  const Eigen::Matrix<float, 16, 15> M0f = M0.cast<float>();
+  Eigen::Matrix<float, 16, 15> M;
+  for (auto _ : state) {
+    M = M0f;
+    if (!etsdre::internal::GaussJordanInverse<float, 15, 16>(M.data(), 1e-14))
+      return state.SkipWithError("singular");
+    benchmark::DoNotOptimize(M.data());
+  }
+}
+BENCHMARK(KernelGaussJordan15Float);
 void KernelLuSolve15(benchmark::State& state) {
   M15 M;
   etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M);

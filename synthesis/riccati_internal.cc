@@ -288,8 +288,12 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
       if (!factor_valid_) return done(Outcome::kSingular);
       ++refactorizations_;
     }
-    if (!lyap_.SolveFactored(Res_, D_)) return done(Outcome::kNonFinite);
-    P += D_;
+    if constexpr (kFixed) {
+      if (!lyap_.SolveFactored(Res_, P, /*add=*/true)) return done(Outcome::kNonFinite);
+    } else {
+      if (!lyap_.SolveFactored(Res_, D_)) return done(Outcome::kNonFinite);
+      P += D_;
+    }
     *iterations = k + 1;
     previous = rel;
   }

@@ -133,11 +133,24 @@ class PackedLyapunov {
     return factored_;
   }
   /// A^T X + X A + C = 0 (C symmetric, its upper triangle read). False on a non-finite X.
-  bool SolveFactored(const Mat& C, Mat& X) {
+  /// add = true: X += the solution instead (the chord update P += D without D).
+  bool SolveFactored(const Mat& C, Mat& X, bool add = false) {
     if (!factored_) return false;
     Eigen::Matrix<double, K, 1> z;
     for (int j = 0, r = 0; j < N; ++j)
       for (int i = 0; i <= j; ++i) z[r++] = -C(i, j);
+    const auto store = [&](const auto& w, double scale) {
+      for (int j = 0, r = 0; j < N; ++j)
+        for (int i = 0; i <= j; ++i, ++r) {
+          const double x = scale * static_cast<double>(w[r]);
+          if (add) {
+            X(i, j) += x;
+            if (i != j) X(j, i) += x;
+          } else {
+            X(i, j) = X(j, i) = x;
+          }
+        }
+    };
     if (single_) {
       // Right sides outside [2^-100, 2^100] in max norm are scaled by a power of two first, so
       // that neither z nor M^-1 z leaves the single-precision range (exact, no rounding).
@@ -150,15 +163,14 @@ class PackedLyapunov {
       }
       const Eigen::Matrix<float, K, 1> zf = z.template cast<float>();
       const Eigen::Matrix<float, Rf, 1> wf = Minvf_.lazyProduct(zf);
-      const double back = e == 0 ? 1.0 : std::ldexp(1.0, e);
-      for (int j = 0, r = 0; j < N; ++j)
-        for (int i = 0; i <= j; ++i, ++r) X(i, j) = X(j, i) = back * double(wf[r]);
-      return AllFiniteFloats(wf.data(), K) && AllFinite(X);
+      if (!AllFiniteFloats(wf.data(), K)) return false;
+      store(wf, e == 0 ? 1.0 : std::ldexp(1.0, e));
+      return e == 0 || AllFinite(X);
     }
     w_.noalias() = Minv_.lazyProduct(z);
-    for (int j = 0, r = 0; j < N; ++j)
-      for (int i = 0; i <= j; ++i, ++r) X(i, j) = X(j, i) = w_[r];
-    return AllFinite(w_);
+    if (!AllFinite(w_)) return false;
+    store(w_, 1.0);
+    return true;
   }
   /// Whether the last successful Factor kept the single-precision inverse.
   bool single_precision() const { return factored_ && single_; }

@@ -46,9 +46,9 @@ class TrackingCore final : public TrackingCoreBase {
   /// max Re(lambda(Aa - G11 P11)) < -shift certified by Lyapunov (see tracking_riccati.h),
   /// using warm_iteration_'s evaluation at p11_.
   bool CertifyHurwitz11(double shift);
-  /// Acl^T P12 + P12 Ad + C12 = 0: P12 = 0 when C12 = 0, else one LU factorization and all
-  /// columns at once when Ad = d I, else SylvesterSolver (column by column for a triangular Ad,
-  /// Kronecker or Bartels-Stewart otherwise).
+  /// Acl^T P12 + P12 Ad + C12 = 0: one LU factorization and all columns at once when
+  /// Ad = d I, else SylvesterSolver (column by column for a triangular Ad, Kronecker or
+  /// Bartels-Stewart otherwise).
   bool SolveP12(const MatA& Acl);
   double MaxRealAd();
   void Publish();
@@ -207,12 +207,6 @@ bool TrackingCore<NA>::CertifyHurwitz11(double shift) {
 template <int NA>
 bool TrackingCore<NA>::SolveP12(const MatA& Acl) {
   if (nd_ == 0) return true;
-  // C12 = P11 Aad = 0 (no coupling, Aad = 0): P12 = 0 exactly, the operator being nonsingular
-  // (Acl and Ad are both Hurwitz here, so no lambda_i(Acl) + mu_j(Ad) vanishes).
-  if (c12_.isZero(0.0)) {
-    p12_.setZero();
-    return true;
-  }
   if (!ad_scalar_) return sylvester_.Solve(Acl, ad_, c12_, p12_);
   // (Acl^T + d I) P12 = -C12: one factorization, every column at once.
   lu_ = Acl.transpose();
@@ -341,29 +335,39 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   }
   const MatA& Acl = w.closed_loop();  // Aa - G11 P11
 
-  // Block (1,2): Acl^T P12 + P12 Ad + P11 Aad = 0.
+  // Block (1,2): Acl^T P12 + P12 Ad + P11 Aad = 0. When C12 = P11 Aad vanishes (Aad = 0: the
+  // reference does not drive the plant error, as for a depth reference of a vehicle whose
+  // dynamics do not depend on depth), P12 = 0 and P22 = 0 exactly: the Sylvester and Lyapunov
+  // operators are nonsingular (Acl and Ad are Hurwitz here), their right sides are zero, and so
+  // are the residual's blocks (1,2) and (2,2).
   Gemm<false, false>(1.0, p11_, aad_, 0.0, c12_);
-  if (!SolveP12(Acl)) {
-    s.status = RiccatiStatus::kIllConditioned;
-    s.message = "the Sylvester equation for P12 is singular";
-    return finish(true);
-  }
-  Gemm<false, false>(1.0, g11_, p12_, 0.0, gp12_);
-  // Block (2,2): Ad^T P22 + P22 Ad + Aad^T P12 + P12^T Aad - P12^T G11 P12 = 0.
-  Gemm<true, false>(1.0, aad_, p12_, 0.0, t22_);
-  Gemm<true, false>(1.0, p12_, gp12_, 0.0, r22_);  // (P G P)_22 = P12^T G11 P12
-  if (options.compute_p22) {
-    c22_ = t22_ + t22_.transpose() - r22_;
-    if (ad_scalar_) {  // 2 d P22 + C22 = 0 (d < 0: Ad is Hurwitz)
-      p22_ = (-0.5 / ad_(0, 0)) * c22_;
-    } else if (!sylvester_d_.Solve(ad_, ad_, c22_, p22_)) {
+  const bool uncoupled = c12_.isZero(0.0);
+  if (uncoupled) {
+    p12_.setZero();
+    p22_.setZero();
+  } else {
+    if (!SolveP12(Acl)) {
       s.status = RiccatiStatus::kIllConditioned;
-      s.message = "the Lyapunov equation for P22 is singular";
+      s.message = "the Sylvester equation for P12 is singular";
       return finish(true);
     }
-    SymmetrizeInPlace(p22_);
-  } else {
-    p22_.setZero();
+    Gemm<false, false>(1.0, g11_, p12_, 0.0, gp12_);
+    // Block (2,2): Ad^T P22 + P22 Ad + Aad^T P12 + P12^T Aad - P12^T G11 P12 = 0.
+    Gemm<true, false>(1.0, aad_, p12_, 0.0, t22_);
+    Gemm<true, false>(1.0, p12_, gp12_, 0.0, r22_);  // (P G P)_22 = P12^T G11 P12
+    if (options.compute_p22) {
+      c22_ = t22_ + t22_.transpose() - r22_;
+      if (ad_scalar_) {  // 2 d P22 + C22 = 0 (d < 0: Ad is Hurwitz)
+        p22_ = (-0.5 / ad_(0, 0)) * c22_;
+      } else if (!sylvester_d_.Solve(ad_, ad_, c22_, p22_)) {
+        s.status = RiccatiStatus::kIllConditioned;
+        s.message = "the Lyapunov equation for P22 is singular";
+        return finish(true);
+      }
+      SymmetrizeInPlace(p22_);
+    } else {
+      p22_.setZero();
+    }
   }
   p_.topLeftCorner(na_, na_) = p11_;
   p_.topRightCorner(na_, nd_) = p12_;
@@ -377,33 +381,35 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   // |X11|^2 + |X12|^2).
   CandidateMetrics m;
   m.finite = AllFinite(p_);
-  s12_ = c12_;
-  Gemm<true, false>(1.0, aa_, p12_, 1.0, s12_);
-  if (ad_scalar_)
-    s12_ += ad_(0, 0) * p12_;
-  else
-    Gemm<false, false>(1.0, p12_, ad_, 1.0, s12_);
-  Gemm<true, false>(1.0, w.GP(), p12_, 0.0, r12_);  // (P G P)_12 = P11 G11 P12
-  const double pgp12 = r12_.squaredNorm();
-  r12_ = s12_ - r12_;
   double res2 = w.residual_norm * w.residual_norm, sym2 = w.lyapunov_norm * w.lyapunov_norm,
          pgp2 = w.pgp_norm * w.pgp_norm;
-  const double weight12 = options.compute_p22 ? 2.0 : 1.0;
-  res2 += weight12 * r12_.squaredNorm();
-  sym2 += weight12 * s12_.squaredNorm();
-  pgp2 += weight12 * pgp12;
-  if (options.compute_p22) {
-    s22_ = t22_ + t22_.transpose();
-    if (ad_scalar_) {
-      s22_ += (2.0 * ad_(0, 0)) * p22_;
-    } else {
-      Gemm<true, false>(1.0, ad_, p22_, 1.0, s22_);
-      Gemm<false, false>(1.0, p22_, ad_, 1.0, s22_);
+  if (!uncoupled) {  // else blocks (1,2) and (2,2) of all three terms are zero
+    s12_ = c12_;
+    Gemm<true, false>(1.0, aa_, p12_, 1.0, s12_);
+    if (ad_scalar_)
+      s12_ += ad_(0, 0) * p12_;
+    else
+      Gemm<false, false>(1.0, p12_, ad_, 1.0, s12_);
+    Gemm<true, false>(1.0, w.GP(), p12_, 0.0, r12_);  // (P G P)_12 = P11 G11 P12
+    const double pgp12 = r12_.squaredNorm();
+    r12_ = s12_ - r12_;
+    const double weight12 = options.compute_p22 ? 2.0 : 1.0;
+    res2 += weight12 * r12_.squaredNorm();
+    sym2 += weight12 * s12_.squaredNorm();
+    pgp2 += weight12 * pgp12;
+    if (options.compute_p22) {
+      s22_ = t22_ + t22_.transpose();
+      if (ad_scalar_) {
+        s22_ += (2.0 * ad_(0, 0)) * p22_;
+      } else {
+        Gemm<true, false>(1.0, ad_, p22_, 1.0, s22_);
+        Gemm<false, false>(1.0, p22_, ad_, 1.0, s22_);
+      }
+      pgp2 += r22_.squaredNorm();
+      r22_ = s22_ - r22_;
+      res2 += r22_.squaredNorm();
+      sym2 += s22_.squaredNorm();
     }
-    pgp2 += r22_.squaredNorm();
-    r22_ = s22_ - r22_;
-    res2 += r22_.squaredNorm();
-    sym2 += s22_.squaredNorm();
   }
   const double den = w.q_norm + std::sqrt(sym2) + std::sqrt(pgp2);
   m.residual_rel = m.finite ? (den > 0 ? std::sqrt(res2) / den : std::sqrt(res2)) : NAN;
@@ -416,7 +422,8 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   const double delta = options.psd_tolerance * std::max(1.0, m.p_norm);
   bool psd_certified = false;
   if (m.finite && !options.exact_min_eigenvalue && na_ + (full ? nd_ : 0) > 0) {
-    if (full) {
+    // Uncoupled, P + delta I = blockdiag(P11 + delta I, delta I): the (1,1) block decides.
+    if (full && !(uncoupled && delta > 0 && na_ > 0)) {
       pshift_ = p_;
       pshift_.diagonal().array() += delta;
       psd_certified = PositiveDefiniteInPlace(pshift_);
