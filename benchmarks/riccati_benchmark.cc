@@ -11,7 +11,9 @@
 //   StructuredRefresh/r    Structured with chord_refresh_ratio = r / 1000
 // and on the ROV's own SDRE sequence (the paper's closed loop, 6 states):
 //   StructuredRov, SlicotRov, StructuredRovDoubleInverse (the kept inverse in double),
-//   StructuredRovRefresh/r, RovPerSolve (per-solve medians and means of the two)
+//   StructuredRovRefresh/r, RovPerSolve and RandomWalkPerSolve (per-solve medians and means of
+//   the structured solve and SB02MD, timed back to back in one loop: the steadiest ratio on a
+//   loaded machine)
 // plus the refactorization kernels at na = 5 (Kernel*) and the Lyapunov solver crossover (Kronecker
 // form vs Bartels-Stewart) behind LinearMatrixEquationOptions::kronecker_max_unknowns. Results:
 // docs/riccati.md.
@@ -225,14 +227,15 @@ void StructuredRovRefresh(benchmark::State& state) {
 }
 BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(70)->Arg(50)->Arg(35)->Arg(20);
 
-/// The per-solve time distribution on the ROV's own sequence: every solve timed alone
+/// The per-solve time distribution on a sequence (RovPerSolve: the ROV's own; RandomWalkPerSolve:
+/// the 9-state random walk): every solve timed alone
 /// (steady_clock around it), the structured warm solve over the whole sequence, then SB02MD over
 /// it, once per benchmark iteration. Counters: median, 90th percentile and mean of each (ns),
 /// the ratios SB02MD / structured of the medians and of the means, and the clock's own cost per
 /// reading pair (timer_ns, included in every per-solve time, not subtracted).
-void RovPerSolve(benchmark::State& state) {
+template <class Seq>
+void PerSolve(benchmark::State& state, const Seq& seq) {
   using Clock = std::chrono::steady_clock;
-  const RovSequence& seq = TheRovSequence();
   const TrackingProblem& t0 = seq.tracking[0];
   etsdre::TrackingRiccatiSolver solver(t0.na(), t0.nd(), static_cast<int>(t0.B1a.cols()),
                                        static_cast<int>(t0.B2a.cols()));
@@ -283,7 +286,11 @@ void RovPerSolve(benchmark::State& state) {
   state.counters["mean_ratio"] = mean(sb02md) / mean(structured);
   state.counters["timer_ns"] = quantile(timer, 0.5);
 }
+void RovPerSolve(benchmark::State& state) { PerSolve(state, TheRovSequence()); }
 BENCHMARK(RovPerSolve)->Unit(benchmark::kMillisecond);
+/// The same on the 9-state random walk.
+void RandomWalkPerSolve(benchmark::State& state) { PerSolve(state, TheSequence()); }
+BENCHMARK(RandomWalkPerSolve)->Unit(benchmark::kMillisecond);
 
 /// The refactorization kernels of the warm path at na = 5 (the packed 15 x 15 Kronecker system of
 /// the Lyapunov operator of a 5 x 5 closed loop): the whole PackedLyapunov<5>::Factor (build, the
@@ -308,6 +315,23 @@ void KernelPackedFactor(benchmark::State& state) {
   }
 }
 BENCHMARK(KernelPackedFactor);
+/// KernelPackedFactor over 64 different closed loops in turn (the branches of the pivot search
+/// see new data at every call, as along an SDRE sequence; the fixed-matrix kernels above let the
+/// branch predictor learn the pivot order).
+void KernelPackedFactorVarying(benchmark::State& state) {
+  std::mt19937_64 rng(5);
+  std::vector<M5> loops;
+  for (int i = 0; i < 64; ++i)
+    loops.push_back(M5(etsdre::testing::Uniform(5, 5, rng)) - 3.0 * M5::Identity());
+  etsdre::internal::PackedLyapunov<5> op;
+  size_t k = 0;
+  for (auto _ : state) {
+    if (!op.Factor(loops[k])) return state.SkipWithError("singular");
+    benchmark::ClobberMemory();
+    k = (k + 1) % loops.size();
+  }
+}
+BENCHMARK(KernelPackedFactorVarying);
 void KernelPackedFactorDouble(benchmark::State& state) {
   const M5 A = KernelClosedLoop();
   etsdre::LinearMatrixEquationOptions lo;
@@ -343,32 +367,23 @@ void KernelLuInverse15(benchmark::State& state) {
   }
 }
 BENCHMARK(KernelLuInverse15);
-void KernelGaussJordan15(benchmark::State& state) {
-  Eigen::Matrix<double, 16, 15> M0 = Eigen::Matrix<double, 16, 15>::Zero(), M;
-  auto top = M0.topRows<15>();
-  etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), top);
-  for (auto _ : state) {
-    M = M0;
-    if (!etsdre::internal::GaussJordanInverse<double, 15, 16>(M.data(), 1e-14))
-      return state.SkipWithError("singular");
-    benchmark::DoNotOptimize(M.data());
-  }
-}
-BENCHMARK(KernelGaussJordan15);
-void KernelGaussJordan15Float(benchmark::State& state) {
+/// The Gauss-Jordan inverse alone, T = double or float (KernelGaussJordan15 / ...Float).
+template <class T>
+void KernelGaussJordan(benchmark::State& state) {
   Eigen::Matrix<double, 16, 15> M0 = Eigen::Matrix<double, 16, 15>::Zero();
   auto top = M0.topRows<15>();
   etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), top);
-  const Eigen::Matrix<float, 16, 15> M0f = M0.cast<float>();
-  Eigen::Matrix<float, 16, 15> M;
+  const Eigen::Matrix<T, 16, 15> M0t = M0.cast<T>();
+  Eigen::Matrix<T, 16, 15> M;
   for (auto _ : state) {
-    M = M0f;
-    if (!etsdre::internal::GaussJordanInverse<float, 15, 16>(M.data(), 1e-14))
+    M = M0t;
+    if (!etsdre::internal::GaussJordanInverse<T, 15, 16>(M.data(), 1e-14))
       return state.SkipWithError("singular");
     benchmark::DoNotOptimize(M.data());
   }
 }
-BENCHMARK(KernelGaussJordan15Float);
+BENCHMARK(KernelGaussJordan<double>)->Name("KernelGaussJordan15");
+BENCHMARK(KernelGaussJordan<float>)->Name("KernelGaussJordan15Float");
 void KernelLuSolve15(benchmark::State& state) {
   M15 M;
   etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M);
