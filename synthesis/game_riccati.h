@@ -109,9 +109,10 @@ struct GameRiccatiOptions {
   /// first block row [P11 P12] of the equation.
   bool compute_p22 = true;
   /// TrackingRiccatiSolver only: run on compile-time-size matrices when 2 <= na <= 8,
-  /// nd, m, q <= 8 and na (na + 1) / 2 <= linear_equation.kronecker_max_unknowns (about twice as
-  /// fast on the per-sample path; the same results to rounding). false: the dynamic-size
-  /// implementation for every size.
+  /// nd, m, q <= 8 and na (na + 1) / 2 <= linear_equation.kronecker_max_unknowns (about 2.5
+  /// times as fast on the per-sample path; the same P to the residual target, and step for step
+  /// the same iteration with linear_equation.single_precision_inverse = false). false: the
+  /// dynamic-size implementation for every size.
   bool fixed_size_kernels = true;
 
   bool IsValid(std::string* error) const;

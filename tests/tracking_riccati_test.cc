@@ -125,37 +125,43 @@ TEST(tracking_riccati, WarmStartedSequenceStaysOnTheNewtonPath) {
 // and is decided by the eigenvalue solver) statuses agree step by step, P agrees, and wherever P
 // >= 0 was certified, lambda_min(P) is indeed above the bound.
 TEST(tracking_riccati, CertificatesAgreeWithSpectralChecks) {
-  TrackingProblem t = RovLikeProblem(6, 40.0);
-  const GammaStarResult g =
-      FindGammaStar(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, GammaStarOptions{}, {});
-  ASSERT_TRUE(g.found) << g.message;
-  GameRiccatiOptions exact;
-  exact.exact_min_eigenvalue = true;
-  TrackingRiccatiSolver cheap(5, 4, 1, 2), spectral(5, 4, 1, 2, exact);
-  std::mt19937_64 rng(11);
-  int certified = 0, failed = 0;
-  for (int k = 0; k < 120; ++k) {
-    // gamma sweeps from 1.3 gamma* down to 0.9 gamma* and back.
-    const double phase = std::abs((k % 60) - 30) / 30.0;
-    t.gamma = g.gamma_star * (0.9 + 0.4 * phase);
-    const GameRiccatiSummary a = SolveTracking(cheap, t);
-    const GameRiccatiSummary b = SolveTracking(spectral, t);
-    ASSERT_EQ(a.status, b.status) << k << ": " << a.BriefReport() << " | " << b.BriefReport();
-    EXPECT_FALSE(b.min_eig_P_is_bound);
-    if (a.ok()) {
-      EXPECT_LE(RelDiff(cheap.P(), spectral.P()), 1e-9) << k;
-      EXPECT_EQ(a.max_real_closed_loop, b.max_real_closed_loop) << k;
-      if (a.min_eig_P_is_bound) {
-        ++certified;
-        EXPECT_GE(b.min_eig_P, a.min_eig_P) << k;
+  // Coupled, and uncoupled (Aad = 0: P12 = P22 = 0, P >= 0 decided on the (1,1) block).
+  for (const bool uncoupled : {false, true}) {
+    SCOPED_TRACE(uncoupled ? "Aad = 0" : "coupled");
+    TrackingProblem t = RovLikeProblem(6, 40.0);
+    if (uncoupled) t.Aad.setZero();
+    const GammaStarResult g =
+        FindGammaStar(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, GammaStarOptions{}, {});
+    ASSERT_TRUE(g.found) << g.message;
+    GameRiccatiOptions exact;
+    exact.exact_min_eigenvalue = true;
+    TrackingRiccatiSolver cheap(5, 4, 1, 2), spectral(5, 4, 1, 2, exact);
+    std::mt19937_64 rng(11);
+    int certified = 0, failed = 0;
+    for (int k = 0; k < 120; ++k) {
+      // gamma sweeps from 1.3 gamma* down to 0.9 gamma* and back.
+      const double phase = std::abs((k % 60) - 30) / 30.0;
+      t.gamma = g.gamma_star * (0.9 + 0.4 * phase);
+      const GameRiccatiSummary a = SolveTracking(cheap, t);
+      const GameRiccatiSummary b = SolveTracking(spectral, t);
+      ASSERT_EQ(a.status, b.status) << k << ": " << a.BriefReport() << " | " << b.BriefReport();
+      EXPECT_FALSE(b.min_eig_P_is_bound);
+      if (a.ok()) {
+        EXPECT_LE(RelDiff(cheap.P(), spectral.P()), 1e-9) << k;
+        EXPECT_EQ(a.max_real_closed_loop, b.max_real_closed_loop) << k;
+        if (a.min_eig_P_is_bound) {
+          ++certified;
+          EXPECT_GE(b.min_eig_P, a.min_eig_P) << k;
+        }
+      } else {
+        ++failed;
       }
-    } else {
-      ++failed;
+      testing::RandomWalkStep(&t, rng, 1e-4);
+      if (uncoupled) t.Aad.setZero();
     }
-    testing::RandomWalkStep(&t, rng, 1e-4);
+    EXPECT_GT(certified, 0);
+    EXPECT_GT(failed, 0);
   }
-  EXPECT_GT(certified, 0);
-  EXPECT_GT(failed, 0);
 }
 
 TEST(tracking_riccati, NewtonFailureFallsBackToSchur) {
