@@ -107,8 +107,11 @@ class PackedLyapunov {
     for (int i = 0; i < K; ++i) probe_[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + 0.37 * (i % 5));
   }
   void Resize(int) { factored_ = false; }
-  /// Singular (false) when a pivot is below singular_pivot_tolerance max |M_ij| (the test of
-  /// LuFactor, made in double) or the inverse is not finite.
+  /// Singular (false) when a pivot of the double-precision elimination is below
+  /// singular_pivot_tolerance max |M_ij| (the test of LuFactor) or the inverse is not finite. The
+  /// single-precision inverse is kept only when its elimination succeeds and the probe check
+  /// passes, which a nearly singular operator fails (the error of a single-precision inverse
+  /// grows with the condition number), so that such an operator is judged by the double one.
   bool Factor(const Mat& A, bool /*many_solves*/ = true) {
     auto top = Minv_.template topRows<K>();
     BuildPackedLyapunov(A, top);
