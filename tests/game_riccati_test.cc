@@ -180,6 +180,12 @@ TEST(game_riccati, InvalidInputNamesTheKey) {
   Eigen::MatrixXd P;
   EXPECT_EQ(SolveGameRiccati(good, bad, &P).status, RiccatiStatus::kInvalidInput);
   EXPECT_TRUE(GameRiccatiOptions{}.IsValid(&error));
+  for (const double tol : {0.0, 1.0, double(NAN)}) {
+    GameRiccatiOptions o;
+    o.linear_equation.single_precision_tolerance = tol;
+    EXPECT_FALSE(o.IsValid(&error)) << tol;
+    EXPECT_NE(error.find("single_precision_tolerance"), std::string::npos) << error;
+  }
 }
 
 TEST(game_riccati, StatusWords) {
