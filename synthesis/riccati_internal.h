@@ -193,7 +193,8 @@ class PackedLyapunov {
 /// with the Lyapunov operator of the closed loop at an earlier iterate P0 factored once and kept
 /// across calls (a chord step; with P0 = P_k it is the Newton-Kleinman step). The operator is
 /// refactored at the current iterate when the kept one reduced the residual by less than
-/// refresh_ratio, so near a slowly moving solution most steps cost two triangular solves. It
+/// refresh_ratio, so near a slowly moving solution most steps cost one product with the kept
+/// inverse of the packed operator (Kronecker form; Bartels-Stewart above the crossover). It
 /// stops on the exact relative residual of F (no extra step to measure convergence).
 /// N: the size at compile time (2..8: fixed-size Eigen matrices and PackedLyapunov, the products
 /// unrolled) or Eigen::Dynamic (any n, given to the constructor; LyapunovSolver, so

@@ -158,7 +158,7 @@ bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
       return false;
     }
   const auto symmetric = [&](const auto& M, const char* key) {
-    const double asym = M.size() ? (M - M.transpose()).cwiseAbs().maxCoeff() : 0.0;
+    const double asym = MaxAsymmetry(M);
     const double scale = M.size() ? M.cwiseAbs().maxCoeff() : 0.0;
     if (asym <= options.symmetry_tolerance * std::max(1.0, scale)) return true;
     msg = Format("%s: expected a symmetric matrix (max |%s - %s^T| = %.3e)", key, key, key, asym);
