@@ -11,9 +11,9 @@
 //   StructuredRefresh/r    Structured with chord_refresh_ratio = r / 1000
 // and on the ROV's own SDRE sequence (the paper's closed loop, 6 states):
 //   StructuredRov, SlicotRov, StructuredRovDoubleInverse (the kept inverse in double),
-//   StructuredRovRefresh/r, RovPerSolve and RandomWalkPerSolve (per-solve medians and means of
-//   the structured solve and SB02MD, timed back to back in one loop: the steadiest ratio on a
-//   loaded machine)
+//   StructuredRovRefresh/r, StructuredRovSameEquation (a solve without chord step), RovPerSolve and
+//   RandomWalkPerSolve (per-solve medians and means of the structured solve and SB02MD, timed back
+//   to back in one loop: the steadiest ratio on a loaded machine)
 // plus the refactorization kernels at na = 5 (Kernel*) and the Lyapunov solver crossover (Kronecker
 // form vs Bartels-Stewart) behind LinearMatrixEquationOptions::kronecker_max_unknowns. Results:
 // docs/riccati.md.
@@ -186,10 +186,13 @@ void StructuredDynamicSize(benchmark::State& state) {
 BENCHMARK(StructuredDynamicSize);
 
 /// The chord/Newton trade-off: chord_refresh_ratio = arg / 1000 (the default is 50).
-void StructuredRefresh(benchmark::State& state) {
+etsdre::GameRiccatiOptions RefreshOptions(const benchmark::State& state) {
   etsdre::GameRiccatiOptions o;
   o.chord_refresh_ratio = 1e-3 * static_cast<double>(state.range(0));
-  RunStructured(state, TheSequence(), o);
+  return o;
+}
+void StructuredRefresh(benchmark::State& state) {
+  RunStructured(state, TheSequence(), RefreshOptions(state));
 }
 BENCHMARK(StructuredRefresh)->Arg(200)->Arg(100)->Arg(50)->Arg(20)->Arg(10)->Arg(5);
 
@@ -221,10 +224,31 @@ void StructuredRovDoubleInverse(benchmark::State& state) {
 }
 BENCHMARK(StructuredRovDoubleInverse);
 void StructuredRovRefresh(benchmark::State& state) {
-  etsdre::GameRiccatiOptions o;
-  o.chord_refresh_ratio = 1e-3 * static_cast<double>(state.range(0));
-  RunStructured(state, TheRovSequence(), o);
+  RunStructured(state, TheRovSequence(), RefreshOptions(state));
 }
+/// The fixed work of a warm solve (input checks, Hurwitz certificate, P >= 0, assembly, one
+/// evaluation of F): one ROV equation solved again and again after it was solved once, so that
+/// no chord step is taken (the kept factorization comes from the step before it).
+void StructuredRovSameEquation(benchmark::State& state) {
+  const TrackingProblem& t0 = TheRovSequence().tracking[0];
+  const TrackingProblem& t = TheRovSequence().tracking[1];
+  etsdre::TrackingRiccatiSolver solver(t0.na(), t0.nd(), static_cast<int>(t0.B1a.cols()),
+                                       static_cast<int>(t0.B2a.cols()));
+  for (const TrackingProblem* p : {&t0, &t, &t}) {
+    const auto& s = solver.Solve(p->Aa, p->Aad, p->Ad, p->B1a, p->B2a, p->Qa, p->R, p->gamma);
+    if (!s.ok()) return Fail(state, s);
+  }
+  int64_t iterations = 0, solves = 0;
+  for (auto _ : state) {
+    const auto& s = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma);
+    if (!s.ok()) return Fail(state, s);
+    iterations += s.iterations;
+    ++solves;
+    benchmark::DoNotOptimize(solver.P11().data());
+  }
+  state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
+}
+BENCHMARK(StructuredRovSameEquation);
 BENCHMARK(StructuredRovRefresh)->Arg(300)->Arg(200)->Arg(100)->Arg(70)->Arg(50)->Arg(35)->Arg(20);
 
 /// The per-solve time distribution on a sequence (RovPerSolve: the ROV's own; RandomWalkPerSolve:
