@@ -194,7 +194,7 @@ etsdre::GameRiccatiOptions RefreshOptions(const benchmark::State& state) {
 void StructuredRefresh(benchmark::State& state) {
   RunStructured(state, TheSequence(), RefreshOptions(state));
 }
-BENCHMARK(StructuredRefresh)->Arg(200)->Arg(100)->Arg(50)->Arg(20)->Arg(10)->Arg(5);
+BENCHMARK(StructuredRefresh)->Arg(200)->Arg(100)->Arg(70)->Arg(50)->Arg(20)->Arg(10)->Arg(5);
 
 template <class Seq>
 void RunSlicot(benchmark::State& state, const Seq& seq) {

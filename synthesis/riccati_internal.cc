@@ -188,6 +188,9 @@ void WarmRiccatiIterationT<N>::Resize(int n) {
   if constexpr (kFixed) n = N;
   for (Mat* M : {&Acl_, &GP_, &S_, &PGP_, &Res_, &D_, &certificate_, &q_}) M->setZero(n, n);
   identity_.setIdentity(n, n);
+  g_diagonal_.setZero(n);
+  g_support_.setZero(n);
+  g_support_size_ = -1;
   lyap_.Resize(n);
   Invalidate();
 }
@@ -206,17 +209,82 @@ auto WarmRiccatiIterationT<N>::LyapunovCertificate() -> const Mat* {
 }
 
 template <int N>
+auto WarmRiccatiIterationT<N>::RefineCertificate(const Mat& Acl) -> const Mat* {
+  if (!LyapunovCertificate()) return nullptr;
+  certificate_state_ = -1;
+  Gemm<true, false>(1.0, Acl, certificate_, 0.0, D_);  // D_ is free between Runs
+  const Eigen::Index n = D_.rows();
+  for (Eigen::Index j = 0; j < n; ++j)  // Acl^T X0 + X0 Acl + I, symmetric
+    for (Eigen::Index i = 0; i <= j; ++i)
+      D_(i, j) = D_(j, i) = D_(i, j) + D_(j, i) + (i == j ? 1.0 : 0.0);
+  if constexpr (kFixed) {
+    if (!lyap_.SolveFactored(D_, certificate_, /*add=*/true)) return nullptr;
+  } else {
+    if (!lyap_.SolveFactored(D_, D_)) return nullptr;
+    certificate_ += D_;
+  }
+  D_ = certificate_;
+  if (PositiveDefiniteInPlace(D_)) certificate_state_ = 1;
+  return certificate_state_ == 1 ? &certificate_ : nullptr;
+}
+
+template <int N>
 void WarmRiccatiIterationT<N>::Evaluate(const In& A, const In& G, const In& Q, const In& P) {
   q_ = 0.5 * (Q + Q.transpose());
   q_norm = q_.norm();
+  AnalyzeG(G);
   EvaluateSymmetricQ(A, G, P, /*all_norms=*/true);
   Acl_ = A - GP_;
 }
 
 template <int N>
+void WarmRiccatiIterationT<N>::AnalyzeG(const In& G) {
+  const Eigen::Index n = G.rows();
+  g_support_size_ = -1;
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (i != j && G(i, j) != 0.0) return;
+  g_support_size_ = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    g_diagonal_(k) = G(k, k);
+    if (G(k, k) != 0.0) g_support_(g_support_size_++) = static_cast<int>(k);
+  }
+}
+
+template <int N>
 void WarmRiccatiIterationT<N>::EvaluateSymmetricQ(const In& A, const In& G, const In& P,
                                                   bool all_norms) {
-  if constexpr (kFixed) {
+  if (g_support_size_ >= 0) {
+    // G diagonal: G P scales the rows of P, and P G P = sum of g_k p_k p_k^T over the nonzero
+    // g_k (p_k = P(:, k), P symmetric): n^2 operations per nonzero instead of two n^3 products.
+    const Eigen::Index n = P.rows();
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i) GP_(i, j) = g_diagonal_(i) * P(i, j);
+    if constexpr (kFixed) {
+      const Mat t = A.transpose().lazyProduct(P);
+      S_ = t + t.transpose();
+      if (g_support_size_ == 0) {
+        PGP_.setZero();
+      } else {
+        PGP_.noalias() = P.col(g_support_(0)).lazyProduct(GP_.row(g_support_(0)));
+        for (int s = 1; s < g_support_size_; ++s)
+          PGP_.noalias() += P.col(g_support_(s)).lazyProduct(GP_.row(g_support_(s)));
+      }
+    } else {
+      SmallGemm(true, false, 1.0, A, P, 0.0, S_);  // A^T P, then S = A^T P + (A^T P)^T
+      for (Eigen::Index j = 0; j < n; ++j)
+        for (Eigen::Index i = 0; i <= j; ++i) S_(i, j) = S_(j, i) = S_(i, j) + S_(j, i);
+      for (Eigen::Index j = 0; j < n; ++j)  // the lower triangle, then mirrored
+        for (Eigen::Index i = j; i < n; ++i) {
+          double x = 0;
+          for (int s = 0; s < g_support_size_; ++s) {
+            const Eigen::Index k = g_support_(s);
+            x += P(i, k) * GP_(k, j);
+          }
+          PGP_(i, j) = PGP_(j, i) = x;
+        }
+    }
+  } else if constexpr (kFixed) {
     // Compile-time size: Eigen unrolls the products (several times faster than loops for n <= 8).
     GP_.noalias() = G.lazyProduct(P);
     const Mat t = A.transpose().lazyProduct(P);
@@ -254,6 +322,7 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
   bool last_was_newton = false;
   q_ = 0.5 * (Q + Q.transpose());
   q_norm = q_.norm();
+  AnalyzeG(G);
   // Between the first and the last iterate the tests use the denominator of residual_rel at the
   // start (the norms of A^T P + P A and P G P move by O(||D|| / ||P||)); a pass is confirmed
   // with the exact one, so the final iterate's norms and residual_rel() are exact.

@@ -103,8 +103,11 @@ class PackedLyapunov {
   explicit PackedLyapunov(int = N, const LinearMatrixEquationOptions& o = {}) : options_(o) {
     Minv_.setZero();
     Minvf_.setZero();
-    // The probe of the single-precision check: entries of both signs and several magnitudes.
+    // The probe of the single-precision check: entries of both signs and several magnitudes,
+    // packed (probe_) and as the symmetric matrix V it packs.
     for (int i = 0; i < K; ++i) probe_[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + 0.37 * (i % 5));
+    for (int j = 0, r = 0; j < N; ++j)
+      for (int i = 0; i <= j; ++i, ++r) probe_matrix_(i, j) = probe_matrix_(j, i) = probe_[r];
   }
   void Resize(int) { factored_ = false; }
   /// Singular (false) when a pivot of the double-precision elimination is below
@@ -112,15 +115,21 @@ class PackedLyapunov {
   /// single-precision inverse is kept only when its elimination succeeds and the probe check
   /// passes, which a nearly singular operator fails (the error of a single-precision inverse
   /// grows with the condition number), so that such an operator is judged by the double one.
+  /// The single-precision operator is built from A rounded to single precision (the inverse
+  /// only sets the contraction of a chord step), and the probe's M v is formed in double as
+  /// pack(A^T V + V A), so that the double-precision operator is built only when needed.
   bool Factor(const Mat& A, bool /*many_solves*/ = true) {
-    auto top = Minv_.template topRows<K>();
-    BuildPackedLyapunov(A, top);
     single_ = false;
     if (options_.single_precision_inverse) {
-      Minvf_.template topRows<K>() = top.template cast<float>();
+      const Eigen::Matrix<float, N, N> af = A.template cast<float>();
+      auto topf = Minvf_.template topRows<K>();
+      BuildPackedLyapunov(af, topf);
       if (GaussJordanInverse<float, K, Rf>(Minvf_.data(), options_.singular_pivot_tolerance)) {
-        // ||M^-1 (M v) - v||: M v in double from the matrix still in Minv_, M^-1 in float.
-        const Eigen::Matrix<double, K, 1> mv = top.lazyProduct(probe_);
+        // ||M^-1 (M v) - v||: M v = pack(A^T V + V A) in double, M^-1 in float.
+        const Mat t = A.transpose().lazyProduct(probe_matrix_);
+        Eigen::Matrix<double, K, 1> mv;
+        for (int j = 0, r = 0; j < N; ++j)
+          for (int i = 0; i <= j; ++i) mv[r++] = t(i, j) + t(j, i);
         const double s = mv.cwiseAbs().maxCoeff();
         if (s > 0 && std::isfinite(s)) {
           const Eigen::Matrix<float, K, 1> y = (mv / s).template cast<float>();
@@ -132,6 +141,8 @@ class PackedLyapunov {
       }
       if (single_) return factored_ = true;
     }
+    auto top = Minv_.template topRows<K>();
+    BuildPackedLyapunov(A, top);
     factored_ = GaussJordanInverse<double, K, R>(Minv_.data(), options_.singular_pivot_tolerance);
     return factored_;
   }
@@ -185,6 +196,7 @@ class PackedLyapunov {
   Eigen::Matrix<float, Rf, K> Minvf_;  // rows K..Rf-1: zero
   Eigen::Matrix<double, R, 1> w_;
   Eigen::Matrix<double, K, 1> probe_;
+  Mat probe_matrix_;
 };
 
 /// Warm iteration for a sequence of nearby equations F(P) = A^T P + P A - P G P + Q = 0 (the SDRE
@@ -234,6 +246,13 @@ class WarmRiccatiIterationT {
   /// Acl^T X0 + X0 Acl + 2 s X0 < 0 proves max Re(lambda(Acl)) < -s (Lyapunov), so this one
   /// certifies nearby closed loops at the cost of one product and one L D L^T factorization.
   const Mat* LyapunovCertificate();
+  /// For a closed loop Acl that the kept certificate X0 no longer certifies (the operator has
+  /// aged over several samples): replaces X0 by X1 = X0 + D, one chord step toward the solution
+  /// of Acl^T X + X Acl + I = 0 (Acl0^T D + D Acl0 = -(Acl^T X0 + X0 Acl + I) with the kept
+  /// operator), and returns it if X1 > 0, else nullptr (the certificate is then dropped until
+  /// the next factorization). X1 need not solve the equation: it certifies Acl if
+  /// Acl^T X1 + X1 Acl + 2 s X1 < 0, which the caller checks.
+  const Mat* RefineCertificate(const Mat& Acl);
   const Mat& closed_loop() const { return Acl_; }  ///< A - G P
   const Mat& GP() const { return GP_; }            ///< G P
   const Mat& lyapunov_term() const { return S_; }  ///< A^T P + P A
@@ -245,10 +264,19 @@ class WarmRiccatiIterationT {
 
  private:
   using Operator = std::conditional_t<kFixed, PackedLyapunov<N>, LyapunovSolver>;
-  /// Evaluate with q_ = (Q + Q^T) / 2 and q_norm already set; the norms of S_ and PGP_ only
-  /// when all_norms.
+  using Vec = Eigen::Matrix<double, N, 1>;
+  using Support = Eigen::Matrix<int, N, 1>;
+  /// Records whether G is diagonal (every off-diagonal entry exactly zero: inputs and
+  /// disturbances entering distinct states, as in the ROV) and, if so, its diagonal and the
+  /// indices of its nonzero entries.
+  void AnalyzeG(const In& G);
+  /// Evaluate with q_ = (Q + Q^T) / 2, q_norm and AnalyzeG(G) already done; the norms of S_
+  /// and PGP_ only when all_norms.
   void EvaluateSymmetricQ(const In& A, const In& G, const In& P, bool all_norms);
   Mat Acl_, GP_, S_, PGP_, Res_, D_, identity_, certificate_, q_;
+  Vec g_diagonal_;
+  Support g_support_;        // the indices k with G(k, k) != 0, first g_support_size_ entries
+  int g_support_size_ = -1;  // -1: G is not diagonal
   Operator lyap_;
   bool factor_valid_ = false;
   int certificate_state_ = 0;  // 0: not computed for this factorization, 1: X0 > 0, -1: not

@@ -194,14 +194,27 @@ template <int NA>
 bool TrackingCore<NA>::CertifyHurwitz11(double shift) {
   // X0 > 0 and (Acl + s I)^T X0 + X0 (Acl + s I) < 0 make Acl + s I Hurwitz (Lyapunov). X0 is
   // the warm iteration's: the solution of Acl0^T X0 + X0 Acl0 + I = 0 at a nearby closed loop.
+  // When X0 fails (the kept operator has aged over several samples), a refinement of X0 toward
+  // the closed loop at hand (a chord solve, not a Schur form) usually certifies it; at most
+  // three are tried.
   if (na_ == 0) return true;
+  const MatA& Acl = warm_iteration_.closed_loop();
+  const auto certifies = [&](const MatA& X) {
+    Gemm<true, false>(-1.0, Acl, X, 0.0, m11_);
+    for (int j = 0; j < na_; ++j)  // -(Acl^T X + X Acl) - 2 s X, symmetric
+      for (int i = 0; i <= j; ++i)
+        m11_(i, j) = m11_(j, i) = m11_(i, j) + m11_(j, i) - 2.0 * shift * X(i, j);
+    return PositiveDefiniteInPlace(m11_);
+  };
   const MatA* X0 = warm_iteration_.LyapunovCertificate();
   if (!X0) return false;
-  Gemm<true, false>(-1.0, warm_iteration_.closed_loop(), *X0, 0.0, m11_);
-  for (int j = 0; j < na_; ++j)  // -(Acl^T X0 + X0 Acl) - 2 s X0, symmetric
-    for (int i = 0; i <= j; ++i)
-      m11_(i, j) = m11_(j, i) = m11_(i, j) + m11_(j, i) - 2.0 * shift * (*X0)(i, j);
-  return PositiveDefiniteInPlace(m11_);
+  if (certifies(*X0)) return true;
+  for (int refinement = 0; refinement < 3; ++refinement) {
+    const MatA* X = warm_iteration_.RefineCertificate(Acl);
+    if (!X) return false;
+    if (certifies(*X)) return true;
+  }
+  return false;
 }
 
 template <int NA>

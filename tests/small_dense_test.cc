@@ -159,6 +159,45 @@ TEST(small_dense, WarmIterationEvaluatesTheRiccatiResidual) {
   }
 }
 
+// A diagonal G (inputs and disturbances entering distinct states, as in the ROV: G is then
+// evaluated by row scaling and rank-one terms) gives the same F(P), closed loop and norms as the
+// dense formulas, for the fixed and dynamic sizes, with zero, positive and negative entries, and
+// a G that is not diagonal by one entry takes the dense path with the same result.
+TEST(small_dense, WarmIterationEvaluatesADiagonalGLikeADenseOne) {
+  std::mt19937_64 rng(16);
+  using M5 = Eigen::Matrix<double, 5, 5>;
+  for (int n : {1, 3, 5, 9}) {
+    for (int variant = 0; variant < 4; ++variant) {
+      SCOPED_TRACE(::testing::Message() << "n = " << n << ", variant " << variant);
+      const Eigen::MatrixXd A = Uniform(n, n, rng), Q = SpdMatrix(n, rng);
+      const Eigen::MatrixXd P = SpdMatrix(n, rng);
+      Eigen::MatrixXd G = Eigen::MatrixXd::Zero(n, n);
+      if (variant >= 1)  // one positive entry (an input), one negative (a disturbance)
+        G(n - 1, n - 1) = 0.7;
+      if (variant >= 2 && n > 1) G(0, 0) = -0.02;
+      if (variant == 3 && n > 2) G(1, 2) = G(2, 1) = 1e-3;  // not diagonal: the dense path
+      const Eigen::MatrixXd S = A.transpose() * P + P * A, PGP = P * G * P;
+      const Eigen::MatrixXd F = S - PGP + Q;
+      const double scale = F.norm() + S.norm() + PGP.norm();
+      internal::WarmRiccatiIteration it(n);
+      it.Evaluate(A, G, Q, P);
+      EXPECT_LE((it.residual() - F).norm(), 1e-14 * scale);
+      EXPECT_LE((it.closed_loop() - (A - G * P)).norm(), 1e-14 * scale);
+      EXPECT_LE((it.GP() - G * P).norm(), 1e-14 * scale);
+      EXPECT_LE((it.PGP() - PGP).norm(), 1e-14 * scale);
+      EXPECT_NEAR(it.residual_rel(), F.norm() / (Q.norm() + S.norm() + PGP.norm()), 1e-13);
+      if (n == 5) {
+        internal::WarmRiccatiIterationT<5> fix(5);
+        fix.Evaluate(M5(A), M5(G), M5(Q), M5(P));
+        EXPECT_LE((Eigen::MatrixXd(fix.residual()) - F).norm(), 1e-14 * scale);
+        EXPECT_LE((Eigen::MatrixXd(fix.closed_loop()) - (A - G * P)).norm(), 1e-14 * scale);
+        EXPECT_LE((Eigen::MatrixXd(fix.PGP()) - PGP).norm(), 1e-14 * scale);
+        EXPECT_NEAR(fix.residual_rel(), it.residual_rel(), 1e-14);
+      }
+    }
+  }
+}
+
 /// A random 5-state game (gamma = 50), its Schur solution and G.
 struct ReferenceGame {
   GameRiccatiProblem q;
@@ -388,6 +427,41 @@ TEST(small_dense, WarmIterationConvergesToTheSchurSolutionAndCertifies) {
             internal::WarmRiccatiIteration::Outcome::kConverged);
   EXPECT_EQ(it.refactorizations(), 0);
   EXPECT_GE(iterations, 1);
+  // A closed loop the kept certificate no longer certifies (the smallest of growing
+  // perturbations of Acl for which Acl1^T X0 + X0 Acl1 is not negative definite, Acl1 still
+  // Hurwitz): each refinement of the certificate with the kept operator is a chord step on
+  // Acl1^T X + X Acl1 + I = 0 (its residual shrinks), the refined certificate is the one kept,
+  // and a few refinements certify Acl1.
+  {
+    const auto max_eig = [](const Eigen::MatrixXd& S) {
+      return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(S).eigenvalues().maxCoeff();
+    };
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(5, 5);
+    std::mt19937_64 rng(21);
+    const Eigen::MatrixXd E = Uniform(5, 5, rng);
+    bool tested = false;
+    for (double delta = 1e-4; delta < 1 && !tested; delta *= 1.25) {
+      const Eigen::MatrixXd Acl1 = Acl + delta * Acl.norm() / E.norm() * E;
+      const Eigen::MatrixXd& X0 = *it.LyapunovCertificate();
+      if (max_eig(Acl1.transpose() * X0 + X0 * Acl1) < 0) continue;  // X0 still certifies
+      if (Eigen::EigenSolver<Eigen::MatrixXd>(Acl1).eigenvalues().real().maxCoeff() >= 0) break;
+      tested = true;
+      double residual = (Acl1.transpose() * X0 + X0 * Acl1 + I).norm();
+      bool certified = false;
+      for (int refinement = 0; refinement < 6 && !certified; ++refinement) {
+        const Eigen::MatrixXd* X = it.RefineCertificate(Acl1);
+        ASSERT_NE(X, nullptr) << "delta = " << delta << ", refinement " << refinement;
+        EXPECT_EQ(it.LyapunovCertificate(), X);
+        EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(*X).eigenvalues()(0), 0);
+        const Eigen::MatrixXd L = Acl1.transpose() * *X + *X * Acl1;
+        EXPECT_LT((L + I).norm(), 0.7 * residual) << "refinement " << refinement;
+        residual = (L + I).norm();
+        certified = max_eig(L) < 0;
+      }
+      EXPECT_TRUE(certified) << "delta = " << delta;
+    }
+    EXPECT_TRUE(tested) << "no perturbation defeated the certificate before Acl1 lost stability";
+  }
   // From far away (a non-stabilizing start) and with no iterations allowed it does not claim
   // convergence.
   Eigen::MatrixXd bad = -10 * Pref;
