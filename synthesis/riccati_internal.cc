@@ -300,7 +300,8 @@ void WarmRiccatiIterationT<N>::EvaluateSymmetricQ(const In& A, const In& G, cons
     SymmetrizeInPlace(PGP_);
   }
   Res_ = S_ - PGP_ + q_;
-  residual_norm = Res_.norm();
+  residual_sq_ = Res_.squaredNorm();
+  residual_norm = std::sqrt(residual_sq_);
   if (!all_norms) return;
   lyapunov_norm = S_.norm();
   pgp_norm = PGP_.norm();
@@ -318,7 +319,11 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
                                    int* iterations) -> Outcome {
   *iterations = 0;
   refactorizations_ = 0;
-  double previous = std::numeric_limits<double>::infinity();
+  // The tests compare squared residual norms (no square root or division between an evaluation
+  // and the decision it feeds): ||F||^2 against (residual_target den)^2 and against the previous
+  // iterate's ||F||^2 times the squared ratios.
+  double previous2 = std::numeric_limits<double>::infinity(), threshold2 = 0;
+  const double refresh2 = refresh_ratio * refresh_ratio;
   bool last_was_newton = false;
   q_ = 0.5 * (Q + Q.transpose());
   q_norm = q_.norm();
@@ -340,16 +345,19 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
   };
   for (int k = 0;; ++k) {
     EvaluateSymmetricQ(A, G, P, /*all_norms=*/k == 0);
-    if (k == 0) den = q_norm + lyapunov_norm + pgp_norm;
-    double rel = den > 0 ? residual_norm / den : residual_norm;
-    if (!std::isfinite(rel)) return done(Outcome::kNonFinite);
-    if (rel <= residual_target && (rel = exact_rel()) <= residual_target)
-      return done(Outcome::kConverged);
-    if (last_was_newton && k >= 3 && rel > 0.5 * previous)
+    if (k == 0) {
+      den = q_norm + lyapunov_norm + pgp_norm;
+      const double t = residual_target * (den > 0 ? den : 1.0);
+      threshold2 = t * t;
+    }
+    const double r2 = residual_sq_;
+    if (!std::isfinite(r2)) return done(Outcome::kNonFinite);
+    if (r2 <= threshold2 && exact_rel() <= residual_target) return done(Outcome::kConverged);
+    if (last_was_newton && k >= 3 && r2 > 0.25 * previous2)  // not halved
       return done(exact_rel() <= 100 * residual_target ? Outcome::kConverged
                                                        : Outcome::kNoContraction);
     if (k == max_iterations) return done(Outcome::kMaxIterations);
-    last_was_newton = !factor_valid_ || rel > refresh_ratio * previous;
+    last_was_newton = !factor_valid_ || r2 > refresh2 * previous2;
     if (last_was_newton) {
       Acl_ = A - GP_;
       certificate_state_ = 0;
@@ -364,7 +372,7 @@ auto WarmRiccatiIterationT<N>::Run(const In& A, const In& G, const In& Q, int ma
       P += D_;
     }
     *iterations = k + 1;
-    previous = rel;
+    previous2 = r2;
   }
 }
 

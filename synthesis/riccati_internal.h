@@ -277,6 +277,7 @@ class WarmRiccatiIterationT {
   Vec g_diagonal_;
   Support g_support_;        // the indices k with G(k, k) != 0, first g_support_size_ entries
   int g_support_size_ = -1;  // -1: G is not diagonal
+  double residual_sq_ = 0;   // ||F(P)||^2
   Operator lyap_;
   bool factor_valid_ = false;
   int certificate_state_ = 0;  // 0: not computed for this factorization, 1: X0 > 0, -1: not
