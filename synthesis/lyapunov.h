@@ -160,8 +160,9 @@ inline bool AllFiniteFloats(const float* a, int n) {
 /// non-finite entry or a pivot is below singular_pivot_tolerance max |M_ij|, or when the inverse
 /// is not finite. K^3 multiply-adds, the count of LuFactor plus LuSolveColumns on the identity,
 /// but each in a constant-length vector loop (benchmarks/riccati_benchmark.cc, Kernel*).
+/// pivots (optional, K entries): the row interchanged with row k at step k, as LuFactor's.
 template <class T, int K, int R>
-bool GaussJordanInverse(T* a, double singular_pivot_tolerance) {
+bool GaussJordanInverse(T* a, double singular_pivot_tolerance, int* pivots_out = nullptr) {
   static_assert(K >= 1 && R >= K, "K columns of R >= K rows");
   static_assert(std::is_same_v<T, double> || std::is_same_v<T, float>);
   using Map = Eigen::Map<const Eigen::Matrix<T, R, K>>;
@@ -200,6 +201,8 @@ bool GaussJordanInverse(T* a, double singular_pivot_tolerance) {
     for (int i = 0; i < R; ++i) ak[i] = -inv * c[i];
     ak[k] = inv;
   }
+  if (pivots_out)
+    for (int k = 0; k < K; ++k) pivots_out[k] = pivots[k];
   // The row interchanges make the result M^-1 with permuted columns: undone in reverse order.
   for (int k = K - 1; k >= 0; --k)
     if (pivots[k] != k)
@@ -220,9 +223,11 @@ bool LuSolveFactored(const Eigen::Ref<const Eigen::MatrixXd>& LU, const int* piv
                      Eigen::Ref<Eigen::VectorXd> b);
 /// The packed Kronecker matrix M (K x K, K = n (n + 1) / 2) of the Lyapunov operator
 /// X -> A^T X + X A on symmetric X, the unknown X(i, j), i <= j, at j (j + 1) / 2 + i.
-/// With compile-time sizes the loops unroll (the per-sample refactorization).
+/// With compile-time sizes the loops unroll (the per-sample refactorization). row_slot
+/// (optional): row r of M is stored in row row_slot[r] (M built with its rows permuted).
 template <class MatA, class MatM>
-void BuildPackedLyapunov(const Eigen::MatrixBase<MatA>& A, Eigen::MatrixBase<MatM>& M) {
+void BuildPackedLyapunov(const Eigen::MatrixBase<MatA>& A, Eigen::MatrixBase<MatM>& M,
+                         const int* row_slot = nullptr) {
   // Row (i, j), i <= j, of (A^T X)_ij + (X A)_ij = sum_k A_ki X_kj + sum_k X_ik A_kj.
   constexpr int kRows = MatA::RowsAtCompileTime;
   const int n = kRows == Eigen::Dynamic ? static_cast<int>(A.rows()) : kRows;
@@ -230,7 +235,7 @@ void BuildPackedLyapunov(const Eigen::MatrixBase<MatA>& A, Eigen::MatrixBase<Mat
   M.setZero();
   for (int j = 0; j < n; ++j)
     for (int i = 0; i <= j; ++i) {
-      const int r = idx(i, j);
+      const int r = row_slot ? row_slot[idx(i, j)] : idx(i, j);
       for (int k = 0; k < n; ++k) {
         M(r, idx(k, j)) += A(k, i);
         M(r, idx(i, k)) += A(k, j);

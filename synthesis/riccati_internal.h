@@ -6,10 +6,12 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 #include "game_riccati.h"
 #include "lyapunov.h"
@@ -108,6 +110,7 @@ class PackedLyapunov {
     for (int i = 0; i < K; ++i) probe_[i] = (i % 2 ? -1.0 : 1.0) * (1.0 + 0.37 * (i % 5));
     for (int j = 0, r = 0; j < N; ++j)
       for (int i = 0; i <= j; ++i, ++r) probe_matrix_(i, j) = probe_matrix_(j, i) = probe_[r];
+    for (int r = 0; r < K; ++r) order_[r] = slot_[r] = r;
   }
   void Resize(int) { factored_ = false; }
   /// Singular (false) when a pivot of the double-precision elimination is below
@@ -118,13 +121,24 @@ class PackedLyapunov {
   /// The single-precision operator is built from A rounded to single precision (the inverse
   /// only sets the contraction of a chord step), and the probe's M v is formed in double as
   /// pack(A^T V + V A), so that the double-precision operator is built only when needed.
+  /// Its rows are laid out in the order in which the previous elimination took them as pivot
+  /// rows: along an SDRE sequence the pivot order seldom changes, so the elimination (still
+  /// with partial pivoting, the same pivots) then interchanges rows rarely, and row
+  /// interchanges (strided, one entry per column) cost more than the rest of a step.
   bool Factor(const Mat& A, bool /*many_solves*/ = true) {
     single_ = false;
     if (options_.single_precision_inverse) {
       const Eigen::Matrix<float, N, N> af = A.template cast<float>();
       auto topf = Minvf_.template topRows<K>();
-      BuildPackedLyapunov(af, topf);
-      if (GaussJordanInverse<float, K, Rf>(Minvf_.data(), options_.singular_pivot_tolerance)) {
+      BuildPackedLyapunov(af, topf, slot_.data());  // (P M)(s, :) = M(order_[s], :)
+      int pivots[K];
+      if (GaussJordanInverse<float, K, Rf>(Minvf_.data(), options_.singular_pivot_tolerance,
+                                           pivots)) {
+        // (P M)^-1 = M^-1 P^T: column s of it is column order_[s] of M^-1.
+        work_f_ = Minvf_;
+        for (int s = 0; s < K; ++s) Minvf_.col(order_[s]) = work_f_.col(s);
+        for (int k = 0; k < K; ++k) std::swap(order_[k], order_[pivots[k]]);
+        for (int s = 0; s < K; ++s) slot_[order_[s]] = s;
         // ||M^-1 (M v) - v||: M v = pack(A^T V + V A) in double, M^-1 in float.
         const Mat t = A.transpose().lazyProduct(probe_matrix_);
         Eigen::Matrix<double, K, 1> mv;
@@ -197,6 +211,8 @@ class PackedLyapunov {
   Eigen::Matrix<double, R, 1> w_;
   Eigen::Matrix<double, K, 1> probe_;
   Mat probe_matrix_;
+  Eigen::Matrix<float, Rf, K> work_f_;
+  std::array<int, K> order_, slot_;  // row order of the next single-precision build, inverse
 };
 
 /// Warm iteration for a sequence of nearby equations F(P) = A^T P + P A - P G P + Q = 0 (the SDRE

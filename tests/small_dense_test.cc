@@ -303,13 +303,16 @@ TEST(small_dense, GaussJordanInverseMatchesLuAndJudgesSingularityTheSameWay) {
     map.topRows<7>() = A;
   };
   load(M);
-  ASSERT_TRUE((internal::GaussJordanInverse<double, 7, 8>(a, 1e-14)));
+  int gj_pivots[7];
+  ASSERT_TRUE((internal::GaussJordanInverse<double, 7, 8>(a, 1e-14, gj_pivots)));
   const Eigen::Map<const Eigen::Matrix<double, 8, 7>> inv(a);
   EXPECT_TRUE(inv.bottomRows<1>().isZero(0.0));  // the padding stays zero
   Eigen::MatrixXd LU = M, ref = Eigen::MatrixXd::Identity(7, 7);
   int piv[7];
   ASSERT_TRUE(internal::LuFactor(LU, piv, 1e-14));
   ASSERT_TRUE(internal::LuSolveColumns(LU, piv, ref));
+  for (int k = 0; k < 7; ++k) EXPECT_EQ(gj_pivots[k], piv[k]) << k;  // the pivots of LU
+  EXPECT_NE(gj_pivots[0], 0);
   EXPECT_LE((Eigen::MatrixXd(inv.topRows<7>()) - ref).norm(), 1e-13 * ref.norm());
   EXPECT_LE((inv.topRows<7>() * M - Eigen::Matrix<double, 7, 7>::Identity()).norm(), 1e-13);
   // Unpadded storage gives the same numbers.
@@ -391,6 +394,35 @@ TEST(small_dense, PackedLyapunovKeepsASinglePrecisionInverseOnlyWhenAccurate) {
   EXPECT_LE(residual(Abad), 1e-6 * C.norm());
   EXPECT_FALSE(op_s.Factor(M5::Zero()));
   EXPECT_FALSE(op_s.SolveFactored(C, X));
+  // The single-precision operator is laid out in the previous elimination's pivot order: along a
+  // sequence of closed loops whose pivot orders differ (structured ones, rows scaled so that the
+  // largest entries move), each factorization solves as accurately as a fresh operator's (whose
+  // rows are in natural order), and a build in the build's row order (BuildPackedLyapunov's
+  // row_slot) holds the rows of the natural one, permuted.
+  internal::PackedLyapunov<5> kept;
+  for (int step = 0; step < 12; ++step) {
+    SCOPED_TRACE(::testing::Message() << "closed loop " << step);
+    M5 Acl = M5(Uniform(5, 5, rng)) - 2.0 * M5::Identity();
+    Acl.row(step % 5) *= 8.0;
+    Acl.col((step * 3) % 5) *= 0.125;
+    internal::PackedLyapunov<5> fresh;
+    ASSERT_TRUE(kept.Factor(Acl));
+    ASSERT_TRUE(fresh.Factor(Acl));
+    ASSERT_TRUE(kept.single_precision());
+    ASSERT_TRUE(op_d.Factor(Acl));
+    M5 Xk, Xf, Xe;
+    ASSERT_TRUE(kept.SolveFactored(C, Xk));
+    ASSERT_TRUE(fresh.SolveFactored(C, Xf));
+    ASSERT_TRUE(op_d.SolveFactored(C, Xe));
+    EXPECT_LE((Xk - Xe).norm(), 1e-5 * Xe.norm());
+    EXPECT_LE((Xk - Xf).norm(), 1e-5 * Xe.norm());
+  }
+  Eigen::Matrix<double, 15, 15> natural, permuted;
+  int slot[15];
+  for (int r = 0; r < 15; ++r) slot[r] = (7 * r + 3) % 15;
+  internal::BuildPackedLyapunov(A, natural);
+  internal::BuildPackedLyapunov(A, permuted, slot);
+  for (int r = 0; r < 15; ++r) EXPECT_EQ(permuted.row(slot[r]), natural.row(r)) << r;
   M5 nan = A;
   nan(1, 2) = NAN;
   EXPECT_FALSE(op_s.Factor(nan));
