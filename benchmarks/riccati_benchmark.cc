@@ -20,6 +20,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -408,6 +409,50 @@ void KernelGaussJordan(benchmark::State& state) {
 }
 BENCHMARK(KernelGaussJordan<double>)->Name("KernelGaussJordan15");
 BENCHMARK(KernelGaussJordan<float>)->Name("KernelGaussJordan15Float");
+/// The single-precision Gauss-Jordan inverse over the packed operators of the ROV's closed loops
+/// (Aa - G11 P11 at the solution of each sample of TheRovSequence, in sequence order), the rows
+/// laid out in natural order (KernelGaussJordanRovNatural) or, as PackedLyapunov<5> does, in the
+/// pivot order of the previous elimination (KernelGaussJordanRovKeptOrder). Counter:
+/// interchanges = row interchanges per elimination.
+void KernelGaussJordanRov(benchmark::State& state, bool kept_order) {
+  const auto& seq = TheRovSequence();
+  etsdre::TrackingRiccatiSolver solver(seq.tracking[0].na(), seq.tracking[0].nd(),
+                                       static_cast<int>(seq.tracking[0].B1a.cols()),
+                                       static_cast<int>(seq.tracking[0].B2a.cols()));
+  std::vector<Eigen::Matrix<float, 5, 5>> loops;
+  for (const TrackingProblem& t : seq.tracking) {
+    const auto& s = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma);
+    if (!s.ok()) return Fail(state, s);
+    loops.push_back((t.Aa - solver.G11() * solver.P11()).cast<float>());
+  }
+  std::array<int, 15> order, slot;
+  for (int r = 0; r < 15; ++r) order[r] = slot[r] = r;
+  Eigen::Matrix<float, 16, 15> M = Eigen::Matrix<float, 16, 15>::Zero();
+  auto top = M.topRows<15>();
+  std::size_t k = 0;
+  long interchanges = 0, eliminations = 0;
+  for (auto _ : state) {
+    etsdre::internal::BuildPackedLyapunov(loops[k], top, kept_order ? slot.data() : nullptr);
+    int pivots[15];
+    if (!etsdre::internal::GaussJordanInverse<float, 15, 16>(M.data(), 1e-14, pivots))
+      return state.SkipWithError("singular");
+    benchmark::DoNotOptimize(M.data());
+    for (int i = 0; i < 15; ++i) {
+      interchanges += pivots[i] != i;
+      if (kept_order) std::swap(order[i], order[pivots[i]]);
+    }
+    if (kept_order)
+      for (int r = 0; r < 15; ++r) slot[order[r]] = r;
+    ++eliminations;
+    k = (k + 1) % loops.size();
+  }
+  state.counters["interchanges"] =
+      static_cast<double>(interchanges) / static_cast<double>(std::max(1L, eliminations));
+}
+void KernelGaussJordanRovNatural(benchmark::State& state) { KernelGaussJordanRov(state, false); }
+void KernelGaussJordanRovKeptOrder(benchmark::State& state) { KernelGaussJordanRov(state, true); }
+BENCHMARK(KernelGaussJordanRovNatural);
+BENCHMARK(KernelGaussJordanRovKeptOrder);
 void KernelLuSolve15(benchmark::State& state) {
   M15 M;
   etsdre::internal::BuildPackedLyapunov(KernelClosedLoop(), M);

@@ -22,7 +22,9 @@
 // The warm path certifies instead of computing spectra where it can: Acl + s I, Acl = Aa - G11 P11
 // and s = -max Re(lambda(Ad)), is Hurwitz when (Acl + s I)^T X0 + X0 (Acl + s I) < 0 (one
 // Cholesky factorization) for the X0 > 0 that solves Acl0^T X0 + X0 Acl0 + I = 0 at the closed
-// loop where the warm iteration's operator was factored (Lyapunov's theorem; any X0 > 0 will do);
+// loop where the warm iteration's operator was factored (Lyapunov's theorem; any X0 > 0 will do),
+// or, when that X0 no longer certifies, for X0 refined by chord solves toward the current closed
+// loop's Lyapunov solution (at most three);
 // then max_real_closed_loop = max Re(lambda(Ad)) exactly. P >= 0 is certified by the Cholesky
 // factorization of P + psd_tolerance max(1, ||P||) I (min_eig_P is then that bound,
 // summary.min_eig_P_is_bound). When a certificate fails, the real Schur form or the symmetric
