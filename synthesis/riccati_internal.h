@@ -257,13 +257,13 @@ class WarmRiccatiIterationT {
   void Evaluate(const In& A, const In& G, const In& Q, const In& P);
   int refactorizations() const { return refactorizations_; }
   /// X0 > 0 with Acl0^T X0 + X0 Acl0 + I = 0 for the closed loop Acl0 at which the kept operator
-  /// was factored (solved and checked once per factorization), or nullptr when there is no
-  /// factorization or X0 is not positive definite. Any X0 > 0 with
-  /// Acl^T X0 + X0 Acl + 2 s X0 < 0 proves max Re(lambda(Acl)) < -s (Lyapunov), so this one
+  /// was factored (solved and checked once per factorization; RefineCertificate may replace it
+  /// since), or nullptr when there is no factorization or X0 is not positive definite. Any X0 > 0
+  /// with Acl^T X0 + X0 Acl + 2 s X0 < 0 proves max Re(lambda(Acl)) < -s (Lyapunov), so this one
   /// certifies nearby closed loops at the cost of one product and one L D L^T factorization.
   const Mat* LyapunovCertificate();
-  /// For a closed loop Acl that the kept certificate X0 no longer certifies (the operator has
-  /// aged over several samples): replaces X0 by X1 = X0 + D, one chord step toward the solution
+  /// For a closed loop Acl that the kept certificate X0 no longer certifies (the closed loop has
+  /// moved since the factorization): replaces X0 by X1 = X0 + D, one chord step toward the solution
   /// of Acl^T X + X Acl + I = 0 (Acl0^T D + D Acl0 = -(Acl^T X0 + X0 Acl + I) with the kept
   /// operator), and returns it if X1 > 0, else nullptr (the certificate is then dropped until
   /// the next factorization). X1 need not solve the equation: it certifies Acl if
