@@ -64,7 +64,14 @@ class TrackingCore final : public TrackingCoreBase {
   MatD rldl_;  // R = L D L^T by PositiveDefiniteInPlace: d_j on the diagonal, L(i, j) d_j below
   MatAD wt_;   // B1a, then W^T = B1a L^-T D^-1/2 (na x m)
   MatAD b2_;   // B2a (na x q)
-  bool ad_scalar_ = false;  // Ad = d I
+  // The B1a, B2a, R and gamma from which g11_ was last built (inputs that passed validation);
+  // a solve with the same ones (bitwise) skips their checks and the construction of G11.
+  MatAD last_b1_, last_b2_;
+  MatD last_r_;
+  double last_gamma_ = 0;
+  bool g11_valid_ = false;   // g11_ belongs to last_*
+  bool g11_reused_ = false;  // this solve reuses it
+  bool ad_scalar_ = false;   // Ad = d I
   WarmRiccatiIterationT<NA> warm_iteration_;
   SylvesterSolver sylvester_;    // P12 when Ad is not triangular
   SylvesterSolver sylvester_d_;  // P22 (nd x nd)
@@ -102,6 +109,9 @@ TrackingCore<NA>::TrackingCore(int na, int nd, int m, int q, const GameRiccatiOp
       rldl_(m, m),
       wt_(na, m),
       b2_(na, q),
+      last_b1_(na, m),
+      last_b2_(na, q),
+      last_r_(m, m),
       warm_iteration_(na, o.linear_equation),
       sylvester_(na, nd, o.linear_equation),
       sylvester_d_(nd, nd, o.linear_equation),
@@ -146,12 +156,23 @@ bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
   aa_ = in.Aa;
   aad_ = in.Aad;
   ad_ = in.Ad;
-  wt_ = in.B1a;
-  b2_ = in.B2a;
   qa_ = in.Qa;
-  rldl_ = in.R;
-  const bool finite[] = {AllFinite(aa_), AllFinite(aad_), AllFinite(ad_),  AllFinite(wt_),
-                         AllFinite(b2_), AllFinite(qa_),  AllFinite(rldl_)};
+  g11_reused_ = g11_valid_ && in.gamma == last_gamma_ && in.B1a == last_b1_ && in.B2a == last_b2_ &&
+                in.R == last_r_;
+  if (!g11_reused_) {
+    g11_valid_ = false;
+    wt_ = in.B1a;
+    b2_ = in.B2a;
+    rldl_ = in.R;
+  }
+  // B1a, B2a and R equal to inputs that passed these checks pass them again.
+  const bool finite[] = {AllFinite(aa_),
+                         AllFinite(aad_),
+                         AllFinite(ad_),
+                         g11_reused_ || AllFinite(wt_),
+                         g11_reused_ || AllFinite(b2_),
+                         AllFinite(qa_),
+                         g11_reused_ || AllFinite(rldl_)};
   for (int i = 0; i < 7; ++i)
     if (!finite[i]) {
       msg = Format("%s: expected finite numbers", items[i].key);
@@ -164,10 +185,13 @@ bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
     msg = Format("%s: expected a symmetric matrix (max |%s - %s^T| = %.3e)", key, key, key, asym);
     return false;
   };
-  if (!symmetric(qa_, "Qa") || !symmetric(rldl_, "R")) return false;
-  if (!PositiveDefiniteInPlace(rldl_)) {
-    msg = "R: expected a positive definite matrix (Cholesky failed)";
-    return false;
+  if (!symmetric(qa_, "Qa")) return false;
+  if (!g11_reused_) {
+    if (!symmetric(rldl_, "R")) return false;
+    if (!PositiveDefiniteInPlace(rldl_)) {
+      msg = "R: expected a positive definite matrix (Cholesky failed)";
+      return false;
+    }
   }
   if (!(in.gamma > 0)) {
     msg = Format("gamma: expected a number > 0 (or +inf), got %g", in.gamma);
@@ -278,17 +302,24 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
   // G11 = W^T W - gamma^-2 B2a B2a^T with W = D^-1/2 L^-1 B1a^T (R = L D L^T), so that
   // W^T W = B1a R^-1 B1a^T: W^T = B1a L^-T D^-1/2 by column operations on the copy of B1a
   // (unit-L substitution, then column r scaled by 1 / sqrt(d_r)), G11 a sum of rank-one terms.
-  for (int r = 0; r < m_; ++r) {
-    const double d = rldl_(r, r);
-    for (int i = r + 1; i < m_; ++i) wt_.col(i) -= (rldl_(i, r) / d) * wt_.col(r);
-    wt_.col(r) /= std::sqrt(d);
-  }
-  g11_.setZero();
-  for (int r = 0; r < m_; ++r) g11_.noalias() += wt_.col(r) * wt_.col(r).transpose();
-  if (has_b2) {
-    m11_.setZero();
-    for (int c = 0; c < q_; ++c) m11_.noalias() += b2_.col(c) * b2_.col(c).transpose();
-    g11_ += (-1.0 / (gamma * gamma)) * m11_;
+  if (!g11_reused_) {
+    for (int r = 0; r < m_; ++r) {
+      const double d = rldl_(r, r);
+      for (int i = r + 1; i < m_; ++i) wt_.col(i) -= (rldl_(i, r) / d) * wt_.col(r);
+      wt_.col(r) /= std::sqrt(d);
+    }
+    g11_.setZero();
+    for (int r = 0; r < m_; ++r) g11_.noalias() += wt_.col(r) * wt_.col(r).transpose();
+    if (has_b2) {
+      m11_.setZero();
+      for (int c = 0; c < q_; ++c) m11_.noalias() += b2_.col(c) * b2_.col(c).transpose();
+      g11_ += (-1.0 / (gamma * gamma)) * m11_;
+    }
+    last_b1_ = B1a;
+    last_b2_ = B2a;
+    last_r_ = R;
+    last_gamma_ = gamma;
+    g11_valid_ = true;
   }
 
   // Block (1,1): warm iteration, else (cold start or failure) the robust Schur path. A chord

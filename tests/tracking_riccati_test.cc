@@ -275,6 +275,54 @@ TEST(tracking_riccati, InvalidInputs) {
   EXPECT_TRUE(SolveTracking(solver, t).ok());
 }
 
+// G11 is rebuilt (and B1a, B2a, R checked) only when one of B1a, B2a, R, gamma differs from the
+// last solve's: each change shows in G11() and P at once, invalid values are still caught, and
+// the same inputs after a failed solve give the same result as before. Both cores.
+TEST(tracking_riccati, ControlAndDisturbanceWeightsAreReadAfreshWhenTheyChange) {
+  for (const bool fixed : {true, false}) {
+    SCOPED_TRACE(fixed ? "fixed-size core" : "dynamic-size core");
+    GameRiccatiOptions o;
+    o.fixed_size_kernels = fixed;
+    const TrackingProblem t = RovLikeProblem(12);
+    TrackingRiccatiSolver solver(5, 4, 1, 2, o), fresh(5, 4, 1, 2, o);
+    const auto g11 = [](const TrackingProblem& p) {
+      return Eigen::MatrixXd(p.B1a * p.R.inverse() * p.B1a.transpose() -
+                             p.B2a * p.B2a.transpose() / (p.gamma * p.gamma));
+    };
+    const auto check = [&](const TrackingProblem& p) {
+      ASSERT_TRUE(SolveTracking(solver, p).ok()) << solver.summary().message;
+      EXPECT_LE((solver.G11() - g11(p)).norm(), 1e-14 * g11(p).norm());
+      fresh.ResetWarmStart();
+      ASSERT_TRUE(SolveTracking(fresh, p).ok());
+      EXPECT_LE(RelDiff(solver.P(), fresh.P()), 1e-9);
+    };
+    check(t);
+    check(t);  // the same weights again
+    TrackingProblem u = t;
+    u.gamma = 30;
+    check(u);
+    u.R(0, 0) *= 2;
+    check(u);
+    u.B2a(1, 1) *= 0.5;
+    check(u);
+    u.B1a(4, 0) *= 1.5;
+    check(u);
+    TrackingProblem bad = u;
+    bad.R(0, 0) = NAN;
+    EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+    EXPECT_NE(solver.summary().message.find("R: expected finite"), std::string::npos);
+    bad = u;
+    bad.B2a(0, 1) = INFINITY;
+    EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+    EXPECT_NE(solver.summary().message.find("B2a: expected finite"), std::string::npos);
+    bad = u;
+    bad.R(0, 0) = -1;
+    EXPECT_EQ(SolveTracking(solver, bad).status, RiccatiStatus::kInvalidInput);
+    check(u);
+    check(t);
+  }
+}
+
 TEST(tracking_riccati, BartelsStewartPathAgreesWithKronecker) {
   TrackingProblem t = RovLikeProblem(11, 40.0);
   GameRiccatiOptions o;
