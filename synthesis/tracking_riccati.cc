@@ -64,9 +64,10 @@ class TrackingCore final : public TrackingCoreBase {
   MatD rldl_;  // R = L D L^T by PositiveDefiniteInPlace: d_j on the diagonal, L(i, j) d_j below
   MatAD wt_;   // B1a, then W^T = B1a L^-T D^-1/2 (na x m)
   MatAD b2_;   // B2a (na x q)
-  // The B1a, B2a, R and gamma from which g11_ was last built (inputs that passed validation);
-  // a solve with the same ones (bitwise) skips their checks and the construction of G11.
-  MatAD last_b1_, last_b2_;
+  // The B1a, R and gamma from which g11_ was last built, with b2_ (inputs that passed
+  // validation; wt_ and rldl_ are overwritten by their factors): a solve with the same ones
+  // (bitwise) skips their checks and the construction of G11.
+  MatAD last_b1_;
   MatD last_r_;
   double last_gamma_ = 0;
   bool g11_valid_ = false;   // g11_ belongs to last_*
@@ -110,7 +111,6 @@ TrackingCore<NA>::TrackingCore(int na, int nd, int m, int q, const GameRiccatiOp
       wt_(na, m),
       b2_(na, q),
       last_b1_(na, m),
-      last_b2_(na, q),
       last_r_(m, m),
       warm_iteration_(na, o.linear_equation),
       sylvester_(na, nd, o.linear_equation),
@@ -157,7 +157,7 @@ bool TrackingCore<NA>::ValidateInputs(const TrackingInputs& in) {
   aad_ = in.Aad;
   ad_ = in.Ad;
   qa_ = in.Qa;
-  g11_reused_ = g11_valid_ && in.gamma == last_gamma_ && in.B1a == last_b1_ && in.B2a == last_b2_ &&
+  g11_reused_ = g11_valid_ && in.gamma == last_gamma_ && in.B1a == last_b1_ && in.B2a == b2_ &&
                 in.R == last_r_;
   if (!g11_reused_) {
     g11_valid_ = false;
@@ -316,7 +316,6 @@ void TrackingCore<NA>::Solve(const TrackingInputs& in) {
       g11_ += (-1.0 / (gamma * gamma)) * m11_;
     }
     last_b1_ = B1a;
-    last_b2_ = B2a;
     last_r_ = R;
     last_gamma_ = gamma;
     g11_valid_ = true;
