@@ -151,6 +151,27 @@ void NewtonFull(benchmark::State& state) {
 BENCHMARK(NewtonFull);
 
 /// The warm structured solve with the given options on a sequence (random walk or ROV).
+/// Relative residual of the full equation A^T X + X A - X G X + Q = 0 at X, the measure of
+/// residual_rel (|F| / (|Q| + |A^T X + X A| + |X G X|), Frobenius norms).
+double FullResidual(const etsdre::GameRiccatiProblem& f, const Eigen::MatrixXd& G,
+                    const Eigen::MatrixXd& X) {
+  const Eigen::MatrixXd S = f.A.transpose() * X + X * f.A, XGX = X * G * X;
+  return (S - XGX + f.Q).norm() / (f.Q.norm() + S.norm() + XGX.norm());
+}
+/// Counters residual_max and residual_log10_mean over one more pass of the sequence (outside the
+/// timed loop): solution(k) gives the solver's X for equation k.
+template <class Seq, class Solution>
+void ResidualCounters(benchmark::State& state, const Seq& seq, Solution solution) {
+  double worst = 0, log_sum = 0;
+  for (size_t k = 0; k < seq.full.size(); ++k) {
+    const double r = FullResidual(seq.full[k], seq.G[k], solution(k));
+    worst = std::max(worst, r);
+    log_sum += std::log10(std::max(r, 1e-300));
+  }
+  state.counters["residual_max"] = worst;
+  state.counters["residual_log10_mean"] = log_sum / static_cast<double>(seq.full.size());
+}
+
 template <class Seq>
 void RunStructured(benchmark::State& state, const Seq& seq, const etsdre::GameRiccatiOptions& o) {
   const TrackingProblem& t0 = seq.tracking[0];
@@ -173,6 +194,11 @@ void RunStructured(benchmark::State& state, const Seq& seq, const etsdre::GameRi
   state.counters["iterations"] = static_cast<double>(iterations) / static_cast<double>(solves);
   state.counters["factorizations"] =
       static_cast<double>(factorizations) / static_cast<double>(solves);
+  ResidualCounters(state, seq, [&](size_t j) -> const Eigen::MatrixXd& {
+    const TrackingProblem& t = seq.tracking[j];
+    solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma);  // warm, as timed
+    return solver.P();
+  });
 }
 
 void Structured(benchmark::State& state) { RunStructured(state, TheSequence(), {}); }
@@ -208,6 +234,10 @@ void RunSlicot(benchmark::State& state, const Seq& seq) {
     benchmark::DoNotOptimize(X.data());
     k = (k + 1) % seq.full.size();
   }
+  ResidualCounters(state, seq, [&](size_t j) -> const Eigen::MatrixXd& {
+    slicot.Solve(seq.full[j].A, seq.G[j], seq.full[j].Q, &X);
+    return X;
+  });
 }
 void SlicotFull(benchmark::State& state) { RunSlicot(state, TheSequence()); }
 BENCHMARK(SlicotFull);
