@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "gnuplot.h"
 #include "etsdre/synthesis/game_riccati.h"
 #include "etsdre/synthesis/gamma_star.h"
 #include "etsdre/synthesis/parallel.h"

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "gnuplot.h"
 #include "run_output.h"
 
 namespace etsdre::cli {
@@ -54,8 +55,8 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
       std::ostringstream gp;
       gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output "
             "'montecarlo.png'\n"
-         << "set grid\nset xlabel 't [s]'\nset ylabel '" << (rov ? "depth z [m]" : cols[state_col])
-         << "'\n"
+         << "set grid\nset xlabel 't [s]'\nset ylabel "
+         << GnuplotQuote(rov ? "depth z [m]" : cols[state_col]) << " noenhanced\n"
          << "set title '" << runs.size() << " plants, parameters uniform in [" << 1 - o.spread
          << " p, " << 1 + o.spread << " p] (seed " << o.seed << ")'\n"
          << "plot for [i=0:" << runs.size() - 1

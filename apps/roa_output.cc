@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "gnuplot.h"
 #include "run_output.h"
 
 namespace etsdre::cli {
@@ -258,10 +259,12 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
     gp << "set terminal pngcairo size 800,700 enhanced font 'Sans,10'\n"
        << "set output 'roa_slice_" << tag << ".png'\nset datafile separator ','\n"
        << "set datafile missing 'nan'\nset key outside bottom center horizontal\n"
-       << "set title \"" << p.V->kind() << " V, slice (" << p.names[a] << ", " << p.names[b] << ")"
-       << (n > 2 ? ", other coordinates 0; samples projected" : "") << "\" noenhanced\n"
-       << "set xlabel '" << p.names[a] << "' noenhanced\nset ylabel '" << p.names[b]
-       << "' noenhanced\n"
+       << "set title "
+       << GnuplotQuote(p.V->kind() + " V, slice (" + p.names[a] + ", " + p.names[b] + ")" +
+                       (n > 2 ? ", other coordinates 0; samples projected" : ""))
+       << " noenhanced\n"
+       << "set xlabel " << GnuplotQuote(p.names[a]) << " noenhanced\nset ylabel "
+       << GnuplotQuote(p.names[b]) << " noenhanced\n"
        << "set size ratio -1\nplot ";
     std::vector<std::string> parts;
     if (!v.final_states.empty() || !v.failures.empty()) {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "gnuplot.h"
 
 namespace etsdre::cli {
 
@@ -117,22 +118,6 @@ std::string SamplesCsv(const RunResult& r) {
   return os.str();
 }
 
-bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
-                const std::string& script, std::string* error) {
-  const std::filesystem::path gp = dir / (name + ".gp");
-  WriteFileAtomic(gp, script);
-  const std::string cmd =
-      "cd '" + dir.string() + "' && gnuplot '" + name + ".gp' 2>'" + name + ".gnuplot.log'";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) {
-    if (error) *error = "gnuplot failed on " + gp.string() + " (see " + name + ".gnuplot.log)";
-    return false;
-  }
-  std::error_code ec;
-  std::filesystem::remove(dir / (name + ".gnuplot.log"), ec);
-  return true;
-}
-
 namespace {
 
 int Column(const RunResult& r, const std::string& name) {
@@ -158,8 +143,9 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     // Tracked states and their references.
     std::ostringstream track;
     track << head << "set output 'tracking.png'\n";
-    track << "set title '" << s.resolved["name"].as<std::string>()
-          << ": tracked states and reference'\n";
+    track << "set title "
+          << GnuplotQuote(s.resolved["name"].as<std::string>() + ": tracked states and reference")
+          << " noenhanced\n";
     if (rov) track << "set ylabel 'depth z [m]'\n";
     std::string plots;
     for (size_t i = 0; i < r.columns.size(); ++i) {
@@ -170,9 +156,10 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
         if (sc > 0)
           plots += std::string(plots.empty() ? "plot " : ", ") +
                    "'trajectory.csv' using 1:" + std::to_string(sc) +
-                   " skip 1 with lines lw 2 title '" + st +
-                   "', '' using 1:" + std::to_string(i + 1) +
-                   " skip 1 with lines dt 2 lw 2 title '" + st + " reference'";
+                   " skip 1 with lines lw 2 title " + GnuplotQuote(st) +
+                   " noenhanced, '' using 1:" + std::to_string(i + 1) +
+                   " skip 1 with lines dt 2 lw 2 title " + GnuplotQuote(st + " reference") +
+                   " noenhanced";
       }
     }
     if (!plots.empty()) {
@@ -187,8 +174,8 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     for (size_t i = 0; i < r.columns.size(); ++i)
       if (r.columns[i].rfind("applied_", 0) == 0)
         ip += std::string(ip.empty() ? "plot " : ", ") + "'trajectory.csv' using 1:($" +
-              std::to_string(i + 1) + (rov ? "*180/pi" : "") + ") skip 1 with lines lw 2 title '" +
-              r.columns[i].substr(8) + "'";
+              std::to_string(i + 1) + (rov ? "*180/pi" : "") + ") skip 1 with lines lw 2 title " +
+              GnuplotQuote(r.columns[i].substr(8)) + " noenhanced";
     if (!ip.empty()) {
       in << ip << "\n";
       ok = RunGnuplot(dir, "input", in.str(), plot_error) && ok;

@@ -37,10 +37,6 @@ std::string SamplesCsv(const RunResult& r);
 bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const BuiltLoop& b,
                      const RunResult& r, std::string* plot_error);
 
-/// Runs gnuplot on a script written to dir/<name>.gp. Returns false with the reason.
-bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
-                const std::string& script, std::string* error);
-
 /// Value formatted for CSV with full precision.
 std::string Csv(double v);
 

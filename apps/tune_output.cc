@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "etsdre/synthesis/tuning/pareto.h"
+#include "gnuplot.h"
 #include "run_output.h"
 
 namespace etsdre::cli {
@@ -136,8 +137,11 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
   const std::string ylabel = spec.objective == "mse" ? "MSE [m^2]" : "cost J (scenario Q, R)";
   gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,10'\nset output 'pareto.png'\n"
      << "set datafile separator ','\nset key left center\nset grid\n"
-     << "set title 'Pareto front: " << s.resolved["name"].as<std::string>() << " ("
-     << r.front.size() << " designs, " << r.evaluations << " simulations)' noenhanced\n"
+     << "set title "
+     << GnuplotQuote("Pareto front: " + s.resolved["name"].as<std::string>() + " (" +
+                     std::to_string(r.front.size()) + " designs, " + std::to_string(r.evaluations) +
+                     " simulations)")
+     << " noenhanced\n"
      << "set xlabel 'transmission reduction vs periodic [%]'\nset ylabel '" << ylabel << "'\n"
      << "plot 'pareto.csv' every ::1 using " << c_red << ":" << c_obj
      << " with linespoints pt 7 lc rgb '#1f77b4' title 'tuned front', "

@@ -1,0 +1,97 @@
+#include "gnuplot.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include "cli_common.h"
+
+extern char** environ;
+
+namespace etsdre::cli {
+
+std::string GnuplotQuote(std::string_view text) {
+  std::string q;
+  q.reserve(text.size() + 2);
+  q += '\'';
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\'') {
+      q += "''";
+    } else if (u < 0x20 || u == 0x7f) {
+      q += ' ';
+    } else {
+      q += c;
+    }
+  }
+  q += '\'';
+  return q;
+}
+
+namespace {
+
+/// posix_spawn file actions that release themselves.
+struct FileActions {
+  posix_spawn_file_actions_t fa;
+  FileActions() { posix_spawn_file_actions_init(&fa); }
+  ~FileActions() { posix_spawn_file_actions_destroy(&fa); }
+  FileActions(const FileActions&) = delete;
+  FileActions& operator=(const FileActions&) = delete;
+};
+
+}  // namespace
+
+bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
+                const std::string& script, std::string* error) {
+  const std::string gp_name = name + ".gp";
+  const std::string log_name = name + ".gnuplot.log";
+  const std::filesystem::path gp = dir / gp_name;
+  WriteFileAtomic(gp, script);
+
+  FileActions actions;
+  const std::string dir_text = dir.string();
+  int rc = posix_spawn_file_actions_addchdir_np(&actions.fa, dir_text.c_str());
+  if (rc == 0) rc = posix_spawn_file_actions_addopen(&actions.fa, 0, "/dev/null", O_RDONLY, 0);
+  if (rc == 0) rc = posix_spawn_file_actions_addopen(&actions.fa, 1, "/dev/null", O_WRONLY, 0);
+  // Opened after the chdir above, so relative to dir.
+  if (rc == 0)
+    rc = posix_spawn_file_actions_addopen(&actions.fa, 2, log_name.c_str(),
+                                          O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (rc != 0) {
+    if (error) *error = std::string("cannot prepare gnuplot: ") + std::strerror(rc);
+    return false;
+  }
+  std::vector<char*> argv = {const_cast<char*>("gnuplot"), const_cast<char*>(gp_name.c_str()),
+                             nullptr};
+  pid_t pid = 0;
+  rc = posix_spawnp(&pid, "gnuplot", &actions.fa, nullptr, argv.data(), environ);
+  if (rc != 0) {
+    if (error) *error = std::string("cannot run gnuplot: ") + std::strerror(rc);
+    return false;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      if (error) *error = std::string("waiting for gnuplot: ") + std::strerror(errno);
+      return false;
+    }
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (error) {
+      *error = "gnuplot failed on " + gp.string() +
+               (WIFSIGNALED(status) ? " (killed by signal " + std::to_string(WTERMSIG(status)) + ")"
+                                    : " (see " + log_name + ")");
+    }
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::remove(dir / log_name, ec);
+  return true;
+}
+
+}  // namespace etsdre::cli

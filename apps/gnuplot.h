@@ -1,0 +1,33 @@
+// etsdre/apps/gnuplot.h — running gnuplot safely: user text as quoted data, no shell.
+//
+// Every plot of the command line is a gnuplot script written next to its data and run by
+// RunGnuplot. Two rules keep text from a scenario, a model plugin or the command line from
+// ever becoming a command:
+//   1. gnuplot is started by posix_spawn with an argument vector (never through `sh -c`), in
+//      the output folder, so no path or name is parsed by a shell;
+//   2. text enters a script only through GnuplotQuote: a single-quoted gnuplot string, in
+//      which gnuplot expands neither backquotes (command substitution) nor @macros nor
+//      backslash escapes. A quote is doubled; a control character (a newline would end the
+//      command and start another) becomes a space. Titles and labels built from such text
+//      carry `noenhanced`, so that `fin_angle` is printed as written, not with a subscript.
+//
+//   script << "set title " << GnuplotQuote(name) << " noenhanced\n";
+//   if (!RunGnuplot(dir, "tracking", script.str(), &error)) ...
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace etsdre::cli {
+
+/// `text` as a gnuplot single-quoted string literal, quotes included.
+std::string GnuplotQuote(std::string_view text);
+
+/// Writes dir/<name>.gp and runs `gnuplot <name>.gp` in dir (stdin and stdout on /dev/null,
+/// stderr to dir/<name>.gnuplot.log, removed on success). Returns false with the reason when
+/// gnuplot cannot be started, exits non-zero or is killed by a signal.
+bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
+                const std::string& script, std::string* error);
+
+}  // namespace etsdre::cli
