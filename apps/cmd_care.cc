@@ -1,4 +1,4 @@
-// `etsdre care FILE.json`: solves one game Riccati equation (synthesis/game_riccati.h) and prints
+// `etsdre care FILE.json`: solves one game Riccati equation (synthesis/riccati/game_riccati.h) and prints
 // the result as one JSON object (see /docs/riccati.md and the spec's `etsdre care` section).
 //   input:  {"A": [[...]], "B1": [[...]], "B2": [[...]], "Q": [[...]], "R": [[...]], "gamma": g}
 //           (B2, gamma optional; "P0" optional with --method newton)
@@ -18,7 +18,7 @@
 #include <string>
 
 #include "cli_common.h"
-#include "etsdre/synthesis/game_riccati.h"
+#include "etsdre/synthesis/riccati/game_riccati.h"
 
 namespace etsdre::cli {
 namespace {

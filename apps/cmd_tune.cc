@@ -8,7 +8,7 @@
 
 #include "cli_common.h"
 #include "etsdre/synthesis/tuning/tuner.h"
-#include "etsdre/verify/monte_carlo.h"
+#include "etsdre/synthesis/common/random.h"
 #include "tune_output.h"
 
 namespace etsdre::cli {

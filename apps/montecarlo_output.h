@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "etsdre/synthesis/scenario.h"
-#include "etsdre/verify/monte_carlo.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/verify/montecarlo/monte_carlo.h"
 
 namespace etsdre::cli {
 

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "etsdre/verify/roa_analysis.h"
+#include "etsdre/verify/roa/roa_analysis.h"
 
 namespace etsdre::cli {
 

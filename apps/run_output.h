@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "etsdre/synthesis/scenario.h"
-#include "etsdre/synthesis/simulation.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/simulation.h"
 
 namespace etsdre::cli {
 

@@ -5,7 +5,7 @@
 //   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
-#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/version.h"
 
 namespace etsdre {

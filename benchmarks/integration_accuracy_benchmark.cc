@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/version.h"
 
 namespace etsdre {

@@ -9,8 +9,8 @@
 #include <filesystem>
 
 #include "etsdre/models/registry.h"
-#include "etsdre/verify/level_set.h"
-#include "etsdre/verify/roa_analysis.h"
+#include "etsdre/verify/roa/level_set.h"
+#include "etsdre/verify/roa/roa_analysis.h"
 
 namespace etsdre {
 namespace {

@@ -7,7 +7,7 @@
 
 #include <filesystem>
 
-#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/tuning/ipopt_search.h"
 #include "etsdre/synthesis/tuning/nlopt_search.h"
 #include "etsdre/synthesis/tuning/objectives.h"

@@ -1,6 +1,8 @@
-# etsdre_add_module(NAME <name> DIR <folder> DEPS <public deps...>)
-# One library per top-level folder: every .cc in the folder (recursively) is compiled in,
-# every .h is installed under include/etsdre/<folder>/.
+# etsdre_add_module(NAME <name> DIR <folder> DEPS <public deps...> PRIVATE_DEPS <...>)
+# One library per folder (models/, synthesis/riccati/, verify/roa/, ...): every .cc in the
+# folder (recursively) is compiled in, every .h is installed under include/etsdre/<folder>/,
+# except those under an internal/ subfolder, which stay in the build tree (tests and
+# benchmarks reach them; users do not).
 function(etsdre_add_module)
   cmake_parse_arguments(M "" "NAME;DIR" "DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${M_DIR}/*.cc)
@@ -26,6 +28,7 @@ function(etsdre_add_module)
   install(TARGETS etsdre_${M_NAME} EXPORT etsdreTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  list(FILTER hdrs EXCLUDE REGEX "(^|/)internal/")
   foreach(h ${hdrs})
     get_filename_component(d ${h} DIRECTORY)
     install(FILES ${CMAKE_SOURCE_DIR}/${M_DIR}/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/etsdre/${M_DIR}/${d})

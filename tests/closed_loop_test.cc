@@ -9,11 +9,11 @@
 #include <regex>
 #include <set>
 
-#include "etsdre/synthesis/scenario.h"
-#include "etsdre/synthesis/simulation.h"
-#include "etsdre/synthesis/tracking_form.h"
-#include "etsdre/synthesis/tracking_riccati.h"
-#include "etsdre/verify/monte_carlo.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/simulation.h"
+#include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/riccati/tracking_riccati.h"
+#include "etsdre/verify/montecarlo/monte_carlo.h"
 #include "test_utilities.h"
 
 namespace etsdre {

@@ -1,6 +1,6 @@
 // The event trigger (11)-(12): the block formula used per sample equals the paper's full
 // quadratic form [X; E]^T Psi [X; E] on the (na + nd)-state X, and behaves as derived.
-#include "etsdre/synthesis/event_trigger.h"
+#include "etsdre/synthesis/control/event_trigger.h"
 
 #include <gtest/gtest.h>
 

@@ -1,12 +1,12 @@
-// Tests of synthesis/game_riccati.h: random LQR and game problems (residual, symmetry, Hurwitz,
+// Tests of synthesis/riccati/game_riccati.h: random LQR and game problems (residual, symmetry, Hurwitz,
 // P >= 0, checked independently of the library), closed forms, every failure status, Newton.
-#include "etsdre/synthesis/game_riccati.h"
+#include "etsdre/synthesis/riccati/game_riccati.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "etsdre/synthesis/gamma_star.h"
+#include "etsdre/synthesis/riccati/gamma_star.h"
 #include "riccati_test_problems.h"
 
 namespace etsdre {

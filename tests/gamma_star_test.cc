@@ -1,5 +1,5 @@
-// Tests of synthesis/gamma_star.h against closed forms and the structured/full agreement.
-#include "etsdre/synthesis/gamma_star.h"
+// Tests of synthesis/riccati/gamma_star.h against closed forms and the structured/full agreement.
+#include "etsdre/synthesis/riccati/gamma_star.h"
 
 #include <gtest/gtest.h>
 

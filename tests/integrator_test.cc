@@ -1,5 +1,5 @@
 // Dormand-Prince 5(4): accuracy on closed-form problems, exact end points, failure status.
-#include "etsdre/synthesis/integrator.h"
+#include "etsdre/synthesis/simulation/integrator.h"
 
 #include <gtest/gtest.h>
 

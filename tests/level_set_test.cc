@@ -1,5 +1,5 @@
 // Level-set search c* = min V s.t. Vdot >= 0 against exact and independently computed values.
-#include "etsdre/verify/level_set.h"
+#include "etsdre/verify/roa/level_set.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <random>
 
 #include "etsdre/models/registry.h"
-#include "etsdre/verify/lyapunov_candidate.h"
+#include "etsdre/verify/roa/lyapunov_candidate.h"
 
 namespace etsdre {
 namespace {

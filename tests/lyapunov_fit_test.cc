@@ -1,6 +1,6 @@
 // The Ceres-fitted V = m^T L^T L m + delta |x|^2: positive definite by construction, satisfies its
 // decrease condition on held-out samples, and the sparse normal Cholesky path agrees with QR.
-#include "etsdre/verify/lyapunov_fit.h"
+#include "etsdre/verify/roa/lyapunov_fit.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <random>
 
 #include "etsdre/models/registry.h"
-#include "etsdre/verify/level_set.h"
-#include "etsdre/verify/roa_validation.h"
+#include "etsdre/verify/roa/level_set.h"
+#include "etsdre/verify/roa/roa_validation.h"
 
 namespace etsdre {
 namespace {

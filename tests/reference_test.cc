@@ -1,5 +1,5 @@
 // The reference exosystem: closed form vs. integrating zdot = F_d z between jumps.
-#include "etsdre/synthesis/reference.h"
+#include "etsdre/synthesis/control/reference.h"
 
 #include <gtest/gtest.h>
 

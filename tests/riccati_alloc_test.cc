@@ -24,7 +24,7 @@
 #include <new>
 #include <vector>
 
-#include "etsdre/synthesis/tracking_riccati.h"
+#include "etsdre/synthesis/riccati/tracking_riccati.h"
 #include "riccati_test_problems.h"
 
 extern "C" {

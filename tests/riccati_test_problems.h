@@ -11,7 +11,7 @@
 #include <limits>
 #include <random>
 
-#include "etsdre/synthesis/game_riccati.h"
+#include "etsdre/synthesis/riccati/game_riccati.h"
 
 namespace etsdre::testing {
 

@@ -2,8 +2,8 @@
 // BuildLoop refuses them; every shipped ROA scenario builds and gives the expected c*.
 #include <gtest/gtest.h>
 
-#include "etsdre/synthesis/scenario.h"
-#include "etsdre/verify/roa_analysis.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/verify/roa/roa_analysis.h"
 #include "test_utilities.h"
 
 namespace etsdre {

@@ -1,12 +1,12 @@
 // Sampled validation: uniform sampling of sublevel sets, the zero-failure bound, rejection of a
 // deliberately too large level set, agreement with the true region, and the ROV loop oracle.
-#include "etsdre/verify/roa_validation.h"
+#include "etsdre/verify/roa/roa_validation.h"
 
 #include <gtest/gtest.h>
 
 #include "etsdre/models/registry.h"
-#include "etsdre/verify/level_set.h"
-#include "etsdre/verify/roa_analysis.h"
+#include "etsdre/verify/roa/level_set.h"
+#include "etsdre/verify/roa/roa_analysis.h"
 #include "test_utilities.h"
 
 namespace etsdre {

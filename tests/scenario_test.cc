@@ -1,6 +1,6 @@
 // Scenario loading is strict: every documented bad input is an error naming the file, the
 // key and the expectation; defaults are filled; --set overrides work on dotted keys.
-#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 
 #include <gtest/gtest.h>
 

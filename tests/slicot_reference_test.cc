@@ -2,8 +2,8 @@
 // Laub's Schur method) on seeded random LQR and game equations, G given directly.
 #include <gtest/gtest.h>
 
-#include "etsdre/synthesis/game_riccati.h"
-#include "etsdre/synthesis/gamma_star.h"
+#include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/riccati/gamma_star.h"
 #include "riccati_test_problems.h"
 #include "slicot.h"
 

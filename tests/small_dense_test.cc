@@ -1,5 +1,5 @@
-// Tests of the small dense kernels behind the per-sample Riccati solve (synthesis/lyapunov.h,
-// synthesis/riccati_internal.h): LU factor/solve halves, factored Lyapunov and Sylvester solves,
+// Tests of the small dense kernels behind the per-sample Riccati solve (synthesis/riccati/lyapunov.h,
+// synthesis/riccati/internal/riccati_internal.h): LU factor/solve halves, factored Lyapunov and Sylvester solves,
 // SmallGemm against Eigen's products, CholeskySucceeds against Eigen's LLT, and the warm
 // (chord/Newton) Riccati iteration with its Lyapunov certificate.
 #include <gtest/gtest.h>
@@ -10,9 +10,9 @@
 #include <limits>
 #include <random>
 
-#include "etsdre/synthesis/game_riccati.h"
-#include "etsdre/synthesis/lyapunov.h"
-#include "etsdre/synthesis/riccati_internal.h"
+#include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/riccati/lyapunov.h"
+#include "etsdre/synthesis/riccati/internal/riccati_internal.h"
 #include "riccati_test_problems.h"
 
 namespace etsdre {

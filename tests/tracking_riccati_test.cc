@@ -1,13 +1,13 @@
-// Tests of synthesis/tracking_riccati.h on the ROV-like tracking form (reference modes at -1e-4):
+// Tests of synthesis/riccati/tracking_riccati.h on the ROV-like tracking form (reference modes at -1e-4):
 // agreement with the full 9-state Schur solve and with SLICOT, residual of the full equation,
 // warm-started sequences, every admissibility check.
-#include "etsdre/synthesis/tracking_riccati.h"
+#include "etsdre/synthesis/riccati/tracking_riccati.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "etsdre/synthesis/gamma_star.h"
+#include "etsdre/synthesis/riccati/gamma_star.h"
 #include "riccati_test_problems.h"
 #include "slicot.h"
 

@@ -1,7 +1,7 @@
 // The tune: section: defaults, ranges, and strict errors naming file, key and expectation.
 #include <gtest/gtest.h>
 
-#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/tuning/tune_spec.h"
 
 namespace etsdre {

@@ -7,11 +7,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/tuning/objectives.h"
 #include "etsdre/synthesis/tuning/pareto.h"
 #include "etsdre/synthesis/tuning/tuner.h"
-#include "etsdre/verify/monte_carlo.h"
+#include "etsdre/verify/montecarlo/monte_carlo.h"
 
 namespace etsdre {
 namespace {

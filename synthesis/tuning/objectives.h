@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "etsdre/synthesis/scenario.h"
-#include "etsdre/synthesis/simulation.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/simulation.h"
 #include "etsdre/synthesis/tuning/tune_spec.h"
 
 namespace etsdre {

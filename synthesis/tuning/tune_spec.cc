@@ -4,8 +4,8 @@
 #include <functional>
 #include <limits>
 
-#include "etsdre/synthesis/scenario.h"
-#include "etsdre/synthesis/strict_yaml.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/scenario/strict_yaml.h"
 
 namespace etsdre {
 namespace {

@@ -10,7 +10,7 @@
 #include <random>
 #include <set>
 
-#include "etsdre/synthesis/parallel.h"
+#include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/tuning/ipopt_search.h"
 #include "etsdre/synthesis/tuning/nlopt_search.h"
 #include "etsdre/synthesis/tuning/pareto.h"

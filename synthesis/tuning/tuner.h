@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "etsdre/synthesis/scenario.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/tuning/objectives.h"
 #include "etsdre/synthesis/tuning/tune_spec.h"
 

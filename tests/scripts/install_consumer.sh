@@ -13,9 +13,14 @@ fail() { echo "install_consumer: FAIL: $*" >&2; exit 1; }
 PREFIX=$TMP/prefix
 cmake --install "$BUILD" --prefix "$PREFIX" >"$TMP/install.log" 2>&1 || { cat "$TMP/install.log"; fail "cmake --install"; }
 for f in include/etsdre/version.h include/etsdre/models/model.h include/etsdre/models/autodiff_model.h \
-         include/etsdre/models/registry.h include/etsdre/models/plugin.h share/etsdre/models/rov.yaml; do
+         include/etsdre/models/registry.h include/etsdre/models/plugin.h share/etsdre/models/rov.yaml \
+         include/etsdre/synthesis/riccati/game_riccati.h include/etsdre/synthesis/scenario/scenario.h \
+         include/etsdre/verify/roa/level_set.h; do
   [ -f "$PREFIX/$f" ] || fail "not installed: $f"
 done
+# Internal headers (kernels, solver internals) stay in the build tree.
+internal=$(find "$PREFIX/include" -path '*/internal/*' -o -name '*_internal.h' | head -n5)
+[ -z "$internal" ] || fail "internal headers installed: $internal"
 CONFIG=$(find "$PREFIX" -name etsdreConfig.cmake | head -n1)
 [ -n "$CONFIG" ] || fail "etsdreConfig.cmake not installed"
 

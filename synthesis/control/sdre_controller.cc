@@ -1,0 +1,183 @@
+#include "etsdre/synthesis/control/sdre_controller.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace etsdre {
+
+const char* ToString(TriggerMode m) { return m == TriggerMode::kEvent ? "event" : "periodic"; }
+
+const char* ToString(InfeasiblePolicy p) {
+  switch (p) {
+    case InfeasiblePolicy::kFail:
+      return "fail";
+    case InfeasiblePolicy::kHold:
+      return "hold";
+    case InfeasiblePolicy::kRaiseGamma:
+      return "raise_gamma";
+  }
+  return "?";
+}
+
+bool ControllerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(sigma > 0 && sigma <= 1)) return fail("sigma: expected a number in (0, 1]");
+  if (!(gamma > 0)) return fail("gamma: expected a positive number (or inf)");
+  if (!(gamma_margin > 0) || !std::isfinite(gamma_margin))
+    return fail("gamma_margin: expected a positive finite number");
+  std::string sub;
+  if (!riccati.IsValid(&sub)) return fail("riccati options: " + sub);
+  if (!gamma_star.IsValid(&sub)) return fail("gamma* options: " + sub);
+  return true;
+}
+
+SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd& Qa,
+                                       const Eigen::MatrixXd& R, const ControllerOptions& options)
+    : form_(form),
+      Qa_(Qa),
+      R_(R),
+      options_(options),
+      solver_(form.na(), form.nd(), form.m(), form.q(), options.riccati),
+      trigger_(form.na(), form.m(), form.q()) {
+  std::string err;
+  if (!options_.IsValid(&err)) throw std::invalid_argument("controller: " + err);
+  const int na = form.na(), nd = form.nd(), m = form.m();
+  if (Qa.rows() != na || Qa.cols() != na)
+    throw std::invalid_argument("controller: Q must be " + std::to_string(na) + "x" +
+                                std::to_string(na));
+  if (R.rows() != m || R.cols() != m)
+    throw std::invalid_argument("controller: R must be " + std::to_string(m) + "x" +
+                                std::to_string(m));
+  Eigen::LLT<Eigen::MatrixXd> llt(R);
+  if (llt.info() != Eigen::Success)
+    throw std::invalid_argument("controller: R must be positive definite");
+  Rinv_ = llt.solve(Eigen::MatrixXd::Identity(m, m));
+  xi_.setZero(na);
+  e_.setZero(na);
+  candidate_.setZero(m);
+  tmp_m_.setZero(m);
+  zd_buffer_.setZero(nd);
+  P11_.setZero(na, na);
+  P12_.setZero(na, nd);
+  K1_.setZero(m, na);
+  K2_.setZero(m, nd);
+}
+
+bool SdreHinfController::Solve(double gamma) {
+  const GameRiccatiSummary& s =
+      solver_.Solve(form_.Aa(), form_.Aad(), form_.Ad(), form_.B1a(), form_.B2a(), Qa_, R_, gamma);
+  if (!s.ok()) return false;
+  P11_ = solver_.P11();
+  P12_ = solver_.P12();
+  // K = R^-1 B1a^T [P11, P12]; tmp via K1_ = (B1a^T P11), then scale by R^-1.
+  K1_.noalias() = form_.B1a().transpose() * P11_;
+  K2_.noalias() = form_.B1a().transpose() * P12_;
+  if (R_.rows() == 1) {
+    K1_ *= Rinv_(0, 0);
+    K2_ *= Rinv_(0, 0);
+  } else {
+    K1_ = (Rinv_ * K1_).eval();
+    K2_ = (Rinv_ * K2_).eval();
+  }
+  have_admissible_ = true;
+  return true;
+}
+
+double SdreHinfController::GammaStarHere(double hint, double relative_tolerance) {
+  GammaStarOptions go = options_.gamma_star;
+  go.relative_tolerance = std::max(go.relative_tolerance, relative_tolerance);
+  const GammaStarResult r = FindGammaStar(form_.Aa(), form_.Aad(), form_.Ad(), form_.B1a(),
+                                          form_.B2a(), Qa_, R_, go, options_.riccati, hint);
+  return r.found ? r.gamma_star : std::numeric_limits<double>::quiet_NaN();
+}
+
+SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRef& u,
+                                          const VecRef& zd, const VecRef& held, bool first) {
+  SampleDecision d;
+  form_.Evaluate(x, u);
+  const int n = static_cast<int>(x.size());
+  xi_.head(n) = x;
+  if (form_.augmented()) xi_.tail(form_.m()) = u;
+  e_ = xi_;
+  if (zd.size() > 0) e_.noalias() -= form_.Hd() * zd;
+
+  d.gamma = options_.gamma;
+  // After a sample where the nominal gamma was not admissible the warm start is from another
+  // gamma (raised) or stale (held): solve cold, straight by Schur, instead of letting Newton
+  // iterate towards a solution that may not exist.
+  if (nominal_infeasible_) solver_.ResetWarmStart();
+  const bool solved = Solve(options_.gamma);
+  nominal_infeasible_ = !solved;
+  d.status = solver_.summary().status;
+  if (!solved) {
+    d.infeasible = true;
+    switch (options_.on_infeasible) {
+      case InfeasiblePolicy::kFail:
+        d.admissible = false;
+        d.action = "failed";
+        return d;
+      case InfeasiblePolicy::kHold:
+        if (!have_admissible_) {
+          d.admissible = false;
+          d.action = "failed";
+          return d;
+        }
+        d.action = "held";
+        break;
+      case InfeasiblePolicy::kRaiseGamma: {
+        // gamma* is needed only to within a fraction of the margin that is added to it.
+        const double gs = GammaStarHere(gamma_star_hint_, options_.gamma_margin / 10);
+        if (!std::isfinite(gs) || !Solve((1.0 + options_.gamma_margin) * gs)) {
+          d.admissible = false;
+          d.action = "failed";
+          return d;
+        }
+        gamma_star_hint_ = gs;
+        d.gamma_star = gs;
+        d.gamma = (1.0 + options_.gamma_margin) * gs;
+        d.action = "raised_gamma";
+        break;
+      }
+    }
+  }
+  if (options_.compute_gamma_star && std::isnan(d.gamma_star)) {
+    d.gamma_star = GammaStarHere(gamma_star_hint_);
+    if (std::isfinite(d.gamma_star)) gamma_star_hint_ = d.gamma_star;
+  }
+
+  // (7): u~_c = -K [e; z_d].
+  candidate_.noalias() = -K1_ * e_;
+  if (zd.size() > 0) candidate_.noalias() -= K2_ * zd;
+
+  if (first) {
+    d.transmit = true;
+    d.eta = 0;
+  } else {
+    TriggerInputs in;
+    in.sigma = options_.sigma;
+    in.gamma = d.gamma;
+    in.discount = std::exp(-2.0 * form_.alpha() * t);
+    in.e = &e_;
+    in.P11 = &P11_;
+    in.P12 = &P12_;
+    in.B1a = &form_.B1a();
+    in.B2a = &form_.B2a();
+    in.Qa = &Qa_;
+    in.R = &R_;
+    in.u_candidate = &candidate_;
+    tmp_m_ = held;
+    in.u_held = &tmp_m_;
+    zd_buffer_ = zd;
+    in.zd = &zd_buffer_;
+    d.eta = trigger_.Eta(in);
+    d.transmit = options_.trigger == TriggerMode::kPeriodic || d.eta >= 0;
+  }
+  return d;
+}
+
+}  // namespace etsdre

@@ -1,0 +1,106 @@
+// etsdre/synthesis/control/sdre_controller.h — the sampled SDRE H-infinity tracking law with the
+// event trigger (paper (7)-(12), Theorem 1, Remark 4).
+//
+// At every sample t = iT the controller
+//   1. evaluates the tracking form (5)-(6) at the measured state (TrackingForm),
+//   2. solves the game Riccati equation (8) for P11, P12 (TrackingRiccatiSolver, warm-started
+//      from the previous sample, structured: the reference block is never factorized),
+//   3. forms the candidate u~_c = -R^-1 B1^T P [e; z_d]   (7)
+//   4. evaluates eta of (11) against the command the actuator holds, and transmits the
+//      candidate when eta >= 0, on the first sample, or always in periodic mode.
+// When (8) has no admissible solution at a sample the policy decides: kFail stops the run,
+// kHold keeps the last admissible P (and gain), kRaiseGamma solves again at
+// (1 + margin) gamma*(X) for that sample. Every such sample is reported by the caller.
+// Sample() allocates nothing unless gamma* is computed.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+
+#include "etsdre/synthesis/control/event_trigger.h"
+#include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/riccati/gamma_star.h"
+#include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/riccati/tracking_riccati.h"
+
+namespace etsdre {
+
+enum class TriggerMode { kEvent, kPeriodic };
+enum class InfeasiblePolicy { kFail, kHold, kRaiseGamma };
+const char* ToString(TriggerMode m);
+const char* ToString(InfeasiblePolicy p);
+
+struct ControllerOptions {
+  /// Triggering factor sigma in (0, 1] of (12).
+  double sigma = 0.35;
+  TriggerMode trigger = TriggerMode::kEvent;
+  /// Attenuation level gamma of (3)-(4) and (8); +inf gives the LQR-SDRE.
+  double gamma = 1.0;
+  /// What to do at a sample where (8) has no admissible solution.
+  InfeasiblePolicy on_infeasible = InfeasiblePolicy::kFail;
+  /// kRaiseGamma uses (1 + gamma_margin) gamma* at such a sample (gamma* found to a relative
+  /// tolerance of gamma_margin / 10 there: the margin dwarfs a finer one).
+  double gamma_margin = 0.1;
+  /// Compute gamma*(X) at every sample (for reporting the smallest gamma feasible along the
+  /// run). Costs a bisection per sample.
+  bool compute_gamma_star = false;
+  GameRiccatiOptions riccati;
+  GammaStarOptions gamma_star;
+  bool IsValid(std::string* error) const;
+};
+
+/// What the controller decided at one sample.
+struct SampleDecision {
+  bool admissible = true;   ///< an admissible P was available (solved, held or raised)
+  bool infeasible = false;  ///< (8) had no admissible solution at the nominal gamma
+  bool transmit = false;
+  double eta = 0;    ///< (11), discounted; 0 on the first sample
+  double gamma = 0;  ///< gamma used at this sample
+  double gamma_star = std::numeric_limits<double>::quiet_NaN();
+  RiccatiStatus status = RiccatiStatus::kOk;  ///< of the nominal-gamma solve
+  const char* action = "solved";              ///< solved | held | raised_gamma | failed
+};
+
+class SdreHinfController {
+ public:
+  /// Qa (na x na) weighs the error e of the design state, R (m x m) the design input.
+  /// `form` must outlive the controller. Throws std::invalid_argument on bad sizes/options.
+  SdreHinfController(TrackingForm& form, const Eigen::MatrixXd& Qa, const Eigen::MatrixXd& R,
+                     const ControllerOptions& options);
+
+  /// One sample at time t: plant state x, actuator state u (used when augmented), reference
+  /// state zd, the command the actuator currently holds, and whether this is the first sample.
+  SampleDecision Sample(double t, const VecRef& x, const VecRef& u, const VecRef& zd,
+                        const VecRef& held, bool first);
+
+  /// The candidate command of the last Sample (u~_c, undiscounted).
+  const Eigen::VectorXd& candidate() const { return candidate_; }
+  /// The error e = xi - H_d z_d of the last Sample.
+  const Eigen::VectorXd& error() const { return e_; }
+  const Eigen::MatrixXd& P11() const { return P11_; }
+  const Eigen::MatrixXd& P12() const { return P12_; }
+  const TrackingRiccatiSolver& solver() const { return solver_; }
+  const ControllerOptions& options() const { return options_; }
+  const GameRiccatiSummary& last_summary() const { return solver_.summary(); }
+
+  /// gamma*(X) at the state of the last Sample (structured bisection), or NaN if none; to the
+  /// relative tolerance of options().gamma_star or `relative_tolerance`, the coarser.
+  double GammaStarHere(double hint, double relative_tolerance = 0);
+
+ private:
+  bool Solve(double gamma);
+  TrackingForm& form_;
+  Eigen::MatrixXd Qa_, R_, Rinv_;
+  ControllerOptions options_;
+  TrackingRiccatiSolver solver_;
+  EventTrigger trigger_;
+  Eigen::VectorXd xi_, e_, candidate_, tmp_m_, zd_buffer_;
+  Eigen::MatrixXd P11_, P12_;  // the P in use (last admissible)
+  Eigen::MatrixXd K1_, K2_;    // K = [K1, K2] = R^-1 B1a^T [P11, P12]
+  bool have_admissible_ = false;
+  bool nominal_infeasible_ = false;  // the last sample's nominal-gamma solve failed
+  double gamma_star_hint_ = 0;
+};
+
+}  // namespace etsdre

@@ -1,0 +1,285 @@
+#include "etsdre/verify/roa/lyapunov_fit.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "etsdre/synthesis/simulation/integrator.h"
+
+namespace etsdre {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// m(x) and its time derivative along g: dm = (dm/dx) g.
+void Monomials(const std::vector<std::vector<int>>& mon, const VecRef& x, const VecRef& g,
+               Eigen::VectorXd* m, Eigen::VectorXd* dm) {
+  const int k = static_cast<int>(mon.size());
+  m->resize(k);
+  dm->resize(k);
+  for (int a = 0; a < k; ++a) {
+    (*m)[a] = EvaluateMonomial(x, mon[a]);
+    double d = 0;
+    for (int i = 0; i < x.size(); ++i)
+      if (mon[a][i] > 0) d += EvaluateMonomial(x, mon[a], i) * g[i];
+    (*dm)[a] = d;
+  }
+}
+
+// Shared by both residual kinds: a = L m, b = L dm from the k row blocks.
+void RowProducts(double const* const* rows, const Eigen::VectorXd& m, const Eigen::VectorXd& dm,
+                 Eigen::VectorXd* a, Eigen::VectorXd* b) {
+  const int k = static_cast<int>(m.size());
+  for (int j = 0; j < k; ++j) {
+    const Eigen::Map<const Eigen::VectorXd> row(rows[j], k);
+    (*a)[j] = row.dot(m);
+    (*b)[j] = row.dot(dm);
+  }
+}
+
+/// Smoothed hinge of s = (Vdot + eps V) / |x|^2 + margin, V = |L m|^2 + delta |x|^2.
+class DecreaseResidual final : public ceres::CostFunction {
+ public:
+  DecreaseResidual(Eigen::VectorXd m, Eigen::VectorXd dm, double r2, double xg,
+                   const LyapunovFitOptions& o)
+      : m_(std::move(m)), dm_(std::move(dm)), r2_(r2), xg_(xg), o_(o) {
+    set_num_residuals(1);
+    for (int j = 0; j < m_.size(); ++j) mutable_parameter_block_sizes()->push_back(m_.size());
+  }
+  bool Evaluate(double const* const* rows, double* r, double** J) const override {
+    const int k = static_cast<int>(m_.size());
+    Eigen::VectorXd a(k), b(k);
+    RowProducts(rows, m_, dm_, &a, &b);
+    const double eps = o_.decrease_rate, tau = o_.hinge_smoothing;
+    const double V = a.squaredNorm() + o_.delta * r2_;
+    const double Vdot = 2 * a.dot(b) + 2 * o_.delta * xg_;
+    const double s = (Vdot + eps * V) / r2_ + o_.margin;
+    const double root = std::sqrt(s * s + tau * tau);
+    r[0] = 0.5 * (s + root);
+    if (J) {
+      const double dr_ds = 0.5 * (1 + s / root);
+      for (int j = 0; j < k; ++j) {
+        if (!J[j]) continue;
+        Eigen::Map<Eigen::VectorXd> Jj(J[j], k);
+        Jj = dr_ds / r2_ * (2 * (b[j] * m_ + a[j] * dm_) + 2 * eps * a[j] * m_);
+      }
+    }
+    return true;
+  }
+
+ private:
+  Eigen::VectorXd m_, dm_;
+  double r2_, xg_;
+  const LyapunovFitOptions& o_;
+};
+
+/// w (V(x) - J) / J.
+class CostToGoResidual final : public ceres::CostFunction {
+ public:
+  CostToGoResidual(Eigen::VectorXd m, double r2, double cost, const LyapunovFitOptions& o)
+      : m_(std::move(m)), r2_(r2), cost_(cost), o_(o) {
+    set_num_residuals(1);
+    for (int j = 0; j < m_.size(); ++j) mutable_parameter_block_sizes()->push_back(m_.size());
+  }
+  bool Evaluate(double const* const* rows, double* r, double** J) const override {
+    const int k = static_cast<int>(m_.size());
+    Eigen::VectorXd a(k), b(k);
+    RowProducts(rows, m_, m_, &a, &b);
+    const double V = a.squaredNorm() + o_.delta * r2_;
+    const double w = o_.cost_weight / cost_;
+    r[0] = w * (V - cost_);
+    if (J)
+      for (int j = 0; j < k; ++j)
+        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = w * 2 * a[j] * m_;
+    return true;
+  }
+
+ private:
+  Eigen::VectorXd m_;
+  double r2_, cost_;
+  const LyapunovFitOptions& o_;
+};
+
+}  // namespace
+
+bool LyapunovFitOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& w) {
+    if (error) *error = w;
+    return false;
+  };
+  if (degree < 1 || degree > 4) return fail("degree: expected 1 to 4");
+  if (!(delta > 0)) return fail("delta: expected > 0");
+  if (!(decrease_rate >= 0)) return fail("decrease_rate: expected >= 0");
+  if (!(margin >= 0)) return fail("margin: expected >= 0");
+  if (!(cost_weight > 0)) return fail("cost_weight: expected > 0");
+  if (!(hinge_smoothing > 0)) return fail("hinge_smoothing: expected > 0");
+  if (max_iterations < 1) return fail("max_iterations: expected >= 1");
+  if (linear_solver != "auto" && linear_solver != "dense_qr" &&
+      linear_solver != "sparse_normal_cholesky")
+    return fail("linear_solver: expected auto, dense_qr or sparse_normal_cholesky");
+  if (threads < 1) return fail("threads: expected >= 1");
+  return true;
+}
+
+FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::VectorXd>& initial,
+                        const FitDataOptions& o) {
+  const int n = field.dim();
+  FitData data;
+  // Augmented state [x; integral of |x|^2].
+  auto rhs = [&](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+    Eigen::VectorXd g(n);
+    if (!field.Eval(y.head(n), g)) g.setConstant(std::numeric_limits<double>::quiet_NaN());
+    dy.head(n) = g;
+    dy[n] = y.head(n).squaredNorm();
+  };
+  const double dt = o.horizon / o.points_per_trajectory;
+  for (const Eigen::VectorXd& x0 : initial) {
+    ++data.trajectories;
+    DormandPrince dp(n + 1, {.rtol = 1e-9, .atol = 1e-12});
+    Eigen::VectorXd y(n + 1);
+    y << x0, 0.0;
+    std::vector<Eigen::VectorXd> pts;
+    std::vector<double> acc;
+    bool ok = true;
+    for (int k = 0; k < o.points_per_trajectory && ok; ++k) {
+      if (y.head(n).norm() >= o.min_radius) {
+        pts.push_back(y.head(n));
+        acc.push_back(y[n]);
+      }
+      ok = dp.Integrate(rhs, k * dt, (k + 1) * dt, y) && y.head(n).norm() < o.divergence_radius;
+    }
+    if (!ok || y.head(n).norm() > o.converge_radius) continue;
+    ++data.converged;
+    // Cost-to-go from each kept point: total - accumulated so far (the tail beyond the horizon is
+    // below converge_radius^2 / (2 * decay): neglected).
+    for (size_t i = 0; i < pts.size(); ++i) {
+      data.decrease_states.push_back(pts[i]);
+      const double J = y[n] - acc[i];
+      if (J > 0) {
+        data.cost_states.push_back(pts[i]);
+        data.costs.push_back(J);
+      }
+    }
+  }
+  return data;
+}
+
+LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
+                              const Eigen::MatrixXd& P0_in, const LyapunovFitOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string err;
+  if (!o.IsValid(&err)) throw std::invalid_argument("LyapunovFitOptions: " + err);
+  const int n = field.dim();
+  if (data.costs.size() != data.cost_states.size())
+    throw std::invalid_argument("FitLyapunov: cost_states and costs differ in length");
+  for (const auto& x : data.decrease_states)
+    if (x.size() != n) throw std::invalid_argument("FitLyapunov: a state has the wrong dimension");
+  const Eigen::MatrixXd P0 = P0_in.size() ? P0_in : Eigen::MatrixXd::Identity(n, n);
+  LyapunovFitResult res;
+  res.delta = o.delta;
+  res.monomials = MonomialExponents(n, 1, o.degree);
+  const int k = static_cast<int>(res.monomials.size());
+  // Initial L: chol(P0 - delta I)^T on the linear monomials (the first n), zero elsewhere.
+  res.L = Eigen::MatrixXd::Zero(k, k);
+  Eigen::LLT<Eigen::MatrixXd> llt(P0 - o.delta * Eigen::MatrixXd::Identity(n, n));
+  if (llt.info() != Eigen::Success)
+    throw std::invalid_argument("FitLyapunov: P0 - delta I is not positive definite");
+  res.L.topLeftCorner(n, n) = llt.matrixU();
+  // Ceres sees L row by row (row-major blocks).
+  std::vector<Eigen::VectorXd> rows(k);
+  for (int j = 0; j < k; ++j) rows[j] = res.L.row(j).transpose();
+  ceres::Problem::Options po;
+  ceres::Problem problem(po);
+  std::vector<double*> blocks;
+  for (auto& r : rows) blocks.push_back(r.data());
+  Eigen::VectorXd g(n), m, dm;
+  for (const auto& x : data.decrease_states) {
+    if (!field.Eval(x, g)) continue;
+    Monomials(res.monomials, x, g, &m, &dm);
+    problem.AddResidualBlock(new DecreaseResidual(m, dm, x.squaredNorm(), x.dot(g), o), nullptr,
+                             blocks);
+    ++res.residuals;
+  }
+  for (size_t i = 0; i < data.cost_states.size(); ++i) {
+    const Eigen::VectorXd& x = data.cost_states[i];
+    g.setZero();
+    Monomials(res.monomials, x, g, &m, &dm);
+    problem.AddResidualBlock(new CostToGoResidual(m, x.squaredNorm(), data.costs[i], o), nullptr,
+                             blocks);
+    ++res.residuals;
+  }
+  res.parameters = k * k;
+  if (res.residuals == 0) {
+    res.message = "no training data (no converged trajectory)";
+    res.seconds = Seconds(t0);
+    return res;
+  }
+  ceres::Solver::Options so;
+  const long entries = static_cast<long>(res.residuals) * res.parameters;
+  const bool sparse = o.linear_solver == "sparse_normal_cholesky" ||
+                      (o.linear_solver == "auto" && entries > o.sparse_threshold &&
+                       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE));
+  so.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
+  if (sparse) so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  res.linear_solver = sparse ? "sparse_normal_cholesky (SuiteSparse)" : "dense_qr";
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = o.threads;
+  so.function_tolerance = 1e-10;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  res.ceres_report = summary.BriefReport();
+  res.initial_cost = summary.initial_cost;
+  res.final_cost = summary.final_cost;
+  res.success = summary.IsSolutionUsable();
+  res.message = summary.message;
+  for (int j = 0; j < k; ++j) res.L.row(j) = rows[j].transpose();
+  // Expand V = m^T (L^T L) m + delta |x|^2 into polynomial terms.
+  const Eigen::MatrixXd S = res.L.transpose() * res.L;
+  std::vector<PolynomialTerm> terms;
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b) {
+      std::vector<int> e(n);
+      for (int i = 0; i < n; ++i) e[i] = res.monomials[a][i] + res.monomials[b][i];
+      terms.push_back({S(a, b), e});
+    }
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> e(n, 0);
+    e[i] = 2;
+    terms.push_back({o.delta, e});
+  }
+  res.V = std::make_unique<PolynomialLyapunov>(n, std::move(terms), "fitted");
+  res.seconds = Seconds(t0);
+  return res;
+}
+
+FitCheck CheckFit(const LyapunovCandidate& V, const VectorField& field,
+                  const std::vector<Eigen::VectorXd>& states, double eps) {
+  FitCheck c;
+  c.worst_ratio = -std::numeric_limits<double>::infinity();
+  c.min_v_over_r2 = std::numeric_limits<double>::infinity();
+  for (const auto& x : states) {
+    const double r2 = x.squaredNorm();
+    if (r2 == 0) continue;
+    ++c.states;
+    const double v = V.Value(x);
+    const double vdot = LyapunovDerivative(V, field, x);
+    const double ratio = (vdot + eps * v) / r2;
+    c.worst_ratio = std::max(c.worst_ratio, ratio);
+    c.min_v_over_r2 = std::min(c.min_v_over_r2, v / r2);
+    if (vdot <= -eps * v)
+      ++c.decrease_satisfied;
+    else
+      ++c.decrease_violated;
+  }
+  return c;
+}
+
+}  // namespace etsdre

@@ -1,0 +1,109 @@
+// etsdre/verify/roa/lyapunov_fit.h — a polynomial Lyapunov function fitted with Ceres.
+//
+//     V(x) = m(x)^T L^T L m(x) + delta |x|^2,
+//
+// m(x) the vector of monomials of degree 1..degree, L a full k x k matrix (k = len m). V is
+// positive definite by construction (V >= delta |x|^2), whatever L. L is fitted by nonlinear
+// least squares (Ceres, Levenberg-Marquardt) so that
+//   * the decrease condition Vdot <= -eps V holds with margin on sampled states: one residual
+//     per state, a smoothed hinge of  s = (Vdot + eps V) / |x|^2 + margin  (zero when s << 0);
+//   * V follows the cost-to-go of simulated trajectories: one residual per trajectory point,
+//     w (V(x) - J(x)) / J(x), J(x) = int_t^T |x(s)|^2 ds along the simulated trajectory;
+//     this fixes the scale of V (the decrease condition alone is scale-invariant).
+// With k^2 parameters in k blocks and one residual per sample the Jacobian is dense in L; large
+// fits (residuals x parameters above a threshold) use SPARSE_NORMAL_CHOLESKY (SuiteSparse
+// CHOLMOD), which forms the k^2 x k^2 normal equations instead of a QR of the full Jacobian.
+// L starts from the Cholesky factor of an initial quadratic P (e.g. the Lyapunov-equation P,
+// which is the cost-to-go of the linearization for the integrand |x|^2).
+//
+//   FitData data = SimulateFitData(field, initial_states, {});        // trajectories
+//   LyapunovFitResult fit = FitLyapunov(field, data, P0, {});
+//   // fit.V (a PolynomialLyapunov), fit.summary, CheckFit(*fit.V, field, held_out, eps)
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "etsdre/verify/roa/lyapunov_candidate.h"
+
+namespace etsdre {
+
+struct LyapunovFitOptions {
+  /// Largest monomial degree in m(x) (V has degree 2 * degree).
+  int degree = 2;
+  /// V = |L m|^2 + delta |x|^2.
+  double delta = 1e-3;
+  /// eps of Vdot <= -eps V.
+  double decrease_rate = 0.05;
+  /// Required margin of (Vdot + eps V) / |x|^2.
+  double margin = 0.02;
+  /// Weight of the cost-to-go residuals relative to the decrease residuals.
+  double cost_weight = 0.1;
+  /// Smoothing width of the hinge.
+  double hinge_smoothing = 1e-3;
+  int max_iterations = 200;
+  /// auto | dense_qr | sparse_normal_cholesky.
+  std::string linear_solver = "auto";
+  /// auto picks sparse_normal_cholesky above this many Jacobian entries.
+  long sparse_threshold = 2000000;
+  int threads = 1;
+  bool IsValid(std::string* error) const;
+};
+
+/// Training data: states where the decrease condition is imposed, and trajectory points with
+/// their cost-to-go.
+struct FitData {
+  std::vector<Eigen::VectorXd> decrease_states;
+  std::vector<Eigen::VectorXd> cost_states;
+  std::vector<double> costs;
+  int trajectories = 0;  ///< simulated
+  int converged = 0;     ///< of which converged (only those contribute)
+};
+
+struct FitDataOptions {
+  double horizon = 30.0;
+  /// Trajectory points kept per trajectory (equally spaced in time, before convergence).
+  int points_per_trajectory = 10;
+  double converge_radius = 1e-3;
+  double divergence_radius = 1e3;
+  /// Points closer than this to the origin are not used (the hinge is normalized by |x|^2).
+  double min_radius = 1e-2;
+};
+
+/// Simulates `field` from each initial state and keeps the converged trajectories.
+FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::VectorXd>& initial,
+                        const FitDataOptions& options = {});
+
+struct LyapunovFitResult {
+  bool success = false;
+  std::string message;
+  std::unique_ptr<PolynomialLyapunov> V;
+  std::vector<std::vector<int>> monomials;  ///< exponents of m(x)
+  Eigen::MatrixXd L;
+  double delta = 0;
+  std::string linear_solver;  ///< the one used
+  std::string ceres_report;   ///< Ceres BriefReport
+  int residuals = 0, parameters = 0;
+  double initial_cost = 0, final_cost = 0;
+  double seconds = 0;
+};
+
+/// Fits L. `P0` (n x n, positive definite; empty: identity) initializes the linear block.
+/// @throws std::invalid_argument for invalid options or data of the wrong dimension.
+LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
+                              const Eigen::MatrixXd& P0, const LyapunovFitOptions& options);
+
+/// Decrease and positivity of a candidate on a set of states.
+struct FitCheck {
+  int states = 0;
+  int decrease_satisfied = 0;  ///< Vdot <= -eps V
+  int decrease_violated = 0;
+  double worst_ratio = 0;    ///< max (Vdot + eps V) / |x|^2
+  double min_v_over_r2 = 0;  ///< min V / |x|^2 (> 0: positive on the set)
+};
+FitCheck CheckFit(const LyapunovCandidate& V, const VectorField& field,
+                  const std::vector<Eigen::VectorXd>& states, double eps);
+
+}  // namespace etsdre

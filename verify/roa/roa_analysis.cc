@@ -1,0 +1,234 @@
+#include "etsdre/verify/roa/roa_analysis.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "etsdre/models/registry.h"
+#include "etsdre/synthesis/simulation/integrator.h"
+
+namespace etsdre {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::shared_ptr<const Model> AutonomousModel(const Scenario& s) {
+  const YAML::Node m = s.resolved["model"];
+  ParameterSet p;
+  for (const auto& kv : s.resolved["plant"]["parameters"])
+    p.Set(kv.first.as<std::string>(), kv.second.as<double>());
+  try {
+    if (m["plugin"]) {
+      std::filesystem::path path(m["plugin"].as<std::string>());
+      if (path.is_relative()) path = std::filesystem::path(s.base_dir) / path;
+      return std::shared_ptr<const Model>(LoadModelPlugin(path.string(), &p));
+    }
+    return std::shared_ptr<const Model>(CreateModel(m["name"].as<std::string>(), &p));
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(s.source + ": key 'model': " + e.what());
+  }
+}
+
+int FirstFactorization(const Scenario& s, const Model& model) {
+  for (const auto& kv : s.resolved["model"]["factorization"])
+    if (kv.second.as<double>() > 0) return model.FactorizationIndex(kv.first.as<std::string>());
+  return 0;
+}
+
+// The scenario's reference frozen at t_ref (steps only).
+ReferenceExosystem FrozenReference(const Scenario& s, const ReferenceExosystem& r, double t_ref) {
+  if (r.Fd().size() > 0 && r.Fd().cwiseAbs().maxCoeff() != 0)
+    throw ScenarioError(s.source +
+                        ": key 'reference': the region of attraction of a loop needs a "
+                        "constant reference (steps only); this one has oscillating components");
+  ReferenceExosystem frozen;
+  const Eigen::VectorXd z = r.StateAt(t_ref);
+  for (int i = 0; i < r.size(); ++i) frozen.AddSteps(r.output_state()[i], z[i], {});
+  return frozen;
+}
+
+}  // namespace
+
+RoaProblem BuildRoaProblem(const Scenario& s) {
+  RoaProblem p;
+  p.scenario = s;
+  const YAML::Node roa = s.resolved["roa"];
+  const YAML::Node model_node = s.resolved["model"];
+  // Does the model have inputs? The resolved scenario has a controller section only if so.
+  p.loop = static_cast<bool>(s.resolved["controller"]);
+  if (!p.loop) {
+    p.model = AutonomousModel(s);
+    p.field = std::make_unique<ModelVectorField>(*p.model);
+  } else {
+    try {
+      p.built = std::make_unique<BuiltLoop>(BuildLoop(s));
+    } catch (const ScenarioError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(s.source + ": " + e.what());
+    }
+    // Reference time and horizon come from the roa section: peek before the full parse.
+    double t_ref = 0;
+    if (roa && roa["reference_time"]) t_ref = roa["reference_time"].as<double>(0.0);
+    p.built->spec.reference = FrozenReference(s, p.built->spec.reference, t_ref);
+    auto field = std::make_unique<SdreLoopField>(p.built->spec);
+    if (!field->FindEquilibrium())
+      throw std::runtime_error(
+          s.source +
+          ": the continuous-time SDRE loop has no equilibrium near the reference "
+          "(Newton's method failed): the region of attraction has no centre");
+    p.equilibrium = field->equilibrium();
+    p.design_reference = field->DesignState(-field->equilibrium());
+    p.field = std::move(field);
+  }
+  const int n = p.field->dim();
+  p.names = p.field->coordinate_names();
+  p.spec = ParseRoaSpec(roa, n, p.names, p.loop, s.source);
+  if (p.loop && p.spec.horizon > 0) p.built->spec.simulation.t_final = p.spec.horizon;
+
+  if (p.loop)
+    p.oracle = std::make_unique<LoopOracle>(p.built->spec, static_cast<SdreLoopField&>(*p.field));
+  else
+    p.oracle = std::make_unique<AutonomousOracle>(*p.model, p.spec.autonomous);
+
+  const std::string& kind = p.spec.candidate;
+  if (kind == "lyapunov_equation" || kind == "fitted") {
+    p.V = LyapunovEquationCandidate(*p.field, p.spec.Q);
+  } else if (kind == "quadratic") {
+    p.V = PolynomialLyapunov::Quadratic(p.spec.P);
+  } else if (kind == "polynomial") {
+    p.V = std::make_unique<PolynomialLyapunov>(n, p.spec.terms);
+  } else if (kind == "sdre") {
+    p.V = SdreCandidate(static_cast<SdreLoopField&>(*p.field));
+  } else if (kind == "sdre_frozen") {
+    p.V = FrozenSdreCandidate(static_cast<SdreLoopField&>(*p.field));
+  } else if (kind == "sdc_lyapunov") {
+    p.V = SdcLyapunovCandidate(*p.model, FirstFactorization(s, *p.model), p.spec.Q);
+  }
+  if (kind == "fitted") {
+    // Training region: {V0 <= factor c0*} of the Lyapunov-equation candidate V0.
+    const LevelSetResult l0 = FindLevelSet(*p.field, *p.V, p.spec.level_set);
+    if (l0.status != "ok")
+      throw std::runtime_error(s.source +
+                               ": fit: no level set of the Lyapunov-equation candidate "
+                               "to seed the training region (" +
+                               l0.message + ")");
+    p.fit_seed_c_star = l0.c_star;
+    const double c_train = p.spec.fit_region_factor * l0.c_star;
+    SublevelSamplingOptions so = p.spec.validation.sampling;
+    const auto train = SampleSublevelSet(*p.V, c_train, p.spec.fit_samples, p.spec.fit_seed, so);
+    const auto held = SampleSublevelSet(*p.V, c_train, p.spec.fit_held_out,
+                                        p.spec.fit_seed + 0x5bd1e995ULL * 1000003ULL, so);
+    const FitData data = SimulateFitData(*p.field, train, p.spec.fit_data);
+    const FitData held_data = SimulateFitData(*p.field, held, p.spec.fit_data);
+    const Eigen::MatrixXd P0 = *p.V->quadratic_form();
+    p.fit = FitLyapunov(*p.field, data, P0, p.spec.fit);
+    if (!p.fit->V) throw std::runtime_error(s.source + ": fit: " + p.fit->message);
+    p.fit_train = CheckFit(*p.fit->V, *p.field, data.decrease_states, p.spec.fit.decrease_rate);
+    p.fit_held_out =
+        CheckFit(*p.fit->V, *p.field, held_data.decrease_states, p.spec.fit.decrease_rate);
+    p.V = std::move(p.fit->V);
+  }
+  return p;
+}
+
+RegionBoundary ComputeRegionBoundary(const VectorField& g, double radius_limit) {
+  RegionBoundary b;
+  const int n = g.dim();
+  if (n > 2) return b;
+  auto reversed = [&](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+    if (!g.Eval(y, dy)) dy.setConstant(std::numeric_limits<double>::quiet_NaN());
+    dy = -dy;
+  };
+  DormandPrince dp(n, {.rtol = 1e-10, .atol = 1e-12});
+  if (n == 1) {
+    for (double s : {-1.0, 1.0}) {
+      Eigen::VectorXd y = Eigen::VectorXd::Constant(1, 1e-2 * s);
+      dp.Reset();
+      if (!dp.Integrate(reversed, 0, 200, y) || !(std::abs(y[0]) < radius_limit)) return b;
+      Eigen::VectorXd gy(1);
+      if (!g.Eval(y, gy) || std::abs(gy[0]) > 1e-6) return b;
+      b.points.push_back(y);
+    }
+    b.computed = true;
+    b.method = "equilibria reached by the time-reversed flow from +-0.01";
+    return b;
+  }
+  // Spiral out in reverse time onto the (reverse-stable) limit cycle.
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+  y[0] = 1e-2;
+  for (int k = 0; k < 200; ++k)
+    if (!dp.Integrate(reversed, k, k + 1.0, y) || !(y.norm() < radius_limit)) return b;
+  // One revolution: record until the orbit returns next to its start (after leaving it).
+  const Eigen::VectorXd start = y;
+  const double dt = 0.005;
+  bool left = false;
+  b.points.push_back(y);
+  for (int k = 0; k < 20000; ++k) {
+    if (!dp.Integrate(reversed, k * dt, (k + 1) * dt, y)) return {};
+    b.points.push_back(y);
+    const double d = (y - start).norm();
+    if (d > 0.1 * start.norm()) left = true;
+    if (left && d < 0.01 * start.norm()) {
+      b.points.push_back(start);
+      b.computed = true;
+      b.method =
+          "stable limit cycle of the time-reversed field (integrated 200 s from x = (0.01, 0), "
+          "then one revolution)";
+      return b;
+    }
+  }
+  return {};
+}
+
+RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RoaReport r;
+  r.level = FindLevelSet(*p.field, *p.V, p.spec.level_set);
+  if (p.spec.validate) {
+    const bool have_level = std::isfinite(r.level.c_star) && r.level.c_star > 0;
+    if (have_level || p.spec.validation.c_upper > 0) {
+      r.validated_ran = true;
+      r.validation = ValidateRegion(*p.oracle, *p.V, r.level.c_star, p.spec.validation, progress);
+    }
+  }
+  if (!p.loop) {
+    const auto& L = p.spec.level_set;
+    double radius = L.default_domain_radius;
+    for (size_t i = 0; i < L.domain_lower.size(); ++i)
+      radius = std::max({radius, -L.domain_lower[i], L.domain_upper[i]});
+    r.boundary = ComputeRegionBoundary(*p.field, 10 * radius);
+  }
+  if (p.field->dim() == 2 && std::isfinite(r.level.c_star)) {
+    const auto& L = p.spec.level_set;
+    const double r0 = L.default_domain_radius;
+    const Eigen::Vector2d lo = L.domain_lower.empty()
+                                   ? Eigen::Vector2d(-r0, -r0)
+                                   : Eigen::Vector2d(L.domain_lower[0], L.domain_lower[1]);
+    const Eigen::Vector2d hi = L.domain_upper.empty()
+                                   ? Eigen::Vector2d(r0, r0)
+                                   : Eigen::Vector2d(L.domain_upper[0], L.domain_upper[1]);
+    const int N = 400;
+    long inside = 0;
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) {
+        const Eigen::Vector2d x(lo[0] + (i + 0.5) * (hi[0] - lo[0]) / N,
+                                lo[1] + (j + 0.5) * (hi[1] - lo[1]) / N);
+        inside += p.V->Value(x) < r.level.c_star ? 1 : 0;
+      }
+    r.certified_area = inside * (hi[0] - lo[0]) * (hi[1] - lo[1]) / (N * N);
+    if (r.boundary.computed && r.boundary.points.size() > 2) {
+      double a = 0;
+      const auto& q = r.boundary.points;
+      for (size_t k = 0; k + 1 < q.size(); ++k) a += q[k][0] * q[k + 1][1] - q[k + 1][0] * q[k][1];
+      r.boundary_area = 0.5 * std::abs(a);
+    }
+  }
+  r.seconds = Seconds(t0);
+  return r;
+}
+
+}  // namespace etsdre

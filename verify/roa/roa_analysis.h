@@ -1,0 +1,89 @@
+// etsdre/verify/roa/roa_analysis.h — the whole region-of-attraction analysis of a scenario: what
+// `etsdre roa` and the benchmark run.
+//
+//   Scenario s = LoadScenario("scenarios/roa/vanderpol-reversed.yaml");
+//   RoaProblem p = BuildRoaProblem(s);      // field, candidate V (fitted if asked), oracle
+//   RoaReport r = RunRoa(p);                // c* (Ipopt + NLopt), validation by simulation
+//
+// Coordinates. An autonomous model (no inputs) is analysed in its own state x around the
+// origin (an equilibrium by the model contract). A controlled scenario is analysed as the
+// closed loop of its controller with the reference held at z_d(reference_time): coordinates
+// e = xi - H_d z_d - e_eq, xi = [x; u] the design state (u the actuator position when the input
+// is augmented), e_eq the equilibrium of the continuous-time SDRE loop (SdreLoopField), which
+// absorbs the steady offset a constant plant bias leaves (the ROV's net buoyancy). c* is
+// computed for that continuous-time loop; the validation runs the sampled-data,
+// event-triggered loop of the scenario (RunClosedLoop) from e + e_eq + H_d z_d.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/verify/roa/level_set.h"
+#include "etsdre/verify/roa/lyapunov_candidate.h"
+#include "etsdre/verify/roa/lyapunov_fit.h"
+#include "etsdre/verify/roa/roa_spec.h"
+#include "etsdre/verify/roa/roa_validation.h"
+#include "etsdre/verify/roa/sdre_loop_field.h"
+
+namespace etsdre {
+
+struct RoaProblem {
+  Scenario scenario;
+  RoaSpec spec;
+  bool loop = false;
+  std::shared_ptr<const Model> model;  ///< autonomous case
+  std::unique_ptr<BuiltLoop> built;    ///< loop case
+  std::unique_ptr<VectorField> field;
+  std::unique_ptr<LyapunovCandidate> V;
+  std::unique_ptr<ConvergenceOracle> oracle;
+  /// The fit (candidate: fitted) and its checks on training / held-out states.
+  std::optional<LyapunovFitResult> fit;
+  FitCheck fit_train, fit_held_out;
+  /// c* of the Lyapunov-equation candidate that seeded the fit's training region.
+  double fit_seed_c_star = 0;
+  std::vector<std::string> names;
+  /// Loop case: the equilibrium e_eq (unshifted error coordinates) and the reference xi_d.
+  Eigen::VectorXd equilibrium, design_reference;
+};
+
+/// @throws ScenarioError for bad input (the `roa` section, an oscillating reference, a model
+///         without an equilibrium); std::runtime_error for a numerical verdict (the linearization
+///         is not Hurwitz, no loop equilibrium, no admissible Riccati solution at it).
+RoaProblem BuildRoaProblem(const Scenario& s);
+
+/// A closed curve (for plots): the true region boundary where it is computable.
+struct RegionBoundary {
+  bool computed = false;
+  std::string method;
+  std::vector<Eigen::VectorXd> points;
+};
+
+struct RoaReport {
+  LevelSetResult level;
+  bool validated_ran = false;
+  RoaValidationResult validation;
+  RegionBoundary boundary;
+  /// 2-D only: area of {V < c*} ∩ domain (grid count) and of the true region (shoelace formula
+  /// on the boundary), NaN when not computed.
+  double certified_area = std::numeric_limits<double>::quiet_NaN();
+  double boundary_area = std::numeric_limits<double>::quiet_NaN();
+  double seconds = 0;
+};
+
+/// Runs the level search and (when enabled) the validation. Never throws for numerical
+/// outcomes. `progress(done, total)` for the batches of runs.
+RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress = {});
+
+/// For 2-D autonomous fields: the stable limit cycle of the time-reversed field (the boundary of
+/// the origin's region of attraction when that is bounded by an unstable limit cycle, e.g. the
+/// reversed Van der Pol oscillator), found by integrating -g from near the origin. In 1-D the two
+/// nearest equilibria ±. Not computed otherwise.
+RegionBoundary ComputeRegionBoundary(const VectorField& g, double radius_limit);
+
+}  // namespace etsdre

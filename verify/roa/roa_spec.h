@@ -1,0 +1,61 @@
+// etsdre/verify/roa/roa_spec.h — the `roa:` section of a scenario, validated strictly.
+//
+// Every key is optional; unknown keys, wrong types and out-of-range values throw ScenarioError
+// "<file>: key 'roa.<key>': expected ...". docs/roa.md lists the keys:
+//
+//   roa:
+//     candidate: lyapunov_equation   # | quadratic | polynomial | sdre | sdre_frozen | sdc_lyapunov
+//     | fitted Q: [[1, 0], [0, 1]]            # lyapunov_equation / sdc_lyapunov: A^T P + P A = -Q
+//     P: [[1.5, -0.5], [-0.5, 1]]    # quadratic: V = x^T P x
+//     terms: [{coefficient: 1, exponents: [2, 0]}]   # polynomial
+//     fit: {degree: 2, samples: 300, region_factor: 1.5, ...}       # fitted (lyapunov_fit.h)
+//     level_set: {r_min: 1.0e-3, domain: {lower: [..], upper: [..]}, starts: 24, ...}
+//     validation: {samples_at_c_star: 1000, samples_per_level: 200, final_samples: 1000, ...}
+//     reference_time: 0              # loops: the reference value z_d(t) held constant
+//     slices: [[x1, x2]]             # coordinate pairs to plot (names or indices)
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "etsdre/verify/roa/level_set.h"
+#include "etsdre/verify/roa/lyapunov_candidate.h"
+#include "etsdre/verify/roa/lyapunov_fit.h"
+#include "etsdre/verify/roa/roa_validation.h"
+
+namespace etsdre {
+
+struct RoaSpec {
+  std::string candidate = "lyapunov_equation";
+  Eigen::MatrixXd Q;                  ///< empty: identity
+  Eigen::MatrixXd P;                  ///< quadratic
+  std::vector<PolynomialTerm> terms;  ///< polynomial
+  LyapunovFitOptions fit;
+  FitDataOptions fit_data;
+  int fit_samples = 300;           ///< training initial states
+  int fit_held_out = 300;          ///< held-out states for the check
+  double fit_region_factor = 1.5;  ///< training states uniform in {V0 <= factor c0*}
+  std::uint64_t fit_seed = 1;
+  LevelSetOptions level_set;
+  bool validate = true;
+  RoaValidationOptions validation;
+  AutonomousOracleOptions autonomous;
+  double horizon = 0;  ///< loops: overrides simulation.t_final when > 0
+  double reference_time = 0;
+  std::vector<std::pair<int, int>> slices;
+};
+
+/// Parses `roa` (may be null: all defaults) for n coordinates named `names` (the field's
+/// coordinate names; a name may also be given without its "e_" prefix).
+/// @throws ScenarioError naming `source` and the key.
+RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names, bool loop,
+                     const std::string& source);
+
+/// The spec with every default filled in (for roa.json).
+YAML::Node RoaSpecToYaml(const RoaSpec& spec, const std::vector<std::string>& names);
+
+}  // namespace etsdre
