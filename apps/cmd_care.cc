@@ -1,5 +1,5 @@
-// `etsdre care FILE.json`: solves one game Riccati equation (synthesis/riccati/game_riccati.h) and prints
-// the result as one JSON object (see /docs/riccati.md and the spec's `etsdre care` section).
+// `etsdre care FILE.json`: solves one game Riccati equation (synthesis/riccati/game_riccati.h) and
+// prints the result as one JSON object (see /docs/riccati.md and the spec's `etsdre care` section).
 //   input:  {"A": [[...]], "B1": [[...]], "B2": [[...]], "Q": [[...]], "R": [[...]], "gamma": g}
 //           (B2, gamma optional; "P0" optional with --method newton)
 //   output: status, message, P, K, residual_rel, closed_loop_eigs, min_eig_P, method, seconds,
@@ -8,7 +8,10 @@
 // admissible solution (the JSON is printed first, the reason goes to stderr).
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -80,6 +83,9 @@ struct CareInput {
 };
 
 CareInput ReadCareInput(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw InputError(file + ": is a directory, expected a JSON file");
   std::ifstream in(file);
   if (!in) throw InputError(file + ": cannot open file");
   json doc;
@@ -153,6 +159,8 @@ int RunCare(const std::string& file, const std::string& method) {
   out["iterations"] = s.iterations;
   out["seconds"] = s.seconds;
   std::cout << out.dump() << std::endl;
+  if (!std::cout)
+    throw InputError(std::string("cannot write the result to stdout: ") + std::strerror(errno));
   if (!s.ok())
     throw VerdictError(file + ": no admissible solution: " + ToString(s.status) + ": " + s.message);
   return kExitOk;

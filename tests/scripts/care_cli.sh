@@ -107,6 +107,14 @@ run gamma_neg 2 "key 'gamma': expected a number > 0" "$data/gamma_negative.json"
 run b2_rows 2 "key 'B2': expected a 2 x 1 matrix, got 1 x 1" "$data/b2_wrong_rows.json"
 run no_file 2 "cannot open file" "$tmp/does_not_exist.json"
 run bad_method 2 "" --method qz "$data/lqr_ok.json"
+run directory 2 "is a directory, expected a JSON file" "$data"
+# A result that cannot be written is an error with the reason, not a silent exit 0.
+if [ -w /dev/full ]; then
+  "$exe" care "$data/lqr_ok.json" >/dev/full 2>"$tmp/full.err"; got=$?
+  [ "$got" -eq 2 ] || fail "stdout_full: exit $got, expected 2"
+  grep -qF "cannot write the result to stdout: No space left on device" "$tmp/full.err" ||
+    fail "stdout_full: stderr lacks the reason: $(cat "$tmp/full.err")"
+fi
 for name in malformed dims nan missing no_file; do
   [ -s "$tmp/$name.out" ] && fail "$name: bad input must not print a result"
 done
