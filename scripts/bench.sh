@@ -14,6 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 
+INVOCATION="BUILD=${BUILD:-build} scripts/bench.sh $*"
 BUILD=${BUILD:-build}
 OUT=${OUT:-docs/performance-table.md}
 JSON=""
@@ -106,12 +107,12 @@ END=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 MODE=$([[ $LONG == 1 ]] && echo "long (--long)" || echo "short (default)")
 
 CPU=$CPU CORES=$CORES START=$START END=$END LOAD=$LOAD COMMIT=$COMMIT BUILD_TYPE=$BUILD_TYPE \
-  MODE=$MODE REPS=$REPS MIN_TIME=$MIN_TIME python3 - "$JSON" "$OUT" <<'EOF'
+  MODE=$MODE REPS=$REPS MIN_TIME=$MIN_TIME INVOCATION=$INVOCATION python3 - "$JSON" "$OUT" <<'EOF'
 import json, os, re, statistics, sys
 jdir, out = sys.argv[1], sys.argv[2]
 E = os.environ
 header = {k: E[k.upper()] for k in ["cpu", "cores", "start", "end", "load", "commit", "build_type",
-                                    "mode", "reps", "min_time"]}
+                                    "mode", "reps", "min_time", "invocation"]}
 
 def load(prog):
     with open(os.path.join(jdir, prog + ".json")) as f:
@@ -221,7 +222,7 @@ for name, label in [("BM_RovValidation/10000/5", "10^4 sampled ROV event-trigger
     b = find("roa", name)
     if b is None:
         row(label, "< 2 min", "not run", "roa_benchmark " + name); continue
-    row(label, "< 2 min", f"{fmt_t(t(b, 'real_time'))} wall ({c(b, 'ms_per_run', '{:.3f}')} ms per run, {c(b, 'failures', '{:.0f}')} failures)",
+    row(label, "< 2 min", f"{fmt_t(t(b, 'real_time'))} wall ({c(b, 'ms_per_run', '{:.3f}')} ms per run, failures: {c(b, 'failures', '{:.0f}')})",
         "roa_benchmark " + name)
 
 acc = []
@@ -239,10 +240,10 @@ lines = [
     "",
     f"- machine: {header['cpu']}, {header['cores']} cores (/proc/cpuinfo); load average at start {header['load']}",
     f"- date: {header['start']} to {header['end']} (UTC)",
-    f"- commit: {header['commit']}, CMAKE_BUILD_TYPE={header['build_type']}",
+    f"- commit: {header['commit']} (HEAD of the build's source tree), CMAKE_BUILD_TYPE={header['build_type']}",
     f"- mode: {header['mode']}: {header['reps']} repetitions, `--benchmark_min_time={header['min_time']}`, random interleaving; "
     "times are the median over the repetitions (CPU time unless marked wall)",
-    "- command: `BUILD=build scripts/bench.sh`" + (" --long" if "long" in header["mode"] else ""),
+    f"- command: `{header['invocation'].strip()}`",
     "",
     "| what | target | measured | benchmark (build/benchmarks/) |",
     "| --- | --- | --- | --- |",
