@@ -225,6 +225,15 @@ for name, label in [("BM_RovValidation/10000/5", "10^4 sampled ROV event-trigger
     row(label, "< 2 min", f"{fmt_t(t(b, 'real_time'))} wall ({c(b, 'ms_per_run', '{:.3f}')} ms per run, failures: {c(b, 'failures', '{:.0f}')})",
         "roa_benchmark " + name)
 
+res = []
+for name, label in [("Structured", "structured solve, 9-state random walk"),
+                    ("SlicotFull", "SB02MD, 9-state random walk"),
+                    ("StructuredRov", "structured solve, ROV's own sequence"),
+                    ("SlicotRov", "SB02MD, ROV's own sequence")]:
+    b = find("riccati", name)
+    if b is None or "residual_max" not in b: continue
+    res.append(f"| {label} | {b['residual_max']:.2g} | {b['residual_log10_mean']:.2f} | `riccati_benchmark {name}` |")
+
 acc = []
 for trig in ["Periodic", "Event"]:
     for rt in ["1e8", "1e9", "1e10"]:
@@ -248,6 +257,14 @@ lines = [
     "| what | target | measured | benchmark (build/benchmarks/) |",
     "| --- | --- | --- | --- |",
     *rows,
+    "",
+    "## Riccati accuracy",
+    "",
+    "Relative residual of the full (na + nd)-state equation, one pass over each sequence outside the timed loop:",
+    "",
+    "| solver and sequence | residual_max | residual_log10_mean | benchmark |",
+    "| --- | --- | --- | --- |",
+    *res,
     "",
     "## Integration accuracy",
     "",
