@@ -9,7 +9,7 @@
 #
 # BUILD (or --build) is a configured and built tree (Release); its CMakeCache names the source
 # tree whose commit goes into the header. JSON files are kept in --json (default BUILD/bench-json).
-# Needs python3.
+# Relative paths are taken from the repository root. Needs python3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -29,7 +29,7 @@ while [[ $# -gt 0 ]]; do
     --json) JSON=$2; shift ;;
     --repetitions) REPS=$2; shift ;;
     --min-time) MIN_TIME=$2; shift ;;
-    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
   shift
