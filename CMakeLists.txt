@@ -44,7 +44,7 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # prefix is a directory of symbolic links to the source folders; installed, it is a copy.
 set(ETSDRE_BUILD_INCLUDE ${CMAKE_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${ETSDRE_BUILD_INCLUDE}/etsdre)
-foreach(module models synthesis verify)
+foreach(module models synthesis verify benchmarks)
   if(NOT EXISTS ${ETSDRE_BUILD_INCLUDE}/etsdre/${module})
     file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${module} ${ETSDRE_BUILD_INCLUDE}/etsdre/${module} SYMBOLIC)
   endif()
@@ -58,6 +58,8 @@ include(cmake/EtsdrePlugin.cmake)
 add_subdirectory(models)
 add_subdirectory(synthesis)
 add_subdirectory(verify)
+# The paper's experiments (etsdre::paper), built always: the command line links it.
+add_subdirectory(benchmarks/paper)
 add_subdirectory(apps)
 
 if(ETSDRE_BUILD_TESTS)
@@ -80,3 +82,4 @@ install(FILES ${CMAKE_BINARY_DIR}/etsdreConfig.cmake ${CMAKE_BINARY_DIR}/etsdreC
   cmake/EtsdrePlugin.cmake cmake/EtsdreReferenceBlas.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
 install(FILES ${ETSDRE_BUILD_INCLUDE}/etsdre/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/etsdre)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/etsdre/scenarios)
+install(DIRECTORY apps/plots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/etsdre/plots)

@@ -2,6 +2,6 @@
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(etsdre ${app_srcs})
 target_compile_options(etsdre PRIVATE ${ETSDRE_WARNINGS})
-target_link_libraries(etsdre PRIVATE etsdre::verify etsdre::synthesis etsdre::models CLI11::CLI11
+target_link_libraries(etsdre PRIVATE etsdre::paper etsdre::verify etsdre::synthesis etsdre::models CLI11::CLI11
   nlohmann_json::nlohmann_json yaml-cpp Threads::Threads)
 install(TARGETS etsdre RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

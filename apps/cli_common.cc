@@ -75,6 +75,8 @@ std::filesystem::path FindDataFile(const std::string& relative) {
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) roots.push_back(exe.parent_path().parent_path() / "share" / "etsdre");
   roots.emplace_back(ETSDRE_SOURCE_DIR);
+  // The command line's own data (plots/) sits under apps/ in the source tree.
+  roots.push_back(std::filesystem::path(ETSDRE_SOURCE_DIR) / "apps");
   for (const auto& r : roots)
     if (std::filesystem::exists(r / relative)) return r / relative;
   throw InputError("cannot find the shipped file '" + relative +

@@ -52,8 +52,10 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& text)
 
 namespace etsdre::cli {
 
-/// Finds a shipped data file (e.g. "scenarios/rov-paper.yaml"): $ETSDRE_DATA_DIR, then the
-/// install tree (<prefix>/share/etsdre), then the source tree the binary was built from.
+/// Finds a shipped data file (e.g. "scenarios/rov-paper.yaml", "plots/fig3_depth.gp",
+/// "benchmarks/paper/paper_values.yaml"): $ETSDRE_DATA_DIR, then the install tree
+/// (<prefix>/share/etsdre), then the source tree the binary was built from (and its apps/,
+/// which holds plots/).
 std::filesystem::path FindDataFile(const std::string& relative);
 
 /// A progress reporter for long batches: rewrites one line on a terminal (stderr), prints

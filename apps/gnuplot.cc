@@ -44,15 +44,10 @@ struct FileActions {
   FileActions& operator=(const FileActions&) = delete;
 };
 
-}  // namespace
-
-bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
-                const std::string& script, std::string* error) {
-  const std::string gp_name = name + ".gp";
-  const std::string log_name = name + ".gnuplot.log";
-  const std::filesystem::path gp = dir / gp_name;
-  WriteFileAtomic(gp, script);
-
+/// Runs gnuplot with `args` (after argv[0]) in dir; stderr to dir/<log_name>, removed on
+/// success. `what` names the script in the failure message.
+bool SpawnGnuplot(const std::filesystem::path& dir, const std::vector<std::string>& args,
+                  const std::string& log_name, const std::string& what, std::string* error) {
   FileActions actions;
   const std::string dir_text = dir.string();
   int rc = posix_spawn_file_actions_addchdir_np(&actions.fa, dir_text.c_str());
@@ -66,8 +61,9 @@ bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
     if (error) *error = std::string("cannot prepare gnuplot: ") + std::strerror(rc);
     return false;
   }
-  std::vector<char*> argv = {const_cast<char*>("gnuplot"), const_cast<char*>(gp_name.c_str()),
-                             nullptr};
+  std::vector<char*> argv = {const_cast<char*>("gnuplot")};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
   pid_t pid = 0;
   rc = posix_spawnp(&pid, "gnuplot", &actions.fa, nullptr, argv.data(), environ);
   if (rc != 0) {
@@ -83,7 +79,7 @@ bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     if (error) {
-      *error = "gnuplot failed on " + gp.string() +
+      *error = "gnuplot failed on " + what +
                (WIFSIGNALED(status) ? " (killed by signal " + std::to_string(WTERMSIG(status)) + ")"
                                     : " (see " + log_name + ")");
     }
@@ -92,6 +88,25 @@ bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
   std::error_code ec;
   std::filesystem::remove(dir / log_name, ec);
   return true;
+}
+
+}  // namespace
+
+bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
+                const std::string& script, std::string* error) {
+  const std::string gp_name = name + ".gp";
+  const std::filesystem::path gp = dir / gp_name;
+  WriteFileAtomic(gp, script);
+  return SpawnGnuplot(dir, {gp_name}, name + ".gnuplot.log", gp.string(), error);
+}
+
+bool RunGnuplotScript(const std::filesystem::path& dir, const std::filesystem::path& script,
+                      const std::vector<std::string>& args, std::string* error) {
+  // The script's absolute path: gnuplot runs in dir.
+  const std::string path = std::filesystem::absolute(script).string();
+  std::vector<std::string> argv = {"-c", path};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return SpawnGnuplot(dir, argv, script.stem().string() + ".gnuplot.log", path, error);
 }
 
 }  // namespace etsdre::cli

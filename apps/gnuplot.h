@@ -13,11 +13,19 @@
 //
 //   script << "set title " << GnuplotQuote(name) << " noenhanced\n";
 //   if (!RunGnuplot(dir, "tracking", script.str(), &error)) ...
+//
+// A shipped script (apps/plots/*.gp, installed to share/etsdre/plots) is run unchanged by
+// RunGnuplotScript as `gnuplot -c script.gp ARG1 ARG2 ...`: every text (paths, titles, column
+// numbers) reaches it as the string variables ARG1, ARG2, ..., never pasted into the script.
+//
+//   RunGnuplotScript(dir, FindDataFile("plots/fig5_eta.gp"), {"fig5_eta.png", "samples.csv"},
+//                    &error);
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace etsdre::cli {
 
@@ -29,5 +37,11 @@ std::string GnuplotQuote(std::string_view text);
 /// gnuplot cannot be started, exits non-zero or is killed by a signal.
 bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
                 const std::string& script, std::string* error);
+
+/// Runs `gnuplot -c <script> <args...>` in dir (stdin and stdout on /dev/null, stderr to
+/// dir/<script stem>.gnuplot.log, removed on success). The script reads args as ARG1, ARG2, ...
+/// Returns false with the reason like RunGnuplot.
+bool RunGnuplotScript(const std::filesystem::path& dir, const std::filesystem::path& script,
+                      const std::vector<std::string>& args, std::string* error);
 
 }  // namespace etsdre::cli

@@ -14,7 +14,7 @@ foreach(src ${test_srcs})
   target_compile_options(${name} PRIVATE ${ETSDRE_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     ETSDRE_BINARY_DIR="${CMAKE_BINARY_DIR}" ETSDRE_CLI="$<TARGET_FILE:etsdre>")
-  target_link_libraries(${name} PRIVATE etsdre::verify etsdre::synthesis etsdre::models
+  target_link_libraries(${name} PRIVATE etsdre::paper etsdre::verify etsdre::synthesis etsdre::models
     GTest::gtest_main GTest::gmock ${SLICOT_LIBRARY} ${LAPACK_LIBRARIES} NLopt::nlopt PkgConfig::IPOPT)
   add_dependencies(${name} etsdre)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

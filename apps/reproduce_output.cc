@@ -1,0 +1,143 @@
+#include "reproduce_output.h"
+
+#include <mutex>
+#include <sstream>
+
+#include "cli_common.h"
+#include "etsdre/synthesis/common/parallel.h"
+#include "gnuplot.h"
+#include "montecarlo_output.h"
+#include "run_output.h"
+
+namespace etsdre::cli {
+namespace {
+
+using paper::DesignRun;
+using paper::PaperReproduction;
+
+/// 1-based column of `name` in the trajectory (0 when absent), as gnuplot text.
+std::string TrajectoryColumn(const RunResult& r, const std::string& name) {
+  for (size_t i = 0; i < r.columns.size(); ++i)
+    if (r.columns[i] == name) return std::to_string(i + 1);
+  return "0";
+}
+
+/// The paper's number for a design as CSV text, empty when the paper prints none.
+template <typename Field>
+std::string PaperCell(const PaperReproduction& r, const DesignRun& d, Field field) {
+  const paper::PaperTable3Row* p = d.periodic ? nullptr : r.paper.Table3Row(d.sigma);
+  return p ? Csv(p->*field) : "";
+}
+
+/// Collects warnings from workers.
+class Warnings {
+ public:
+  void Add(const std::string& w) {
+    std::lock_guard<std::mutex> lock(mu_);
+    list_.push_back(w);
+  }
+  std::vector<std::string> Take() { return std::move(list_); }
+
+ private:
+  std::mutex mu_;
+  std::vector<std::string> list_;
+};
+
+void WriteRunFolders(const std::filesystem::path& dir, const PaperReproduction& r, int threads,
+                     Warnings& warnings) {
+  std::vector<const DesignRun*> runs;
+  for (const DesignRun& d : r.table3.rows) runs.push_back(&d);
+  runs.push_back(&r.fig7);
+  ParallelFor(static_cast<int>(runs.size()), threads, [&](int i) {
+    const DesignRun& d = *runs[i];
+    const std::filesystem::path folder = dir / d.folder;
+    std::filesystem::create_directories(folder);
+    std::string err;
+    if (!WriteRunOutputs(folder, d.scenario, d.loop, d.result, &err)) warnings.Add(err);
+  });
+}
+
+/// Figs. 3-5 from the Table III runs, by the shipped scripts (apps/plots).
+void WriteFigures(const std::filesystem::path& dir, const PaperReproduction& r,
+                  Warnings& warnings) {
+  const paper::Table3& t = r.table3;
+  const auto traj = [](const DesignRun& d) { return d.folder + "/trajectory.csv"; };
+  const DesignRun& s1 = t.Row("sigma = 1");
+  const DesignRun& base = t.Base();
+  const RunResult& r1 = s1.result;
+  const std::vector<std::pair<std::string, std::vector<std::string>>> figures = {
+      {"fig3_depth",
+       {"fig3_depth.png", traj(s1), traj(base), traj(t.Periodic()), TrajectoryColumn(r1, "z"),
+        TrajectoryColumn(r1, "ref_z")}},
+      {"fig4_fin",
+       {"fig4_fin.png", traj(s1), traj(base), TrajectoryColumn(r1, "applied_fin_angle")}},
+      {"fig5_eta", {"fig5_eta.png", base.folder + "/samples.csv"}},
+  };
+  for (const auto& [name, args] : figures) {
+    std::string err;
+    if (!RunGnuplotScript(dir, FindDataFile("plots/" + name + ".gp"), args, &err))
+      warnings.Add(err);
+  }
+}
+
+void WriteStudy(const std::filesystem::path& dir, const DesignRun& base,
+                const paper::MonteCarloStudy& s, Warnings& warnings) {
+  std::filesystem::create_directories(dir);
+  std::string err;
+  WriteMonteCarloOutputs(dir, base.scenario, base.loop, base.result, s.runs, s.options, &err);
+  if (!err.empty()) warnings.Add(err);
+}
+
+}  // namespace
+
+std::string PaperCoordinatesCsv(const paper::GammaFinding& g) {
+  std::ostringstream os;
+  os << "gamma,status,min_eig_P,max_real_closed_loop,residual_rel,message\n";
+  for (const auto& c : g.paper_coordinates)
+    os << Csv(c.gamma) << "," << ToString(c.summary.status) << "," << Csv(c.summary.min_eig_P)
+       << "," << Csv(c.summary.max_real_closed_loop) << "," << Csv(c.summary.residual_rel) << ",\""
+       << c.summary.message << "\"\n";
+  return os.str();
+}
+
+std::string GammaSweepCsv(const paper::GammaFinding& g) {
+  std::ostringstream os;
+  os << "gamma,status,cost,mse,max_abs_fin_deg,infeasible_samples\n";
+  for (const auto& w : g.sweep)
+    os << w.gamma << "," << w.status << "," << Csv(w.cost) << "," << Csv(w.mse) << ","
+       << Csv(w.max_fin_deg) << "," << w.infeasible << "\n";
+  return os.str();
+}
+
+std::string Table3Csv(const PaperReproduction& r) {
+  std::ostringstream os;
+  os << "design,sigma,samples,transmissions,reduction_percent,cost,cost_u,mse,max_abs_fin_deg,"
+        "infeasible_samples,status,paper_reduction_percent,paper_cost\n";
+  for (const DesignRun& d : r.table3.rows) {
+    const RunResult& x = d.result;
+    os << (d.periodic ? "periodic" : "event") << "," << (d.periodic ? "" : Csv(d.sigma)) << ","
+       << x.samples << "," << x.transmissions << "," << Csv(x.reduction_percent) << ","
+       << Csv(x.cost) << "," << Csv(x.cost_u) << "," << Csv(x.mse) << "," << Csv(d.MaxFinDegrees())
+       << "," << x.infeasible.size() << "," << x.status << ","
+       << PaperCell(r, d, &paper::PaperTable3Row::reduction_percent) << ","
+       << PaperCell(r, d, &paper::PaperTable3Row::cost) << "\n";
+  }
+  return os.str();
+}
+
+std::vector<std::string> WriteReproduceFiles(const std::filesystem::path& dir,
+                                             const PaperReproduction& r, int threads) {
+  Warnings warnings;
+  std::filesystem::create_directories(dir / "table3");  // the shared parent, before the workers
+  WriteRunFolders(dir, r, threads, warnings);
+  std::filesystem::create_directories(dir / "gamma");
+  WriteFileAtomic(dir / "gamma" / "paper_coordinates_x0.csv", PaperCoordinatesCsv(r.gamma));
+  WriteFileAtomic(dir / "gamma" / "gamma_sweep.csv", GammaSweepCsv(r.gamma));
+  WriteFigures(dir, r, warnings);
+  WriteStudy(dir / "fig6", r.table3.Base(), r.fig6, warnings);
+  WriteStudy(dir / "fig6_coupled", r.table3.Base(), r.fig6_coupled, warnings);
+  WriteFileAtomic(dir / "table3" / "table3.csv", Table3Csv(r));
+  return warnings.Take();
+}
+
+}  // namespace etsdre::cli
