@@ -15,7 +15,7 @@ namespace {
 using paper::DesignRun;
 using paper::PaperReproduction;
 
-/// 1-based column of `name` in the trajectory (0 when absent), as gnuplot text.
+/// 1-based column of `name` in the trajectory (0 when absent), as text for a gnuplot argument.
 std::string TrajectoryColumn(const RunResult& r, const std::string& name) {
   for (size_t i = 0; i < r.columns.size(); ++i)
     if (r.columns[i] == name) return std::to_string(i + 1);
@@ -43,6 +43,19 @@ class Warnings {
   std::vector<std::string> list_;
 };
 
+/// Fig. 7: fig7/tracking.png by the shipped script (apps/plots/fig7_tracking.gp).
+void WriteFig7Plot(const std::filesystem::path& folder, const DesignRun& d, Warnings& warnings) {
+  const std::string title =
+      d.scenario.resolved["name"].as<std::string>() + ": tracked states and reference";
+  std::string err;
+  if (!RunGnuplotScript(folder, FindDataFile("plots/fig7_tracking.gp"),
+                        {"tracking.png", "trajectory.csv", title, TrajectoryColumn(d.result, "z"),
+                         TrajectoryColumn(d.result, "ref_z")},
+                        &err))
+    warnings.Add(err);
+}
+
+/// One run folder per design (table3/*, fig7/), written side by side.
 void WriteRunFolders(const std::filesystem::path& dir, const PaperReproduction& r, int threads,
                      Warnings& warnings) {
   std::vector<const DesignRun*> runs;
@@ -50,10 +63,13 @@ void WriteRunFolders(const std::filesystem::path& dir, const PaperReproduction& 
   runs.push_back(&r.fig7);
   ParallelFor(static_cast<int>(runs.size()), threads, [&](int i) {
     const DesignRun& d = *runs[i];
+    const bool fig7 = &d == &r.fig7;
     const std::filesystem::path folder = dir / d.folder;
     std::filesystem::create_directories(folder);
     std::string err;
-    if (!WriteRunOutputs(folder, d.scenario, d.loop, d.result, &err)) warnings.Add(err);
+    if (!WriteRunOutputs(folder, d.scenario, d.loop, d.result, &err, {.tracking = !fig7}))
+      warnings.Add(err);
+    if (fig7) WriteFig7Plot(folder, d, warnings);
   });
 }
 

@@ -129,7 +129,8 @@ int Column(const RunResult& r, const std::string& name) {
 }  // namespace
 
 bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const BuiltLoop& b,
-                     const RunResult& r, std::string* plot_error) {
+                     const RunResult& r, std::string* plot_error,
+                     const RunPlotOptions& plots_wanted) {
   WriteFileAtomic(dir / "trajectory.csv", TrajectoryCsv(r));
   WriteFileAtomic(dir / "samples.csv", SamplesCsv(r));
   bool ok = true;
@@ -162,7 +163,7 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
                    " noenhanced";
       }
     }
-    if (!plots.empty()) {
+    if (plots_wanted.tracking && !plots.empty()) {
       track << plots << "\n";
       ok = RunGnuplot(dir, "tracking", track.str(), plot_error) && ok;
     }

@@ -32,10 +32,15 @@ std::string TrajectoryCsv(const RunResult& r);
 /// samples.csv text: t, eta, transmitted, candidate(s), gamma*.
 std::string SamplesCsv(const RunResult& r);
 
+/// Which of the run plots WriteRunOutputs draws.
+struct RunPlotOptions {
+  bool tracking = true;  ///< tracking.png (false: the caller draws its own, e.g. Fig. 7)
+};
+
 /// Writes summary.json, trajectory.csv, samples.csv and the plots into dir.
-/// `title` labels the plots. Returns false (and a reason) if plotting failed.
+/// The scenario name labels the plots. Returns false (and a reason) if plotting failed.
 bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const BuiltLoop& b,
-                     const RunResult& r, std::string* plot_error);
+                     const RunResult& r, std::string* plot_error, const RunPlotOptions& plots = {});
 
 /// Value formatted for CSV with full precision.
 std::string Csv(double v);

@@ -17,41 +17,8 @@ std::filesystem::path Shipped(const std::string& relative) {
   return std::filesystem::path(ETSDRE_SOURCE_DIR) / relative;
 }
 
-TEST(paper_reproduce, PaperValuesFileHoldsThePrintedNumbers) {
-  const PaperValues v = LoadPaperValues(Shipped("benchmarks/paper/paper_values.yaml"));
-  EXPECT_EQ(v.gamma, 1.0);
-  const double sigma[] = {1, 0.9, 0.5, 0.35};
-  const double reduction[] = {0, 70, 74.4, 76};
-  const double cost[] = {32.16, 35.49, 37.16, 38.54};
-  ASSERT_EQ(v.table3.size(), 4u);
-  for (int i = 0; i < 4; ++i) {
-    const PaperTable3Row* row = v.Table3Row(sigma[i]);
-    ASSERT_NE(row, nullptr) << "sigma = " << sigma[i];
-    EXPECT_EQ(row->reduction_percent, reduction[i]) << "sigma = " << sigma[i];
-    EXPECT_EQ(row->cost, cost[i]) << "sigma = " << sigma[i];
-  }
-  EXPECT_EQ(v.Table3Row(0.7), nullptr);
-  EXPECT_EQ(v.fig6_mean_mse, 0.0094);
-  EXPECT_EQ(v.fig6_nominal_mse, 0.0091);
-  EXPECT_EQ(v.fig7_reduction_percent, 67.86);
-}
-
-TEST(paper_reproduce, MissingKeyIsNamed) {
-  const auto file = std::filesystem::temp_directory_path() / "etsdre_paper_values_bad.yaml";
-  {
-    std::ofstream f(file);
-    f << "gamma: 1\ntable3: []\nfig6: {mean_mse: 0.0094}\n";
-  }
-  try {
-    LoadPaperValues(file);
-    FAIL() << "no error";
-  } catch (const PaperValuesError& e) {
-    EXPECT_NE(std::string(e.what()).find("nominal_mse"), std::string::npos) << e.what();
-  }
-  std::filesystem::remove(file);
-}
-
-class PipelineTest : public ::testing::Test {
+/// Runs the pipeline once for the suite (2 Monte Carlo runs).
+class paper_reproduce : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     ReproduceOptions o;
@@ -72,10 +39,44 @@ class PipelineTest : public ::testing::Test {
   static PaperReproduction* result_;
   static std::map<std::string, int> stages_;
 };
-PaperReproduction* PipelineTest::result_ = nullptr;
-std::map<std::string, int> PipelineTest::stages_;
+PaperReproduction* paper_reproduce::result_ = nullptr;
+std::map<std::string, int> paper_reproduce::stages_;
 
-TEST_F(PipelineTest, Table3RowsByNameWithTheirReduction) {
+TEST_F(paper_reproduce, PaperValuesFileHoldsThePrintedNumbers) {
+  const PaperValues v = LoadPaperValues(Shipped("benchmarks/paper/paper_values.yaml"));
+  EXPECT_EQ(v.gamma, 1.0);
+  const double sigma[] = {1, 0.9, 0.5, 0.35};
+  const double reduction[] = {0, 70, 74.4, 76};
+  const double cost[] = {32.16, 35.49, 37.16, 38.54};
+  ASSERT_EQ(v.table3.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    const PaperTable3Row* row = v.Table3Row(sigma[i]);
+    ASSERT_NE(row, nullptr) << "sigma = " << sigma[i];
+    EXPECT_EQ(row->reduction_percent, reduction[i]) << "sigma = " << sigma[i];
+    EXPECT_EQ(row->cost, cost[i]) << "sigma = " << sigma[i];
+  }
+  EXPECT_EQ(v.Table3Row(0.7), nullptr);
+  EXPECT_EQ(v.fig6_mean_mse, 0.0094);
+  EXPECT_EQ(v.fig6_nominal_mse, 0.0091);
+  EXPECT_EQ(v.fig7_reduction_percent, 67.86);
+}
+
+TEST_F(paper_reproduce, MissingKeyIsNamed) {
+  const auto file = std::filesystem::temp_directory_path() / "etsdre_paper_values_bad.yaml";
+  {
+    std::ofstream f(file);
+    f << "gamma: 1\ntable3: []\nfig6: {mean_mse: 0.0094}\n";
+  }
+  try {
+    LoadPaperValues(file);
+    FAIL() << "no error";
+  } catch (const PaperValuesError& e) {
+    EXPECT_NE(std::string(e.what()).find("nominal_mse"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
+}
+
+TEST_F(paper_reproduce, Table3RowsByNameWithTheirReduction) {
   const Table3& t = result_->table3;
   ASSERT_EQ(t.rows.size(), 5u);
   for (const char* name :
@@ -94,7 +95,7 @@ TEST_F(PipelineTest, Table3RowsByNameWithTheirReduction) {
   EXPECT_EQ(t.Row("sigma = 0.5").folder, "table3/sigma_0.5");
 }
 
-TEST_F(PipelineTest, PeriodicRowTransmitsEverySample) {
+TEST_F(paper_reproduce, PeriodicRowTransmitsEverySample) {
   const DesignRun& p = result_->table3.Periodic();
   EXPECT_TRUE(p.periodic);
   EXPECT_EQ(p.result.transmissions, p.result.samples);
@@ -102,7 +103,7 @@ TEST_F(PipelineTest, PeriodicRowTransmitsEverySample) {
   EXPECT_EQ(result_->paper.Table3Row(p.sigma), nullptr);
 }
 
-TEST_F(PipelineTest, GammaFindingStartsAtThePrintedGamma) {
+TEST_F(paper_reproduce, GammaFindingStartsAtThePrintedGamma) {
   const GammaFinding& g = result_->gamma;
   ASSERT_FALSE(g.paper_coordinates.empty());
   EXPECT_EQ(g.paper_coordinates.front().gamma, result_->paper.gamma);
@@ -114,7 +115,7 @@ TEST_F(PipelineTest, GammaFindingStartsAtThePrintedGamma) {
   EXPECT_EQ(g.sweep.back().gamma, "inf");
 }
 
-TEST_F(PipelineTest, MonteCarloAndFig7) {
+TEST_F(paper_reproduce, MonteCarloAndFig7) {
   EXPECT_EQ(result_->fig6.summary.runs, 2);
   EXPECT_EQ(result_->fig6.runs.size(), 2u);
   EXPECT_EQ(result_->fig6_coupled.summary.runs, 2);

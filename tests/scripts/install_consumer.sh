@@ -15,7 +15,10 @@ cmake --install "$BUILD" --prefix "$PREFIX" >"$TMP/install.log" 2>&1 || { cat "$
 for f in include/etsdre/version.h include/etsdre/models/model.h include/etsdre/models/autodiff_model.h \
          include/etsdre/models/registry.h include/etsdre/models/plugin.h share/etsdre/models/rov.yaml \
          include/etsdre/synthesis/riccati/game_riccati.h include/etsdre/synthesis/scenario/scenario.h \
-         include/etsdre/verify/roa/level_set.h; do
+         include/etsdre/verify/roa/level_set.h include/etsdre/benchmarks/paper/reproduce.h \
+         share/etsdre/benchmarks/paper/paper_values.yaml share/etsdre/plots/fig3_depth.gp \
+         share/etsdre/plots/fig4_fin.gp share/etsdre/plots/fig5_eta.gp \
+         share/etsdre/plots/fig7_tracking.gp share/etsdre/scenarios/rov-paper.yaml; do
   [ -f "$PREFIX/$f" ] || fail "not installed: $f"
 done
 # Internal headers (kernels, solver internals) stay in the build tree.
@@ -36,4 +39,12 @@ grep -qF "libetsdre_models.so => $PREFIX/" "$TMP/ldd.txt" || { cat "$TMP/ldd.txt
 OUT=$("$EXE" "$PREFIX/share/etsdre/models/rov.yaml") || fail "consumer exited with $?: $OUT"
 echo "$OUT"
 grep -q "model=rov states=4 inputs=1 factorizations=3 parameters=23 " <<<"$OUT" || fail "unexpected output"
+# The installed command line runs the paper pipeline (libetsdre_paper, the shipped data and plot
+# scripts from share/etsdre).
+"$PREFIX/bin/etsdre" reproduce-paper --runs 2 --out "$TMP/paper" >"$TMP/paper.log" 2>&1 \
+  || { cat "$TMP/paper.log"; fail "installed etsdre reproduce-paper"; }
+for f in report.md table3/table3.csv fig3_depth.png fig4_fin.png fig5_eta.png fig7/tracking.png; do
+  [ -s "$TMP/paper/$f" ] || fail "installed reproduce-paper did not write $f"
+done
+! grep -q "warning" "$TMP/paper.log" || { cat "$TMP/paper.log"; fail "installed reproduce-paper warned"; }
 echo "install_consumer: OK"
