@@ -48,6 +48,8 @@ run simulate-path -- "$ETSDRE" simulate "$SRC/scenarios/rov-paper.yaml" --set si
 pngs simulate-path "$out1" tracking.png input.png eta.png
 run montecarlo-path -- "$ETSDRE" montecarlo "$tmp/hostile.yaml" --runs 2 --spread 0.1 --seed 1 --set simulation.t_final=4 --out "$out2"
 pngs montecarlo-path "$out2" montecarlo.png
+run reproduce-path -- "$ETSDRE" reproduce-paper --runs 2 --out "$out2/paper"
+pngs reproduce-path "$out2/paper" fig3_depth.png fig4_fin.png fig5_eta.png fig7/tracking.png
 run roa-path -- "$ETSDRE" roa "$SRC/scenarios/roa/vanderpol-reversed.yaml" --out "$out1/roa"
 ls "$out1/roa"/roa_slice_*.png >/dev/null 2>&1 || { echo "FAIL roa-path: no slice plot"; fail=$((fail+1)); }
 
