@@ -1,5 +1,5 @@
 // `etsdre care FILE.json`: solves one game Riccati equation (synthesis/riccati/game_riccati.h) and
-// prints the result as one JSON object (see /docs/riccati.md and the spec's `etsdre care` section).
+// prints the result as one JSON object (docs/interfaces.md, "etsdre care").
 //   input:  {"A": [[...]], "B1": [[...]], "B2": [[...]], "Q": [[...]], "R": [[...]], "gamma": g}
 //           (B2, gamma optional; "P0" optional with --method newton)
 //   output: status, message, P, K, residual_rel, closed_loop_eigs, min_eig_P, method, seconds,

@@ -35,7 +35,7 @@ void Header(std::ostream& md, const ReportContext& c) {
      << " s. Every number below comes from the files beside this report; the scenario files are "
         "`scenarios/rov-paper.yaml` and `scenarios/rov-fig7.yaml`, the paper's printed numbers "
         "are in `benchmarks/paper/paper_values.yaml`, and the reading of the paper "
-        "is the one pinned in `shared/spec/rov-paper-scenario.md` (deviations in "
+        "is the one pinned in `docs/paper-scenario.md` (deviations in "
         "`docs/paper-notes.md`).\n\n";
 }
 
@@ -120,7 +120,8 @@ void Fig6Section(std::ostream& md, const PaperReproduction& r, const ReportConte
      << b.with_infeasible << " |\n"
      << "| mean reduction % | - | " << Fixed(a.mean_reduction_percent, 1) << " | "
      << Fixed(b.mean_reduction_percent, 1) << " |\n\n"
-     << "With every parameter drawn independently (the spec's reading), the weight W and the "
+     << "With every parameter drawn independently (the reading of docs/paper-scenario.md), the "
+        "weight W and the "
         "buoyancy B0 move apart by up to +-150 N while the nominal net buoyancy is -7 N; the fins "
         "(v^2 Z_vv sat(u) <= 19 N) and the pitch cannot hold depth against that, and the "
         "vehicles sink or rise at their terminal heave speed (`fig6/runs.csv`: tracking fails in "

@@ -1,5 +1,5 @@
 # The paper's Fig. 7: steps and damped sinusoids. The paper gives no formula; this one is ours
-# (../shared/spec/rov-paper-scenario.md): beta(t) = -1.5 - 1(t >= 15)
+# (docs/paper-scenario.md): beta(t) = -1.5 - 1(t >= 15)
 #   + 0.5 e^{-0.1 (t - 30)} sin(0.8 (t - 30)) 1(t >= 30), t_f = 60 s, sigma = 0.35,
 # realised as a reference exosystem (a step state and a damped-oscillator pair).
 name: rov-fig7

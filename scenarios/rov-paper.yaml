@@ -1,4 +1,4 @@
-# The paper's ROV depth-tracking scenario (Sec. IV-B), as ../shared/spec/rov-paper-scenario.md
+# The paper's ROV depth-tracking scenario (Sec. IV-B), as docs/paper-scenario.md
 # pins it. gamma = 1 as printed has no admissible solution (docs/paper-notes.md): this file
 # uses gamma: auto, i.e. (1 + gamma_margin) times the smallest admissible gamma at X(0).
 # Run:  etsdre simulate scenarios/rov-paper.yaml --out out/rov

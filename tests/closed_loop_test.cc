@@ -197,7 +197,7 @@ TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
   EXPECT_LT(r.transmissions, r.samples);
 }
 
-// The plant integration meets the spec's accuracy (relative 1e-8 or better): with the default
+// The plant integration meets the accuracy docs/paper-scenario.md asks for (relative 1e-8 or better): with the default
 // tolerances every state of every output row, and J, agree with a run at rtol = 1e-13 to 1e-8.
 TEST(ClosedLoop, IntegrationAccuracy) {
   for (const char* trigger : {"controller.trigger=periodic", "controller.trigger=event"}) {
