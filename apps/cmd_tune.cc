@@ -8,7 +8,6 @@
 
 #include "cli_common.h"
 #include "etsdre/synthesis/tuning/tuner.h"
-#include "etsdre/synthesis/common/random.h"
 #include "tune_output.h"
 
 namespace etsdre::cli {
@@ -21,19 +20,6 @@ std::function<void(const TuneProgress&)> TuneTerminalProgress() {
                  p.phase.c_str(), p.evaluations, p.planned, p.best_objective, p.front_size);
     std::fflush(stderr);
   };
-}
-
-// The nominal plant's parameters drawn `n` times (Monte Carlo's draw, seeds SplitMix64(seed + i)).
-std::vector<std::shared_ptr<const Model>> RobustPlants(const Scenario& s, const TuneSpec& spec) {
-  std::vector<std::shared_ptr<const Model>> plants;
-  if (spec.robust_plants == 0) return plants;
-  const BuiltLoop b = BuildLoop(s);
-  for (int i = 0; i < spec.robust_plants; ++i) {
-    const ParameterSet p = DrawParameters(b.plant->parameters(), b.plant->fixed_parameters(),
-                                          spec.robust_spread, SplitMix64(spec.robust_seed + i));
-    plants.push_back(std::shared_ptr<const Model>(b.plant->WithParameters(p)));
-  }
-  return plants;
 }
 
 }  // namespace
@@ -64,7 +50,7 @@ Action RegisterTune(CLI::App& app) {
     const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], o->scenario);
     TuneOptions opt;
     opt.threads = o->threads;
-    opt.plants = RobustPlants(s, spec);
+    if (spec.robust_plants > 0) opt.plants = RobustPlants(BuildLoop(s), spec);
     opt.progress = TuneTerminalProgress();
     TuneResult r;
     try {

@@ -210,10 +210,11 @@ TEST(tuning_search, FrontIsNonDominatedThreadIndependentAndReproducible) {
 TEST(tuning_objectives, RobustAggregateOverPlantDraws) {
   const Scenario s = Rov("event", "");
   const BuiltLoop b = BuildLoop(s);
-  std::vector<std::shared_ptr<const Model>> extra;
-  for (int i = 0; i < 2; ++i)
-    extra.emplace_back(b.plant->WithParameters(DrawParameters(
-        b.plant->parameters(), b.plant->fixed_parameters(), 0.1, SplitMix64(5 + i))));
+  TuneSpec draws;
+  draws.robust_plants = 2;
+  draws.robust_spread = 0.1;
+  draws.robust_seed = 5;
+  const std::vector<std::shared_ptr<const Model>> extra = RobustPlants(b, draws);
   TuneSpec spec;
   const Design d = DesignFromLoop(b, true);
   std::vector<Evaluation> single;

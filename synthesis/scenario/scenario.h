@@ -1,4 +1,5 @@
-// etsdre/synthesis/scenario/scenario.h — YAML scenarios: strict validation, defaults, --set overrides.
+// etsdre/synthesis/scenario/scenario.h — YAML scenarios: strict validation, defaults, --set
+// overrides.
 //
 // A scenario names the model (built-in or plugin), its SDC factorization, the plant's initial
 // state and parameters, the reference, the controller and the simulation (docs/scenarios.md
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "etsdre/models/model.h"
+#include "etsdre/synthesis/scenario/scenario_spec.h"
 #include "etsdre/synthesis/simulation/simulation.h"
 
 namespace etsdre {
@@ -33,7 +35,18 @@ struct Scenario {
   /// The scenario with every default filled in (what summary.json records and what a
   /// rerun needs); overrides already applied.
   YAML::Node resolved;
+  /// The same, typed (resolved == SpecToYaml(spec) after loading); what BuildLoop reads.
+  ScenarioSpec spec;
+  /// The models, built once while validating: design (model.*) and truth (plant.parameters).
+  std::shared_ptr<const Model> design, plant;
 };
+
+/// Validates a raw scenario tree (overrides applied) into spec, models and resolved.
+Scenario ResolveScenario(const YAML::Node& raw, const std::string& source,
+                         const std::string& base_dir);
+
+/// Design-state names: the model's states, then its inputs when augmented.
+std::vector<std::string> DesignStateNames(const Model& m, bool augment);
 
 /// Reads and validates a scenario file; `overrides` are "dotted.key=value" strings whose
 /// value is parsed as YAML (so lists and numbers work: plant.initial_state=[0,0,-1,0]).

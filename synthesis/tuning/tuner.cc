@@ -11,6 +11,7 @@
 #include <set>
 
 #include "etsdre/synthesis/common/parallel.h"
+#include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/tuning/ipopt_search.h"
 #include "etsdre/synthesis/tuning/nlopt_search.h"
 #include "etsdre/synthesis/tuning/pareto.h"
@@ -132,56 +133,54 @@ class ProgressBoard {
   int front_ = 0;
 };
 
-YAML::Node Matrix(const Eigen::MatrixXd& M) {
-  YAML::Node n(YAML::NodeType::Sequence);
-  for (int i = 0; i < M.rows(); ++i) {
-    YAML::Node row(YAML::NodeType::Sequence);
-    for (int j = 0; j < M.cols(); ++j) row.push_back(RoundSignificant(M(i, j), 12));
-    row.SetStyle(YAML::EmitterStyle::Flow);
-    n.push_back(row);
-  }
-  return n;
+Eigen::MatrixXd Rounded(const Eigen::MatrixXd& M) {
+  return M.unaryExpr([](double v) { return RoundSignificant(v, 12); });
+}
+
+// The scenario's spec without its tune: section, renamed.
+ScenarioSpec Untuned(const Scenario& s, const std::string& name) {
+  ScenarioSpec spec = s.spec;
+  spec.tune = YAML::Node(YAML::NodeType::Undefined);
+  spec.name = name;
+  return spec;
 }
 
 }  // namespace
 
 std::string DesignScenarioYaml(const Scenario& s, const Evaluator& ev, const Design& d,
                                const std::string& name) {
-  YAML::Node root = YAML::Clone(s.resolved);
-  root.remove("tune");
-  root["name"] = name;
-  root["description"] = "designed by etsdre tune from " + s.source;
-  YAML::Node c = root["controller"];
-  c["sigma"] = d.sigma;
-  c["trigger"] = d.periodic ? "periodic" : "event";
+  ScenarioSpec spec = Untuned(s, name);
+  spec.description = "designed by etsdre tune from " + s.source;
+  ControllerSpec& c = spec.controller;
+  c.sigma = d.sigma;
+  c.trigger = d.periodic ? "periodic" : "event";
   if (std::isfinite(d.gamma_ratio)) {
-    c["gamma"] = "auto";
-    c["gamma_margin"] = RoundSignificant(d.gamma_ratio - 1.0, 12);
+    c.gamma_auto = true;
+    c.gamma_margin = RoundSignificant(d.gamma_ratio - 1.0, 12);
   }
-  c["alpha"] = d.alpha;
+  c.alpha = d.alpha;
   // Q and R scale the scenario's matrices (as Evaluator::MakeSpec does).
-  Eigen::MatrixXd Q, R;
-  {
-    const YAML::Node qn = s.resolved["controller"]["Q"], rn = s.resolved["controller"]["R"];
-    Q.resize(qn.size(), qn.size());
-    for (size_t i = 0; i < qn.size(); ++i)
-      for (size_t j = 0; j < qn.size(); ++j) Q(i, j) = qn[i][j].as<double>();
-    R.resize(rn.size(), rn.size());
-    for (size_t i = 0; i < rn.size(); ++i)
-      for (size_t j = 0; j < rn.size(); ++j) R(i, j) = rn[i][j].as<double>();
-  }
-  c["Q"] = Matrix(Q * (d.q / ev.q0()));
-  c["R"] = Matrix(R * (d.r / ev.r0()));
+  c.Q = Rounded(s.spec.controller.Q * (d.q / ev.q0()));
+  c.R = Rounded(s.spec.controller.R * (d.r / ev.r0()));
   if (!d.weights.empty()) {
-    YAML::Node f(YAML::NodeType::Map);
     const std::vector<std::string>& names = ev.factorization_names();
+    spec.model.factorization.clear();
     for (size_t k = 0; k < names.size() && k < d.weights.size(); ++k)
-      if (d.weights[k] > 0) f[names[k]] = d.weights[k];
-    root["model"]["factorization"] = f;
+      if (d.weights[k] > 0) spec.model.factorization.emplace_back(names[k], d.weights[k]);
   }
-  root["simulation"]["sampling_time"] = d.sampling_time;
-  Scenario out{s.source, s.base_dir, root};
-  return ScenarioToYaml(out);
+  spec.simulation.sampling_time = d.sampling_time;
+  return ScenarioToYaml(spec);
+}
+
+std::vector<std::shared_ptr<const Model>> RobustPlants(const BuiltLoop& nominal,
+                                                       const TuneSpec& spec) {
+  std::vector<std::shared_ptr<const Model>> plants;
+  const Model& plant = *nominal.plant;
+  for (int i = 0; i < spec.robust_plants; ++i)
+    plants.emplace_back(
+        plant.WithParameters(DrawParameters(plant.parameters(), plant.fixed_parameters(),
+                                            spec.robust_spread, SplitMix64(spec.robust_seed + i))));
+  return plants;
 }
 
 Evaluation EvaluateScenarioText(const std::string& yaml, const Evaluator& ev,
@@ -222,7 +221,7 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   const long planned = 1 + spec.reference_sigmas.size() + spec.explore + 1 +
                        static_cast<long>(spec.rounds) * K * spec.local_evaluations + K;
   ProgressBoard board(opt.progress, planned);
-  const std::string name = s.resolved["name"].as<std::string>();
+  const std::string name = s.spec.name;
 
   // ---- reference designs: the periodic baseline and the reference sigmas ----
   {
@@ -244,14 +243,13 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
           p.label = label;
           p.design = dd;
           // The scenario with only sigma / trigger changed (etsdre simulate --set reproduces it).
-          YAML::Node root = YAML::Clone(s.resolved);
-          root.remove("tune");
-          root["name"] =
-              name + "-" +
-              (i == 0 ? std::string("periodic") : "sigma-" + std::to_string(dd.sigma).substr(0, 4));
-          root["controller"]["sigma"] = dd.sigma;
-          root["controller"]["trigger"] = dd.periodic ? "periodic" : "event";
-          p.yaml = ScenarioToYaml(Scenario{s.source, s.base_dir, root});
+          ScenarioSpec spec =
+              Untuned(s, name + "-" +
+                             (i == 0 ? std::string("periodic")
+                                     : "sigma-" + std::to_string(dd.sigma).substr(0, 4)));
+          spec.controller.sigma = dd.sigma;
+          spec.controller.trigger = dd.periodic ? "periodic" : "event";
+          p.yaml = ScenarioToYaml(spec);
           p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
           board.Record(p.eval);
         },

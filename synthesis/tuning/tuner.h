@@ -67,6 +67,12 @@ struct TuneResult {
 /// design has no admissible gamma.
 TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& options = {});
 
+/// The robust plants of `spec`: the nominal plant's parameters drawn spec.robust_plants times
+/// with spread spec.robust_spread (Monte Carlo's draw, seeds SplitMix64(robust_seed + i)); the
+/// nominal plant itself is not included.
+std::vector<std::shared_ptr<const Model>> RobustPlants(const BuiltLoop& nominal,
+                                                       const TuneSpec& spec);
+
 /// The scenario text of a design: the resolved scenario with the tuned keys overridden.
 std::string DesignScenarioYaml(const Scenario& s, const Evaluator& ev, const Design& d,
                                const std::string& name);

@@ -2,10 +2,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <stdexcept>
 
-#include "etsdre/models/registry.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
@@ -15,26 +13,9 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::shared_ptr<const Model> AutonomousModel(const Scenario& s) {
-  const YAML::Node m = s.resolved["model"];
-  ParameterSet p;
-  for (const auto& kv : s.resolved["plant"]["parameters"])
-    p.Set(kv.first.as<std::string>(), kv.second.as<double>());
-  try {
-    if (m["plugin"]) {
-      std::filesystem::path path(m["plugin"].as<std::string>());
-      if (path.is_relative()) path = std::filesystem::path(s.base_dir) / path;
-      return std::shared_ptr<const Model>(LoadModelPlugin(path.string(), &p));
-    }
-    return std::shared_ptr<const Model>(CreateModel(m["name"].as<std::string>(), &p));
-  } catch (const std::invalid_argument& e) {
-    throw ScenarioError(s.source + ": key 'model': " + e.what());
-  }
-}
-
 int FirstFactorization(const Scenario& s, const Model& model) {
-  for (const auto& kv : s.resolved["model"]["factorization"])
-    if (kv.second.as<double>() > 0) return model.FactorizationIndex(kv.first.as<std::string>());
+  for (const auto& [name, w] : s.spec.model.factorization)
+    if (w > 0) return model.FactorizationIndex(name);
   return 0;
 }
 
@@ -55,12 +36,11 @@ ReferenceExosystem FrozenReference(const Scenario& s, const ReferenceExosystem& 
 RoaProblem BuildRoaProblem(const Scenario& s) {
   RoaProblem p;
   p.scenario = s;
-  const YAML::Node roa = s.resolved["roa"];
-  const YAML::Node model_node = s.resolved["model"];
-  // Does the model have inputs? The resolved scenario has a controller section only if so.
-  p.loop = static_cast<bool>(s.resolved["controller"]);
+  const YAML::Node roa = s.spec.roa;
+  // Does the model have inputs? (A controlled plant has a closed loop.)
+  p.loop = s.spec.plant.controlled;
   if (!p.loop) {
-    p.model = AutonomousModel(s);
+    p.model = s.plant;
     p.field = std::make_unique<ModelVectorField>(*p.model);
   } else {
     try {

@@ -1,0 +1,106 @@
+// etsdre/synthesis/scenario/scenario_spec.h — the typed scenario: one struct per section, every
+// default filled in, parsed once from YAML by the key tables in scenario_spec.cc.
+//
+// LoadScenario (scenario.h) fills a ScenarioSpec and keeps it as Scenario::spec; BuildLoop reads
+// only this struct. SpecToYaml writes it back with the same key tables, so the resolved YAML
+// (summary.json's "scenario", the tuner's ready-to-run files) and the parser cannot disagree:
+//
+//   ScenarioSpec spec = LoadScenario("scenarios/rov-paper.yaml").spec;
+//   spec.controller.sigma = 0.5;
+//   std::string text = ScenarioToYaml(spec);   // loads back to an equal spec
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace etsdre {
+
+/// name -> value pairs in the model's order (parameters, factorization weights).
+using NamedValues = std::vector<std::pair<std::string, double>>;
+
+struct ModelSpec {
+  std::string name;           ///< built-in model (or empty)
+  std::string plugin;         ///< plugin path as written, relative to the scenario's folder
+  NamedValues parameters;     ///< every design parameter, defaults filled
+  NamedValues factorization;  ///< SDC weights (normalized to sum 1 when read)
+  bool operator==(const ModelSpec&) const = default;
+};
+
+struct PlantSpec {
+  bool controlled = true;             ///< the model has inputs (else only initial_state applies)
+  NamedValues parameters;             ///< every truth parameter
+  std::vector<double> initial_state;  ///< x(0)
+  std::vector<double> initial_input;  ///< u(0) (controlled models)
+  bool has_disturbance = false;
+  std::vector<double> disturbance;  ///< constant w (when has_disturbance)
+  bool operator==(const PlantSpec&) const = default;
+};
+
+struct ReferenceStepSpec {
+  double t = 0, by = 0;  ///< time and increment ({t, to} is read as the increment)
+  bool operator==(const ReferenceStepSpec&) const = default;
+};
+
+/// One exosystem component.
+struct ReferenceSpec {
+  std::string state;           ///< design-state name
+  std::string type = "steps";  ///< steps | constant | sine | damped_sine
+  double initial = 0;          ///< steps / constant
+  std::vector<ReferenceStepSpec> steps;
+  double amplitude = 1, frequency = 1, phase = 0, start = 0;  ///< sine / damped_sine
+  double decay = 0;                                           ///< damped_sine
+  bool IsStep() const { return type == "steps" || type == "constant"; }
+  bool operator==(const ReferenceSpec&) const = default;
+};
+
+struct ControllerSpec {
+  std::string saturation = "none";  ///< augment | none (default: augment when inputs are bounded)
+  Eigen::MatrixXd Q;                ///< over the design state
+  Eigen::MatrixXd R;
+  double alpha = 1e-4;
+  bool gamma_auto = false;  ///< gamma: auto = (1 + gamma_margin) gamma*(X0)
+  double gamma = 1.0;       ///< when !gamma_auto; may be +inf
+  double gamma_margin = 0.1;
+  double sigma = 0.35;
+  std::string trigger = "event";       ///< event | periodic
+  std::string on_infeasible = "fail";  ///< fail | hold | raise_gamma
+  bool report_gamma_star = false;
+  bool operator==(const ControllerSpec& o) const;
+};
+
+struct SimulationSpec {
+  double sampling_time = 0.2, t_final = 45.0, output_dt = 0.02;
+  double rtol = 1e-9, atol = 1e-11;
+  double tracking_band = 0.1, tracking_window = 5.0;
+  bool operator==(const SimulationSpec&) const = default;
+};
+
+struct ScenarioSpec {
+  std::string name;
+  std::optional<std::string> description;
+  ModelSpec model;
+  PlantSpec plant;
+  /// Closed-loop sections (absent from the YAML of an autonomous model: plant.controlled false).
+  std::vector<ReferenceSpec> reference;
+  ControllerSpec controller;
+  SimulationSpec simulation;
+  /// Sections validated by their own subcommands (ParseTuneSpec, ParseRoaSpec), kept as given;
+  /// undefined when absent.
+  YAML::Node tune, roa, montecarlo;
+  bool operator==(const ScenarioSpec& o) const;
+};
+
+/// The spec as the resolved YAML tree (keys in table order; Scenario::resolved).
+YAML::Node SpecToYaml(const ScenarioSpec& spec);
+/// The same as text (block style, 15 significant digits).
+std::string ScenarioToYaml(const ScenarioSpec& spec);
+
+/// Every key the tables read, dotted ("controller.sigma", "reference[i].type", "tune").
+std::vector<std::string> ScenarioKeys();
+
+}  // namespace etsdre
