@@ -70,7 +70,7 @@ Action RegisterRoa(CLI::App& app) {
                 << " %); " << v.runs << " runs in " << v.seconds << " s\n";
     }
     std::cout << "roa: outputs in " << dir.string() << "\n";
-    if (r.level.status == "failed")
+    if (r.level.status == LevelSetStatus::kFailed)
       throw VerdictError(o->scenario + ": no level set: " + r.level.message);
     return kExitOk;
   };

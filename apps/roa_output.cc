@@ -25,15 +25,15 @@ nlohmann::json Mat(const Eigen::MatrixXd& M) {
 }
 
 nlohmann::json Level(const LevelTrial& t) {
-  return {{"phase", t.phase},       {"c", Number(t.c)},
-          {"samples", t.samples},   {"converged", t.converged},
-          {"failures", t.failures}, {"known_failures_inside", t.known_failures_inside},
-          {"passed", t.passed()},   {"seconds", Number(t.seconds)}};
+  return {{"phase", ToString(t.phase)}, {"c", Number(t.c)},
+          {"samples", t.samples},       {"converged", t.converged},
+          {"failures", t.failures},     {"known_failures_inside", t.known_failures_inside},
+          {"passed", t.passed()},       {"seconds", Number(t.seconds)}};
 }
 
 const LevelTrial* CStarTrial(const RoaValidationResult& v) {
   for (const auto& t : v.levels)
-    if (t.phase == "c_star") return &t;
+    if (t.phase == LevelPhase::kCStar) return &t;
   return nullptr;
 }
 
@@ -48,8 +48,8 @@ std::string Slug(const std::string& s) {
 nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
   nlohmann::json j;
   const LevelSetResult& L = r.level;
-  const bool level_ok = L.status == "ok";
-  j["status"] = L.status;
+  const bool level_ok = L.status == LevelSetStatus::kOk;
+  j["status"] = ToString(L.status);
   j["message"] = L.message;
   j["coordinates"] = p.names;
   j["coordinates_meaning"] =

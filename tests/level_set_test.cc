@@ -23,7 +23,7 @@ TEST(level_set, CubicWithXSquaredGivesOne) {
   o.domain_lower = {-3};
   o.domain_upper = {3};
   const LevelSetResult r = FindLevelSet(field, *V, o);
-  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.status, LevelSetStatus::kOk) << r.message;
   EXPECT_NEAR(r.c_star, 1.0, 1e-7);
   EXPECT_NEAR(std::abs(r.minimizer[0]), 1.0, 1e-7);
   EXPECT_TRUE(r.exact_derivatives);
@@ -86,7 +86,7 @@ TEST(level_set, ReversedVanDerPolMatchesDenseEllipseSweep) {
   const LevelSetResult r = FindLevelSet(field, *V, o);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.status, LevelSetStatus::kOk) << r.message;
   EXPECT_NEAR(r.c_star, reference, 1e-6 * reference) << "dense sweep " << reference;
   EXPECT_NEAR(r.nlopt.c_star, reference, 1e-6 * reference);
   EXPECT_GE(r.starts_agreed, 2);
@@ -106,7 +106,7 @@ TEST(level_set, DecreaseHoldsInsideTheCertifiedSet) {
   auto V = LyapunovEquationCandidate(field);
   LevelSetOptions o;
   const LevelSetResult r = FindLevelSet(field, *V, o);
-  ASSERT_EQ(r.status, "ok");
+  ASSERT_EQ(r.status, LevelSetStatus::kOk);
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> U(-3, 3);
   int inside = 0;

@@ -53,7 +53,7 @@ TEST(lyapunov_fit, PositiveDefiniteAndDecreasingOnHeldOutSamples) {
   EXPECT_LE(c.decrease_violated, c.states / 50);  // >= 98 % satisfy the soft-fitted condition
   // Inside the fitted V's own certified level every held-out state has Vdot < 0.
   const LevelSetResult l = FindLevelSet(f.field, *fit.V, {});
-  ASSERT_EQ(l.status, "ok");
+  ASSERT_EQ(l.status, LevelSetStatus::kOk);
   int inside = 0;
   for (const auto& x : held.decrease_states)
     if (fit.V->Value(x) < l.c_star) {

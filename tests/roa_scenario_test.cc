@@ -89,7 +89,7 @@ TEST(roa_scenario, ShippedRoaScenariosGiveTheExpectedLevels) {
     RoaProblem p = BuildRoaProblem(s);
     EXPECT_EQ(p.V->kind(), c.kind);
     const RoaReport r = RunRoa(p);
-    ASSERT_EQ(r.level.status, "ok") << r.level.message;
+    ASSERT_EQ(r.level.status, LevelSetStatus::kOk) << r.level.message;
     if (!std::isnan(c.c_star)) {
       EXPECT_NEAR(r.level.c_star, c.c_star, c.tol * c.c_star);
     }

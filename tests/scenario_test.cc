@@ -4,6 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+
+#include "etsdre/synthesis/tuning/tune_spec.h"
+#include "etsdre/verify/roa/roa_analysis.h"
+#include "test_utilities.h"
+
 namespace etsdre {
 namespace {
 
@@ -31,7 +40,7 @@ void ExpectError(const std::vector<std::string>& sets, const std::vector<std::st
   }
 }
 
-TEST(Scenario, DefaultsAreFilled) {
+TEST(scenario, DefaultsAreFilled) {
   const Scenario s = LoadScenarioText(kBase, "case.yaml");
   const YAML::Node& r = s.resolved;
   EXPECT_EQ(r["controller"]["trigger"].as<std::string>(), "event");
@@ -47,7 +56,7 @@ TEST(Scenario, DefaultsAreFilled) {
   EXPECT_EQ(ScenarioToYaml(again), ScenarioToYaml(s));
 }
 
-TEST(Scenario, OverridesOnDottedKeys) {
+TEST(scenario, OverridesOnDottedKeys) {
   const Scenario s = LoadScenarioText(
       kBase, "case.yaml",
       {"controller.sigma=0.9", "plant.initial_state=[0, 0, -2, 0]", "model.parameters.W=300"});
@@ -60,7 +69,7 @@ TEST(Scenario, OverridesOnDottedKeys) {
   EXPECT_DOUBLE_EQ(b.gamma, 12.0);
 }
 
-TEST(Scenario, EveryBadInputNamesKeyAndExpectation) {
+TEST(scenario, EveryBadInputNamesKeyAndExpectation) {
   ExpectError({"controller.sigmaa=0.5"}, {"controller.sigmaa", "unknown key"});
   ExpectError({"controller.sigma=1.5"}, {"controller.sigma", "(0, 1]"});
   ExpectError({"controller.sigma=abc"}, {"controller.sigma", "expected"});
@@ -93,13 +102,101 @@ TEST(Scenario, EveryBadInputNamesKeyAndExpectation) {
   ExpectError({"controller.sigma"}, {"key=value"});
 }
 
-TEST(Scenario, UnreadableFile) {
+TEST(scenario, UnreadableFile) {
   EXPECT_THROW(LoadScenario("/nonexistent/x.yaml"), ScenarioError);
   try {
     LoadScenario("/nonexistent/x.yaml");
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml"), std::string::npos);
   }
+}
+
+// Every shipped scenario file (scenarios/*.yaml, scenarios/roa/*.yaml).
+std::vector<std::string> ShippedScenarios() {
+  std::vector<std::string> files;
+  for (const char* dir : {"scenarios", "scenarios/roa"})
+    for (const auto& e : std::filesystem::directory_iterator(testing::SourcePath(dir)))
+      if (e.path().extension() == ".yaml") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::string Emit(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << n;
+  return e.c_str();
+}
+
+// parse -> emit -> parse gives an equal spec, and the emitted text is a fixed point.
+TEST(scenario, KeyTableRoundTripsEveryShippedScenario) {
+  const std::vector<std::string> files = ShippedScenarios();
+  ASSERT_GE(files.size(), 8u);
+  for (const std::string& f : files) {
+    SCOPED_TRACE(f);
+    const Scenario s = LoadScenario(f);
+    EXPECT_EQ(Emit(s.resolved), Emit(SpecToYaml(s.spec)));
+    const std::string text = ScenarioToYaml(s.spec);
+    EXPECT_EQ(text, ScenarioToYaml(s));
+    const Scenario again = LoadScenarioText(text, f, {}, s.base_dir);
+    EXPECT_TRUE(again.spec == s.spec);
+    EXPECT_EQ(ScenarioToYaml(again.spec), text);
+  }
+}
+
+// The roa: section's table: parse -> RoaSpecToYaml -> parse gives the same spec.
+TEST(scenario, RoaKeyTableRoundTripsEveryShippedScenario) {
+  for (const std::string& f : ShippedScenarios()) {
+    const Scenario s = LoadScenario(f);
+    if (!s.spec.roa.IsMap()) continue;
+    SCOPED_TRACE(f);
+    const RoaProblem p = BuildRoaProblem(s);
+    const int n = static_cast<int>(p.names.size());
+    const YAML::Node once = RoaSpecToYaml(p.spec, p.names);
+    const RoaSpec again = ParseRoaSpec(once, n, p.names, p.loop, f);
+    EXPECT_EQ(Emit(RoaSpecToYaml(again, p.names)), Emit(once));
+  }
+}
+
+// The tune: section's tables: the written sections read back to the same values.
+TEST(scenario, TuneKeyTableRoundTrips) {
+  for (const std::string& f : ShippedScenarios()) {
+    const Scenario s = LoadScenario(f);
+    if (!s.spec.tune.IsMap()) continue;
+    SCOPED_TRACE(f);
+    const TuneSpec spec = ParseTuneSpec(s.spec.tune, f);
+    YAML::Node tune = YAML::Clone(s.spec.tune);
+    const YAML::Node written = TuneSectionsToYaml(spec);
+    for (const auto& kv : written) tune[kv.first.as<std::string>()] = kv.second;
+    EXPECT_EQ(Emit(TuneSectionsToYaml(ParseTuneSpec(tune, f))), Emit(written));
+  }
+  EXPECT_GE(TuneKeys().size(), 20u);
+  EXPECT_GE(RoaKeys().size(), 40u);
+}
+
+// Every key docs/scenarios.md documents (first column of its key table) is in the key table.
+TEST(scenario, EveryDocumentedKeyIsInTheTable) {
+  std::ifstream doc(testing::SourcePath("docs/scenarios.md"));
+  ASSERT_TRUE(doc) << "docs/scenarios.md";
+  const std::vector<std::string> table = ScenarioKeys();
+  const std::set<std::string> keys(table.begin(), table.end());
+  const std::regex tick("`([^`]+)`");
+  int documented = 0;
+  for (std::string line; std::getline(doc, line);) {
+    if (line.rfind("| `", 0) != 0) continue;
+    const std::string cell = line.substr(1, line.find('|', 1) - 1);
+    std::string prefix;
+    for (std::sregex_iterator it(cell.begin(), cell.end(), tick), end; it != end; ++it) {
+      std::string key = (*it)[1];
+      if (key.find('/') != std::string::npos) break;  // the shipped-scenarios table
+      if (prefix.empty())
+        prefix = key.substr(0, key.rfind('.') + 1);
+      else if (key.find('.') == std::string::npos)
+        key = prefix + key;
+      EXPECT_TRUE(keys.count(key)) << "documented key '" << key << "' is not in ScenarioKeys()";
+      ++documented;
+    }
+  }
+  EXPECT_GE(documented, 30);
 }
 
 }  // namespace

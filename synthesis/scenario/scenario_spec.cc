@@ -455,13 +455,6 @@ YAML::Node* KeptSection(ScenarioSpec& s, const std::string& k) {
   return k == "tune" ? &s.tune : k == "roa" ? &s.roa : &s.montecarlo;
 }
 
-template <class S, class Ctx>
-YAML::Node Written(const FieldTable<S, Ctx>& table, const S& s) {
-  YAML::Node n;
-  WriteFields(table, s, n);
-  return n;
-}
-
 // The model section; returns the design model.
 std::shared_ptr<const Model> ResolveModel(StrictYamlMap& top, ScenarioSpec& spec,
                                           const std::string& base_dir) {
@@ -590,18 +583,19 @@ YAML::Node SpecToYaml(const ScenarioSpec& spec) {
   YAML::Node out;
   out["name"] = spec.name;
   if (spec.description) out["description"] = *spec.description;
-  out["model"] = Written(ModelFields(), spec.model);
-  out["plant"] = Written(PlantFields(), spec.plant);
+  out["model"] = FieldsToYaml(ModelFields(), spec.model);
+  out["plant"] = FieldsToYaml(PlantFields(), spec.plant);
   if (spec.plant.controlled) {
     YAML::Node refs(YAML::NodeType::Sequence);
-    for (const ReferenceSpec& c : spec.reference) refs.push_back(Written(ReferenceFields(), c));
+    for (const ReferenceSpec& c : spec.reference)
+      refs.push_back(FieldsToYaml(ReferenceFields(), c));
     out["reference"] = refs;
-    out["controller"] = Written(ControllerFields(), spec.controller);
-    out["simulation"] = Written(SimulationFields(), spec.simulation);
+    out["controller"] = FieldsToYaml(ControllerFields(), spec.controller);
+    out["simulation"] = FieldsToYaml(SimulationFields(), spec.simulation);
   }
   for (const char* k : kKeptSections) {
     const YAML::Node& sec = *KeptSection(const_cast<ScenarioSpec&>(spec), k);
-    if (sec.IsDefined()) out[k] = sec;
+    if (sec.IsMap()) out[k] = sec;
   }
   return out;
 }
@@ -640,7 +634,7 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {
   auto text = [](const YAML::Node& n) {
-    if (!n.IsDefined()) return std::string("<absent>");
+    if (!n.IsMap()) return std::string("<absent>");
     YAML::Emitter e;
     e << n;
     return std::string(e.c_str());

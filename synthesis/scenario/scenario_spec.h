@@ -90,7 +90,7 @@ struct ScenarioSpec {
   ControllerSpec controller;
   SimulationSpec simulation;
   /// Sections validated by their own subcommands (ParseTuneSpec, ParseRoaSpec), kept as given;
-  /// undefined when absent.
+  /// not a mapping (null) when absent.
   YAML::Node tune, roa, montecarlo;
   bool operator==(const ScenarioSpec& o) const;
 };

@@ -61,6 +61,14 @@ void WriteFields(const FieldTable<S, Ctx>& table, const S& s, YAML::Node& out) {
     if (!f.when || f.when(s)) f.write(s, out);
 }
 
+/// The keys of `table` as a new mapping.
+template <class S, class Ctx>
+YAML::Node FieldsToYaml(const FieldTable<S, Ctx>& table, const S& s) {
+  YAML::Node n;
+  WriteFields(table, s, n);
+  return n;
+}
+
 /// The names of a table's keys, each prefixed with `prefix`.
 template <class S, class Ctx>
 std::vector<std::string> FieldNames(const FieldTable<S, Ctx>& table, const std::string& prefix) {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/scenario/spec_fields.h"
 #include "etsdre/synthesis/scenario/strict_yaml.h"
 
 namespace etsdre {
@@ -57,7 +58,90 @@ class Reader : public StrictYamlMap {
   }
 };
 
+// A finite number for which ok holds (every tune number is finite).
+Field<TuneSpec> Finite(std::string name, Member<TuneSpec, double> get,
+                       std::function<bool(double)> ok, std::string expectation, std::string doc) {
+  return NumberField<TuneSpec>(
+      std::move(name), std::move(get), [ok](double v) { return std::isfinite(v) && ok(v); },
+      std::move(expectation), std::move(doc));
+}
+
+// A seed: an integer >= 0 below 9e15, read as a number.
+Field<TuneSpec> Seed(std::string name, Member<TuneSpec, std::uint64_t> get, std::string doc) {
+  return ValueField<TuneSpec, std::uint64_t>(
+      std::move(name), std::move(get),
+      [](StrictYamlMap& m, const std::string& k, const std::uint64_t& def) {
+        return static_cast<std::uint64_t>(m.Number(
+            k, static_cast<double>(def),
+            [](double v) { return v >= 0 && v == std::floor(v) && v < 9e15; }, "an integer >= 0"));
+      },
+      std::move(doc));
+}
+
+const auto kRate = [](double v) { return v > 0 && v <= 1; };
+
+struct TuneSection {
+  std::string name;
+  const FieldTable<TuneSpec>* fields;
+};
+
+// The sections of plain keys (tune.parameters and tune.reference_sigmas are read apart).
+const std::vector<TuneSection>& TuneSections() {
+  using S = TuneSpec;
+  static const FieldTable<S> constraints = {
+      IntField<S>("max_infeasible", &S::max_infeasible, 0, 1000000,
+                  "infeasible SDRE samples allowed per run"),
+      BoolField<S>("tracked_at_end", &S::tracked_at_end, "tracked over the last window"),
+      Finite("input_bound_fraction", &S::input_bound_fraction, kRate, "a fraction in (0, 1]",
+             "max |input| / bound"),
+  };
+  static const FieldTable<S> front = {
+      IntField<S>("points", &S::points, 1, 1000, "epsilon-constraint subproblems"),
+      Finite("min_rate", &S::min_rate, kRate, "a rate in (0, 1]", "smallest rate budget"),
+      Finite("max_rate", &S::max_rate, kRate, "a rate in (0, 1]", "largest rate budget"),
+  };
+  static const FieldTable<S> search = {
+      ChoiceField<S>("method", &S::method, {"nlopt", "ipopt"}, "nlopt | ipopt"),
+      IntField<S>("explore", &S::explore, 1, 10000000, "Latin-hypercube designs first"),
+      ChoiceField<S>("local", &S::local, {"cobyla", "sbplx", "bobyqa", "neldermead"},
+                     "NLopt local method"),
+      IntField<S>("local_evaluations", &S::local_evaluations, 0, 10000000,
+                  "per subproblem and round"),
+      IntField<S>("rounds", &S::rounds, 0, 100, "sweeps over the budgets"),
+      Seed("seed", &S::seed, "search seed"),
+      IntField<S>("threads", &S::threads, 0, 1024, "0: all cores"),
+  };
+  static const FieldTable<S> robust = {
+      IntField<S>("plants", &S::robust_plants, 0, 10000, "extra plants drawn"),
+      Finite(
+          "spread", &S::robust_spread, [](double v) { return v >= 0 && v < 1; },
+          "a relative spread in [0, 1)", "relative parameter spread"),
+      Seed("seed", &S::robust_seed, "draw seed"),
+      ChoiceField<S>("aggregate", &S::robust_aggregate, {"max", "mean"}, "max | mean"),
+  };
+  static const std::vector<TuneSection> sections = {
+      {"constraints", &constraints}, {"front", &front}, {"search", &search}, {"robust", &robust}};
+  return sections;
+}
+
 }  // namespace
+
+std::vector<std::string> TuneKeys() {
+  std::vector<std::string> keys = {"tune.objective", "tune.reference_sigmas"};
+  for (const char* p :
+       {"sigma", "gamma_ratio", "alpha", "Q", "R", "sampling_time", "factorization"})
+    keys.push_back(std::string("tune.parameters.") + p);
+  for (const TuneSection& sec : TuneSections())
+    for (const std::string& k : FieldNames(*sec.fields, "tune." + sec.name + "."))
+      keys.push_back(k);
+  return keys;
+}
+
+YAML::Node TuneSectionsToYaml(const TuneSpec& spec) {
+  YAML::Node out;
+  for (const TuneSection& sec : TuneSections()) out[sec.name] = FieldsToYaml(*sec.fields, spec);
+  return out;
+}
 
 int TuneSpec::Dimension(int num_factorizations) const {
   int d = 0;
@@ -84,47 +168,12 @@ TuneSpec ParseTuneSpec(const YAML::Node& tune, const std::string& source) {
     s.free_factorization = p.Choice("factorization", "fixed", {"free", "fixed"}) == "free";
     p.Finish();
   }
-  {
-    Reader c(top.Get("constraints"), "tune.constraints", source);
-    s.max_infeasible = c.Int("max_infeasible", s.max_infeasible, 0, 1000000);
-    s.tracked_at_end = c.Bool("tracked_at_end", s.tracked_at_end);
-    s.input_bound_fraction =
-        c.Num("input_bound_fraction", s.input_bound_fraction, "a fraction in (0, 1]",
-              [](double v) { return v > 0 && v <= 1; });
-    c.Finish();
-  }
-  {
-    Reader f(top.Get("front"), "tune.front", source);
-    s.points = f.Int("points", s.points, 1, 1000);
-    auto rate = [](double v) { return v > 0 && v <= 1; };
-    s.min_rate = f.Num("min_rate", s.min_rate, "a rate in (0, 1]", rate);
-    s.max_rate = f.Num("max_rate", s.max_rate, "a rate in (0, 1]", rate);
-    if (s.max_rate < s.min_rate) f.Fail("tune.front.max_rate", "expected max_rate >= min_rate");
-    f.Finish();
-  }
-  {
-    Reader m(top.Get("search"), "tune.search", source);
-    s.method = m.Choice("method", s.method, {"nlopt", "ipopt"});
-    s.explore = m.Int("explore", s.explore, 1, 10000000);
-    s.local = m.Choice("local", s.local, {"cobyla", "sbplx", "bobyqa", "neldermead"});
-    s.local_evaluations = m.Int("local_evaluations", s.local_evaluations, 0, 10000000);
-    s.rounds = m.Int("rounds", s.rounds, 0, 100);
-    s.seed = static_cast<std::uint64_t>(
-        m.Num("seed", static_cast<double>(s.seed), "an integer >= 0",
-              [](double v) { return v >= 0 && v == std::floor(v) && v < 9e15; }));
-    s.threads = m.Int("threads", s.threads, 0, 1024);
+  for (const TuneSection& sec : TuneSections()) {
+    Reader m(top.Get(sec.name), "tune." + sec.name, source);
+    ReadFields(*sec.fields, m, s);
+    if (sec.name == "front" && s.max_rate < s.min_rate)
+      m.Fail("tune.front.max_rate", "expected max_rate >= min_rate");
     m.Finish();
-  }
-  {
-    Reader r(top.Get("robust"), "tune.robust", source);
-    s.robust_plants = r.Int("plants", s.robust_plants, 0, 10000);
-    s.robust_spread = r.Num("spread", s.robust_spread, "a relative spread in [0, 1)",
-                            [](double v) { return v >= 0 && v < 1; });
-    s.robust_seed = static_cast<std::uint64_t>(
-        r.Num("seed", static_cast<double>(s.robust_seed), "an integer >= 0",
-              [](double v) { return v >= 0 && v == std::floor(v) && v < 9e15; }));
-    s.robust_aggregate = r.Choice("aggregate", s.robust_aggregate, {"max", "mean"});
-    r.Finish();
   }
   {
     const YAML::Node refs = top.Get("reference_sigmas");

@@ -82,4 +82,11 @@ struct TuneSpec {
 /// @throws ScenarioError for bad input.
 TuneSpec ParseTuneSpec(const YAML::Node& tune, const std::string& source);
 
+/// Every key of the tune: section, dotted ("tune.search.explore").
+std::vector<std::string> TuneKeys();
+
+/// The constraints, front, search and robust sections of `spec` with every default filled in,
+/// written by the key tables ParseTuneSpec reads (tune_spec.cc: TuneSections).
+YAML::Node TuneSectionsToYaml(const TuneSpec& spec);
+
 }  // namespace etsdre

@@ -140,7 +140,7 @@ Eigen::MatrixXd Rounded(const Eigen::MatrixXd& M) {
 // The scenario's spec without its tune: section, renamed.
 ScenarioSpec Untuned(const Scenario& s, const std::string& name) {
   ScenarioSpec spec = s.spec;
-  spec.tune = YAML::Node(YAML::NodeType::Undefined);
+  spec.tune = YAML::Node();
   spec.name = name;
   return spec;
 }

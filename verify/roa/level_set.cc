@@ -12,6 +12,18 @@
 #include "etsdre/synthesis/common/random.h"
 
 namespace etsdre {
+
+const char* ToString(LevelSetStatus s) {
+  switch (s) {
+    case LevelSetStatus::kOk:
+      return "ok";
+    case LevelSetStatus::kNoCrossing:
+      return "no_crossing";
+    case LevelSetStatus::kFailed:
+      break;
+  }
+  return "failed";
+}
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -477,12 +489,12 @@ LevelSetResult FindLevelSet(const VectorField& g, const LyapunovCandidate& V,
     }
   }
   if (std::isfinite(res.c_star)) {
-    res.status = "ok";
+    res.status = LevelSetStatus::kOk;
     res.message += "c* from " + std::to_string(res.starts_agreed) + " of " +
                    std::to_string(res.starts_converged) + " converged Ipopt starts (" +
                    std::to_string(res.starts) + " started)";
   } else if (res.starts_converged == 0 && o.nlopt_check && res.nlopt.evaluations > 0) {
-    res.status = "no_crossing";
+    res.status = LevelSetStatus::kNoCrossing;
     res.c_star = kInf;
     res.message =
         "no point with Vdot >= 0 was found in the domain (Ipopt: no feasible start; "

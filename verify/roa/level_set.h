@@ -68,10 +68,18 @@ struct NloptCheck {
   double seconds = 0;
 };
 
+/// Outcome of FindLevelSet (ToString gives the roa.json "status" text).
+enum class LevelSetStatus {
+  kFailed,      ///< "failed": no start converged
+  kOk,          ///< "ok": c* found
+  kNoCrossing,  ///< "no_crossing": Vdot < 0 on all of D \ B(r_min) that was searched
+};
+const char* ToString(LevelSetStatus s);
+
 struct LevelSetResult {
   /// ok: c* found; no_crossing: Vdot < 0 on all of D \ B(r_min) that was searched (c* is then
   /// the largest V on D: reported as +inf); failed: no start converged.
-  std::string status = "failed";
+  LevelSetStatus status = LevelSetStatus::kFailed;
   std::string message;
   double c_star = std::numeric_limits<double>::quiet_NaN();
   Eigen::VectorXd minimizer;

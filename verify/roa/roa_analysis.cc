@@ -91,7 +91,7 @@ RoaProblem BuildRoaProblem(const Scenario& s) {
   if (kind == "fitted") {
     // Training region: {V0 <= factor c0*} of the Lyapunov-equation candidate V0.
     const LevelSetResult l0 = FindLevelSet(*p.field, *p.V, p.spec.level_set);
-    if (l0.status != "ok")
+    if (l0.status != LevelSetStatus::kOk)
       throw std::runtime_error(s.source +
                                ": fit: no level set of the Lyapunov-equation candidate "
                                "to seed the training region (" +

@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/scenario/spec_fields.h"
 #include "etsdre/synthesis/scenario/strict_yaml.h"
 
 namespace etsdre {
@@ -28,11 +29,150 @@ int CoordinateIndex(const YAML::Node& n, const std::vector<std::string>& names, 
                     ", or an index)");
 }
 
+#define ETSDRE_ROA(type, member) Member<RoaSpec, type>([](RoaSpec& r) -> type& { return r.member; })
+
+// roa.fit: the fitted candidate's options (lyapunov_fit.h).
+const FieldTable<RoaSpec>& FitFields() {
+  using S = RoaSpec;
+  static const FieldTable<S> t = {
+      IntField<S>("degree", ETSDRE_ROA(int, fit.degree), 1, 4, "polynomial degree"),
+      NumberField<S>("delta", ETSDRE_ROA(double, fit.delta), kPositive, "a positive number",
+                     "positivity margin"),
+      NumberField<S>("decrease_rate", ETSDRE_ROA(double, fit.decrease_rate), kNonNegative,
+                     "a number >= 0", "required decrease rate"),
+      NumberField<S>("margin", ETSDRE_ROA(double, fit.margin), kNonNegative, "a number >= 0",
+                     "decrease margin"),
+      NumberField<S>("cost_weight", ETSDRE_ROA(double, fit.cost_weight), kPositive,
+                     "a positive number", "weight of the cost-to-go term"),
+      IntField<S>("max_iterations", ETSDRE_ROA(int, fit.max_iterations), 1, 100000,
+                  "Ceres iterations"),
+      ChoiceField<S>("linear_solver", ETSDRE_ROA(std::string, fit.linear_solver),
+                     {"auto", "dense_qr", "sparse_normal_cholesky"}, "Ceres linear solver"),
+      IntField<S>("samples", ETSDRE_ROA(int, fit_samples), 1, 1000000, "training initial states"),
+      IntField<S>("held_out", ETSDRE_ROA(int, fit_held_out), 1, 1000000, "held-out states"),
+      NumberField<S>(
+          "region_factor", ETSDRE_ROA(double, fit_region_factor),
+          [](double v) { return v > 0 && v <= 100; }, "a number in (0, 100]",
+          "training states in {V0 <= factor c0*}"),
+      NumberField<S>("horizon", ETSDRE_ROA(double, fit_data.horizon), kPositive,
+                     "a positive time [s]", "trajectory horizon [s]"),
+      IntField<S>("points_per_trajectory", ETSDRE_ROA(int, fit_data.points_per_trajectory), 1,
+                  10000, "points kept per trajectory"),
+      SeedField<S>("seed", ETSDRE_ROA(std::uint64_t, fit_seed), "training-state seed"),
+  };
+  return t;
+}
+
+// roa.level_set.domain: an optional box {lower, upper} around the equilibrium.
+void ReadDomain(StrictYamlMap& ls, LevelSetOptions& L, int n) {
+  StrictYamlMap dom(ls.Get("domain"), ls.Key("domain"), ls.source());
+  L.domain_lower = dom.Vector("lower", n);
+  L.domain_upper = dom.Vector("upper", n);
+  if (L.domain_lower.empty() != L.domain_upper.empty())
+    dom.FailAt("", "expected both 'lower' and 'upper'");
+  for (size_t i = 0; i < L.domain_lower.size(); ++i)
+    if (!(L.domain_lower[i] < 0 && L.domain_upper[i] > 0))
+      dom.FailAt(
+          "", "expected lower < 0 < upper in every coordinate (the box contains the equilibrium)");
+  dom.Finish();
+}
+
+void WriteDomain(const LevelSetOptions& L, YAML::Node& out) {
+  for (double v : L.domain_lower) out["domain"]["lower"].push_back(v);
+  for (double v : L.domain_upper) out["domain"]["upper"].push_back(v);
+}
+
+// roa.level_set: the largest sublevel set c* (level_set.h).
+const FieldTable<RoaSpec>& LevelSetFields() {
+  using S = RoaSpec;
+  auto boxed = [](const S& r) { return !r.level_set.domain_lower.empty(); };
+  static const FieldTable<S> t = {
+      NumberField<S>("r_min", ETSDRE_ROA(double, level_set.r_min), kPositive, "a positive number",
+                     "excluded ball around the equilibrium"),
+      WrittenIf(Field<S>{"domain",
+                         "search box {lower, upper}",
+                         [](StrictYamlMap& m, S& r, NoContext&) {
+                           ReadDomain(m, r.level_set, r.dimension);
+                         },
+                         [](const S& r, YAML::Node& o) { WriteDomain(r.level_set, o); },
+                         {}},
+                boxed),
+      WrittenIf(
+          NumberField<S>("radius", ETSDRE_ROA(double, level_set.default_domain_radius), kPositive,
+                         "a positive number (domain half-width when no box is given)",
+                         "domain half-width when no box is given"),
+          [boxed](const S& r) { return !boxed(r); }),
+      IntField<S>("starts", ETSDRE_ROA(int, level_set.starts), 1, 100000, "Ipopt multistarts"),
+      SeedField<S>("seed", ETSDRE_ROA(std::uint64_t, level_set.seed), "multistart seed"),
+      IntField<S>("ipopt_max_iterations", ETSDRE_ROA(int, level_set.ipopt_max_iterations), 1,
+                  100000, "Ipopt iterations per start"),
+      NumberField<S>("ipopt_tolerance", ETSDRE_ROA(double, level_set.ipopt_tolerance), kPositive,
+                     "a positive number", "Ipopt tolerance"),
+      NumberField<S>("agreement_tolerance", ETSDRE_ROA(double, level_set.agreement_tolerance),
+                     kPositive, "a positive number", "Ipopt / NLopt agreement"),
+      BoolField<S>("nlopt", ETSDRE_ROA(bool, level_set.nlopt_check), "NLopt cross-check"),
+      IntField<S>("nlopt_max_evaluations", ETSDRE_ROA(int, level_set.nlopt_max_evaluations), 10,
+                  100000000, "NLopt evaluations"),
+      IntField<S>("ray_points", ETSDRE_ROA(int, level_set.ray_points), 4, 1000000,
+                  "points per ray of the ray scan"),
+  };
+  return t;
+}
+
+// roa.validation: the sampled check of c* (roa_validation.h).
+const FieldTable<RoaSpec>& ValidationFields() {
+  using S = RoaSpec;
+  auto open_unit = [](double v) { return v > 0 && v < 1; };
+  static const FieldTable<S> t = {
+      BoolField<S>("enabled", ETSDRE_ROA(bool, validate), "run the validation"),
+      IntField<S>("samples_at_c_star", ETSDRE_ROA(int, validation.samples_at_c_star), 0, 100000000,
+                  "samples at c*"),
+      IntField<S>("samples_per_level", ETSDRE_ROA(int, validation.samples_per_level), 1, 100000000,
+                  "samples per bisection level"),
+      IntField<S>("bisection_steps", ETSDRE_ROA(int, validation.bisection_steps), 0, 100,
+                  "bisection steps above c*"),
+      NumberField<S>(
+          "c_upper_factor", ETSDRE_ROA(double, validation.c_upper_factor),
+          [](double v) { return v > 1 && std::isfinite(v); }, "a number > 1",
+          "bisection upper level / c*"),
+      NumberField<S>("c_upper", ETSDRE_ROA(double, validation.c_upper), kNonNegative,
+                     "a number >= 0 (0: c_upper_factor c*)", "bisection upper level"),
+      IntField<S>("final_samples", ETSDRE_ROA(int, validation.final_samples), 1, 100000000,
+                  "samples of the final statement"),
+      IntField<S>("max_confirmations", ETSDRE_ROA(int, validation.max_confirmations), 1, 100,
+                  "confirmation rounds"),
+      NumberField<S>("confirmation_shrink", ETSDRE_ROA(double, validation.confirmation_shrink),
+                     open_unit, "a number in (0, 1)", "level shrink per confirmation"),
+      NumberField<S>("confidence", ETSDRE_ROA(double, validation.confidence), open_unit,
+                     "a number in (0, 1)", "confidence of the statement"),
+      IntField<S>("threads", ETSDRE_ROA(int, validation.threads), 0, 1024, "0: all cores"),
+      SeedField<S>("seed", ETSDRE_ROA(std::uint64_t, validation.seed), "sample seed"),
+      NumberField<S>("horizon", ETSDRE_ROA(double, horizon), kNonNegative,
+                     "a time >= 0 [s] (0: the default)", "simulation horizon [s]"),
+      NumberField<S>("converge_radius", ETSDRE_ROA(double, autonomous.converge_radius), kPositive,
+                     "a positive number", "converged when |x| below this"),
+  };
+  return t;
+}
+
+#undef ETSDRE_ROA
+
 }  // namespace
+
+std::vector<std::string> RoaKeys() {
+  std::vector<std::string> keys = {"roa.candidate",      "roa.Q",     "roa.P", "roa.terms",
+                                   "roa.reference_time", "roa.slices"};
+  for (const auto& [prefix, table] :
+       {std::pair{"roa.fit.", &FitFields()}, std::pair{"roa.level_set.", &LevelSetFields()},
+        std::pair{"roa.validation.", &ValidationFields()}})
+    for (const std::string& k : FieldNames(*table, prefix)) keys.push_back(k);
+  return keys;
+}
 
 RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names, bool loop,
                      const std::string& source) {
   RoaSpec r;
+  r.dimension = n;
   StrictYamlMap top(roa, "roa", source);
   std::vector<std::string> kinds = {"lyapunov_equation", "quadratic", "polynomial", "fitted"};
   if (loop) {
@@ -99,78 +239,20 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   }
 
   StrictYamlMap fit(top.Get("fit"), "roa.fit", source);
-  r.fit.degree = fit.Int("degree", r.fit.degree, 1, 4);
-  r.fit.delta = fit.Number("delta", r.fit.delta, kPositive, "a positive number");
-  r.fit.decrease_rate =
-      fit.Number("decrease_rate", r.fit.decrease_rate, kNonNegative, "a number >= 0");
-  r.fit.margin = fit.Number("margin", r.fit.margin, kNonNegative, "a number >= 0");
-  r.fit.cost_weight = fit.Number("cost_weight", r.fit.cost_weight, kPositive, "a positive number");
-  r.fit.max_iterations = fit.Int("max_iterations", r.fit.max_iterations, 1, 100000);
-  r.fit.linear_solver = fit.Choice("linear_solver", r.fit.linear_solver,
-                                   {"auto", "dense_qr", "sparse_normal_cholesky"});
-  r.fit_samples = fit.Int("samples", r.fit_samples, 1, 1000000);
-  r.fit_held_out = fit.Int("held_out", r.fit_held_out, 1, 1000000);
-  r.fit_region_factor = fit.Number(
-      "region_factor", r.fit_region_factor, [](double v) { return v > 0 && v <= 100; },
-      "a number in (0, 100]");
-  r.fit_data.horizon = fit.Number("horizon", r.fit_data.horizon, kPositive, "a positive time [s]");
-  r.fit_data.points_per_trajectory =
-      fit.Int("points_per_trajectory", r.fit_data.points_per_trajectory, 1, 10000);
-  r.fit_seed = static_cast<std::uint64_t>(fit.Int("seed", 1, 0, 2147483647));
+  ReadFields(FitFields(), fit, r);
   fit.Finish();
 
   StrictYamlMap ls(top.Get("level_set"), "roa.level_set", source);
-  LevelSetOptions& L = r.level_set;
-  L.r_min = ls.Number("r_min", L.r_min, kPositive, "a positive number");
-  StrictYamlMap dom(ls.Get("domain"), "roa.level_set.domain", source);
-  L.domain_lower = dom.Vector("lower", n);
-  L.domain_upper = dom.Vector("upper", n);
-  if (L.domain_lower.empty() != L.domain_upper.empty())
-    dom.FailAt("", "expected both 'lower' and 'upper'");
-  for (size_t i = 0; i < L.domain_lower.size(); ++i)
-    if (!(L.domain_lower[i] < 0 && L.domain_upper[i] > 0))
-      dom.FailAt(
-          "", "expected lower < 0 < upper in every coordinate (the box contains the equilibrium)");
-  dom.Finish();
-  L.default_domain_radius = ls.Number("radius", L.default_domain_radius, kPositive,
-                                      "a positive number (domain half-width when no box is given)");
-  L.starts = ls.Int("starts", L.starts, 1, 100000);
-  L.seed = static_cast<std::uint64_t>(ls.Int("seed", 1, 0, 2147483647));
-  L.ipopt_max_iterations = ls.Int("ipopt_max_iterations", L.ipopt_max_iterations, 1, 100000);
-  L.ipopt_tolerance =
-      ls.Number("ipopt_tolerance", L.ipopt_tolerance, kPositive, "a positive number");
-  L.agreement_tolerance =
-      ls.Number("agreement_tolerance", L.agreement_tolerance, kPositive, "a positive number");
-  L.nlopt_check = ls.Bool("nlopt", L.nlopt_check);
-  L.nlopt_max_evaluations = ls.Int("nlopt_max_evaluations", L.nlopt_max_evaluations, 10, 100000000);
-  L.ray_points = ls.Int("ray_points", L.ray_points, 4, 1000000);
+  ReadFields(LevelSetFields(), ls, r);
   ls.Finish();
   r.fit_data.divergence_radius = r.autonomous.divergence_radius;
 
   StrictYamlMap va(top.Get("validation"), "roa.validation", source);
-  RoaValidationOptions& V = r.validation;
-  r.validate = va.Bool("enabled", true);
-  V.samples_at_c_star = va.Int("samples_at_c_star", V.samples_at_c_star, 0, 100000000);
-  V.samples_per_level = va.Int("samples_per_level", V.samples_per_level, 1, 100000000);
-  V.bisection_steps = va.Int("bisection_steps", V.bisection_steps, 0, 100);
-  V.c_upper_factor = va.Number(
-      "c_upper_factor", V.c_upper_factor, [](double v) { return v > 1 && std::isfinite(v); },
-      "a number > 1");
-  V.c_upper = va.Number("c_upper", V.c_upper, kNonNegative, "a number >= 0 (0: c_upper_factor c*)");
-  V.final_samples = va.Int("final_samples", V.final_samples, 1, 100000000);
-  V.max_confirmations = va.Int("max_confirmations", V.max_confirmations, 1, 100);
-  V.confirmation_shrink = va.Number(
-      "confirmation_shrink", V.confirmation_shrink, [](double v) { return v > 0 && v < 1; },
-      "a number in (0, 1)");
-  V.confidence = va.Number(
-      "confidence", V.confidence, [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)");
-  V.threads = va.Int("threads", V.threads, 0, 1024);
-  V.seed = static_cast<std::uint64_t>(va.Int("seed", 1, 0, 2147483647));
-  r.horizon = va.Number("horizon", 0.0, kNonNegative, "a time >= 0 [s] (0: the default)");
-  if (!loop && r.horizon > 0) r.autonomous.horizon = r.horizon;
-  r.autonomous.converge_radius =
-      va.Number("converge_radius", r.autonomous.converge_radius, kPositive, "a positive number");
+  ReadFields(ValidationFields(), va, r);
   va.Finish();
+  if (!loop && r.horizon > 0) r.autonomous.horizon = r.horizon;
+  RoaValidationOptions& V = r.validation;
+  const LevelSetOptions& L = r.level_set;
   V.sampling.domain_lower = L.domain_lower;
   V.sampling.domain_upper = L.domain_upper;
   r.fit_data.converge_radius = r.autonomous.converge_radius;
@@ -215,57 +297,9 @@ YAML::Node RoaSpecToYaml(const RoaSpec& r, const std::vector<std::string>& names
     for (int e : t.exponents) tn["exponents"].push_back(e);
     y["terms"].push_back(tn);
   }
-  if (r.candidate == "fitted") {
-    YAML::Node f;
-    f["degree"] = r.fit.degree;
-    f["delta"] = r.fit.delta;
-    f["decrease_rate"] = r.fit.decrease_rate;
-    f["margin"] = r.fit.margin;
-    f["cost_weight"] = r.fit.cost_weight;
-    f["max_iterations"] = r.fit.max_iterations;
-    f["linear_solver"] = r.fit.linear_solver;
-    f["samples"] = r.fit_samples;
-    f["held_out"] = r.fit_held_out;
-    f["region_factor"] = r.fit_region_factor;
-    f["horizon"] = r.fit_data.horizon;
-    f["points_per_trajectory"] = r.fit_data.points_per_trajectory;
-    f["seed"] = r.fit_seed;
-    y["fit"] = f;
-  }
-  YAML::Node l;
-  l["r_min"] = r.level_set.r_min;
-  if (!r.level_set.domain_lower.empty()) {
-    for (double v : r.level_set.domain_lower) l["domain"]["lower"].push_back(v);
-    for (double v : r.level_set.domain_upper) l["domain"]["upper"].push_back(v);
-  } else {
-    l["radius"] = r.level_set.default_domain_radius;
-  }
-  l["starts"] = r.level_set.starts;
-  l["seed"] = r.level_set.seed;
-  l["ipopt_max_iterations"] = r.level_set.ipopt_max_iterations;
-  l["ipopt_tolerance"] = r.level_set.ipopt_tolerance;
-  l["agreement_tolerance"] = r.level_set.agreement_tolerance;
-  l["nlopt"] = r.level_set.nlopt_check;
-  l["nlopt_max_evaluations"] = r.level_set.nlopt_max_evaluations;
-  l["ray_points"] = r.level_set.ray_points;
-  y["level_set"] = l;
-  YAML::Node v;
-  const RoaValidationOptions& V = r.validation;
-  v["enabled"] = r.validate;
-  v["samples_at_c_star"] = V.samples_at_c_star;
-  v["samples_per_level"] = V.samples_per_level;
-  v["bisection_steps"] = V.bisection_steps;
-  v["c_upper_factor"] = V.c_upper_factor;
-  v["c_upper"] = V.c_upper;
-  v["final_samples"] = V.final_samples;
-  v["max_confirmations"] = V.max_confirmations;
-  v["confirmation_shrink"] = V.confirmation_shrink;
-  v["confidence"] = V.confidence;
-  v["threads"] = V.threads;
-  v["seed"] = V.seed;
-  v["horizon"] = r.horizon;
-  v["converge_radius"] = r.autonomous.converge_radius;
-  y["validation"] = v;
+  if (r.candidate == "fitted") y["fit"] = FieldsToYaml(FitFields(), r);
+  y["level_set"] = FieldsToYaml(LevelSetFields(), r);
+  y["validation"] = FieldsToYaml(ValidationFields(), r);
   y["reference_time"] = r.reference_time;
   for (const auto& [a, b] : r.slices) {
     YAML::Node p(YAML::NodeType::Sequence);

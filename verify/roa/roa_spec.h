@@ -30,6 +30,7 @@
 namespace etsdre {
 
 struct RoaSpec {
+  int dimension = 0;  ///< n, the number of coordinates (set by ParseRoaSpec)
   std::string candidate = "lyapunov_equation";
   Eigen::MatrixXd Q;                  ///< empty: identity
   Eigen::MatrixXd P;                  ///< quadratic
@@ -55,7 +56,11 @@ struct RoaSpec {
 RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string>& names, bool loop,
                      const std::string& source);
 
-/// The spec with every default filled in (for roa.json).
+/// Every key of the roa: section, dotted ("roa.level_set.starts").
+std::vector<std::string> RoaKeys();
+
+/// The spec with every default filled in (for roa.json), written by the key tables that
+/// ParseRoaSpec reads (roa_spec.cc: FitFields, LevelSetFields, ValidationFields).
 YAML::Node RoaSpecToYaml(const RoaSpec& spec, const std::vector<std::string>& names);
 
 }  // namespace etsdre

@@ -9,13 +9,27 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "etsdre/synthesis/simulation/integrator.h"
 #include "etsdre/synthesis/common/parallel.h"
-#include "etsdre/verify/roa/level_set.h"
 #include "etsdre/synthesis/common/random.h"
+#include "etsdre/synthesis/simulation/integrator.h"
+#include "etsdre/verify/roa/level_set.h"
 #include "etsdre/verify/roa/sdre_loop_field.h"
 
 namespace etsdre {
+
+const char* ToString(LevelPhase p) {
+  switch (p) {
+    case LevelPhase::kCStar:
+      return "c_star";
+    case LevelPhase::kBisection:
+      return "bisection";
+    case LevelPhase::kConfirmation:
+      return "confirmation";
+    case LevelPhase::kNone:
+      break;
+  }
+  return "";
+}
 namespace {
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
@@ -243,7 +257,7 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
     for (const auto& x : res.failures) k += V.Value(x) <= c ? 1 : 0;
     return k;
   };
-  auto run_level = [&](const std::string& phase, double c, int count, bool keep) {
+  auto run_level = [&](LevelPhase phase, double c, int count, bool keep) {
     LevelTrial t;
     t.c = c;
     t.known_failures_inside = known_inside(c);
@@ -267,7 +281,7 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
 
   if (have_c_star && o.samples_at_c_star > 0) {
     res.c_star_checked = true;
-    res.c_star_passed = run_level("c_star", c_star, o.samples_at_c_star, false).passed();
+    res.c_star_passed = run_level(LevelPhase::kCStar, c_star, o.samples_at_c_star, false).passed();
   }
   // Bisection on (lo, hi]: lo passed (or 0), hi failed.
   double lo = res.c_star_passed ? c_star : 0.0;
@@ -275,13 +289,13 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
   auto bisect = [&] {
     for (int k = 0; k < o.bisection_steps; ++k) {
       const double mid = lo > 0 ? std::sqrt(lo * hi) : 0.5 * hi;
-      if (run_level("bisection", mid, o.samples_per_level, false).passed())
+      if (run_level(LevelPhase::kBisection, mid, o.samples_per_level, false).passed())
         lo = mid;
       else
         hi = mid;
     }
   };
-  if (run_level("bisection", hi, o.samples_per_level, false).passed())
+  if (run_level(LevelPhase::kBisection, hi, o.samples_per_level, false).passed())
     lo = hi;
   else
     bisect();
@@ -294,7 +308,7 @@ RoaValidationResult ValidateRegion(const ConvergenceOracle& oracle, const Lyapun
   };
   for (int attempt = 0; attempt < o.max_confirmations; ++attempt) {
     const double c = below_failures(lo > 0 ? lo : 0.5 * hi);
-    res.final = run_level("confirmation", c, o.final_samples, true);
+    res.final = run_level(LevelPhase::kConfirmation, c, o.final_samples, true);
     if (res.final.passed()) break;
     hi = below_failures(c);
     // The largest level that passed below the new upper end (0 if none).

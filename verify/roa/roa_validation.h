@@ -131,8 +131,17 @@ struct RoaValidationOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// Which step of ValidateRoa tested a level (ToString gives the roa.json "phase" text).
+enum class LevelPhase {
+  kNone,          ///< "": not run
+  kCStar,         ///< "c_star"
+  kBisection,     ///< "bisection"
+  kConfirmation,  ///< "confirmation"
+};
+const char* ToString(LevelPhase p);
+
 struct LevelTrial {
-  std::string phase;  ///< c_star | bisection | confirmation
+  LevelPhase phase = LevelPhase::kNone;
   double c = 0;
   int samples = 0;  ///< runs made at this level
   int converged = 0;

@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "etsdre/synthesis/control/sdre_controller.h"
-#include "etsdre/synthesis/simulation/simulation.h"
 #include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/simulation/simulation.h"
 #include "etsdre/verify/roa/lyapunov_candidate.h"
 
 namespace etsdre {
