@@ -1,18 +1,12 @@
+// Loading (overrides, then ResolveScenario in scenario_spec.cc) and building the loop from the
+// typed spec.
 #include "etsdre/synthesis/scenario/scenario.h"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <functional>
-#include <limits>
-#include <set>
 #include <sstream>
-
-#include "etsdre/models/registry.h"
-#include "etsdre/synthesis/scenario/strict_yaml.h"
 
 namespace etsdre {
 
