@@ -227,7 +227,7 @@ Action RegisterReproduce(CLI::App& app) {
       const BuiltLoop b = BuildLoopOrVerdict(s);
       const RunResult r = RunClosedLoop(b.spec);
       const double fin = r.max_abs_input.empty() ? NAN : r.max_abs_input[0] * 180 / M_PI;
-      sweep_rows[i] = {g, r.status, r.cost, r.mse, fin, r.infeasible.size()};
+      sweep_rows[i] = {g, ToString(r.status), r.cost, r.mse, fin, r.infeasible.size()};
     });
     for (const auto& w : sweep_rows)
       sweep << w.g << "," << w.status << "," << Csv(w.cost) << "," << Csv(w.mse) << ","

@@ -32,7 +32,7 @@ Action RegisterSimulate(CLI::App& app) {
               << "simulate: gamma used " << b.gamma
               << (b.gamma_auto ? " (auto: (1 + margin) gamma*(X0))" : "") << "; outputs in "
               << dir.string() << "\n";
-    if (r.status != "ok") {
+    if (r.status != RunStatus::kOk) {
       std::cerr << "etsdre: verdict: " << r.status << ": " << r.message << "\n";
       return kExitVerdict;
     }

@@ -72,7 +72,7 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
   j["with_infeasible"] = sum.with_infeasible;
   j["mean_mse"] = Number(sum.mean_mse);
   j["nominal_mse"] = Number(nominal.mse);
-  j["nominal_status"] = nominal.status;
+  j["nominal_status"] = ToString(nominal.status);
   j["mean_reduction_percent"] = Number(sum.mean_reduction_percent);
   j["mean_cost"] = Number(sum.mean_cost);
   j["spread"] = o.spread;

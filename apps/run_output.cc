@@ -60,7 +60,7 @@ std::string Csv(double v) {
 
 nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResult& r) {
   nlohmann::json j;
-  j["status"] = r.status;
+  j["status"] = ToString(r.status);
   j["message"] = r.message;
   j["model"] = b.design->name();
   j["samples"] = r.samples;
@@ -84,7 +84,7 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   nlohmann::json inf = nlohmann::json::array();
   for (const InfeasibleSample& x : r.infeasible)
     inf.push_back(
-        {{"t", x.t}, {"status", x.status}, {"action", x.action}, {"gamma", Number(x.gamma)}});
+        {{"t", x.t}, {"status", ToString(x.status)}, {"action", ToString(x.action)}, {"gamma", Number(x.gamma)}});
   j["infeasible"] = inf;
   j["tracked_at_end"] = r.tracked_at_end;
   j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);

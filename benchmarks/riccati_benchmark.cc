@@ -80,7 +80,8 @@ struct RovSequence {
                                {"controller.trigger=periodic"}));
     const LoopSpec& L = b.spec;
     const RunResult r = RunClosedLoop(L);
-    if (r.status != "ok") throw std::runtime_error("the paper run failed: " + r.status);
+    if (r.status != etsdre::RunStatus::kOk)
+      throw std::runtime_error(std::string("the paper run failed: ") + ToString(r.status));
     TrackingForm form(*L.design, L.reference, L.sdc_weights, L.augment_input, L.alpha);
     const int n = L.design->num_states();
     std::vector<TrackingProblem> forward;

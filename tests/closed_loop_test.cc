@@ -32,7 +32,7 @@ RunResult RunPaper(const Scenario& s) {
 
 TEST(ClosedLoop, PaperScenarioRunsAndCountsAreConsistent) {
   const RunResult r = RunPaper(Paper());
-  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.samples, 225);
   EXPECT_EQ(r.sample_time.size(), 225u);
   int tx = 0;
@@ -57,7 +57,7 @@ TEST(ClosedLoop, PaperScenarioRunsAndCountsAreConsistent) {
 
 TEST(ClosedLoop, PeriodicTransmitsEverySample) {
   const RunResult r = RunPaper(Paper({"controller.trigger=periodic"}));
-  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.transmissions, r.samples);
   EXPECT_EQ(r.reduction_percent, 0.0);
 }
@@ -104,7 +104,7 @@ TEST(ClosedLoop, LyapunovDecreaseAtHeldSamples) {
   Scenario s = Paper({"controller.sigma=0.5"});
   BuiltLoop b = BuildLoop(s);
   const RunResult r = RunClosedLoop(b.spec);
-  ASSERT_EQ(r.status, "ok");
+  ASSERT_EQ(r.status, RunStatus::kOk);
   const LoopSpec& L = b.spec;
   TrackingForm form(*L.design, L.reference, L.sdc_weights, L.augment_input, L.alpha);
   GameRiccatiOptions ro = L.controller.riccati;
@@ -169,7 +169,7 @@ TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
                    {"reference=[]", "controller.Q={theta: 20, omega: 1}", "simulation.t_final=6"});
   BuiltLoop b = BuildLoop(s);
   const RunResult r = RunClosedLoop(b.spec);
-  ASSERT_EQ(r.status, "ok") << r.message;
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   const LoopSpec& L = b.spec;
   TrackingForm form(*L.design, L.reference, L.sdc_weights, L.augment_input, L.alpha);
   TrackingRiccatiSolver solver(form.na(), form.nd(), form.m(), form.q(), L.controller.riccati);
@@ -205,8 +205,8 @@ TEST(ClosedLoop, IntegrationAccuracy) {
     const RunResult a = RunPaper(Paper({trigger}));
     const RunResult b =
         RunPaper(Paper({trigger, "simulation.rtol=1e-13", "simulation.atol=1e-15"}));
-    ASSERT_EQ(a.status, "ok");
-    ASSERT_EQ(b.status, "ok");
+    ASSERT_EQ(a.status, RunStatus::kOk);
+    ASSERT_EQ(b.status, RunStatus::kOk);
     ASSERT_EQ(a.rows.size(), b.rows.size());
     ASSERT_EQ(a.transmissions, b.transmissions);
     double worst = 0;
@@ -222,21 +222,21 @@ TEST(ClosedLoop, IntegrationAccuracy) {
 TEST(ClosedLoop, PrintedGammaIsInfeasibleAndPoliciesReport) {
   // gamma = 1 as printed: no admissible solution at the first sample; `fail` stops there.
   const RunResult f = RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=fail"}));
-  EXPECT_EQ(f.status, "infeasible");
+  EXPECT_EQ(f.status, RunStatus::kInfeasible);
   EXPECT_NE(f.message.find("t = 0 s"), std::string::npos) << f.message;
   EXPECT_NE(f.message.find("z="), std::string::npos) << f.message;  // the state is named
   ASSERT_EQ(f.infeasible.size(), 1u);
-  EXPECT_EQ(f.infeasible[0].action, "failed");
+  EXPECT_EQ(f.infeasible[0].action, SampleAction::kFailed);
   // `hold` cannot hold at the first sample either.
   EXPECT_EQ(RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=hold"})).status,
-            "infeasible");
+            RunStatus::kInfeasible);
   // `raise_gamma` solves every sample at (1 + margin) gamma*(X).
   const RunResult g =
       RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=raise_gamma"}));
-  ASSERT_EQ(g.status, "ok") << g.message;
+  ASSERT_EQ(g.status, RunStatus::kOk) << g.message;
   EXPECT_EQ(static_cast<int>(g.infeasible.size()), g.samples);
   for (const auto& s : g.infeasible) {
-    EXPECT_EQ(s.action, "raised_gamma");
+    EXPECT_EQ(s.action, SampleAction::kRaisedGamma);
     EXPECT_GT(s.gamma, 5.0);  // gamma*(X) is about 5.1 for the paper's ROV
   }
 }
@@ -246,11 +246,11 @@ TEST(ClosedLoop, HoldPolicyKeepsTheLastGain) {
   const RunResult h = RunPaper(Paper(
       {"controller.gamma=5.2", "controller.on_infeasible=hold", "controller.trigger=periodic"}));
   ASSERT_FALSE(h.infeasible.empty());
-  for (const auto& s : h.infeasible) EXPECT_EQ(s.action, "held");
-  EXPECT_EQ(h.infeasible.front().status == "indefinite" ||
-                h.infeasible.front().status == "imaginary_axis",
+  for (const auto& s : h.infeasible) EXPECT_EQ(s.action, SampleAction::kHeld);
+  EXPECT_EQ(h.infeasible.front().status == RiccatiStatus::kIndefinite ||
+                h.infeasible.front().status == RiccatiStatus::kImaginaryAxis,
             true)
-      << h.infeasible.front().status;
+      << ToString(h.infeasible.front().status);
 }
 
 TEST(ClosedLoop, ShippedScenariosRun) {
@@ -260,7 +260,7 @@ TEST(ClosedLoop, ShippedScenariosRun) {
     const Scenario s = LoadScenario(entry.path().string());
     BuiltLoop b = BuildLoop(s);
     const RunResult r = RunClosedLoop(b.spec);
-    EXPECT_EQ(r.status, "ok") << r.message;
+    EXPECT_EQ(r.status, RunStatus::kOk) << r.message;
     EXPECT_TRUE(r.tracked_at_end || entry.path().stem() == "rov-fig7")
         << r.max_tracking_error_window;
   }

@@ -21,6 +21,20 @@ const char* ToString(InfeasiblePolicy p) {
   return "?";
 }
 
+const char* ToString(SampleAction a) {
+  switch (a) {
+    case SampleAction::kSolved:
+      return "solved";
+    case SampleAction::kHeld:
+      return "held";
+    case SampleAction::kRaisedGamma:
+      return "raised_gamma";
+    case SampleAction::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
 bool ControllerOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
@@ -119,28 +133,28 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
     switch (options_.on_infeasible) {
       case InfeasiblePolicy::kFail:
         d.admissible = false;
-        d.action = "failed";
+        d.action = SampleAction::kFailed;
         return d;
       case InfeasiblePolicy::kHold:
         if (!have_admissible_) {
           d.admissible = false;
-          d.action = "failed";
+          d.action = SampleAction::kFailed;
           return d;
         }
-        d.action = "held";
+        d.action = SampleAction::kHeld;
         break;
       case InfeasiblePolicy::kRaiseGamma: {
         // gamma* is needed only to within a fraction of the margin that is added to it.
         const double gs = GammaStarHere(gamma_star_hint_, options_.gamma_margin / 10);
         if (!std::isfinite(gs) || !Solve((1.0 + options_.gamma_margin) * gs)) {
           d.admissible = false;
-          d.action = "failed";
+          d.action = SampleAction::kFailed;
           return d;
         }
         gamma_star_hint_ = gs;
         d.gamma_star = gs;
         d.gamma = (1.0 + options_.gamma_margin) * gs;
-        d.action = "raised_gamma";
+        d.action = SampleAction::kRaisedGamma;
         break;
       }
     }

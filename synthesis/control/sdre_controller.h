@@ -19,17 +19,26 @@
 #include <string>
 
 #include "etsdre/synthesis/control/event_trigger.h"
+#include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/riccati/game_riccati.h"
 #include "etsdre/synthesis/riccati/gamma_star.h"
-#include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/riccati/tracking_riccati.h"
 
 namespace etsdre {
 
 enum class TriggerMode { kEvent, kPeriodic };
 enum class InfeasiblePolicy { kFail, kHold, kRaiseGamma };
+/// What the controller did at a sample: solved at the nominal gamma, or, when (8) had no
+/// admissible solution there, what the InfeasiblePolicy made of it.
+enum class SampleAction {
+  kSolved,       ///< "solved"
+  kHeld,         ///< "held": the last admissible P and gain are kept (kHold)
+  kRaisedGamma,  ///< "raised_gamma": solved at (1 + gamma_margin) gamma*(X) (kRaiseGamma)
+  kFailed,       ///< "failed": no admissible P (kFail, or kHold/kRaiseGamma without a way out)
+};
 const char* ToString(TriggerMode m);
 const char* ToString(InfeasiblePolicy p);
+const char* ToString(SampleAction a);
 
 struct ControllerOptions {
   /// Triggering factor sigma in (0, 1] of (12).
@@ -59,7 +68,7 @@ struct SampleDecision {
   double gamma = 0;  ///< gamma used at this sample
   double gamma_star = std::numeric_limits<double>::quiet_NaN();
   RiccatiStatus status = RiccatiStatus::kOk;  ///< of the nominal-gamma solve
-  const char* action = "solved";              ///< solved | held | raised_gamma | failed
+  SampleAction action = SampleAction::kSolved;
 };
 
 class SdreHinfController {

@@ -56,33 +56,56 @@ const char* ToString(RiccatiMethod m) {
   return "?";
 }
 
-bool GameRiccatiOptions::IsValid(std::string* error) const {
-  const auto fail = [&](const char* what) {
-    if (error) *error = what;
-    return false;
-  };
-  if (!(max_residual_rel > 0)) return fail("max_residual_rel must be > 0");
-  if (!(symmetry_tolerance >= 0)) return fail("symmetry_tolerance must be >= 0");
-  if (!(imaginary_axis_tolerance >= 0)) return fail("imaginary_axis_tolerance must be >= 0");
-  if (!(min_rcond_u11 >= 0 && min_rcond_u11 < 1)) return fail("min_rcond_u11 must be in [0, 1)");
-  if (!(hurwitz_tolerance >= 0)) return fail("hurwitz_tolerance must be >= 0");
-  if (!(psd_tolerance >= 0)) return fail("psd_tolerance must be >= 0");
-  if (max_balancing_sweeps < 0) return fail("max_balancing_sweeps must be >= 0");
-  if (schur_refinement_steps < 0) return fail("schur_refinement_steps must be >= 0");
-  if (max_newton_iterations < 1) return fail("max_newton_iterations must be >= 1");
-  if (!(newton_step_tolerance > 0)) return fail("newton_step_tolerance must be > 0");
-  if (!(warm_residual_target > 0)) return fail("warm_residual_target must be > 0");
-  if (!(chord_refresh_ratio > 0 && chord_refresh_ratio < 1))
-    return fail("chord_refresh_ratio must be in (0, 1)");
-  if (!(stabilizability_tolerance > 0)) return fail("stabilizability_tolerance must be > 0");
+namespace {
+/// false, with `what` in *error.
+bool Invalid(std::string* error, const char* what) {
+  if (error) *error = what;
+  return false;
+}
+}  // namespace
+
+bool RiccatiCheckOptions::IsValid(std::string* error) const {
+  if (!(max_residual_rel > 0)) return Invalid(error, "max_residual_rel must be > 0");
+  if (!(symmetry_tolerance >= 0)) return Invalid(error, "symmetry_tolerance must be >= 0");
+  if (!(hurwitz_tolerance >= 0)) return Invalid(error, "hurwitz_tolerance must be >= 0");
+  if (!(psd_tolerance >= 0)) return Invalid(error, "psd_tolerance must be >= 0");
+  return true;
+}
+
+bool SchurRiccatiOptions::IsValid(std::string* error) const {
+  if (!RiccatiCheckOptions::IsValid(error)) return false;
+  if (!(imaginary_axis_tolerance >= 0))
+    return Invalid(error, "imaginary_axis_tolerance must be >= 0");
+  if (!(min_rcond_u11 >= 0 && min_rcond_u11 < 1))
+    return Invalid(error, "min_rcond_u11 must be in [0, 1)");
+  if (max_balancing_sweeps < 0) return Invalid(error, "max_balancing_sweeps must be >= 0");
+  if (schur_refinement_steps < 0) return Invalid(error, "schur_refinement_steps must be >= 0");
+  if (!(stabilizability_tolerance > 0))
+    return Invalid(error, "stabilizability_tolerance must be > 0");
   if (linear_equation.kronecker_max_unknowns < 0)
-    return fail("linear_equation.kronecker_max_unknowns must be >= 0");
+    return Invalid(error, "linear_equation.kronecker_max_unknowns must be >= 0");
   if (!(linear_equation.singular_pivot_tolerance >= 0))
-    return fail("linear_equation.singular_pivot_tolerance must be >= 0");
+    return Invalid(error, "linear_equation.singular_pivot_tolerance must be >= 0");
   if (!(linear_equation.single_precision_tolerance > 0 &&
         linear_equation.single_precision_tolerance < 1))
-    return fail("linear_equation.single_precision_tolerance must be in (0, 1)");
+    return Invalid(error, "linear_equation.single_precision_tolerance must be in (0, 1)");
   return true;
+}
+
+bool NewtonRiccatiOptions::IsValid(std::string* error) const {
+  if (max_newton_iterations < 1) return Invalid(error, "max_newton_iterations must be >= 1");
+  if (!(newton_step_tolerance > 0)) return Invalid(error, "newton_step_tolerance must be > 0");
+  if (!(warm_residual_target > 0)) return Invalid(error, "warm_residual_target must be > 0");
+  if (!(chord_refresh_ratio > 0 && chord_refresh_ratio < 1))
+    return Invalid(error, "chord_refresh_ratio must be in (0, 1)");
+  return true;
+}
+
+bool TrackingRiccatiOptions::IsValid(std::string*) const { return true; }
+
+bool GameRiccatiOptions::IsValid(std::string* error) const {
+  return SchurRiccatiOptions::IsValid(error) && NewtonRiccatiOptions::IsValid(error) &&
+         TrackingRiccatiOptions::IsValid(error);
 }
 
 std::string GameRiccatiSummary::BriefReport() const {
@@ -166,7 +189,7 @@ Eigen::VectorXd BalanceInPlace(Eigen::MatrixXd& A, Eigen::MatrixXd& G, Eigen::Ma
 }
 
 /// Diagnoses a failure: not_stabilizable when (A, B1) has an uncontrollable mode with Re >= 0.
-bool DiagnoseStabilizability(const GameRiccatiProblem& p, const GameRiccatiOptions& o,
+bool DiagnoseStabilizability(const GameRiccatiProblem& p, const SchurRiccatiOptions& o,
                              GameRiccatiSummary* s) {
   std::complex<double> mode;
   if (!internal::FindUnstabilizableMode(p.A, p.B1, o.stabilizability_tolerance, &mode))
@@ -179,7 +202,7 @@ bool DiagnoseStabilizability(const GameRiccatiProblem& p, const GameRiccatiOptio
 
 }  // namespace
 
-bool ValidateGameRiccatiProblem(const GameRiccatiProblem& p, const GameRiccatiOptions& o,
+bool ValidateGameRiccatiProblem(const GameRiccatiProblem& p, const SchurRiccatiOptions& o,
                                 std::string* error) {
   std::string local;
   if (!error) error = &local;
@@ -232,7 +255,7 @@ namespace {
 
 /// The Schur path once the problem is known valid and G formed.
 void SolveBySchur(const GameRiccatiProblem& p, const Eigen::MatrixXd& G,
-                  const GameRiccatiOptions& o, Eigen::MatrixXd* P, GameRiccatiSummary* s) {
+                  const SchurRiccatiOptions& o, Eigen::MatrixXd* P, GameRiccatiSummary* s) {
   const int n = static_cast<int>(p.A.rows());
   s->method = RiccatiMethod::kSchur;
   // Scaling P = sigma P~: Q~ = Q / sigma, G~ = sigma G, so that ||Q~|| = ||G~||.
@@ -311,7 +334,7 @@ void SolveBySchur(const GameRiccatiProblem& p, const Eigen::MatrixXd& G,
 
 }  // namespace
 
-GameRiccatiSummary SolveGameRiccati(const GameRiccatiProblem& p, const GameRiccatiOptions& o,
+GameRiccatiSummary SolveGameRiccati(const GameRiccatiProblem& p, const SchurRiccatiOptions& o,
                                     Eigen::MatrixXd* P) {
   const Stopwatch clock;
   GameRiccatiSummary s;
@@ -331,7 +354,10 @@ GameRiccatiSummary SolveGameRiccatiNewton(const GameRiccatiProblem& p, const Eig
   GameRiccatiSummary s;
   s.method = RiccatiMethod::kNewton;
   P->resize(0, 0);
-  if (!ValidateGameRiccatiProblem(p, o, &s.message)) {
+  // The Newton options first (ValidateGameRiccatiProblem checks the Schur ones).
+  const bool newton_valid = o.NewtonRiccatiOptions::IsValid(&s.message);
+  if (!newton_valid) s.message = "invalid options: " + s.message;
+  if (!newton_valid || !ValidateGameRiccatiProblem(p, o, &s.message)) {
     s.status = RiccatiStatus::kInvalidInput;
     s.seconds = clock.seconds();
     return s;

@@ -56,22 +56,29 @@ enum class RiccatiMethod {
 };
 const char* ToString(RiccatiMethod m);
 
-/// Every tolerance and iteration cap of the Riccati solvers.
-struct GameRiccatiOptions {
+/// The acceptance checks every Riccati solver applies to a candidate P (the verdict).
+struct RiccatiCheckOptions {
   /// Accept P only if ||res||_F / (||Q||_F + ||A^T P + P A||_F + ||P G P||_F) <= this.
   double max_residual_rel = 1e-8;
   /// Q and R must satisfy max|M - M^T| <= symmetry_tolerance * max(1, max|M|).
   double symmetry_tolerance = 1e-10;
+  /// A - G P is Hurwitz if max Re(lambda) < -hurwitz_tolerance * max(1, ||A - G P||_F).
+  double hurwitz_tolerance = 1e-13;
+  /// With a B2 term, P >= 0 means lambda_min(P) >= -psd_tolerance * max(1, ||P||_F).
+  double psd_tolerance = 1e-10;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Options of the robust path, SolveGameRiccati: the ordered real Schur form of the scaled and
+/// balanced Hamiltonian, with the acceptance checks.
+struct SchurRiccatiOptions : RiccatiCheckOptions {
   /// A Hamiltonian eigenvalue with |Re| <= imaginary_axis_tolerance * ||H||_F (H scaled and
   /// balanced) counts as on the imaginary axis.
   double imaginary_axis_tolerance = 1e-10;
   /// U11 with reciprocal condition number (1-norm estimate) below this is "ill_conditioned": P
   /// would carry a relative error of about eps / rcond.
   double min_rcond_u11 = 1e-12;
-  /// A - G P is Hurwitz if max Re(lambda) < -hurwitz_tolerance * max(1, ||A - G P||_F).
-  double hurwitz_tolerance = 1e-13;
-  /// With a B2 term, P >= 0 means lambda_min(P) >= -psd_tolerance * max(1, ||P||_F).
-  double psd_tolerance = 1e-10;
   /// Equilibrate ||Q|| and ||G|| by P = s P~ before forming the Hamiltonian.
   bool scale = true;
   /// Symplectic diagonal balancing of the Hamiltonian (powers of 2, x -> D x).
@@ -80,7 +87,19 @@ struct GameRiccatiOptions {
   int max_balancing_sweeps = 20;
   /// Newton steps applied to the Schur solution (kept only if the residual decreases).
   int schur_refinement_steps = 1;
-  /// Newton-Kleinman iteration cap.
+  /// Relative tolerance of the PBH test used to diagnose "not_stabilizable" after a failure.
+  double stabilizability_tolerance = 1e-9;
+  /// Lyapunov and Sylvester solvers (Kronecker / Bartels-Stewart crossover); also those of the
+  /// Newton iterations and of the structured solve's P12 and P22.
+  LinearMatrixEquationOptions linear_equation;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Options of the Newton-Kleinman iterations: SolveGameRiccatiNewton from a guess P0, and the
+/// warm chord/Newton iteration for P11 of TrackingRiccatiSolver.
+struct NewtonRiccatiOptions {
+  /// Newton-Kleinman iteration cap (also of the warm iteration).
   int max_newton_iterations = 25;
   /// Newton stops when ||P_{k+1} - P_k||_F <= newton_step_tolerance * ||P_{k+1}||_F. The residual
   /// of P_{k+1} is exactly -(P_{k+1} - P_k) G (P_{k+1} - P_k), so 1e-6 means a relative
@@ -93,28 +112,39 @@ struct GameRiccatiOptions {
   /// ... and refactors the Lyapunov operator at the current iterate (a Newton step) when a step
   /// with the kept factorization reduced the residual by less than this factor.
   double chord_refresh_ratio = 0.05;
-  /// TrackingRiccatiSolver: compute lambda_min(P) with a symmetric eigenvalue solver on every
-  /// solve. When false (default) P >= 0 is certified by a Cholesky factorization of
+  /// When Newton fails (singular step, no convergence, or a failed check), solve by Schur.
+  bool newton_fallback_to_schur = true;
+
+  bool IsValid(std::string* error) const;
+};
+
+/// Options of the structured tracking solve (TrackingRiccatiSolver, tracking_riccati.h) itself.
+struct TrackingRiccatiOptions {
+  /// Compute lambda_min(P) with a symmetric eigenvalue solver on every solve. When false
+  /// (default) P >= 0 is certified by a Cholesky factorization of
   /// P + psd_tolerance max(1, ||P||_F) I, and min_eig_P then holds that certified lower bound
   /// (summary.min_eig_P_is_bound); the eigenvalue solver runs only when the certificate fails.
   bool exact_min_eigenvalue = false;
-  /// When Newton fails (singular step, no convergence, or a failed check), solve by Schur.
-  bool newton_fallback_to_schur = true;
-  /// Relative tolerance of the PBH test used to diagnose "not_stabilizable" after a failure.
-  double stabilizability_tolerance = 1e-9;
-  /// Lyapunov and Sylvester solvers (Kronecker / Bartels-Stewart crossover).
-  LinearMatrixEquationOptions linear_equation;
-  /// TrackingRiccatiSolver only: also compute P22 (needed for V = X^T P X and for the check
-  /// P >= 0 of the full P). When false, only P11 >= 0 is checked and residual_rel covers the
-  /// first block row [P11 P12] of the equation.
+  /// Also compute P22 (needed for V = X^T P X and for the check P >= 0 of the full P). When
+  /// false, only P11 >= 0 is checked and residual_rel covers the first block row [P11 P12] of
+  /// the equation.
   bool compute_p22 = true;
-  /// TrackingRiccatiSolver only: run on compile-time-size matrices when 2 <= na <= 8,
-  /// nd, m, q <= 8 and na (na + 1) / 2 <= linear_equation.kronecker_max_unknowns (about 2.5
-  /// times as fast on the per-sample path; the same P to the residual target, and step for step
-  /// the same iteration with linear_equation.single_precision_inverse = false). false: the
-  /// dynamic-size implementation for every size.
+  /// Run on compile-time-size matrices when 2 <= na <= 8, nd, m, q <= 8 and
+  /// na (na + 1) / 2 <= linear_equation.kronecker_max_unknowns (about 2.5 times as fast on the
+  /// per-sample path; the same P to the residual target, and step for step the same iteration
+  /// with linear_equation.single_precision_inverse = false). false: the dynamic-size
+  /// implementation for every size.
   bool fixed_size_kernels = true;
 
+  bool IsValid(std::string* error) const;
+};
+
+/// Every option of the three solvers, for callers that use all of them (SolveGameRiccatiNewton,
+/// TrackingRiccatiSolver, FindGammaStar, the controller): each part is a base, so
+/// `options.max_residual_rel` and `options.compute_p22` read as before, and a
+/// GameRiccatiOptions passes wherever one solver's options are expected.
+struct GameRiccatiOptions : SchurRiccatiOptions, NewtonRiccatiOptions, TrackingRiccatiOptions {
+  /// Every part valid (the first failure's message).
   bool IsValid(std::string* error) const;
 };
 
@@ -153,7 +183,7 @@ struct GameRiccatiProblem {
 
 /// Checks dimensions, finiteness, symmetry of Q and R, R > 0, gamma > 0. The message names the
 /// key as the `etsdre care` JSON does: "key 'Q': expected a symmetric matrix (max |Q - Q^T| = …)".
-bool ValidateGameRiccatiProblem(const GameRiccatiProblem& p, const GameRiccatiOptions& o,
+bool ValidateGameRiccatiProblem(const GameRiccatiProblem& p, const SchurRiccatiOptions& o,
                                 std::string* error);
 
 /// True when the B2 term is present (B2 has columns and gamma is finite): then P >= 0 is required.
@@ -164,7 +194,7 @@ Eigen::MatrixXd GameRiccatiG(const GameRiccatiProblem& p);
 
 /// Robust path (see the file comment). On failure *P holds the rejected candidate when one was
 /// formed (for diagnosis only), else it is empty.
-GameRiccatiSummary SolveGameRiccati(const GameRiccatiProblem& p, const GameRiccatiOptions& o,
+GameRiccatiSummary SolveGameRiccati(const GameRiccatiProblem& p, const SchurRiccatiOptions& o,
                                     Eigen::MatrixXd* P);
 
 /// Fast path: Newton-Kleinman A_k = A - G P_k, A_k^T P_{k+1} + P_{k+1} A_k + Q + P_k G P_k = 0 from

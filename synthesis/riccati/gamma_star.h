@@ -1,5 +1,5 @@
-// etsdre/synthesis/riccati/gamma_star.h — gamma*, the smallest attenuation level gamma for which the game
-// Riccati equation (paper eq. (8)) has an admissible solution: stabilizing and P >= 0.
+// etsdre/synthesis/riccati/gamma_star.h — gamma*, the smallest attenuation level gamma for which
+// the game Riccati equation (paper eq. (8)) has an admissible solution: stabilizing and P >= 0.
 //
 // Admissibility is monotone in gamma (if gamma works, every larger one does), so gamma* is found
 // by bisection in log(gamma) until hi / lo <= 1 + relative_tolerance; the returned gamma_star is

@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "etsdre/synthesis/riccati/internal/dense_kernels.h"
+
 extern "C" {
 void dgees_(const char* jobvs, const char* sort, int (*select)(const double*, const double*),
             const int* n, double* a, const int* lda, int* sdim, double* wr, double* wi, double* vs,

@@ -1,5 +1,6 @@
-// etsdre/synthesis/riccati/tracking_riccati.h — the game Riccati equation of the reference-exosystem
-// (tracking) form, paper (5)-(6), solved block by block, warm-started and allocation-free.
+// etsdre/synthesis/riccati/tracking_riccati.h — the game Riccati equation of the
+// reference-exosystem (tracking) form, paper (5)-(6), solved block by block, warm-started and
+// allocation-free.
 //
 // The augmented state X = [x; xd] (plant na, reference nd) has
 //   A = [[Aa, Aad], [0, Ad]],  B1 = [B1a; 0],  B2 = [B2a; 0],  Qtilde = blkdiag(Qa, 0),
@@ -43,6 +44,10 @@
 // solve runs on compile-time-size matrices (na fixed, nd bounded), so every product, factorization
 // and triangular solve is unrolled; other sizes use the same code on dynamic matrices. The two give
 // the same P to rounding (tests/tracking_riccati_test.cc).
+// Stages of one Solve (internal/tracking_core.h, tracking_riccati.cc): input checks, Ad Hurwitz,
+// G11 (reused while B1a, B2a, R and gamma are unchanged), P11, the coupling P12 and P22, the
+// residual, the P >= 0 decision, the verdict. Options: GameRiccatiOptions, i.e. the Schur,
+// Newton (warm iteration) and tracking parts (game_riccati.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -54,39 +59,18 @@
 namespace etsdre {
 
 namespace internal {
-/// The arguments of one TrackingRiccatiSolver::Solve.
-struct TrackingInputs {
-  const Eigen::Ref<const Eigen::MatrixXd>&Aa, &Aad, &Ad, &B1a, &B2a, &Qa, &R;
-  double gamma;
-};
-
-/// The solver behind TrackingRiccatiSolver, one implementation per compile-time na (and the
-/// dynamic one), chosen at construction (tracking_riccati.cc). Not part of the API.
-class TrackingCoreBase {
- public:
-  virtual ~TrackingCoreBase() = default;
-  virtual std::unique_ptr<TrackingCoreBase> Clone() const = 0;
-  virtual void Solve(const TrackingInputs& in) = 0;
-  virtual void ResetWarmStart() = 0;
-  virtual int refactorizations() const = 0;
-  /// Whether this core runs on compile-time sizes.
-  virtual bool fixed_size() const = 0;
-
-  GameRiccatiOptions options;
-  GameRiccatiSummary summary;
-  bool warm = false;
-  Eigen::MatrixXd P11, P12, P22, P, G11;  // the results, as MatrixXd for every core
-};
+class TrackingCoreBase;  // internal/tracking_core.h
 }  // namespace internal
 
+/// The structured solver of the file comment; a private implementation per size class.
 class TrackingRiccatiSolver {
  public:
   /// na plant states, nd reference states, m control inputs, q disturbance inputs (q may be 0).
   TrackingRiccatiSolver(int na, int nd, int m, int q, const GameRiccatiOptions& options = {});
   TrackingRiccatiSolver(const TrackingRiccatiSolver& other);
   TrackingRiccatiSolver& operator=(const TrackingRiccatiSolver& other);
-  TrackingRiccatiSolver(TrackingRiccatiSolver&&) noexcept = default;
-  TrackingRiccatiSolver& operator=(TrackingRiccatiSolver&&) noexcept = default;
+  TrackingRiccatiSolver(TrackingRiccatiSolver&&) noexcept;
+  TrackingRiccatiSolver& operator=(TrackingRiccatiSolver&&) noexcept;
   ~TrackingRiccatiSolver();
 
   /// Solves for P11, P12 (and P22 when options.compute_p22, the default). See the file comment.
@@ -96,28 +80,25 @@ class TrackingRiccatiSolver {
                                   const Eigen::Ref<const Eigen::MatrixXd>& B1a,
                                   const Eigen::Ref<const Eigen::MatrixXd>& B2a,
                                   const Eigen::Ref<const Eigen::MatrixXd>& Qa,
-                                  const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma) {
-    core_->Solve(internal::TrackingInputs{Aa, Aad, Ad, B1a, B2a, Qa, R, gamma});
-    return core_->summary;
-  }
+                                  const Eigen::Ref<const Eigen::MatrixXd>& R, double gamma);
 
-  const Eigen::MatrixXd& P11() const { return core_->P11; }
-  const Eigen::MatrixXd& P12() const { return core_->P12; }
+  const Eigen::MatrixXd& P11() const;
+  const Eigen::MatrixXd& P12() const;
   /// Valid after Solve when options.compute_p22 (default true), else zero.
-  const Eigen::MatrixXd& P22() const { return core_->P22; }
+  const Eigen::MatrixXd& P22() const;
   /// The assembled (na + nd) x (na + nd) P (P22 block zero when compute_p22 = false).
-  const Eigen::MatrixXd& P() const { return core_->P; }
+  const Eigen::MatrixXd& P() const;
   /// G11 = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T of the last Solve.
-  const Eigen::MatrixXd& G11() const { return core_->G11; }
-  const GameRiccatiSummary& summary() const { return core_->summary; }
+  const Eigen::MatrixXd& G11() const;
+  const GameRiccatiSummary& summary() const;
   /// The next Solve starts cold (Schur for P11).
-  void ResetWarmStart() { core_->ResetWarmStart(); }
+  void ResetWarmStart();
   /// Lyapunov-operator factorizations made by the last Solve's warm iteration.
-  int refactorizations() const { return core_->refactorizations(); }
-  bool warm() const { return core_->warm; }
-  const GameRiccatiOptions& options() const { return core_->options; }
+  int refactorizations() const;
+  bool warm() const;
+  const GameRiccatiOptions& options() const;
   /// True when this solver runs on compile-time sizes (options.fixed_size_kernels).
-  bool fixed_size() const { return core_->fixed_size(); }
+  bool fixed_size() const;
 
  private:
   std::unique_ptr<internal::TrackingCoreBase> core_;

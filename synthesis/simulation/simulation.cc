@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ostream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "etsdre/synthesis/control/tracking_form.h"
 
@@ -76,6 +79,274 @@ std::vector<Breakpoint> Breakpoints(const SimulationOptions& o, int samples,
   return merged;
 }
 
+/// Where each quantity lives in the ODE state y = [x (n); u (m, augmented only); z_d (nd); J; J_u;
+/// SE] that the integrator advances between breakpoints.
+struct LoopLayout {
+  LoopLayout(int n_, int m_, int q_, int nd_, bool aug_)
+      : n(n_),
+        m(m_),
+        q(q_),
+        nd(nd_),
+        aug(aug_),
+        iu(n_),
+        iz(n_ + (aug_ ? m_ : 0)),
+        iJ(iz + nd_),
+        ny(iJ + 3) {}
+  int n, m, q, nd;
+  bool aug;
+  int iu;  ///< actuator position u (augmented)
+  int iz;  ///< exosystem state z_d
+  int iJ;  ///< J, then J_u and the integral SE of the squared tracking error
+  int ny;
+};
+
+/// The actuator: the command it holds between samples (zero-order hold) and the saturated input
+/// it applies, sat(u) of the actuator state when augmented, else sat(held).
+struct Actuator {
+  Actuator(const LoopLayout& layout, std::vector<InputBound> input_bounds)
+      : L(layout), bounds(std::move(input_bounds)), held(Eigen::VectorXd::Zero(layout.m)) {}
+  /// The applied input of channel j at the state ys.
+  double Applied(const Eigen::VectorXd& ys, int j) const {
+    return Saturate(L.aug ? ys(L.iu + j) : held(j), bounds[j]);
+  }
+  /// A transmitted command, held from now on, with its design-input cost u_h^T R u_h.
+  void Hold(const Eigen::VectorXd& command, const Eigen::MatrixXd& R) {
+    held = command;
+    held_cost = held.dot(R * held);
+  }
+  const LoopLayout L;
+  const std::vector<InputBound> bounds;
+  Eigen::VectorXd held;  ///< command the actuator holds (u~ when augmented, else u)
+  double held_cost = 0;  ///< u_h^T R u_h of the held command, constant between samples
+};
+
+/// x_d,i = (H_d z_d)_i at the state ys.
+double TrackedReference(const Eigen::MatrixXd& Hd, const LoopLayout& L, int i,
+                        const Eigen::VectorXd& ys) {
+  double ref = 0;
+  for (int j = 0; j < L.nd; ++j) ref += Hd(i, j) * ys(L.iz + j);
+  return ref;
+}
+
+/// The run's metrics: the integrands of the integrals carried in the ODE state,
+///     J   = int_0^tf e^{-2 alpha t} (e^T Qa e + u~^T R u~) dt       (the cost of (4), design (25))
+///     J_u = int_0^tf e^{-2 alpha t} (e^T Qa e + sat(u)^T R sat(u)) dt
+///     SE  = int_0^tf sum_tracked (x_i - x_d,i)^2 dt                 (MSE = SE / t_end)
+/// and the pointwise ones observed at breakpoints and output instants: max |applied input| per
+/// channel and max |x_i - x_d,i| over the last tracking_window seconds. Allocation-free per call.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(const LoopSpec& spec, const TrackingForm& form, const LoopLayout& layout,
+                     const Actuator& actuator)
+      : L_(layout),
+        actuator_(actuator),
+        Qa_(spec.Qa),
+        R_(spec.R),
+        Hd_(form.Hd()),
+        alpha_(spec.alpha),
+        tracked_(spec.reference.TrackedStates()),
+        window_start_(spec.simulation.t_final - spec.simulation.tracking_window),
+        e_(form.na()),
+        qe_(form.na()),
+        ru_(layout.m),
+        max_abs_input_(layout.m, 0.0) {
+    // H_d is a 0/1 selection (each exosystem state drives at most one design state): keep the
+    // pairs instead of multiplying by it.
+    for (int j = 0; j < form.nd(); ++j)
+      for (int i = 0; i < form.na(); ++i)
+        if (Hd_(i, j) != 0) hd_pairs_.emplace_back(i, j);
+  }
+
+  /// ds(iJ), ds(iJ + 1), ds(iJ + 2): the three integrands at time t, state s and applied input.
+  /// The products are tiny: Eigen's coefficient-based lazyProduct, not the general kernel.
+  void Integrands(double t, const Eigen::VectorXd& s, const Eigen::VectorXd& applied,
+                  Eigen::VectorXd& ds) {
+    e_.head(L_.n) = s.head(L_.n);
+    if (L_.aug) e_.tail(L_.m) = s.segment(L_.iu, L_.m);
+    for (const auto& [i, j] : hd_pairs_) e_(i) -= s(L_.iz + j);
+    qe_.noalias() = Qa_.lazyProduct(e_);
+    const double ec = e_.dot(qe_);
+    const double disc = std::exp(-2.0 * alpha_ * t);
+    ru_.noalias() = R_.lazyProduct(applied);
+    ds(L_.iJ) = disc * (ec + actuator_.held_cost);  // the design input is the held command
+    ds(L_.iJ + 1) = disc * (ec + applied.dot(ru_));
+    double se = 0;
+    for (int i : tracked_) se += e_(i) * e_(i);
+    ds(L_.iJ + 2) = se;
+  }
+
+  /// Max |applied input| and, inside the tracking window, max |x_i - x_d,i| at (t, ys).
+  void Observe(double t, const Eigen::VectorXd& ys) {
+    for (int j = 0; j < L_.m; ++j)
+      max_abs_input_[j] = std::max(max_abs_input_[j], std::abs(actuator_.Applied(ys, j)));
+    if (t >= window_start_ - 1e-12)
+      for (int i : tracked_)
+        max_err_window_ =
+            std::max(max_err_window_, std::abs(ys(i) - TrackedReference(Hd_, L_, i, ys)));
+  }
+
+  /// J, J_u, MSE, max |input|, the window error and tracked_at_end into r (whose status and
+  /// t_end are final), from the final ODE state y.
+  void Finish(const Eigen::VectorXd& y, double tracking_band, RunResult* r) {
+    r->cost = y(L_.iJ);
+    r->cost_u = y(L_.iJ + 1);
+    r->mse = r->t_end > 0 ? y(L_.iJ + 2) / r->t_end : 0;
+    r->max_abs_input = max_abs_input_;
+    r->max_tracking_error_window = max_err_window_;
+    r->tracked_at_end = r->status == RunStatus::kOk && max_err_window_ < tracking_band;
+  }
+
+ private:
+  const LoopLayout L_;
+  const Actuator& actuator_;
+  const Eigen::MatrixXd Qa_, R_, Hd_;
+  const double alpha_;
+  const std::vector<int> tracked_;
+  const double window_start_;
+  std::vector<std::pair<int, int>> hd_pairs_;  // (design state, exosystem state)
+  Eigen::VectorXd e_, qe_, ru_;
+  std::vector<double> max_abs_input_;
+  double max_err_window_ = 0;
+};
+
+/// The right-hand side of the closed loop between breakpoints: the plant
+///     xdot = f(x) + b1(x) sat(u) + b2(x) w,   udot = u~_h (augmented),   zdot_d = F_d z_d
+/// with the actuator holding its command (zero-order hold), then the metrics' integrands.
+/// Smooth up to the saturation kink, so the integrator is never stopped between breakpoints.
+class ClosedLoopRhs {
+ public:
+  ClosedLoopRhs(const LoopSpec& spec, const LoopLayout& layout, const Actuator& actuator,
+                MetricsAccumulator& metrics)
+      : plant_(*spec.plant),
+        L_(layout),
+        actuator_(actuator),
+        metrics_(metrics),
+        Fd_(spec.reference.Fd()),
+        disturbed_(layout.q > 0 && spec.disturbance.size() == layout.q),
+        w_(disturbed_ ? spec.disturbance : Eigen::VectorXd::Zero(layout.q)),
+        fx_(layout.n),
+        applied_(layout.m),
+        b1_(layout.n, layout.m),
+        b2_(layout.n, layout.q) {}
+
+  void operator()(double t, const Eigen::VectorXd& s, Eigen::VectorXd& ds) {
+    const int n = L_.n, m = L_.m, nd = L_.nd;
+    const auto x = s.head(n);
+    plant_.Drift(x, fx_);
+    for (int j = 0; j < m; ++j) applied_(j) = actuator_.Applied(s, j);
+    plant_.InputMatrix(x, b1_);
+    ds.head(n) = fx_;
+    ds.head(n).noalias() += b1_.lazyProduct(applied_);
+    if (disturbed_) {
+      plant_.DisturbanceMatrix(x, b2_);
+      ds.head(n).noalias() += b2_.lazyProduct(w_);
+    }
+    if (L_.aug) ds.segment(L_.iu, m) = actuator_.held;
+    if (nd > 0) ds.segment(L_.iz, nd).noalias() = Fd_.lazyProduct(s.segment(L_.iz, nd));
+    metrics_.Integrands(t, s, applied_, ds);
+  }
+
+ private:
+  const Model& plant_;
+  const LoopLayout L_;
+  const Actuator& actuator_;
+  MetricsAccumulator& metrics_;
+  const Eigen::MatrixXd& Fd_;
+  const bool disturbed_;
+  const Eigen::VectorXd w_;
+  Eigen::VectorXd fx_, applied_;
+  Eigen::MatrixXd b1_, b2_;
+};
+
+/// The trajectory table (SimulationOptions::record_trajectory; a no-op when false): columns
+///     t, states, actuator_<input> (augmented), ref_<tracked state>, applied_<input>,
+///     command_rate_<input> (augmented) or command_<input>, eta, transmitted
+/// and one row per output instant.
+class TrajectoryRecorder {
+ public:
+  TrajectoryRecorder(const LoopSpec& spec, const TrackingForm& form, const LoopLayout& layout,
+                     const Actuator& actuator, size_t expected_rows)
+      : L_(layout),
+        actuator_(actuator),
+        Hd_(form.Hd()),
+        tracked_(spec.reference.TrackedStates()),
+        enabled_(spec.simulation.record_trajectory) {
+    if (!enabled_) return;
+    const std::vector<std::string> states = spec.plant->state_names();
+    const std::vector<std::string> in = spec.plant->input_names();
+    columns_.push_back("t");
+    for (const std::string& s : states) columns_.push_back(s);
+    if (L_.aug)
+      for (int j = 0; j < L_.m; ++j) columns_.push_back("actuator_" + in[j]);
+    for (int i : tracked_)
+      columns_.push_back("ref_" + (i < L_.n ? states[i] : "actuator_" + in[i - L_.n]));
+    for (int j = 0; j < L_.m; ++j) columns_.push_back("applied_" + in[j]);
+    for (int j = 0; j < L_.m; ++j)
+      columns_.push_back((L_.aug ? "command_rate_" : "command_") + in[j]);
+    columns_.push_back("eta");
+    columns_.push_back("transmitted");
+    rows_.reserve(expected_rows);
+  }
+
+  /// One row at (t, ys) with the last eta and whether a command was transmitted at t.
+  void Record(double t, const Eigen::VectorXd& ys, double eta, bool transmitted) {
+    if (!enabled_) return;
+    std::vector<double> row;
+    row.reserve(columns_.size());
+    row.push_back(t);
+    for (int i = 0; i < L_.n; ++i) row.push_back(ys(i));
+    if (L_.aug)
+      for (int j = 0; j < L_.m; ++j) row.push_back(ys(L_.iu + j));
+    for (int i : tracked_) row.push_back(TrackedReference(Hd_, L_, i, ys));
+    for (int j = 0; j < L_.m; ++j) row.push_back(actuator_.Applied(ys, j));
+    for (int j = 0; j < L_.m; ++j) row.push_back(actuator_.held(j));
+    row.push_back(eta);
+    row.push_back(transmitted ? 1.0 : 0.0);
+    rows_.push_back(std::move(row));
+  }
+
+  /// Hands the table to the result.
+  void MoveInto(RunResult* r) {
+    r->columns = std::move(columns_);
+    r->rows = std::move(rows_);
+  }
+
+ private:
+  const LoopLayout L_;
+  const Actuator& actuator_;
+  const Eigen::MatrixXd Hd_;
+  const std::vector<int> tracked_;
+  const bool enabled_;
+  std::vector<std::string> columns_;
+  std::vector<std::vector<double>> rows_;
+};
+
+/// Throws std::invalid_argument unless the spec's models, vectors and options fit together.
+void ValidateLoopSpec(const LoopSpec& spec) {
+  if (!spec.plant || !spec.design)
+    throw std::invalid_argument("loop: plant and design models required");
+  const Model& plant = *spec.plant;
+  const int n = plant.num_states(), m = plant.num_inputs(), q = plant.num_disturbances();
+  if (spec.design->num_states() != n || spec.design->num_inputs() != m ||
+      spec.design->num_disturbances() != q)
+    throw std::invalid_argument("loop: plant and design models differ in dimensions");
+  if (spec.x0.size() != n)
+    throw std::invalid_argument("loop: initial state must have " + std::to_string(n) + " entries");
+  if (spec.augment_input && spec.u0.size() != m)
+    throw std::invalid_argument("loop: initial input must have " + std::to_string(m) + " entries");
+  if (spec.disturbance.size() != 0 && spec.disturbance.size() != q)
+    throw std::invalid_argument("loop: disturbance must have " + std::to_string(q) + " entries");
+  std::string err;
+  if (!spec.simulation.IsValid(&err)) throw std::invalid_argument("simulation: " + err);
+}
+
+/// The run's end: status, message and the time reached.
+void Stop(RunResult* r, RunStatus status, const std::ostringstream& message, double t_end) {
+  r->status = status;
+  r->message = message.str();
+  r->t_end = t_end;
+}
+
 }  // namespace
 
 bool SimulationOptions::IsValid(std::string* error) const {
@@ -106,86 +377,44 @@ double InitialGammaStar(const LoopSpec& spec) {
   return ctrl.GammaStarHere(0);
 }
 
+const char* ToString(RunStatus s) {
+  switch (s) {
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kInfeasible:
+      return "infeasible";
+    case RunStatus::kIntegrationFailed:
+      return "integration_failed";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kInvalid:
+      return "invalid";
+  }
+  return "?";
+}
+
+std::ostream& operator<<(std::ostream& os, RunStatus s) { return os << ToString(s); }
+
 RunResult RunClosedLoop(const LoopSpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   RunResult r;
-  if (!spec.plant || !spec.design)
-    throw std::invalid_argument("loop: plant and design models required");
+  ValidateLoopSpec(spec);
   const Model& plant = *spec.plant;
-  const int n = plant.num_states(), m = plant.num_inputs(), q = plant.num_disturbances();
-  if (spec.design->num_states() != n || spec.design->num_inputs() != m ||
-      spec.design->num_disturbances() != q)
-    throw std::invalid_argument("loop: plant and design models differ in dimensions");
-  if (spec.x0.size() != n)
-    throw std::invalid_argument("loop: initial state must have " + std::to_string(n) + " entries");
-  const bool aug = spec.augment_input;
-  if (aug && spec.u0.size() != m)
-    throw std::invalid_argument("loop: initial input must have " + std::to_string(m) + " entries");
-  if (spec.disturbance.size() != 0 && spec.disturbance.size() != q)
-    throw std::invalid_argument("loop: disturbance must have " + std::to_string(q) + " entries");
-  std::string err;
-  if (!spec.simulation.IsValid(&err)) throw std::invalid_argument("simulation: " + err);
   const SimulationOptions& so = spec.simulation;
+  const bool aug = spec.augment_input;
+  const int n = plant.num_states(), m = plant.num_inputs();
 
   TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, aug, spec.alpha);
   SdreHinfController ctrl(form, spec.Qa, spec.R, spec.controller);
-  const int na = form.na(), nd = form.nd();
-  const std::vector<InputBound> bounds = plant.input_bounds();
-  const std::vector<int> tracked = spec.reference.TrackedStates();
-  const Eigen::MatrixXd Hd = form.Hd();
-  const Eigen::MatrixXd& Fd = spec.reference.Fd();
-  const double alpha = spec.alpha;
+  const LoopLayout L(n, m, plant.num_disturbances(), form.nd(), aug);
+  const Eigen::MatrixXd R = spec.R;
 
-  // ODE state y = [x (n); u (m, augmented); z_d (nd); J; J_u; SE]. Between breakpoints (samples,
-  // reference jumps, t_f) the right-hand side is smooth up to the saturation kink and the
+  // The ODE state y (LoopLayout). Between breakpoints (samples, reference jumps, t_f) the
   // integrator is never stopped; output rows in between come from its dense output.
-  const int iu = n, iz = n + (aug ? m : 0), iJ = iz + nd, ny = iJ + 3;
-  Eigen::VectorXd y = Eigen::VectorXd::Zero(ny);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(L.ny);
   y.head(n) = spec.x0;
-  if (aug) y.segment(iu, m) = spec.u0;
-  y.segment(iz, nd) = spec.reference.InitialState();
-
-  Eigen::VectorXd held = Eigen::VectorXd::Zero(m);  // command the actuator holds
-  Eigen::VectorXd w = spec.disturbance.size() == q ? spec.disturbance : Eigen::VectorXd::Zero(q);
-  Eigen::VectorXd fx(n), applied(m), e(na), qe(na), ru(m);
-  Eigen::MatrixXd b1(n, m), b2(n, q);
-
-  // H_d is a 0/1 selection (each exosystem state drives at most one design state): keep the
-  // pairs instead of multiplying by it. All products below are tiny, so they use Eigen's
-  // coefficient-based lazyProduct rather than the general matrix-vector kernel.
-  std::vector<std::pair<int, int>> hd_pairs;  // (design state, exosystem state)
-  for (int j = 0; j < nd; ++j)
-    for (int i = 0; i < na; ++i)
-      if (Hd(i, j) != 0) hd_pairs.emplace_back(i, j);
-  const bool disturbed = q > 0 && spec.disturbance.size() == q;
-  const Eigen::MatrixXd Qa = spec.Qa, R = spec.R;
-  double held_cost = 0;  // u_h^T R u_h of the held command, constant between samples
-  auto rhs = [&](double t, const Eigen::VectorXd& s, Eigen::VectorXd& ds) {
-    const auto x = s.head(n);
-    plant.Drift(x, fx);
-    for (int j = 0; j < m; ++j) applied(j) = Saturate(aug ? s(iu + j) : held(j), bounds[j]);
-    plant.InputMatrix(x, b1);
-    ds.head(n) = fx;
-    ds.head(n).noalias() += b1.lazyProduct(applied);
-    if (disturbed) {
-      plant.DisturbanceMatrix(x, b2);
-      ds.head(n).noalias() += b2.lazyProduct(w);
-    }
-    if (aug) ds.segment(iu, m) = held;
-    if (nd > 0) ds.segment(iz, nd).noalias() = Fd.lazyProduct(s.segment(iz, nd));
-    e.head(n) = x;
-    if (aug) e.tail(m) = s.segment(iu, m);
-    for (const auto& [i, j] : hd_pairs) e(i) -= s(iz + j);
-    qe.noalias() = Qa.lazyProduct(e);
-    const double ec = e.dot(qe);
-    const double disc = std::exp(-2.0 * alpha * t);
-    ru.noalias() = R.lazyProduct(applied);
-    ds(iJ) = disc * (ec + held_cost);  // the design input is the held command (u~ or u)
-    ds(iJ + 1) = disc * (ec + applied.dot(ru));
-    double se = 0;
-    for (int i : tracked) se += e(i) * e(i);
-    ds(iJ + 2) = se;
-  };
+  if (aug) y.segment(L.iu, m) = spec.u0;
+  y.segment(L.iz, L.nd) = spec.reference.InitialState();
 
   const double T = so.sampling_time, tf = so.t_final;
   const int samples = static_cast<int>(std::ceil(tf / T - 1e-9));
@@ -195,106 +424,55 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   size_t next_output = 0;
   size_t next_jump = 0;
 
+  Actuator actuator(L, plant.input_bounds());
+  MetricsAccumulator metrics(spec, form, L, actuator);
+  ClosedLoopRhs rhs(spec, L, actuator, metrics);
+  TrajectoryRecorder recorder(spec, form, L, actuator, bps.size());
+
   r.samples = 0;
   r.gamma_nominal = spec.controller.gamma;
-  r.max_abs_input.assign(m, 0.0);
   r.sample_time.reserve(samples);
   r.eta.reserve(samples);
   r.gamma_star.reserve(samples);
   r.transmitted.reserve(samples);
   r.candidates.setZero(m, samples);
-  if (so.record_trajectory) {
-    r.columns.push_back("t");
-    for (const std::string& s : plant.state_names()) r.columns.push_back(s);
-    const std::vector<std::string> in = plant.input_names();
-    if (aug)
-      for (int j = 0; j < m; ++j) r.columns.push_back("actuator_" + in[j]);
-    for (int i : tracked) {
-      const std::string nm = i < n ? plant.state_names()[i] : "actuator_" + in[i - n];
-      r.columns.push_back("ref_" + nm);
-    }
-    for (int j = 0; j < m; ++j) r.columns.push_back("applied_" + in[j]);
-    for (int j = 0; j < m; ++j) r.columns.push_back((aug ? "command_rate_" : "command_") + in[j]);
-    r.columns.push_back("eta");
-    r.columns.push_back("transmitted");
-    r.rows.reserve(bps.size());
-  }
 
-  DormandPrince dp(ny, so.integrator);
+  DormandPrince dp(L.ny, so.integrator);
   double last_eta = 0;
-  double max_err_window = 0;
-  const double window_start = tf - so.tracking_window;
-  bool stopped = false;
-
-  // Metrics and trajectory rows at an instant, from the state `ys` there.
-  auto record_metrics_at = [&](double t, const Eigen::VectorXd& ys) {
-    for (int j = 0; j < m; ++j) {
-      const double a = Saturate(aug ? ys(iu + j) : held(j), bounds[j]);
-      r.max_abs_input[j] = std::max(r.max_abs_input[j], std::abs(a));
-    }
-    if (t >= window_start - 1e-12) {
-      for (int i : tracked) {
-        double ref = 0;
-        for (int j = 0; j < nd; ++j) ref += Hd(i, j) * ys(iz + j);
-        max_err_window = std::max(max_err_window, std::abs(ys(i) - ref));
-      }
-    }
-  };
-  auto record_row = [&](double t, const Eigen::VectorXd& ys, bool tx) {
-    std::vector<double> row;
-    row.reserve(r.columns.size());
-    row.push_back(t);
-    for (int i = 0; i < n; ++i) row.push_back(ys(i));
-    if (aug)
-      for (int j = 0; j < m; ++j) row.push_back(ys(iu + j));
-    for (int i : tracked) {
-      double ref = 0;
-      for (int j = 0; j < nd; ++j) ref += Hd(i, j) * ys(iz + j);
-      row.push_back(ref);
-    }
-    for (int j = 0; j < m; ++j) row.push_back(Saturate(aug ? ys(iu + j) : held(j), bounds[j]));
-    for (int j = 0; j < m; ++j) row.push_back(held(j));
-    row.push_back(last_eta);
-    row.push_back(tx ? 1.0 : 0.0);
-    r.rows.push_back(std::move(row));
-  };
-  auto on_output = [&](double t, const Eigen::VectorXd& ys) {
-    record_metrics_at(t, ys);
-    if (so.record_trajectory) record_row(t, ys, false);
+  const auto on_output = [&](double t, const Eigen::VectorXd& ys) {
+    metrics.Observe(t, ys);
+    recorder.Record(t, ys, last_eta, false);
   };
 
-  for (size_t k = 0; k < bps.size() && !stopped; ++k) {
+  for (size_t k = 0; k < bps.size(); ++k) {
     const Breakpoint& bp = bps[k];
     const double t = bp.t;
     // Reference jumps at this instant (right-continuous reference).
     while (next_jump < jumps.size() && jumps[next_jump].t <= t + 1e-9 * std::max(1.0, T)) {
-      y(iz + jumps[next_jump].index) = jumps[next_jump].value;
+      y(L.iz + jumps[next_jump].index) = jumps[next_jump].value;
       ++next_jump;
     }
     bool tx = false;
     if (bp.sample >= 0) {
       const int i = bp.sample;
       const auto x = y.head(n);
-      const Eigen::VectorXd u_act = aug ? Eigen::VectorXd(y.segment(iu, m)) : held;
-      const SampleDecision d = ctrl.Sample(t, x, u_act, y.segment(iz, nd), held, /*first=*/i == 0);
+      const Eigen::VectorXd u_act = aug ? Eigen::VectorXd(y.segment(L.iu, m)) : actuator.held;
+      const SampleDecision d =
+          ctrl.Sample(t, x, u_act, y.segment(L.iz, L.nd), actuator.held, /*first=*/i == 0);
       r.gamma_max_used = std::max(r.gamma_max_used, d.gamma);
-      if (d.infeasible) r.infeasible.push_back({t, ToString(d.status), d.action, d.gamma});
+      if (d.infeasible) r.infeasible.push_back({t, d.status, d.action, d.gamma});
       if (!d.admissible) {
-        r.status = "infeasible";
         std::ostringstream os;
         os << "no admissible solution of the game Riccati equation (8) at t = " << t
            << " s (sample " << i << ", gamma = " << d.gamma << ", " << ToString(d.status) << ": "
            << ctrl.last_summary().message << "), state "
            << FormatState(y.head(n), plant.state_names());
-        r.message = os.str();
-        r.t_end = t;
-        stopped = true;
+        Stop(&r, RunStatus::kInfeasible, os, t);
         break;
       }
       ++r.samples;
       if (d.transmit) {
-        held = ctrl.candidate();
-        held_cost = held.dot(R * held);
+        actuator.Hold(ctrl.candidate(), R);
         ++r.transmissions;
         tx = true;
       }
@@ -308,8 +486,8 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
         r.gamma_star_max =
             std::isnan(r.gamma_star_max) ? d.gamma_star : std::max(r.gamma_star_max, d.gamma_star);
     }
-    record_metrics_at(t, y);
-    if (bp.output && so.record_trajectory) record_row(t, y, tx);
+    metrics.Observe(t, y);
+    if (bp.output) recorder.Record(t, y, last_eta, tx);
     if (k + 1 == bps.size()) break;
     const double t1 = bps[k + 1].t;
     const size_t first_out = next_output;
@@ -317,39 +495,30 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       ++next_output;
     if (!dp.Integrate(rhs, t, t1, y, interior_outputs.data() + first_out,
                       static_cast<int>(next_output - first_out), on_output)) {
-      r.status = "integration_failed";
       std::ostringstream os;
       os << "the plant integration failed at t = " << dp.failure_time()
          << " s (step size underflow or non-finite state), state "
          << FormatState(y.head(n), plant.state_names());
-      r.message = os.str();
-      r.t_end = dp.failure_time();
-      stopped = true;
+      Stop(&r, RunStatus::kIntegrationFailed, os, dp.failure_time());
       break;
     }
     // Plant and actuator states, and the cost integrals, must stay finite and bounded.
-    if (!y.allFinite() || y.head(iz).cwiseAbs().maxCoeff() > so.divergence_bound ||
-        y(iJ) > so.divergence_bound * so.divergence_bound) {
-      r.status = "diverged";
+    if (!y.allFinite() || y.head(L.iz).cwiseAbs().maxCoeff() > so.divergence_bound ||
+        y(L.iJ) > so.divergence_bound * so.divergence_bound) {
       std::ostringstream os;
       os << "the closed loop diverged by t = " << t1 << " s (a plant or actuator state beyond "
          << so.divergence_bound << ", or the cost beyond its square), state "
-         << FormatState(y.head(iz), plant.state_names()) << ", J = " << y(iJ);
-      r.message = os.str();
-      r.t_end = t1;
-      stopped = true;
+         << FormatState(y.head(L.iz), plant.state_names()) << ", J = " << y(L.iJ);
+      Stop(&r, RunStatus::kDiverged, os, t1);
       break;
     }
     r.t_end = t1;
   }
 
-  r.cost = y(iJ);
-  r.cost_u = y(iJ + 1);
-  r.mse = r.t_end > 0 ? y(iJ + 2) / r.t_end : 0;
+  metrics.Finish(y, so.tracking_band, &r);
+  recorder.MoveInto(&r);
   r.reduction_percent = r.samples > 0 ? 100.0 * (1.0 - double(r.transmissions) / r.samples) : 0;
-  r.max_tracking_error_window = max_err_window;
-  r.tracked_at_end = r.status == "ok" && max_err_window < so.tracking_band;
-  if (r.status == "ok") {
+  if (r.status == RunStatus::kOk) {
     std::ostringstream os;
     os << r.samples << " samples, " << r.transmissions << " transmissions (" << r.reduction_percent
        << " % fewer than periodic), J = " << r.cost;

@@ -1,5 +1,5 @@
-// etsdre/synthesis/simulation/simulation.h — one closed-loop run of the event-triggered (or periodic)
-// SDRE H-infinity tracking controller on a continuous-time plant.
+// etsdre/synthesis/simulation/simulation.h — one closed-loop run of the event-triggered (or
+// periodic) SDRE H-infinity tracking controller on a continuous-time plant.
 //
 // The plant (the "truth" model, possibly with other parameters than the design model) is
 // integrated with Dormand-Prince 5(4) between breakpoints: sample instants iT, reference
@@ -13,19 +13,20 @@
 //
 //   LoopSpec spec = ...;            // usually from a Scenario (synthesis/scenario/scenario.h)
 //   RunResult r = RunClosedLoop(spec);
-//   if (r.status != "ok") ...;     // "infeasible", "integration_failed", "diverged"
+//   if (r.status != RunStatus::kOk) ...;   // ToString(r.status): "infeasible", "diverged", ...
 #pragma once
 
 #include <Eigen/Core>
+#include <iosfwd>
 #include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "etsdre/models/model.h"
-#include "etsdre/synthesis/simulation/integrator.h"
 #include "etsdre/synthesis/control/reference.h"
 #include "etsdre/synthesis/control/sdre_controller.h"
+#include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
 
@@ -66,15 +67,29 @@ struct LoopSpec {
   Eigen::VectorXd disturbance;  ///< constant external disturbance w (q) or empty
 };
 
+/// A sample where (8) had no admissible solution at the nominal gamma, and what the controller's
+/// on_infeasible policy did there.
 struct InfeasibleSample {
   double t = 0;
-  std::string status;  ///< Riccati status at the nominal gamma
-  std::string action;  ///< held | raised_gamma | failed
-  double gamma = 0;    ///< gamma used at that sample
+  RiccatiStatus status = RiccatiStatus::kOk;    ///< Riccati status at the nominal gamma
+  SampleAction action = SampleAction::kFailed;  ///< held | raised_gamma | failed
+  double gamma = 0;                             ///< gamma used at that sample
 };
 
+/// How a closed-loop run ended. The words of ToString are those of summary.json and the CSVs.
+enum class RunStatus {
+  kOk,                 ///< "ok": the horizon t_f was reached.
+  kInfeasible,         ///< "infeasible": a sample had no admissible solution of (8) (policy).
+  kIntegrationFailed,  ///< "integration_failed": step size underflow or a non-finite state.
+  kDiverged,           ///< "diverged": a state beyond divergence_bound (or J beyond its square).
+  kInvalid,            ///< "invalid": the run was not made (callers' use: an invalid design).
+};
+const char* ToString(RunStatus s);
+/// Writes ToString(s).
+std::ostream& operator<<(std::ostream& os, RunStatus s);
+
 struct RunResult {
-  std::string status = "ok";  ///< ok | infeasible | integration_failed | diverged | invalid
+  RunStatus status = RunStatus::kOk;
   std::string message;
   int samples = 0;
   int transmissions = 0;

@@ -178,7 +178,7 @@ double HeldInputIntegral(const RunResult& r, const Eigen::MatrixXd& W, double al
 
 Evaluation Evaluator::Score(const LoopSpec& L, const RunResult& r) const {
   Evaluation e;
-  e.status = r.status;
+  e.status = ToString(r.status);
   e.cost_design = r.cost;
   e.mse = r.mse;
   e.transmissions = r.transmissions;
@@ -206,7 +206,7 @@ Evaluation Evaluator::Score(const LoopSpec& L, const RunResult& r) const {
   }
   e.objective = spec_.objective == "mse" ? e.mse : e.cost;
   e.infeasible = static_cast<int>(r.infeasible.size());
-  if (r.status != "ok") {
+  if (r.status != RunStatus::kOk) {
     // A run that stopped early: violation 10 plus the part of the horizon not reached.
     e.violation += 10 + std::max(0.0, 1 - r.t_end / tf);
     e.objective = std::max(e.objective, 1e6);

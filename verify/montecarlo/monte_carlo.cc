@@ -55,7 +55,7 @@ MonteCarloSummary Summarize(const std::vector<MonteCarloRun>& runs) {
   for (const MonteCarloRun& r : runs) {
     s.seconds += r.result.seconds;
     if (!r.result.infeasible.empty()) ++s.with_infeasible;
-    if (r.result.status != "ok") continue;
+    if (r.result.status != RunStatus::kOk) continue;
     ++s.ok;
     if (r.result.tracked_at_end) ++s.tracked;
     s.mean_mse += r.result.mse;

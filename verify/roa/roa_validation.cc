@@ -92,7 +92,7 @@ LoopSpec LoopOracle::SpecFor(const VecRef& x0) const {
 
 TrialOutcome LoopOracle::Run(const VecRef& x0) const {
   const RunResult r = RunClosedLoop(SpecFor(x0));
-  if (r.status != "ok") return {false, r.status};
+  if (r.status != RunStatus::kOk) return {false, ToString(r.status)};
   return {r.tracked_at_end, r.tracked_at_end ? "converged" : "not_converged"};
 }
 

@@ -70,7 +70,7 @@ double CandidateChecker::MinEigenvalue(const Eigen::Ref<const Eigen::MatrixXd>& 
   return eig_.eigenvalues()(0);
 }
 
-RiccatiStatus Judge(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptions& o,
+RiccatiStatus Judge(const CandidateMetrics& m, bool has_b2, const RiccatiCheckOptions& o,
                     std::string* message) {
   if (!m.finite || std::isnan(m.residual_rel) || std::isnan(m.max_real) || std::isnan(m.min_eig)) {
     *message = "the computed P has non-finite entries or an eigenvalue iteration failed";
@@ -113,7 +113,7 @@ CandidateMetrics Evaluate(CandidateChecker* checker, const Eigen::Ref<const Eige
   return m;
 }
 
-void ApplyVerdict(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptions& o,
+void ApplyVerdict(const CandidateMetrics& m, bool has_b2, const RiccatiCheckOptions& o,
                   GameRiccatiSummary* s) {
   s->residual_rel = m.residual_rel;
   s->max_real_closed_loop = m.max_real;

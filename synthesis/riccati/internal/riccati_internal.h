@@ -1,6 +1,6 @@
-// etsdre/synthesis/riccati/internal/riccati_internal.h — pieces shared by the Riccati solvers (game_riccati.cc,
-// tracking_riccati.cc): the candidate checks with a preallocated workspace, the Newton-Kleinman
-// kernel and the verdict. Not part of the public API.
+// etsdre/synthesis/riccati/internal/riccati_internal.h — pieces shared by the Riccati solvers
+// (game_riccati.cc, tracking_riccati.cc): the candidate checks with a preallocated workspace, the
+// Newton-Kleinman kernel and the verdict. Not part of the public API.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/riccati/internal/dense_kernels.h"
 #include "etsdre/synthesis/riccati/lyapunov.h"
 
 namespace etsdre::internal {
@@ -53,7 +54,7 @@ struct CandidateMetrics {
 /// kOk or the first failed check (finite, residual, Hurwitz, P >= 0 with a B2 term); the reason
 /// goes to *message (which is left untouched, i.e. not allocated, on kOk).
 /// A non-Hurwitz closed loop is reported as kIllConditioned: callers diagnose stabilizability.
-RiccatiStatus Judge(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptions& o,
+RiccatiStatus Judge(const CandidateMetrics& m, bool has_b2, const RiccatiCheckOptions& o,
                     std::string* message);
 
 /// Fills the metrics of P for the full equation (A, G, Q); uses checker->closed_loop.
@@ -63,7 +64,7 @@ CandidateMetrics Evaluate(CandidateChecker* checker, const Eigen::Ref<const Eige
                           const Eigen::Ref<const Eigen::MatrixXd>& P);
 
 /// Copies the metrics into the summary and sets status and message.
-void ApplyVerdict(const CandidateMetrics& m, bool has_b2, const GameRiccatiOptions& o,
+void ApplyVerdict(const CandidateMetrics& m, bool has_b2, const RiccatiCheckOptions& o,
                   GameRiccatiSummary* s);
 
 /// Newton-Kleinman for A^T P + P A - P G P + Q = 0 with a preallocated workspace.
