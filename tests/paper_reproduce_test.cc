@@ -84,7 +84,7 @@ TEST_F(paper_reproduce, Table3RowsByNameWithTheirReduction) {
     const DesignRun& d = t.Row(name);
     EXPECT_EQ(d.name, name);
     const RunResult& r = d.result;
-    EXPECT_EQ(r.status, "ok") << name;
+    EXPECT_EQ(r.status, RunStatus::kOk) << name;
     ASSERT_GT(r.samples, 0) << name;
     EXPECT_NEAR(r.reduction_percent, 100.0 * (1.0 - double(r.transmissions) / r.samples), 1e-9)
         << name;

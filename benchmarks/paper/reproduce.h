@@ -80,7 +80,7 @@ struct PaperCoordinatesCheck {
 /// One periodic run at a fixed gamma (`on_infeasible: hold`).
 struct GammaSweepRow {
   std::string gamma;  ///< as given to the scenario ("inf" for LQR)
-  std::string status;
+  RunStatus status = RunStatus::kOk;
   double cost = 0, mse = 0, max_fin_deg = 0;
   std::size_t infeasible = 0;
 };
