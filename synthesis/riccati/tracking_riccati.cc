@@ -196,7 +196,9 @@ class TrackingCore final : public TrackingCoreBase {
   bool ad_scalar_ = false;  // Ad = d I
   bool uncoupled_ = false;  // P11 Aad = 0: P12 = 0, P22 = 0
   double ad_max_real_ = 0, ad_norm_ = 0, max_real_ = 0, closed_loop_norm_ = 0;
-  WarmRiccatiIterationT<NA> warm_iteration_;
+  // Cache-line aligned: its fixed-size kernels run at the same speed whatever members precede it
+  // (without it, a change of the members above moved the ROV per-solve time by about 10 %).
+  alignas(64) WarmRiccatiIterationT<NA> warm_iteration_;
   SylvesterSolver sylvester_;    // P12 when Ad is not a multiple of I
   SylvesterSolver sylvester_d_;  // P22 (nd x nd)
   CandidateChecker check_a_, check_d_, check_full_;
