@@ -41,7 +41,7 @@ fi
 # Debian's Ceres pulls in ATLAS, whose BLAS/LAPACK take precedence through update-alternatives
 # and gave results that depend on how many threads run simulations side by side (one Monte Carlo
 # run out of 100 differed between 1 and 2 threads). Select the reference BLAS and LAPACK, which are
-# deterministic (tests/closed_loop_test.cc, MonteCarlo.DeterministicAcrossThreadCounts*).
+# deterministic (tests/monte_carlo_test.cc, monte_carlo.DeterministicAcrossThreadCounts*).
 multiarch=$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)
 for pair in blas:libblas.so.3 lapack:liblapack.so.3; do
   libdir=${pair%%:*}; lib=${pair#*:}

@@ -24,7 +24,7 @@ using testing::FiniteDifferenceJacobian;
 using testing::SampleStates;
 using testing::SdcIdentityError;
 
-class model : public ::testing::TestWithParam<std::string> {
+class autodiff_model : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override { model_ = CreateModel(GetParam()); }
   Eigen::VectorXd RandomVector(int size, std::mt19937_64& rng) const {
@@ -36,7 +36,7 @@ class model : public ::testing::TestWithParam<std::string> {
   std::unique_ptr<Model> model_;
 };
 
-TEST_P(model, DimensionsAndNamesAreConsistent) {
+TEST_P(autodiff_model, DimensionsAndNamesAreConsistent) {
   const Model& m = *model_;
   EXPECT_EQ(m.name(), GetParam());
   EXPECT_EQ(static_cast<int>(m.state_names().size()), m.num_states());
@@ -50,7 +50,7 @@ TEST_P(model, DimensionsAndNamesAreConsistent) {
   EXPECT_EQ(m.FactorizationIndex("no_such"), -1);
 }
 
-TEST_P(model, EveryFactorizationReproducesTheDrift) {
+TEST_P(autodiff_model, EveryFactorizationReproducesTheDrift) {
   const Model& m = *model_;
   std::mt19937_64 rng(20240601);
   const auto states = SampleStates(m, 500, 11);
@@ -69,7 +69,7 @@ TEST_P(model, EveryFactorizationReproducesTheDrift) {
   }
 }
 
-TEST_P(model, DriftJacobianMatchesCentralDifferences) {
+TEST_P(autodiff_model, DriftJacobianMatchesCentralDifferences) {
   const Model& m = *model_;
   const int n = m.num_states();
   Eigen::MatrixXd J(n, n);
@@ -85,7 +85,7 @@ TEST_P(model, DriftJacobianMatchesCentralDifferences) {
   }
 }
 
-TEST_P(model, EveryFactorizationAtTheOriginIsTheLinearization) {
+TEST_P(autodiff_model, EveryFactorizationAtTheOriginIsTheLinearization) {
   // F_k(eps d) d = f(eps d)/eps -> J(0) d for every direction d, so F_k(0) = df/dx(0).
   const Model& m = *model_;
   const int n = m.num_states();
@@ -101,7 +101,7 @@ TEST_P(model, EveryFactorizationAtTheOriginIsTheLinearization) {
   }
 }
 
-TEST_P(model, ConvexMixturesOfFactorizationsAreValid) {
+TEST_P(autodiff_model, ConvexMixturesOfFactorizationsAreValid) {
   const Model& m = *model_;
   const int n = m.num_states(), K = m.num_factorizations();
   std::mt19937_64 rng(99);
@@ -132,7 +132,7 @@ TEST_P(model, ConvexMixturesOfFactorizationsAreValid) {
   }
 }
 
-TEST_P(model, MixtureWeightsOffTheSimplexAreRejected) {
+TEST_P(autodiff_model, MixtureWeightsOffTheSimplexAreRejected) {
   const Model& m = *model_;
   const int n = m.num_states(), K = m.num_factorizations();
   Eigen::MatrixXd F(n, n), work(n, n);
@@ -155,7 +155,7 @@ TEST_P(model, MixtureWeightsOffTheSimplexAreRejected) {
   EXPECT_THROW(SdcWeights(m, {{first, 0.5}, {first, 0.5}}), std::invalid_argument);
 }
 
-TEST_P(model, WithParametersChangesBehaviourAndRejectsUnknownNames) {
+TEST_P(autodiff_model, WithParametersChangesBehaviourAndRejectsUnknownNames) {
   const Model& m = *model_;
   const int n = m.num_states();
   ParameterSet unknown;
@@ -184,7 +184,7 @@ TEST_P(model, WithParametersChangesBehaviourAndRejectsUnknownNames) {
             1e-12);
 }
 
-TEST_P(model, BadArgumentsThrow) {
+TEST_P(autodiff_model, BadArgumentsThrow) {
   const Model& m = *model_;
   const int n = m.num_states();
   Eigen::MatrixXd F(n, n);
@@ -197,7 +197,7 @@ TEST_P(model, BadArgumentsThrow) {
   EXPECT_THROW(m.DriftJacobian(x, wrong), std::invalid_argument);
 }
 
-INSTANTIATE_TEST_SUITE_P(builtin, model, ::testing::ValuesIn(BuiltinModelNames()),
+INSTANTIATE_TEST_SUITE_P(builtin, autodiff_model, ::testing::ValuesIn(BuiltinModelNames()),
                          [](const auto& info) { return info.param; });
 
 // ---- the generic factorization itself ----
@@ -231,7 +231,7 @@ struct Minimal {  // only the required members: xdot = -x^3 + u, one unbounded i
   }
 };
 
-TEST(modelgeneric, GaussLegendreRuleIntegratesPolynomialsExactly) {
+TEST(autodiff_model, GaussLegendreRuleIntegratesPolynomialsExactly) {
   for (int n : {1, 2, 5, 10, 20}) {
     std::vector<double> s, w;
     internal::GaussLegendreUnitInterval(n, &s, &w);
@@ -243,7 +243,7 @@ TEST(modelgeneric, GaussLegendreRuleIntegratesPolynomialsExactly) {
   }
 }
 
-TEST(modelgeneric, QuadratureHasConvergedAtTheDefaultNodeCount) {
+TEST(autodiff_model, QuadratureHasConvergedAtTheDefaultNodeCount) {
   // The default (10 nodes) agrees with 30 nodes to rounding on the ROV at |theta| <= 1.5.
   AutoDiffModelOptions fine;
   fine.quadrature_nodes = 30;
@@ -257,7 +257,7 @@ TEST(modelgeneric, QuadratureHasConvergedAtTheDefaultNodeCount) {
   }
 }
 
-TEST(modelgeneric, InvalidOptionsAndNonEquilibriaAreRejected) {
+TEST(autodiff_model, InvalidOptionsAndNonEquilibriaAreRejected) {
   AutoDiffModelOptions bad;
   bad.quadrature_nodes = 0;
   std::string error;
@@ -268,7 +268,7 @@ TEST(modelgeneric, InvalidOptionsAndNonEquilibriaAreRejected) {
   EXPECT_THROW(AutoDiffModel<Shifted>{}, std::invalid_argument);
 }
 
-TEST(modelgeneric, OptionalMembersHaveDefaults) {
+TEST(autodiff_model, OptionalMembersHaveDefaults) {
   static_assert(ModelFunctor<Minimal>);
   static_assert(!ModelFunctor<int>);
   const AutoDiffModel<Minimal> m;
@@ -283,7 +283,7 @@ TEST(modelgeneric, OptionalMembersHaveDefaults) {
   EXPECT_NEAR(F(0, 0), -x[0] * x[0], 1e-14);  // int_0^1 -3 s^2 x^2 ds = -x^2
 }
 
-TEST(modelgeneric, Cubic1dIsTheScalarCubic) {
+TEST(autodiff_model, Cubic1dIsTheScalarCubic) {
   const auto m = CreateModel("cubic_1d");
   EXPECT_EQ(m->num_inputs(), 0);
   EXPECT_EQ(m->num_disturbances(), 0);

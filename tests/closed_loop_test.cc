@@ -9,11 +9,10 @@
 #include <regex>
 #include <set>
 
-#include "etsdre/synthesis/scenario/scenario.h"
-#include "etsdre/synthesis/simulation/simulation.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/riccati/tracking_riccati.h"
-#include "etsdre/verify/montecarlo/monte_carlo.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/simulation.h"
 #include "test_utilities.h"
 
 namespace etsdre {
@@ -30,7 +29,7 @@ RunResult RunPaper(const Scenario& s) {
   return RunClosedLoop(b.spec);
 }
 
-TEST(ClosedLoop, PaperScenarioRunsAndCountsAreConsistent) {
+TEST(closed_loop, PaperScenarioRunsAndCountsAreConsistent) {
   const RunResult r = RunPaper(Paper());
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.samples, 225);
@@ -55,7 +54,7 @@ TEST(ClosedLoop, PaperScenarioRunsAndCountsAreConsistent) {
   EXPECT_EQ(tx_rows, r.transmissions);
 }
 
-TEST(ClosedLoop, PeriodicTransmitsEverySample) {
+TEST(closed_loop, PeriodicTransmitsEverySample) {
   const RunResult r = RunPaper(Paper({"controller.trigger=periodic"}));
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.transmissions, r.samples);
@@ -64,7 +63,7 @@ TEST(ClosedLoop, PeriodicTransmitsEverySample) {
 
 // Up to the first sample at which the event-triggered loop holds, it has transmitted every
 // candidate, so its trajectory must equal the periodic baseline's exactly.
-TEST(ClosedLoop, EventAndPeriodicAgreeUntilTheFirstHold) {
+TEST(closed_loop, EventAndPeriodicAgreeUntilTheFirstHold) {
   const RunResult ev = RunPaper(Paper({"controller.sigma=0.35"}));
   const RunResult pe = RunPaper(Paper({"controller.trigger=periodic"}));
   size_t first_hold = 0;
@@ -88,7 +87,7 @@ TEST(ClosedLoop, EventAndPeriodicAgreeUntilTheFirstHold) {
   EXPECT_NE(ev.rows.back()[3], pe.rows.back()[3]);
 }
 
-TEST(ClosedLoop, ReproducibleBitForBit) {
+TEST(closed_loop, ReproducibleBitForBit) {
   const RunResult a = RunPaper(Paper());
   const RunResult b = RunPaper(Paper());
   ASSERT_EQ(a.rows.size(), b.rows.size());
@@ -100,7 +99,7 @@ TEST(ClosedLoop, ReproducibleBitForBit) {
 // Lyapunov derivative of V = X^T P X along the design model with the held input and D = 0,
 // computed on the full (na + nd) matrices, satisfies Vdot <= -sigma X^T M X - 2 gamma^-2
 // |B2^T P X|^2 (the paper's (13) adds the worst-case disturbance, hence the last term).
-TEST(ClosedLoop, LyapunovDecreaseAtHeldSamples) {
+TEST(closed_loop, LyapunovDecreaseAtHeldSamples) {
   Scenario s = Paper({"controller.sigma=0.5"});
   BuiltLoop b = BuildLoop(s);
   const RunResult r = RunClosedLoop(b.spec);
@@ -163,7 +162,7 @@ TEST(ClosedLoop, LyapunovDecreaseAtHeldSamples) {
 // V(X(iT)) = X^T P(X) X along a nominal (disturbance-free) event-triggered run of the
 // pendulum decreases from sample to sample up to the sampled-data slack: never grows by more
 // than 1 % of its value, and falls by two orders of magnitude over the run.
-TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
+TEST(closed_loop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
   Scenario s =
       LoadScenario(SourcePath("scenarios/pendulum.yaml"),
                    {"reference=[]", "controller.Q={theta: 20, omega: 1}", "simulation.t_final=6"});
@@ -197,9 +196,10 @@ TEST(ClosedLoop, LyapunovFunctionDecreasesAlongNominalPendulumRun) {
   EXPECT_LT(r.transmissions, r.samples);
 }
 
-// The plant integration meets the accuracy docs/paper-scenario.md asks for (relative 1e-8 or better): with the default
-// tolerances every state of every output row, and J, agree with a run at rtol = 1e-13 to 1e-8.
-TEST(ClosedLoop, IntegrationAccuracy) {
+// The plant integration meets the accuracy docs/paper-scenario.md asks for (relative 1e-8 or
+// better): with the default tolerances every state of every output row, and J, agree with a run at
+// rtol = 1e-13 to 1e-8.
+TEST(closed_loop, IntegrationAccuracy) {
   for (const char* trigger : {"controller.trigger=periodic", "controller.trigger=event"}) {
     SCOPED_TRACE(trigger);
     const RunResult a = RunPaper(Paper({trigger}));
@@ -219,7 +219,7 @@ TEST(ClosedLoop, IntegrationAccuracy) {
   }
 }
 
-TEST(ClosedLoop, PrintedGammaIsInfeasibleAndPoliciesReport) {
+TEST(closed_loop, PrintedGammaIsInfeasibleAndPoliciesReport) {
   // gamma = 1 as printed: no admissible solution at the first sample; `fail` stops there.
   const RunResult f = RunPaper(Paper({"controller.gamma=1", "controller.on_infeasible=fail"}));
   EXPECT_EQ(f.status, RunStatus::kInfeasible);
@@ -241,7 +241,7 @@ TEST(ClosedLoop, PrintedGammaIsInfeasibleAndPoliciesReport) {
   }
 }
 
-TEST(ClosedLoop, HoldPolicyKeepsTheLastGain) {
+TEST(closed_loop, HoldPolicyKeepsTheLastGain) {
   // Slightly above gamma*(X0) ~ 5.09: admissible at the start, not everywhere along the run.
   const RunResult h = RunPaper(Paper(
       {"controller.gamma=5.2", "controller.on_infeasible=hold", "controller.trigger=periodic"}));
@@ -253,7 +253,7 @@ TEST(ClosedLoop, HoldPolicyKeepsTheLastGain) {
       << ToString(h.infeasible.front().status);
 }
 
-TEST(ClosedLoop, ShippedScenariosRun) {
+TEST(closed_loop, ShippedScenariosRun) {
   for (const auto& entry : std::filesystem::directory_iterator(SourcePath("scenarios"))) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
@@ -264,98 +264,6 @@ TEST(ClosedLoop, ShippedScenariosRun) {
     EXPECT_TRUE(r.tracked_at_end || entry.path().stem() == "rov-fig7")
         << r.max_tracking_error_window;
   }
-}
-
-// The paper scenario's Monte Carlo run with one and with two worker threads.
-struct ThreadCountRuns {
-  BuiltLoop loop;
-  std::vector<MonteCarloRun> one, two;
-};
-ThreadCountRuns RunWithOneAndTwoThreads(int runs, std::uint64_t seed) {
-  ThreadCountRuns r{BuildLoop(Paper({"simulation.output_dt=0"})), {}, {}};
-  MonteCarloOptions o;
-  o.runs = runs;
-  o.seed = seed;
-  o.output_dt = 0;
-  o.threads = 1;
-  r.one = RunMonteCarlo(r.loop, o);
-  o.threads = 2;
-  r.two = RunMonteCarlo(r.loop, o);
-  return r;
-}
-
-// Monte Carlo: runs depend on (seed, index) only, never on the thread count.
-TEST(MonteCarlo, DeterministicAcrossThreadCounts) {
-  const ThreadCountRuns t = RunWithOneAndTwoThreads(6, 42);
-  const auto& one = t.one;
-  const auto& two = t.two;
-  const BuiltLoop& b = t.loop;
-  ASSERT_EQ(one.size(), two.size());
-  for (size_t i = 0; i < one.size(); ++i) {
-    EXPECT_EQ(one[i].seed, two[i].seed);
-    EXPECT_EQ(one[i].result.cost, two[i].result.cost);
-    EXPECT_EQ(one[i].result.transmissions, two[i].result.transmissions);
-    EXPECT_EQ(one[i].parameters.values(), two[i].parameters.values());
-  }
-  // Draws respect the spread, keep zeros and the fixed forward speed.
-  for (const auto& run : one)
-    for (const auto& [name, v] : run.parameters.values()) {
-      const double p = b.plant->parameters().Get(name);
-      if (name == "v" || p == 0) {
-        EXPECT_EQ(v, p) << name;
-      } else {
-        EXPECT_GE(v / p, 0.5) << name;
-        EXPECT_LE(v / p, 1.5) << name;
-      }
-    }
-}
-
-// What the determinism below rests on: the process maps the generic BLAS and LAPACK only, never
-// ATLAS (which Debian's Ceres target drags in; cmake/EtsdreReferenceBlas.cmake drops it) or
-// another optimized library whose kernels depend on the alignment of their operands.
-TEST(MonteCarlo, RunsOnTheReferenceBlasAndLapack) {
-  std::ifstream maps("/proc/self/maps");
-  if (!maps) GTEST_SKIP() << "no /proc/self/maps on this system";
-  const std::regex linalg(R"((blas|lapack|atlas|mkl|blis|flexiblas)[^/]*\.so)");
-  const std::regex optimized(R"(atlas|f77blas|openblas|mkl|blis|flexiblas)");
-  std::set<std::string> libs;
-  for (std::string line; std::getline(maps, line);) {
-    const size_t slash = line.find('/');
-    if (slash == std::string::npos) continue;
-    const std::string path = line.substr(slash);
-    if (std::regex_search(path, linalg)) libs.insert(path);
-  }
-  EXPECT_FALSE(libs.empty()) << "no BLAS/LAPACK mapped: is this test linked against LAPACK?";
-  for (const std::string& path : libs)
-    EXPECT_FALSE(std::regex_search(path, optimized))
-        << path << " is mapped: results may then depend on heap alignment and thread count. "
-        << "Run scripts/setup.sh (it selects the reference libblas.so.3/liblapack.so.3 with "
-        << "update-alternatives) and reconfigure.";
-}
-
-// The same with draws whose vehicles sink and meet infeasible SDRE samples at almost every
-// step (raise_gamma bisections, Schur solves in LAPACK): the first 54 runs of the paper's
-// Fig. 6 study. With ATLAS's BLAS (linked directly through Ceres's exported target, and selected
-// by update-alternatives) run 53 changed with the thread count on some machines.
-TEST(MonteCarlo, DeterministicAcrossThreadCountsWithInfeasibleRuns) {
-  const ThreadCountRuns t = RunWithOneAndTwoThreads(54, 2019);
-  const auto& one = t.one;
-  const auto& two = t.two;
-  EXPECT_FALSE(one[53].result.infeasible.empty());
-  for (size_t i = 0; i < one.size(); ++i) {
-    EXPECT_EQ(one[i].result.mse, two[i].result.mse) << "run " << i;
-    EXPECT_EQ(one[i].result.infeasible.size(), two[i].result.infeasible.size()) << "run " << i;
-  }
-}
-
-TEST(MonteCarlo, CommonFactorGroups) {
-  const ParameterSet nominal{{"a", 2.0}, {"b", 3.0}, {"c", 5.0}};
-  const ParameterSet p = DrawParameters(nominal, {}, 0.5, 7, {{"a", "c"}});
-  EXPECT_NEAR(p.Get("a") / 2.0, p.Get("c") / 5.0, 1e-15);
-  const ParameterSet q = DrawParameters(nominal, {}, 0.5, 7);
-  EXPECT_EQ(p.Get("a"), q.Get("a"));  // the lead's own draw
-  EXPECT_EQ(p.Get("b"), q.Get("b"));  // the others are untouched
-  EXPECT_THROW(DrawParameters(nominal, {}, 0.5, 7, {{"a", "zz"}}), std::invalid_argument);
 }
 
 }  // namespace

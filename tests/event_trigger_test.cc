@@ -86,7 +86,7 @@ double BlockEta(const Case& c, double sigma, double gamma, double alpha, double 
   return trig->Eta(in);
 }
 
-TEST(EventTrigger, BlockFormulaEqualsPaperQuadraticForm) {
+TEST(event_trigger, BlockFormulaEqualsPaperQuadraticForm) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     for (int m : {1, 2}) {
       const Case c = MakeCase(seed * 31, m);
@@ -105,7 +105,7 @@ TEST(EventTrigger, BlockFormulaEqualsPaperQuadraticForm) {
 
 // Holding exactly the candidate gives E = 0, so eta = (sigma - 1) X^T M X <= 0 when
 // M = Qt + K^T R K - gamma^-2 P B2 B2^T P >= 0 (large gamma): no transmission.
-TEST(EventTrigger, NoTransmissionWhenHeldEqualsCandidate) {
+TEST(event_trigger, NoTransmissionWhenHeldEqualsCandidate) {
   const Case c = MakeCase(7);
   EventTrigger trig(c.na, c.m, c.q);
   Eigen::VectorXd xu(c.na + c.nd);
@@ -119,7 +119,7 @@ TEST(EventTrigger, NoTransmissionWhenHeldEqualsCandidate) {
 
 // sigma = 1: eta = 2 X^T P E = 2 u_c R (u_c - u_h) for one input (B1^T P X = R K X).
 // So sigma = 1 does NOT transmit at every sample: only when u_c (u_c - u_h) >= 0.
-TEST(EventTrigger, SigmaOneIsNotPeriodic) {
+TEST(event_trigger, SigmaOneIsNotPeriodic) {
   const Case c = MakeCase(11);
   EventTrigger trig(c.na, c.m, c.q);
   Eigen::VectorXd xu(c.na + c.nd);

@@ -9,7 +9,7 @@ namespace etsdre {
 namespace {
 
 // y' = A y with rotation + decay: closed form y(t) = e^{-t/4} R(t) y0.
-TEST(DormandPrince, MatchesClosedFormToTolerance) {
+TEST(integrator, MatchesClosedFormToTolerance) {
   for (double rtol : {1e-6, 1e-9, 1e-11}) {
     DormandPrince dp(2, {.rtol = rtol, .atol = rtol * 1e-2});
     Eigen::VectorXd y(2);
@@ -31,7 +31,7 @@ TEST(DormandPrince, MatchesClosedFormToTolerance) {
 }
 
 // The integrator lands exactly on t1 and integrates quadratures: int_0^1 cos = sin 1.
-TEST(DormandPrince, QuadratureAndEndpoint) {
+TEST(integrator, QuadratureAndEndpoint) {
   DormandPrince dp(1, {.rtol = 1e-12, .atol = 1e-14});
   Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
   double seen_t = -1;
@@ -46,7 +46,7 @@ TEST(DormandPrince, QuadratureAndEndpoint) {
 
 // Finite-time blow-up y' = y^2, y(0) = 1 (y = 1/(1 - t)): past t = 1 it must fail, not
 // return garbage.
-TEST(DormandPrince, ReportsFailureOnBlowUp) {
+TEST(integrator, ReportsFailureOnBlowUp) {
   DormandPrince dp(1, {.rtol = 1e-8, .atol = 1e-10, .max_steps = 20000});
   Eigen::VectorXd y = Eigen::VectorXd::Ones(1);
   auto f = [](double, const Eigen::VectorXd& s, Eigen::VectorXd& ds) { ds(0) = s(0) * s(0); };

@@ -56,9 +56,9 @@ class NoAllocationScope {
   long before_;
 };
 
-class modelnoalloc : public ::testing::TestWithParam<std::string> {};
+class model_no_alloc : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(modelnoalloc, EvaluationsThroughTheModelInterfaceDoNotAllocate) {
+TEST_P(model_no_alloc, EvaluationsThroughTheModelInterfaceDoNotAllocate) {
   const auto model = CreateModel(GetParam());
   const int n = model->num_states(), m = model->num_inputs(), q = model->num_disturbances();
   const int K = model->num_factorizations();
@@ -93,7 +93,7 @@ TEST_P(modelnoalloc, EvaluationsThroughTheModelInterfaceDoNotAllocate) {
   EXPECT_TRUE(std::isfinite(checksum));
 }
 
-TEST(modelnoalloc, TheAllocationCounterWorks) {
+TEST(model_no_alloc, TheAllocationCounterWorks) {
   NoAllocationScope scope;
   Eigen::internal::set_is_malloc_allowed(true);  // this test allocates on purpose
   auto* p = new std::vector<int>(100);
@@ -106,7 +106,7 @@ TEST(modelnoalloc, TheAllocationCounterWorks) {
   EXPECT_GT(scope.allocations(), before);
 }
 
-INSTANTIATE_TEST_SUITE_P(builtin, modelnoalloc, ::testing::ValuesIn(BuiltinModelNames()),
+INSTANTIATE_TEST_SUITE_P(builtin, model_no_alloc, ::testing::ValuesIn(BuiltinModelNames()),
                          [](const auto& info) { return info.param; });
 
 }  // namespace

@@ -13,7 +13,7 @@ namespace {
 
 using etsdre::testing::InvalidArgumentMessage;
 
-TEST(modelregistry, BuiltinsAreCreatedByName) {
+TEST(model_registry, BuiltinsAreCreatedByName) {
   const std::vector<std::string> expected = {"rov", "pendulum", "vanderpol", "vanderpol_reversed",
                                              "cubic_1d"};
   EXPECT_EQ(BuiltinModelNames(), expected);
@@ -24,13 +24,13 @@ TEST(modelregistry, BuiltinsAreCreatedByName) {
   }
 }
 
-TEST(modelregistry, UnknownNameListsTheKnownOnes) {
+TEST(model_registry, UnknownNameListsTheKnownOnes) {
   const std::string msg = InvalidArgumentMessage([] { CreateModel("submarine"); });
   EXPECT_NE(msg.find("submarine"), std::string::npos) << msg;
   for (const auto& name : BuiltinModelNames()) EXPECT_NE(msg.find(name), std::string::npos) << msg;
 }
 
-TEST(modelregistry, OverridesAreAppliedAndUnknownParametersRejected) {
+TEST(model_registry, OverridesAreAppliedAndUnknownParametersRejected) {
   ParameterSet p;
   p.Set("mu", 2.5);
   EXPECT_EQ(CreateModel("vanderpol", &p)->parameters().Get("mu"), 2.5);
@@ -40,7 +40,7 @@ TEST(modelregistry, OverridesAreAppliedAndUnknownParametersRejected) {
   EXPECT_NE(msg.find("mu"), std::string::npos) << "lists the known parameters: " << msg;
 }
 
-TEST(modelregistry, ModelsFromScenarioYaml) {
+TEST(model_registry, ModelsFromScenarioYaml) {
   EXPECT_EQ(CreateModelFromYaml(YAML::Load("rov"), "model")->name(), "rov");
   const auto m =
       CreateModelFromYaml(YAML::Load("{name: rov, parameters: {m: 31.0, v: 2.0}}"), "model");

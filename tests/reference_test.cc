@@ -10,7 +10,7 @@
 namespace etsdre {
 namespace {
 
-TEST(Reference, PaperStepsAreRightContinuous) {
+TEST(reference, PaperStepsAreRightContinuous) {
   ReferenceExosystem r;
   r.AddSteps(2, -1.5, {{15, -1}, {30, -1}});
   EXPECT_EQ(r.size(), 1);
@@ -31,7 +31,7 @@ TEST(Reference, PaperStepsAreRightContinuous) {
 
 // Between jumps the closed form must equal expm(F_d dt) applied to the state: the
 // exosystem really is zdot = F_d z (what the controller's A12 = F H_d - G_d assumes).
-TEST(Reference, DampedSineFollowsItsExosystem) {
+TEST(reference, DampedSineFollowsItsExosystem) {
   ReferenceExosystem r;
   r.AddSteps(2, -1.5, {{15, -1}});
   r.AddDampedSine(2, 0.5, 0.1, 0.8, 0.0, 30.0);

@@ -63,7 +63,7 @@ bool IsNoSaddlePoint(RiccatiStatus s) {
 }
 
 /// The fixture's problem at x0 = (0.2, -0.1), with gamma*(x0) known.
-class SdreController : public ::testing::Test {
+class sdre_controller : public ::testing::Test {
  protected:
   void SetUp() override {
     gs_ = f_.GammaStar(x0_);
@@ -74,7 +74,7 @@ class SdreController : public ::testing::Test {
   double gs_ = 0;
 };
 
-TEST_F(SdreController, FeasibleSampleSolves) {
+TEST_F(sdre_controller, FeasibleSampleSolves) {
   const double gs = gs_;
   SdreHinfController c = f_.Controller(2 * gs, InfeasiblePolicy::kFail);
   const SampleDecision d = f_.Sample(c, x0_, true);
@@ -87,7 +87,7 @@ TEST_F(SdreController, FeasibleSampleSolves) {
   EXPECT_TRUE(c.candidate().allFinite());
 }
 
-TEST_F(SdreController, FailPolicyStopsBelowGammaStar) {
+TEST_F(sdre_controller, FailPolicyStopsBelowGammaStar) {
   SdreHinfController c = f_.Controller(0.5 * gs_, InfeasiblePolicy::kFail);
   const SampleDecision d = f_.Sample(c, x0_, true);
   EXPECT_FALSE(d.admissible);
@@ -97,7 +97,7 @@ TEST_F(SdreController, FailPolicyStopsBelowGammaStar) {
   EXPECT_STREQ(ToString(d.action), "failed");
 }
 
-TEST_F(SdreController, RaiseGammaPolicySolvesAboveGammaStar) {
+TEST_F(sdre_controller, RaiseGammaPolicySolvesAboveGammaStar) {
   const double gs = gs_;
   SdreHinfController c = f_.Controller(0.5 * gs, InfeasiblePolicy::kRaiseGamma);
   const SampleDecision d = f_.Sample(c, x0_, true);
@@ -115,7 +115,7 @@ TEST_F(SdreController, RaiseGammaPolicySolvesAboveGammaStar) {
   EXPECT_STREQ(ToString(d.action), "raised_gamma");
 }
 
-TEST_F(SdreController, HoldPolicyKeepsTheLastAdmissibleGain) {
+TEST_F(sdre_controller, HoldPolicyKeepsTheLastAdmissibleGain) {
   Fixture& f = f_;
   // gamma* depends on x1 through F(x): two states with a gamma between their gamma*.
   Eigen::Vector2d easy(0.05, 0.0), hard(1.5, 2.0);
@@ -170,7 +170,7 @@ LoopSpec Loop(const Fixture& f, double gamma, InfeasiblePolicy policy) {
   return s;
 }
 
-TEST_F(SdreController, InfeasibleSampleRecordsOfARun) {
+TEST_F(sdre_controller, InfeasibleSampleRecordsOfARun) {
   const Fixture& f = f_;
   const double gs = gs_;
 

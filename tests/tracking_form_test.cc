@@ -51,7 +51,7 @@ Eigen::VectorXd PlantRate(const Model& model, const Eigen::Vector2d& x, double u
   return f + b1 * u + b2 * w;
 }
 
-TEST(TrackingForm, BlocksMatchHandBuiltMatrices) {
+TEST(tracking_form, BlocksMatchHandBuiltMatrices) {
   const std::unique_ptr<Model> model = CreateModel("vanderpol");
   const ReferenceExosystem ref = TwoStateReference();
   TrackingForm form(*model, ref, Weights(*model, {0.3, 0.7}), /*augment_input=*/false, kAlpha);
@@ -93,7 +93,7 @@ TEST(TrackingForm, BlocksMatchHandBuiltMatrices) {
 
 // d/dt e = f(x) + b1 u + b2 w - H_d F_d z_d for e = x - H_d z_d: the undiscounted error form
 // (Aa + alpha I) e + Aad z_d + B1a u + B2a w must be that, for every state (F(x) x = f(x)).
-TEST(TrackingForm, ErrorDynamicsArePlantMinusReference) {
+TEST(tracking_form, ErrorDynamicsArePlantMinusReference) {
   const std::unique_ptr<Model> model = CreateModel("vanderpol");
   const ReferenceExosystem ref = TwoStateReference();
   TrackingForm form(*model, ref, Weights(*model, {0.3, 0.7}), false, kAlpha);
@@ -117,7 +117,7 @@ TEST(TrackingForm, ErrorDynamicsArePlantMinusReference) {
 
 // With augmentation xi = [x; u] and the design input u~ = udot: the error form must give
 // [f(x) + b1 sat(u) + b2 w; u~] - H_d F_d z_d, saturated or not.
-TEST(TrackingForm, AugmentedErrorDynamicsArePlantMinusReference) {
+TEST(tracking_form, AugmentedErrorDynamicsArePlantMinusReference) {
   const std::unique_ptr<Model> model = CreateModel("pendulum");
   const InputBound bound = model->input_bounds()[0];
   ReferenceExosystem ref;
@@ -154,7 +154,7 @@ TEST(TrackingForm, AugmentedErrorDynamicsArePlantMinusReference) {
 // A12 = F H_d - G_d with G_d = H_d F_d (Aad of (5)) for a damped sine on each state (F_d with
 // 2 x 2 rotation blocks), written out column by column: for the mode driving state k, the sine
 // column is F e_k + decay e_k, the cosine column (which drives nothing) is -frequency e_k.
-TEST(TrackingForm, CouplingBlockIsFHdMinusGd) {
+TEST(tracking_form, CouplingBlockIsFHdMinusGd) {
   const std::unique_ptr<Model> model = CreateModel("vanderpol");
   ReferenceExosystem ref;
   const double decay[2] = {0.1, 0.3}, freq[2] = {0.8, 2.0};

@@ -18,7 +18,7 @@ void ExpectError(const std::string& yaml, const std::string& message) {
   }
 }
 
-TEST(tune_spec, DefaultsFixEverything) {
+TEST(tuning_spec, DefaultsFixEverything) {
   const TuneSpec s = ParseTuneSpec(YAML::Node(), "t.yaml");
   EXPECT_EQ(s.Dimension(2), 0);
   EXPECT_EQ(s.objective, "cost");
@@ -26,7 +26,7 @@ TEST(tune_spec, DefaultsFixEverything) {
   EXPECT_EQ(s.method, "nlopt");
 }
 
-TEST(tune_spec, RangesAndScales) {
+TEST(tuning_spec, RangesAndScales) {
   const TuneSpec s = Parse(R"(
 objective: mse
 parameters:
@@ -52,7 +52,7 @@ robust: {plants: 4, spread: 0.3, aggregate: mean}
   EXPECT_EQ(s.robust_aggregate, "mean");
 }
 
-TEST(tune_spec, StrictErrors) {
+TEST(tuning_spec, StrictErrors) {
   ExpectError("parameters: {sigmaa: 0.3}", "t.yaml: key 'tune.parameters.sigmaa': unknown key");
   ExpectError("parameters: {sigma: {min: 0.1, max: 1.5}}",
               "key 'tune.parameters.sigma.max': expected a number in (0, 1]");
@@ -78,7 +78,7 @@ TEST(tune_spec, StrictErrors) {
   ExpectError("[1, 2]", "key 'tune': expected a mapping");
 }
 
-TEST(tune_spec, ScenarioKeepsTheSectionForTheTuner) {
+TEST(tuning_spec, ScenarioKeepsTheSectionForTheTuner) {
   const Scenario s = LoadScenarioText(
       "model: {name: pendulum}\nplant: {initial_state: [0.1, 0]}\ntune: {parameters: {sigma: {min: "
       "0.1, max: 1}}}\n",

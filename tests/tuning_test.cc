@@ -33,7 +33,7 @@ Scenario Rov(const std::string& trigger, const std::string& tune) {
   return LoadScenarioText(text + tune, "rov-small.yaml");
 }
 
-TEST(tuning_objectives, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
+TEST(tuning, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
   const Scenario s = Rov("event", "");
   const BuiltLoop b = BuildLoop(s);
   const TuneSpec spec;
@@ -76,7 +76,7 @@ TEST(tuning_objectives, CostUsesTheScenarioWeightsWhateverTheDesignWeights) {
   EXPECT_GT(std::abs(e1.cost_design - e1.cost), 1e-3 * e1.cost);
 }
 
-TEST(tuning_search, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
+TEST(tuning, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
   // Periodic trigger: J(Q) with R fixed is smooth up to the 1e-3 steps of gamma* (bisection
   // tolerance) that gamma: auto inherits; a 121-point grid in log Q refined by golden section
   // gives the optimum independently of the tuner.
@@ -123,7 +123,7 @@ TEST(tuning_search, FindsTheBruteForceOptimumOfTheSmoothPeriodicProblem) {
   EXPECT_EQ(p.eval.transmissions, p.eval.samples);
 }
 
-TEST(tuning_search, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
+TEST(tuning, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
   // Event trigger, sigma and gamma/gamma* free: for a transmission budget, the tuner's design
   // must be at least as good as the best design of a 12 x 12 grid that meets the budget. The
   // budget is the lower quartile of the grid's feasible rates (a binding constraint).
@@ -162,7 +162,7 @@ TEST(tuning_search, EpsilonConstraintBeatsAGridOverSigmaAndGamma) {
   EXPECT_LE(r.front[0].eval.cost, grid_best) << "budget " << budget;
 }
 
-TEST(tuning_search, FrontIsNonDominatedThreadIndependentAndReproducible) {
+TEST(tuning, FrontIsNonDominatedThreadIndependentAndReproducible) {
   const std::string tune =
       "tune: {parameters: {sigma: {min: 0.05, max: 1}, gamma_ratio: {min: 1.1, max: 10},"
       " Q: {min: 1, max: 300}, factorization: free}, front: {points: 5, min_rate: 0.1},"
@@ -207,7 +207,7 @@ TEST(tuning_search, FrontIsNonDominatedThreadIndependentAndReproducible) {
 // The robust option: a design is scored on the nominal plant and on seeded parameter draws,
 // aggregated by max (worst case) or mean; each plant's own score, computed on its own loop,
 // must be what enters the aggregate.
-TEST(tuning_objectives, RobustAggregateOverPlantDraws) {
+TEST(tuning, RobustAggregateOverPlantDraws) {
   const Scenario s = Rov("event", "");
   const BuiltLoop b = BuildLoop(s);
   TuneSpec draws;

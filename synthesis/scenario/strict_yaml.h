@@ -1,5 +1,5 @@
 // etsdre/synthesis/scenario/strict_yaml.h — the strict reader of one YAML mapping that every input
-// file section uses (scenario.cc, tuning/tune_spec.cc, verify/roa/roa_spec.cc): each read records
+// file section uses (scenario_spec.cc, tuning/tune_spec.cc, verify/roa/roa_spec.cc): each read records
 // its key, Finish() rejects every key that was not read, and each error is a ScenarioError
 // "<file>: key '<dotted.key>': <expectation>".
 //

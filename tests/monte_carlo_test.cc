@@ -1,0 +1,119 @@
+// Monte Carlo (verify/montecarlo): runs depend on (seed, index) only, never on the thread
+// count; the reference BLAS and LAPACK are the ones mapped; common-factor parameter groups.
+#include "etsdre/verify/montecarlo/monte_carlo.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+#include <string>
+
+#include "etsdre/synthesis/common/random.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/simulation.h"
+#include "test_utilities.h"
+
+namespace etsdre {
+namespace {
+
+using etsdre::testing::SourcePath;
+
+Scenario Paper(const std::vector<std::string>& sets = {}) {
+  return LoadScenario(SourcePath("scenarios/rov-paper.yaml"), sets);
+}
+
+// The paper scenario's Monte Carlo run with one and with two worker threads.
+struct ThreadCountRuns {
+  BuiltLoop loop;
+  std::vector<MonteCarloRun> one, two;
+};
+ThreadCountRuns RunWithOneAndTwoThreads(int runs, std::uint64_t seed) {
+  ThreadCountRuns r{BuildLoop(Paper({"simulation.output_dt=0"})), {}, {}};
+  MonteCarloOptions o;
+  o.runs = runs;
+  o.seed = seed;
+  o.output_dt = 0;
+  o.threads = 1;
+  r.one = RunMonteCarlo(r.loop, o);
+  o.threads = 2;
+  r.two = RunMonteCarlo(r.loop, o);
+  return r;
+}
+
+// Monte Carlo: runs depend on (seed, index) only, never on the thread count.
+TEST(monte_carlo, DeterministicAcrossThreadCounts) {
+  const ThreadCountRuns t = RunWithOneAndTwoThreads(6, 42);
+  const auto& one = t.one;
+  const auto& two = t.two;
+  const BuiltLoop& b = t.loop;
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].seed, two[i].seed);
+    EXPECT_EQ(one[i].result.cost, two[i].result.cost);
+    EXPECT_EQ(one[i].result.transmissions, two[i].result.transmissions);
+    EXPECT_EQ(one[i].parameters.values(), two[i].parameters.values());
+  }
+  // Draws respect the spread, keep zeros and the fixed forward speed.
+  for (const auto& run : one)
+    for (const auto& [name, v] : run.parameters.values()) {
+      const double p = b.plant->parameters().Get(name);
+      if (name == "v" || p == 0) {
+        EXPECT_EQ(v, p) << name;
+      } else {
+        EXPECT_GE(v / p, 0.5) << name;
+        EXPECT_LE(v / p, 1.5) << name;
+      }
+    }
+}
+
+// What the determinism below rests on: the process maps the generic BLAS and LAPACK only, never
+// ATLAS (which Debian's Ceres target drags in; cmake/EtsdreReferenceBlas.cmake drops it) or
+// another optimized library whose kernels depend on the alignment of their operands.
+TEST(monte_carlo, RunsOnTheReferenceBlasAndLapack) {
+  std::ifstream maps("/proc/self/maps");
+  if (!maps) GTEST_SKIP() << "no /proc/self/maps on this system";
+  const std::regex linalg(R"((blas|lapack|atlas|mkl|blis|flexiblas)[^/]*\.so)");
+  const std::regex optimized(R"(atlas|f77blas|openblas|mkl|blis|flexiblas)");
+  std::set<std::string> libs;
+  for (std::string line; std::getline(maps, line);) {
+    const size_t slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string path = line.substr(slash);
+    if (std::regex_search(path, linalg)) libs.insert(path);
+  }
+  EXPECT_FALSE(libs.empty()) << "no BLAS/LAPACK mapped: is this test linked against LAPACK?";
+  for (const std::string& path : libs)
+    EXPECT_FALSE(std::regex_search(path, optimized))
+        << path << " is mapped: results may then depend on heap alignment and thread count. "
+        << "Run scripts/setup.sh (it selects the reference libblas.so.3/liblapack.so.3 with "
+        << "update-alternatives) and reconfigure.";
+}
+
+// The same with draws whose vehicles sink and meet infeasible SDRE samples at almost every
+// step (raise_gamma bisections, Schur solves in LAPACK): the first 54 runs of the paper's
+// Fig. 6 study. With ATLAS's BLAS (linked directly through Ceres's exported target, and selected
+// by update-alternatives) run 53 changed with the thread count on some machines.
+TEST(monte_carlo, DeterministicAcrossThreadCountsWithInfeasibleRuns) {
+  const ThreadCountRuns t = RunWithOneAndTwoThreads(54, 2019);
+  const auto& one = t.one;
+  const auto& two = t.two;
+  EXPECT_FALSE(one[53].result.infeasible.empty());
+  for (size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].result.mse, two[i].result.mse) << "run " << i;
+    EXPECT_EQ(one[i].result.infeasible.size(), two[i].result.infeasible.size()) << "run " << i;
+  }
+}
+
+TEST(monte_carlo, CommonFactorGroups) {
+  const ParameterSet nominal{{"a", 2.0}, {"b", 3.0}, {"c", 5.0}};
+  const ParameterSet p = DrawParameters(nominal, {}, 0.5, 7, {{"a", "c"}});
+  EXPECT_NEAR(p.Get("a") / 2.0, p.Get("c") / 5.0, 1e-15);
+  const ParameterSet q = DrawParameters(nominal, {}, 0.5, 7);
+  EXPECT_EQ(p.Get("a"), q.Get("a"));  // the lead's own draw
+  EXPECT_EQ(p.Get("b"), q.Get("b"));  // the others are untouched
+  EXPECT_THROW(DrawParameters(nominal, {}, 0.5, 7, {{"a", "zz"}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace etsdre
