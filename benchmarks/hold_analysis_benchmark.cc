@@ -4,9 +4,11 @@
 //   build/benchmarks/hold_analysis_benchmark
 #include <benchmark/benchmark.h>
 
+#include <stdexcept>
+
 #include "etsdre/synthesis/control/hold_analysis.h"
-#include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/loop_hold_analysis.h"
 #include "etsdre/version.h"
 
 namespace etsdre {
@@ -20,18 +22,12 @@ struct RovLoop {
 RovLoop MakeRovLoop() {
   const Scenario s = LoadScenario(std::string(ETSDRE_SOURCE_DIR) + "/scenarios/rov-paper.yaml");
   const BuiltLoop loop = BuildLoop(s);
-  const double z_star = -2.5;
-  const TrimResult trim = FindTrim(*loop.design, {2}, Eigen::VectorXd::Constant(1, z_star),
-                                   Eigen::VectorXd::Zero(4), Eigen::VectorXd::Zero(1));
-  TrackingForm form(*loop.design, loop.spec.reference, loop.spec.sdc_weights,
-                    loop.spec.augment_input, loop.spec.alpha);
-  const GainResult g =
-      SdreGainAt(form, loop.spec.Qa, loop.spec.R, loop.spec.controller.gamma, trim.x, trim.u,
-                 Eigen::VectorXd::Constant(1, z_star), loop.spec.controller.gamma_margin);
-  RovLoop r;
-  AugmentedLinearization(trim, &r.A, &r.B);
-  r.K = g.K;
-  return r;
+  LoopHoldOptions o;
+  o.law_at_equilibrium = false;
+  o.bound.max_spacing = o.bound.max_period = 1;  // the search is what is timed below
+  const LoopHoldAnalysis a = AnalyzeLoopHold(loop.spec, -2.5, o);
+  if (!a.ok()) throw std::runtime_error("hold analysis of the ROV failed: " + a.message);
+  return {a.A, a.B, a.gain.K};
 }
 
 void BM_RovHoldBound(benchmark::State& state) {

@@ -15,6 +15,7 @@
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/riccati/game_riccati.h"
 #include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/loop_hold_analysis.h"
 #include "test_utilities.h"
 
 namespace etsdre {
@@ -269,42 +270,15 @@ std::string Pattern(const HoldPattern& p) {
   return s + ")";
 }
 
-/// The ROV scenario's loop at the set-point z*: trim, frozen SDRE gain, the SDRE loop's own
-/// equilibrium and the linearization of the law there (the searches are run by the caller).
-struct RovAnalysis {
-  TrimResult trim;
-  GainResult gain;         ///< frozen SDRE gain at the trim (z = z*)
-  TrimResult equilibrium;  ///< of the SDRE loop (u~_c = 0)
-  GainResult law;          ///< linearization of the SDRE law there
-  double gamma_scenario = 0;
-  Eigen::MatrixXd A, B;        ///< augmented linearization at the trim
-  Eigen::MatrixXd A_eq, B_eq;  ///< at the SDRE equilibrium
-};
-
-RovAnalysis AnalyzeRov(double z_star) {
-  RovAnalysis out;
+/// The ROV scenario's loop at the set-point z* (AnalyzeLoopHold: trim, frozen SDRE gain, the SDRE
+/// loop's own equilibrium and the law's linearization there, and both bounds over periods up to
+/// max_period).
+LoopHoldAnalysis AnalyzeRov(double z_star, int max_period = 30) {
   const Scenario s = LoadScenario(SourcePath("scenarios/rov-paper.yaml"));
   const BuiltLoop loop = BuildLoop(s);
-  out.gamma_scenario = loop.spec.controller.gamma;
-  const Model& rov = *loop.design;
-  out.trim = FindTrim(rov, {2}, Eigen::VectorXd::Constant(1, z_star), Eigen::VectorXd::Zero(4),
-                      Eigen::VectorXd::Zero(1));
-  TrackingForm form(rov, loop.spec.reference, loop.spec.sdc_weights, loop.spec.augment_input,
-                    loop.spec.alpha);
-  const Eigen::VectorXd zd = Eigen::VectorXd::Constant(1, z_star);
-  out.gain = SdreGainAt(form, loop.spec.Qa, loop.spec.R, out.gamma_scenario, out.trim.x, out.trim.u,
-                        zd, loop.spec.controller.gamma_margin);
-  if (!out.trim.ok() || !out.gain.ok()) return out;
-  AugmentedLinearization(out.trim, &out.A, &out.B);
-  TrimOptions to;
-  to.tolerance = 1e-11;  // the u~ rows carry the Riccati solve's rounding
-  out.equilibrium = FindSdreEquilibrium(form, loop.spec.Qa, loop.spec.R, out.gain.gamma, zd,
-                                        out.trim.x, out.trim.u, Eigen::VectorXd(), to);
-  if (!out.equilibrium.ok()) return out;
-  out.law = SdreLawLinearization(form, loop.spec.Qa, loop.spec.R, out.gain.gamma, out.equilibrium.x,
-                                 out.equilibrium.u, zd);
-  AugmentedLinearization(out.equilibrium, &out.A_eq, &out.B_eq);
-  return out;
+  LoopHoldOptions o;
+  o.bound.max_spacing = o.bound.max_period = max_period;
+  return AnalyzeLoopHold(loop.spec, z_star, o);
 }
 
 void PrintBound(const char* what, const HoldBoundResult& b) {
@@ -318,7 +292,7 @@ void PrintBound(const char* what, const HoldBoundResult& b) {
               b.closest_below.spectral_radius, b.leaves, b.pruned);
 }
 
-void PrintAnalysis(double z, const RovAnalysis& r) {
+void PrintAnalysis(double z, const LoopHoldAnalysis& r) {
   const double deg = 180 / M_PI;
   std::printf("z* = %.1f: trim w = %.6f m/s, q = %.2g, theta = %.4f deg, u = %.4f deg\n", z,
               r.trim.x(0), r.trim.x(1), r.trim.x(3) * deg, r.trim.u(0) * deg);
@@ -338,7 +312,8 @@ void PrintAnalysis(double z, const RovAnalysis& r) {
 
 TEST(hold_analysis, RovScenarioBound) {
   const double deg = 180 / M_PI;
-  const RovAnalysis ref = AnalyzeRov(-2.5);
+  const LoopHoldAnalysis ref = AnalyzeRov(-2.5);
+  ASSERT_TRUE(ref.ok()) << ref.message;
   ASSERT_TRUE(ref.trim.ok()) << ref.trim.message;
   ASSERT_TRUE(ref.gain.ok()) << ref.gain.message;
   ASSERT_TRUE(ref.equilibrium.ok()) << ref.equilibrium.message;
@@ -354,16 +329,16 @@ TEST(hold_analysis, RovScenarioBound) {
   EXPECT_NEAR(ref.equilibrium.x(2) + 2.5, 0.0672, 1e-4);
   // The depth enters neither the dynamics nor the SDC: every set-point gives the same loop.
   for (double z : {-1.5, -3.5}) {
-    const RovAnalysis r = AnalyzeRov(z);
-    ASSERT_TRUE(r.gain.ok() && r.equilibrium.ok() && r.law.ok());
+    const LoopHoldAnalysis r = AnalyzeRov(z, /*max_period=*/8);
+    ASSERT_TRUE(r.ok()) << r.message;
     EXPECT_LT((r.A - ref.A).norm(), 1e-12) << "z* = " << z;
     EXPECT_LT((r.gain.K - ref.gain.K).norm(), 1e-9) << "z* = " << z;
     EXPECT_NEAR(r.equilibrium.x(2) - z, ref.equilibrium.x(2) + 2.5, 1e-9) << "z* = " << z;
     EXPECT_LT((r.law.K - ref.law.K).norm(), 1e-5) << "z* = " << z;
   }
-  HoldBoundOptions o;  // T = 0.2 s, k_max = L_max = 30
-  const HoldBoundResult frozen = FindHoldBound(ref.A, ref.B, ref.gain.K, o);
-  const HoldBoundResult law = FindHoldBound(ref.A_eq, ref.B_eq, ref.law.K, o);
+  const HoldBoundResult& frozen = ref.frozen;  // T = 0.2 s, k_max = L_max = 30
+  const HoldBoundResult& law = ref.law_bound;
+  HoldBoundOptions o;
   o.max_spacing = o.max_period = 25;
   const HoldBoundResult frozen25 = FindHoldBound(ref.A, ref.B, ref.gain.K, o);
   PrintBound("frozen", frozen);
