@@ -83,9 +83,13 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   j["infeasible_samples"] = r.infeasible.size();
   nlohmann::json inf = nlohmann::json::array();
   for (const InfeasibleSample& x : r.infeasible)
-    inf.push_back(
-        {{"t", x.t}, {"status", ToString(x.status)}, {"action", ToString(x.action)}, {"gamma", Number(x.gamma)}});
+    inf.push_back({{"t", x.t},
+                   {"status", ToString(x.status)},
+                   {"action", ToString(x.action)},
+                   {"gamma", Number(x.gamma)}});
   j["infeasible"] = inf;
+  // Only when on: the summaries of `none` runs (the golden paper outputs) stay as they were.
+  if (s.spec.controller.offset_free != "none") j["offset_free"] = s.spec.controller.offset_free;
   j["tracked_at_end"] = r.tracked_at_end;
   j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);
   j["seconds"] = r.seconds;
@@ -109,11 +113,16 @@ std::string SamplesCsv(const RunResult& r) {
   std::ostringstream os;
   os << "t,eta,transmitted";
   for (int j = 0; j < r.candidates.rows(); ++j) os << ",candidate_" << j;
-  os << ",gamma_star\n";
+  os << ",gamma_star";
+  const Eigen::MatrixXd& dh = r.disturbance_estimates;  // rows only with offset_free
+  for (int k = 0; k < dh.rows(); ++k) os << ",d_hat_" << k;
+  os << "\n";
   for (size_t i = 0; i < r.sample_time.size(); ++i) {
     os << Csv(r.sample_time[i]) << "," << Csv(r.eta[i]) << "," << int(r.transmitted[i]);
     for (int j = 0; j < r.candidates.rows(); ++j) os << "," << Csv(r.candidates(j, i));
-    os << "," << (std::isfinite(r.gamma_star[i]) ? Csv(r.gamma_star[i]) : "nan") << "\n";
+    os << "," << (std::isfinite(r.gamma_star[i]) ? Csv(r.gamma_star[i]) : "nan");
+    for (int k = 0; k < dh.rows(); ++k) os << "," << Csv(dh(k, i));
+    os << "\n";
   }
   return os.str();
 }

@@ -310,13 +310,31 @@ TrimResult FindSdreEquilibrium(TrackingForm& form, const Eigen::MatrixXd& Qa,
   return res;
 }
 
-Eigen::MatrixXd HeldTransition(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                               const Eigen::MatrixXd& K, double t) {
+namespace {
+
+/// e^{[[A, B], [0, 0]] t}: its top blocks are e^{A t} and (int_0^t e^{A s} ds) B.
+Eigen::MatrixXd VanLoanExponential(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t) {
   const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
   M.topLeftCorner(n, n) = A * t;
   M.topRightCorner(n, m) = B * t;
-  const Eigen::MatrixXd E = M.exp();
+  return M.exp();
+}
+
+}  // namespace
+
+void HeldExponentials(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t,
+                      Eigen::MatrixXd* Phi, Eigen::MatrixXd* Gamma) {
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
+  const Eigen::MatrixXd E = VanLoanExponential(A, B, t);
+  if (Phi) *Phi = E.topLeftCorner(n, n);
+  if (Gamma) *Gamma = E.topRightCorner(n, m);
+}
+
+Eigen::MatrixXd HeldTransition(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                               const Eigen::MatrixXd& K, double t) {
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
+  const Eigen::MatrixXd E = VanLoanExponential(A, B, t);
   return E.topLeftCorner(n, n) - E.topRightCorner(n, m) * K;
 }
 

@@ -156,6 +156,12 @@ TrimResult FindSdreEquilibrium(TrackingForm& form, const Eigen::MatrixXd& Qa,
                                const VecRef& d = Eigen::VectorXd(),
                                const TrimOptions& options = {});
 
+/// The Van Loan exponential of [[A, B], [0, 0]] t: Phi = e^{A t} and Gamma = (int_0^t e^{A s} ds)
+/// B, the response of x' = A x + B v to x(0) and to a v held over [0, t] (either output may be
+/// null).
+void HeldExponentials(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t,
+                      Eigen::MatrixXd* Phi, Eigen::MatrixXd* Gamma);
+
 /// Phi_k of (H) for hold time t = k T: e^{A t} - (int_0^t e^{A s} ds) B K (Van Loan).
 Eigen::MatrixXd HeldTransition(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                const Eigen::MatrixXd& K, double t);

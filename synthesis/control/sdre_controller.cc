@@ -35,6 +35,8 @@ const char* ToString(SampleAction a) {
   return "?";
 }
 
+const char* ToString(OffsetFree o) { return o == OffsetFree::kNone ? "none" : "disturbance_model"; }
+
 bool ControllerOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
@@ -45,6 +47,7 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (!(gamma_margin > 0) || !std::isfinite(gamma_margin))
     return fail("gamma_margin: expected a positive finite number");
   std::string sub;
+  if (!disturbance_estimator.IsValid(&sub)) return fail(sub);
   if (!riccati.IsValid(&sub)) return fail("riccati options: " + sub);
   if (!gamma_star.IsValid(&sub)) return fail("gamma* options: " + sub);
   return true;
@@ -71,6 +74,10 @@ SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd
   if (llt.info() != Eigen::Success)
     throw std::invalid_argument("controller: R must be positive definite");
   Rinv_ = llt.solve(Eigen::MatrixXd::Identity(m, m));
+  if ((options_.offset_free != OffsetFree::kNone) != form.disturbance_states())
+    throw std::invalid_argument(
+        "controller: offset_free needs a tracking form with disturbance states, and only then");
+  d_hat_.setZero(form.disturbance_states() ? form.q() : 0);
   xi_.setZero(na);
   e_.setZero(na);
   candidate_.setZero(m);
@@ -118,7 +125,15 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
   xi_.head(n) = x;
   if (form_.augmented()) xi_.tail(form_.m()) = u;
   e_ = xi_;
-  if (zd.size() > 0) e_.noalias() -= form_.Hd() * zd;
+  const bool with_d = form_.disturbance_states();
+  if (with_d) {
+    // z = [z_d; d_hat]: H_d's d_hat columns are zero.
+    zd_buffer_.head(form_.nr()) = zd;
+    zd_buffer_.tail(form_.q()) = d_hat_;
+    e_.noalias() -= form_.Hd() * zd_buffer_;
+  } else if (zd.size() > 0) {
+    e_.noalias() -= form_.Hd() * zd;
+  }
 
   d.gamma = options_.gamma;
   // After a sample where the nominal gamma was not admissible the warm start is from another
@@ -166,7 +181,10 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
 
   // (7): u~_c = -K [e; z_d].
   candidate_.noalias() = -K1_ * e_;
-  if (zd.size() > 0) candidate_.noalias() -= K2_ * zd;
+  if (with_d)
+    candidate_.noalias() -= K2_ * zd_buffer_;
+  else if (zd.size() > 0)
+    candidate_.noalias() -= K2_ * zd;
 
   if (first) {
     d.transmit = true;
@@ -186,7 +204,7 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
     in.u_candidate = &candidate_;
     tmp_m_ = held;
     in.u_held = &tmp_m_;
-    zd_buffer_ = zd;
+    if (!with_d) zd_buffer_ = zd;
     in.zd = &zd_buffer_;
     d.eta = trigger_.Eta(in);
     d.transmit = options_.trigger == TriggerMode::kPeriodic || d.eta >= 0;

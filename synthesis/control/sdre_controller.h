@@ -18,6 +18,7 @@
 #include <limits>
 #include <string>
 
+#include "etsdre/synthesis/control/disturbance_estimator.h"
 #include "etsdre/synthesis/control/event_trigger.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/riccati/game_riccati.h"
@@ -28,6 +29,11 @@ namespace etsdre {
 
 enum class TriggerMode { kEvent, kPeriodic };
 enum class InfeasiblePolicy { kFail, kHold, kRaiseGamma };
+/// Constant-disturbance rejection (tracking_form.h, disturbance_estimator.h).
+enum class OffsetFree {
+  kNone,              ///< "none": the paper's law (a constant disturbance leaves an offset)
+  kDisturbanceModel,  ///< "disturbance_model": d_hat states in the exosystem, estimated
+};
 /// What the controller did at a sample: solved at the nominal gamma, or, when (8) had no
 /// admissible solution there, what the InfeasiblePolicy made of it.
 enum class SampleAction {
@@ -39,6 +45,7 @@ enum class SampleAction {
 const char* ToString(TriggerMode m);
 const char* ToString(InfeasiblePolicy p);
 const char* ToString(SampleAction a);
+const char* ToString(OffsetFree o);
 
 struct ControllerOptions {
   /// Triggering factor sigma in (0, 1] of (12).
@@ -54,6 +61,11 @@ struct ControllerOptions {
   /// Compute gamma*(X) at every sample (for reporting the smallest gamma feasible along the
   /// run). Costs a bisection per sample.
   bool compute_gamma_star = false;
+  /// kDisturbanceModel needs a TrackingForm with disturbance_states and the estimate passed to
+  /// SetDisturbanceEstimate before each Sample (RunClosedLoop does both).
+  OffsetFree offset_free = OffsetFree::kNone;
+  /// The estimator RunClosedLoop runs with kDisturbanceModel.
+  DisturbanceEstimatorOptions disturbance_estimator;
   GameRiccatiOptions riccati;
   GammaStarOptions gamma_star;
   bool IsValid(std::string* error) const;
@@ -83,6 +95,11 @@ class SdreHinfController {
   SampleDecision Sample(double t, const VecRef& x, const VecRef& u, const VecRef& zd,
                         const VecRef& held, bool first);
 
+  /// The disturbance estimate d_hat (q) the next Samples use (form with disturbance_states only;
+  /// starts at zero).
+  void SetDisturbanceEstimate(const VecRef& d_hat) { d_hat_ = d_hat; }
+  const Eigen::VectorXd& disturbance_estimate() const { return d_hat_; }
+
   /// The candidate command of the last Sample (u~_c, undiscounted).
   const Eigen::VectorXd& candidate() const { return candidate_; }
   /// The error e = xi - H_d z_d of the last Sample.
@@ -104,7 +121,7 @@ class SdreHinfController {
   ControllerOptions options_;
   TrackingRiccatiSolver solver_;
   EventTrigger trigger_;
-  Eigen::VectorXd xi_, e_, candidate_, tmp_m_, zd_buffer_;
+  Eigen::VectorXd xi_, e_, candidate_, tmp_m_, zd_buffer_, d_hat_;
   Eigen::MatrixXd P11_, P12_;  // the P in use (last admissible)
   Eigen::MatrixXd K1_, K2_;    // K = [K1, K2] = R^-1 B1a^T [P11, P12]
   bool have_admissible_ = false;

@@ -10,7 +10,8 @@ namespace etsdre {
 double Saturate(double u, const InputBound& b) { return std::clamp(u, b.lower, b.upper); }
 
 TrackingForm::TrackingForm(const Model& design_model, const ReferenceExosystem& reference,
-                           std::vector<double> weights, bool augment_input, double alpha)
+                           std::vector<double> weights, bool augment_input, double alpha,
+                           bool disturbance_states)
     : model_(design_model),
       weights_(std::move(weights)),
       bounds_(design_model.input_bounds()),
@@ -22,7 +23,11 @@ TrackingForm::TrackingForm(const Model& design_model, const ReferenceExosystem& 
   if (m_ == 0)
     throw std::invalid_argument("model '" + model_.name() + "' has no inputs to control");
   na_ = augment_ ? n_ + m_ : n_;
-  nd_ = reference.size();
+  nr_ = reference.size();
+  if (disturbance_states && q_ == 0)
+    throw std::invalid_argument("offset_free: model '" + model_.name() +
+                                "' has no disturbance channel to estimate");
+  nd_ = nr_ + (disturbance_states ? q_ : 0);
   const int nf = model_.num_factorizations();
   if (static_cast<int>(weights_.size()) != nf)
     throw std::invalid_argument("SDC weights: expected " + std::to_string(nf) + " entries, got " +
@@ -40,8 +45,10 @@ TrackingForm::TrackingForm(const Model& design_model, const ReferenceExosystem& 
     if (s >= na_)
       throw std::invalid_argument("reference: tracked state index " + std::to_string(s) +
                                   " out of range for " + std::to_string(na_) + " design states");
-  Hd_ = reference.Hd(na_);
-  Fd_ = reference.Fd();
+  Hd_.setZero(na_, nd_);
+  Hd_.leftCols(nr_) = reference.Hd(na_);
+  Fd_.setZero(nd_, nd_);
+  Fd_.topLeftCorner(nr_, nr_) = reference.Fd();
   F_.setZero(n_, n_);
   Fk_.setZero(n_, n_);
   b1_.setZero(n_, m_);
@@ -82,6 +89,7 @@ void TrackingForm::Evaluate(const VecRef& x, const VecRef& u) {
   Aa_.diagonal().array() -= alpha_;
   Aad_.noalias() = Ap_ * Hd_;
   Aad_.noalias() -= Hd_ * Fd_;
+  if (nd_ > nr_) Aad_.rightCols(q_) = B2a_;
 }
 
 Eigen::MatrixXd TrackingForm::FullA() const {

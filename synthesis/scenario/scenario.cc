@@ -102,6 +102,8 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
                                                  : InfeasiblePolicy::kRaiseGamma;
   co.gamma_margin = c.gamma_margin;
   co.compute_gamma_star = c.report_gamma_star;
+  co.offset_free = c.offset_free == "none" ? OffsetFree::kNone : OffsetFree::kDisturbanceModel;
+  co.disturbance_estimator.gain = c.disturbance_observer_gain;
   co.gamma = c.gamma;
   return co;
 }

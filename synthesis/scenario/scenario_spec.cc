@@ -420,6 +420,15 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
                         "policy where (8) has no admissible solution"),
       BoolField<S, C>("report_gamma_star", &S::report_gamma_star,
                       "compute gamma*(X(iT)) at every sample"),
+      // Written only when not `none`, so that resolved scenarios of `none` stay as they were.
+      WrittenIf(ChoiceField<S, C>("offset_free", &S::offset_free, {"none", "disturbance_model"},
+                                  "constant-disturbance rejection"),
+                [](const S& s) { return s.offset_free != "none"; }),
+      WrittenIf(NumberField<S, C>(
+                    "disturbance_observer_gain", &S::disturbance_observer_gain,
+                    [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
+                    "gain L of the disturbance estimator"),
+                [](const S& s) { return s.offset_free != "none"; }),
   };
   return t;
 }
@@ -629,7 +638,8 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
   return saturation == o.saturation && same(Q, o.Q) && same(R, o.R) && alpha == o.alpha &&
          gamma_auto == o.gamma_auto && (gamma_auto || gamma == o.gamma) &&
          gamma_margin == o.gamma_margin && sigma == o.sigma && trigger == o.trigger &&
-         on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star;
+         on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star &&
+         offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain;
 }
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {

@@ -70,6 +70,8 @@ struct ControllerSpec {
   std::string trigger = "event";       ///< event | periodic
   std::string on_infeasible = "fail";  ///< fail | hold | raise_gamma
   bool report_gamma_star = false;
+  std::string offset_free = "none";        ///< none | disturbance_model
+  double disturbance_observer_gain = 0.5;  ///< L in (0, 1] of the estimator
   bool operator==(const ControllerSpec& o) const;
 };
 

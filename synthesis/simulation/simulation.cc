@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
+#include "etsdre/synthesis/control/disturbance_estimator.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 
 namespace etsdre {
@@ -369,7 +371,8 @@ bool SimulationOptions::IsValid(std::string* error) const {
 double InitialGammaStar(const LoopSpec& spec) {
   TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, spec.augment_input, spec.alpha);
   ControllerOptions co = spec.controller;
-  co.gamma = 1.0;  // unused by GammaStarHere
+  co.gamma = 1.0;                      // unused by GammaStarHere
+  co.offset_free = OffsetFree::kNone;  // gamma* depends on the (8) 11-block only
   SdreHinfController ctrl(form, spec.Qa, spec.R, co);
   const int m = spec.design->num_inputs();
   Eigen::VectorXd u0 = spec.u0.size() == m ? spec.u0 : Eigen::VectorXd::Zero(m);
@@ -404,9 +407,13 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   const bool aug = spec.augment_input;
   const int n = plant.num_states(), m = plant.num_inputs();
 
-  TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, aug, spec.alpha);
+  const bool offset_free = spec.controller.offset_free != OffsetFree::kNone;
+  TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, aug, spec.alpha, offset_free);
   SdreHinfController ctrl(form, spec.Qa, spec.R, spec.controller);
-  const LoopLayout L(n, m, plant.num_disturbances(), form.nd(), aug);
+  const LoopLayout L(n, m, plant.num_disturbances(), form.nr(), aug);
+  std::optional<DisturbanceEstimator> estimator;
+  if (offset_free)
+    estimator.emplace(*spec.design, aug, so.sampling_time, spec.controller.disturbance_estimator);
   const Eigen::MatrixXd R = spec.R;
 
   // The ODE state y (LoopLayout). Between breakpoints (samples, reference jumps, t_f) the
@@ -436,6 +443,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   r.gamma_star.reserve(samples);
   r.transmitted.reserve(samples);
   r.candidates.setZero(m, samples);
+  if (offset_free) r.disturbance_estimates.setZero(form.q(), samples);
 
   DormandPrince dp(L.ny, so.integrator);
   double last_eta = 0;
@@ -457,6 +465,10 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       const int i = bp.sample;
       const auto x = y.head(n);
       const Eigen::VectorXd u_act = aug ? Eigen::VectorXd(y.segment(L.iu, m)) : actuator.held;
+      if (estimator) {
+        ctrl.SetDisturbanceEstimate(estimator->Update(x, u_act));
+        r.disturbance_estimates.col(i) = estimator->estimate();
+      }
       const SampleDecision d =
           ctrl.Sample(t, x, u_act, y.segment(L.iz, L.nd), actuator.held, /*first=*/i == 0);
       r.gamma_max_used = std::max(r.gamma_max_used, d.gamma);
@@ -476,6 +488,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
         ++r.transmissions;
         tx = true;
       }
+      if (estimator) estimator->Hold(actuator.held);
       last_eta = d.eta;
       r.sample_time.push_back(t);
       r.eta.push_back(d.eta);

@@ -6,7 +6,10 @@
 // jumps and output instants. At each sample the controller (SdreHinfController) decides and
 // the actuator holds the last transmitted command (zero-order hold). With input augmentation
 // the command is the actuator rate u~ and the actuator position u is a state: udot = u~, the
-// plant sees sat(u). The metrics are integrated along the continuous trajectory:
+// plant sees sat(u). With controller.offset_free = disturbance_model a DisturbanceEstimator
+// (synthesis/control/disturbance_estimator.h) runs at each sample before the controller and
+// hands it d_hat; the plant still integrates its own w0 (and the spec's w). The metrics are
+// integrated along the continuous trajectory:
 //     J   = int_0^tf e^{-2 alpha t} (e^T Qa e + u~^T R u~) dt       (the cost of (4), design (25))
 //     J_u = int_0^tf e^{-2 alpha t} (e^T Qa e + sat(u)^T R sat(u)) dt
 //     MSE = (1/tf) int_0^tf sum_tracked (x_i - x_d,i)^2 dt
@@ -112,6 +115,9 @@ struct RunResult {
   std::vector<double> sample_time, eta, gamma_star;
   std::vector<char> transmitted;
   Eigen::MatrixXd candidates;  ///< m x samples, candidate commands
+  /// q x samples, the estimate d_hat the controller used at each sample (controller.offset_free
+  /// != none; 0 x 0 otherwise).
+  Eigen::MatrixXd disturbance_estimates;
 
   // Trajectory rows (record_trajectory): columns named in `columns`.
   std::vector<std::string> columns;
