@@ -1,7 +1,8 @@
 // TrackingForm (synthesis/control/tracking_form.h): the blocks of (5)-(6) against hand-built
 // matrices for the Van der Pol oscillator, the identity "error-form dynamics = plant f minus the
 // reference's" at random states (plain and input-augmented), and A12 = F H_d - H_d F_d (Aad) for
-// an exosystem with coupled (damped-sine) modes.
+// an exosystem with coupled (damped-sine) modes; with disturbance states (offset_free) the
+// extended blocks against hand-built ones and the identity with d_hat = the total disturbance.
 #include "etsdre/synthesis/control/tracking_form.h"
 
 #include <gtest/gtest.h>
@@ -174,6 +175,81 @@ TEST(tracking_form, CouplingBlockIsFHdMinusGd) {
   }
   EXPECT_LT((form.Aad() - expect).norm(), 1e-15) << form.Aad() << "\n vs \n" << expect;
   EXPECT_GT((form.Hd() * ref.Fd()).norm(), 1.0);  // G_d is not zero: the test means something
+}
+
+// Disturbance states: z = [z_d; d_hat], H_d = [H_d, 0], Aad = [F H_d - H_d F_d, b2],
+// Ad = blkdiag(F_d - alpha I, -alpha I); the other blocks as without.
+TEST(tracking_form, DisturbanceStatesExtendTheExosystem) {
+  const std::unique_ptr<Model> model = CreateModel("vanderpol");
+  const ReferenceExosystem ref = TwoStateReference();
+  const std::vector<double> w = Weights(*model, {0.3, 0.7});
+  TrackingForm plain(*model, ref, w, false, kAlpha);
+  TrackingForm form(*model, ref, w, false, kAlpha, /*disturbance_states=*/true);
+  ASSERT_EQ(form.nr(), 3);
+  ASSERT_EQ(form.nd(), 4);
+  EXPECT_TRUE(form.disturbance_states());
+  EXPECT_FALSE(plain.disturbance_states());
+  const Eigen::Vector2d x(0.7, -1.3);
+  form.Evaluate(x, Eigen::VectorXd::Zero(1));
+  plain.Evaluate(x, Eigen::VectorXd::Zero(1));
+  const Eigen::Matrix2d F = VanDerPolSdc(x, 0.3, 1.0);
+  Eigen::MatrixXd Hd = Eigen::MatrixXd::Zero(2, 4);
+  Hd(0, 0) = 1;
+  Hd(1, 1) = 1;
+  Eigen::Matrix4d Fd = Eigen::Matrix4d::Zero();
+  Fd.block(1, 1, 2, 2) << -0.1, 0.8, -0.8, -0.1;
+  const Eigen::Vector2d b2(0, 1);
+  Eigen::MatrixXd Aad(2, 4);
+  Aad << F * Hd.leftCols(3) - Hd.leftCols(3) * Fd.topLeftCorner(3, 3), b2;
+  EXPECT_EQ(form.Hd(), Hd);
+  EXPECT_LT((form.Aad() - Aad).norm(), 1e-15);
+  EXPECT_LT((form.Ad() - (Fd - kAlpha * Eigen::Matrix4d::Identity())).norm(), 1e-15);
+  EXPECT_EQ(form.Ad()(3, 3), -kAlpha);
+  EXPECT_EQ(form.Aa(), plain.Aa());
+  EXPECT_EQ(form.B1a(), plain.B1a());
+  EXPECT_EQ(form.B2a(), plain.B2a());
+  EXPECT_EQ(form.Aad().leftCols(3), plain.Aad());
+}
+
+// With D = d_hat (w~ = 0) the extended form gives the ROV's error dynamics exactly:
+// (Aa + alpha I) e + Aad [z_d; d_hat] + B1a u~ = [f(x) + b1 sat(u) + b2 w; u~] - H_d F_d z_d for
+// d_hat = w0 + w (F(x) x = f(x) - b2 w0), input-augmented, saturated or not.
+TEST(tracking_form, DisturbanceStatesErrorDynamicsWithTheTrueDisturbance) {
+  const std::unique_ptr<Model> rov = CreateModel("rov");
+  const InputBound bound = rov->input_bounds()[0];
+  ReferenceExosystem ref;
+  ref.AddSteps(2, -1.5, {{15.0, -1.0}});
+  TrackingForm form(*rov, ref, Weights(*rov, {1.0}), /*augment_input=*/true, kAlpha, true);
+  ASSERT_EQ(form.na(), 5);
+  ASSERT_EQ(form.nd(), 1 + 2);
+  Eigen::VectorXd w0(2);
+  rov->ConstantDisturbance(w0);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector4d x(uni(rng), 0.3 * uni(rng), -2 + uni(rng), 0.5 * uni(rng));
+    const Eigen::VectorXd u = Eigen::VectorXd::Constant(1, 2 * bound.upper * uni(rng));
+    const Eigen::VectorXd rate = Eigen::VectorXd::Constant(1, uni(rng));
+    const Eigen::Vector2d w(0.05 * uni(rng), 0.05 * uni(rng));
+    const Eigen::VectorXd zd = Eigen::VectorXd::Constant(1, -2 + uni(rng));
+    form.Evaluate(x, u);
+    Eigen::VectorXd f(4);
+    Eigen::MatrixXd b1(4, 1), b2(4, 2);
+    rov->Drift(x, f);
+    rov->InputMatrix(x, b1);
+    rov->DisturbanceMatrix(x, b2);
+    Eigen::VectorXd xi_dot(5);
+    xi_dot << f + b1 * Saturate(u(0), bound) + b2 * w, rate;
+    const Eigen::VectorXd plant_minus_ref = xi_dot - form.Hd().leftCols(1) * (ref.Fd() * zd);
+    Eigen::VectorXd xi(5), z(3);
+    xi << x, u;
+    z << zd, w0 + w;
+    const Eigen::VectorXd e = xi - form.Hd() * z;
+    const Eigen::VectorXd error_form = (form.Aa() + kAlpha * Eigen::MatrixXd::Identity(5, 5)) * e +
+                                       form.Aad() * z + form.B1a() * rate;
+    EXPECT_LT((error_form - plant_minus_ref).norm(), 1e-12 * (1 + plant_minus_ref.norm()))
+        << "trial " << trial;
+  }
 }
 
 }  // namespace

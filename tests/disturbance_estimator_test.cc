@@ -1,0 +1,148 @@
+// DisturbanceEstimator (synthesis/control/disturbance_estimator.h): on the ROV with the fin rate
+// held between samples, the estimate stays at the design's w0 when the plant is the design model
+// (to the integration tolerances), converges within a few samples to the constant disturbance of
+// a plant that carries another one (w0 + w, and W scaled by 1.1), with the error shrinking by
+// (1 - L) per sample; options are validated.
+#include "etsdre/synthesis/control/disturbance_estimator.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <Eigen/QR>
+#include <cmath>
+#include <memory>
+
+#include "etsdre/models/registry.h"
+#include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/simulation/integrator.h"
+#include "test_utilities.h"
+
+namespace etsdre {
+namespace {
+
+constexpr double kT = 0.2;
+
+/// The ROV plant [x; u] with the fin rate held and an external constant w, integrated tightly.
+class HeldPlant {
+ public:
+  HeldPlant(const Model& plant, Eigen::VectorXd w) : plant_(plant), w_(std::move(w)), dp_(5, {}) {
+    y_ << 0.5, 0, -1, 0, 0;  // the paper's X(0)
+  }
+  void Step(double rate) {
+    dp_.Integrate(
+        [&](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
+          Eigen::VectorXd f(4);
+          Eigen::MatrixXd b1(4, 1), b2(4, 2);
+          plant_.Drift(y.head(4), f);
+          plant_.InputMatrix(y.head(4), b1);
+          plant_.DisturbanceMatrix(y.head(4), b2);
+          dy.head(4) = f + b1 * Saturate(y(4), plant_.input_bounds()[0]) + b2 * w_;
+          dy(4) = rate;
+        },
+        0.0, kT, y_);
+  }
+  Eigen::VectorXd x() const { return y_.head(4); }
+  Eigen::VectorXd u() const { return y_.tail(1); }
+
+ private:
+  const Model& plant_;
+  Eigen::VectorXd w_;
+  DormandPrince dp_;
+  Eigen::VectorXd y_ = Eigen::VectorXd(5);
+};
+
+Eigen::VectorXd W0(const Model& m) {
+  Eigen::VectorXd w0(m.num_disturbances());
+  m.ConstantDisturbance(w0);
+  return w0;
+}
+
+/// Runs `samples` samples of a fin-rate sequence; returns |d_hat - target(x)|_inf after each.
+template <class Target>
+std::vector<double> Errors(const Model& design, HeldPlant& plant, Target&& target, double gain,
+                           int samples) {
+  DisturbanceEstimator est(design, /*augmented=*/true, kT, {.gain = gain});
+  std::vector<double> err;
+  for (int i = 0; i < samples; ++i) {
+    est.Update(plant.x(), plant.u());
+    EXPECT_TRUE(est.ok());
+    err.push_back((est.estimate() - target(plant.x())).cwiseAbs().maxCoeff());
+    const double rate = 0.05 * std::sin(0.7 * i);  // a varied held command
+    Eigen::VectorXd cmd(1);
+    cmd << rate;
+    est.Hold(cmd);
+    plant.Step(rate);
+  }
+  return err;
+}
+
+TEST(disturbance_estimator, NominalPlantKeepsTheDesignDisturbance) {
+  const std::unique_ptr<Model> rov = CreateModel("rov");
+  HeldPlant plant(*rov, Eigen::VectorXd::Zero(2));
+  const Eigen::VectorXd w0 = W0(*rov);
+  const std::vector<double> err = Errors(
+      *rov, plant, [&](const auto&) { return w0; }, 0.5, 20);
+  EXPECT_EQ(err[0], 0.0);  // d_hat_0 = w0
+  for (double e : err) EXPECT_LT(e, 1e-7 * W0(*rov).cwiseAbs().maxCoeff());
+}
+
+// A plant = design + b2 w: the difference is exactly a constant disturbance, w0 + w.
+TEST(disturbance_estimator, ConvergesToAnotherConstantDisturbance) {
+  const std::unique_ptr<Model> rov = CreateModel("rov");
+  const Eigen::VectorXd w = 0.3 * W0(*rov);
+  for (double gain : {1.0, 0.5}) {
+    HeldPlant plant(*rov, w);
+    const Eigen::VectorXd target = W0(*rov) + w;
+    const std::vector<double> err = Errors(
+        *rov, plant, [&](const auto&) { return target; }, gain, 15);
+    const double e0 = err[0];
+    EXPECT_NEAR(e0, w.cwiseAbs().maxCoeff(), 1e-15);
+    if (gain == 1.0) {
+      // Not one-step: S is the linearization at the last sample (ratio about 0.07 per sample).
+      EXPECT_LT(err[4], 1e-4 * e0);
+      EXPECT_LT(err.back(), 1e-10 * e0);
+    } else {
+      // Contraction by (1 - L) per sample.
+      for (int k = 1; k < 15; ++k) EXPECT_LT(err[k], 1.1 * std::pow(0.5, k) * e0) << k;
+    }
+  }
+}
+
+// W scaled by 1.1 (net buoyancy W - B0 from -7 N to +22.9 N): the plant's w0 differs in sign
+// from the design's. W also enters through cos(theta) and the righting moment, so the plant is the
+// design plus the state-dependent equivalent disturbance
+//     d_eq(x) = w0_design + b2^+ (f_plant(x) - f_design(x)),
+// which d_hat follows (while the open-loop pitch drifts from 0 to 0.28 rad in 5 samples).
+TEST(disturbance_estimator, ConvergesToAPlantWithOtherWeight) {
+  const std::unique_ptr<Model> rov = CreateModel("rov");
+  ParameterSet p = rov->parameters();
+  p.Set("W", 1.1 * p.Get("W"));
+  const std::unique_ptr<Model> heavy = rov->WithParameters(p);
+  HeldPlant plant(*heavy, Eigen::VectorXd::Zero(2));
+  const Eigen::VectorXd w0 = W0(*rov);
+  const auto d_eq = [&](const Eigen::VectorXd& x) {
+    Eigen::VectorXd fp(4), fd(4);
+    Eigen::MatrixXd b2(4, 2);
+    heavy->Drift(x, fp);
+    rov->Drift(x, fd);
+    rov->DisturbanceMatrix(x, b2);
+    return Eigen::VectorXd(w0 + b2.completeOrthogonalDecomposition().solve(fp - fd));
+  };
+  const double gap = (w0 - W0(*heavy)).cwiseAbs().maxCoeff();
+  const std::vector<double> err = Errors(*rov, plant, d_eq, 0.5, 15);
+  EXPECT_NEAR(err[0], gap, 1e-12);  // at theta = 0, d_eq = the plant's w0
+  for (int k = 5; k < 15; ++k) EXPECT_LT(err[k], 0.05 * gap) << k;
+}
+
+TEST(disturbance_estimator, OptionsAndModelsAreValidated) {
+  std::string why;
+  EXPECT_TRUE(DisturbanceEstimatorOptions{}.IsValid(&why)) << why;
+  EXPECT_FALSE(DisturbanceEstimatorOptions{.gain = 0}.IsValid(&why));
+  EXPECT_FALSE(DisturbanceEstimatorOptions{.gain = 1.5}.IsValid(&why));
+  const std::unique_ptr<Model> rov = CreateModel("rov");
+  EXPECT_THROW(DisturbanceEstimator(*rov, true, kT, {.gain = 2}), std::invalid_argument);
+  EXPECT_THROW(DisturbanceEstimator(*rov, true, 0.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace etsdre
