@@ -1,14 +1,18 @@
 // The closed loop: trigger mathematics along real runs, agreement with the periodic baseline,
-// reproducibility, integration accuracy, the infeasible-SDRE policies, the shipped scenarios.
+// reproducibility, integration accuracy, the infeasible-SDRE policies, the shipped scenarios,
+// offset-free tracking (controller.offset_free).
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <set>
 
+#include "etsdre/models/registry.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/riccati/tracking_riccati.h"
 #include "etsdre/synthesis/scenario/scenario.h"
@@ -264,6 +268,119 @@ TEST(closed_loop, ShippedScenariosRun) {
     EXPECT_TRUE(r.tracked_at_end || entry.path().stem() == "rov-fig7")
         << r.max_tracking_error_window;
   }
+}
+
+/// Over the settled windows [10, 15), [25, 30), [40, 45) s (the last 5 s before each step):
+/// the mean |z - beta| of the trajectory rows, |z - beta| at the windows' last row, and the
+/// transmissions at the window samples.
+struct Settled {
+  double mean_error = 0, last_error = 0;
+  int transmissions = 0, samples = 0;
+};
+Settled SettledWindows(const RunResult& r) {
+  int iz = -1, iref = -1;
+  for (size_t c = 0; c < r.columns.size(); ++c) {
+    if (r.columns[c] == "z") iz = static_cast<int>(c);
+    if (r.columns[c] == "ref_z") iref = static_cast<int>(c);
+  }
+  Settled s;
+  int rows = 0;
+  for (const double a : {10.0, 25.0, 40.0}) {
+    for (const auto& row : r.rows)
+      if (row[0] >= a - 1e-9 && row[0] < a + 5 - 1e-9) {
+        s.mean_error += std::abs(row[iz] - row[iref]);
+        s.last_error =
+            std::max(s.last_error, row[0] > a + 4.9 ? std::abs(row[iz] - row[iref]) : 0.0);
+        ++rows;
+      }
+    for (size_t i = 0; i < r.sample_time.size(); ++i)
+      if (r.sample_time[i] >= a - 1e-9 && r.sample_time[i] < a + 5 - 1e-9) {
+        s.transmissions += r.transmitted[i];
+        ++s.samples;
+      }
+  }
+  s.mean_error /= rows;
+  return s;
+}
+
+// offset_free: disturbance_model on the nominal paper scenario (scenarios/rov-offset-free.yaml):
+// the estimate stays at the design's w0 (plant = design), the 6.6 cm buoyancy offset of `none`
+// is gone (below 1 mm at the end of each window; the window means, about 2 mm periodic, are the
+// tail of the lightly damped settling after each 1 m step, not an offset), and the event
+// trigger stops firing at nearly every settled sample.
+TEST(closed_loop, OffsetFreeRemovesTheBuoyancyOffset) {
+  const auto run = [](const std::string& file, const std::string& trigger) {
+    return RunPaper(LoadScenario(SourcePath(file), {"controller.trigger=" + trigger}));
+  };
+  const RunResult none_p = run("scenarios/rov-paper.yaml", "periodic");
+  const RunResult none_e = run("scenarios/rov-paper.yaml", "event");
+  const RunResult of_p = run("scenarios/rov-offset-free.yaml", "periodic");
+  const RunResult of_e = run("scenarios/rov-offset-free.yaml", "event");
+  for (const RunResult* r : {&none_p, &none_e, &of_p, &of_e})
+    ASSERT_EQ(r->status, RunStatus::kOk) << r->message;
+  EXPECT_EQ(none_p.disturbance_estimates.size(), 0);
+  ASSERT_EQ(of_p.disturbance_estimates.rows(), 2);
+  ASSERT_EQ(of_p.disturbance_estimates.cols(), 225);
+  const std::unique_ptr<Model> rov = CreateModel("rov");
+  Eigen::VectorXd w0(2);
+  rov->ConstantDisturbance(w0);
+  for (int i = 0; i < 225; ++i)
+    EXPECT_LT((of_p.disturbance_estimates.col(i) - w0).norm(), 1e-6 * w0.norm()) << i;
+
+  const Settled sn = SettledWindows(none_p), sne = SettledWindows(none_e);
+  const Settled so = SettledWindows(of_p), soe = SettledWindows(of_e);
+  EXPECT_GT(sn.mean_error, 0.06);  // today: 6.6 cm short of every set-point
+  EXPECT_GT(sne.transmissions, 70);
+  EXPECT_LT(so.last_error, 1e-3);
+  EXPECT_LT(so.mean_error, 3e-3);
+  EXPECT_LT(soe.last_error, 2e-3);
+  EXPECT_LT(soe.transmissions, 50);
+  EXPECT_LT(of_p.cost, none_p.cost);
+  std::printf(
+      "settled mean |z - beta| [mm]: none %.3f / %.3f, disturbance_model %.3f / %.3f "
+      "(periodic / event); settled transmissions (event) %d -> %d of %d\n",
+      1e3 * sn.mean_error, 1e3 * sne.mean_error, 1e3 * so.mean_error, 1e3 * soe.mean_error,
+      sne.transmissions, soe.transmissions, soe.samples);
+}
+
+// A plant with 10 % more weight (net buoyancy +22.9 N instead of -7 N): the estimate leaves the
+// design's w0 and settles at the plant's equivalent constant disturbance, and the loop tracks.
+TEST(closed_loop, OffsetFreeEstimatesAnotherPlantsBuoyancy) {
+  Scenario s =
+      LoadScenario(SourcePath("scenarios/rov-offset-free.yaml"), {"controller.trigger=periodic"});
+  BuiltLoop b = BuildLoop(s);
+  ParameterSet p = b.plant->parameters();
+  p.Set("W", 1.1 * p.Get("W"));
+  const std::shared_ptr<const Model> heavy = b.plant->WithParameters(p);
+  b.spec.plant = heavy.get();
+  const RunResult r = RunClosedLoop(b.spec);
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
+  EXPECT_TRUE(r.tracked_at_end);
+  // d_eq(x) = w0_design + b2^+ (f_plant(x) - f_design(x)) at the final state.
+  const Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(r.rows.back().data() + 1, 4);
+  Eigen::VectorXd fp(4), fd(4), w0(2);
+  Eigen::MatrixXd b2(4, 2);
+  heavy->Drift(x, fp);
+  b.design->Drift(x, fd);
+  b.design->DisturbanceMatrix(x, b2);
+  b.design->ConstantDisturbance(w0);
+  const Eigen::VectorXd d_eq = w0 + b2.completeOrthogonalDecomposition().solve(fp - fd);
+  const Eigen::VectorXd d_end = r.disturbance_estimates.col(r.samples - 1);
+  EXPECT_LT((d_end - d_eq).norm(), 1e-3 * (d_eq - w0).norm());
+  EXPECT_LT(SettledWindows(r).last_error, 1e-3);
+}
+
+// offset_free: none (the default) is not written to resolved scenarios, so the outputs of
+// every existing scenario stay as they were (tests/golden); disturbance_model round-trips.
+TEST(closed_loop, OffsetFreeKeysRoundTrip) {
+  const Scenario none = Paper();
+  EXPECT_FALSE(none.resolved["controller"]["offset_free"]);
+  const Scenario on = LoadScenario(SourcePath("scenarios/rov-offset-free.yaml"));
+  EXPECT_EQ(on.resolved["controller"]["offset_free"].as<std::string>(), "disturbance_model");
+  EXPECT_EQ(on.resolved["controller"]["disturbance_observer_gain"].as<double>(), 0.5);
+  EXPECT_THROW(LoadScenario(SourcePath("scenarios/rov-offset-free.yaml"),
+                            {"controller.disturbance_observer_gain=0"}),
+               ScenarioError);
 }
 
 }  // namespace
