@@ -336,6 +336,16 @@ TEST(closed_loop, OffsetFreeRemovesTheBuoyancyOffset) {
   EXPECT_LT(soe.last_error, 2e-3);
   EXPECT_LT(soe.transmissions, 50);
   EXPECT_LT(of_p.cost, none_p.cost);
+  // The steady state itself is offset-free, whatever alpha (tracking_form.h): 30 s after the
+  // last step.
+  for (const char* alpha : {"1e-4", "1e-3"}) {
+    const RunResult longer =
+        RunPaper(LoadScenario(SourcePath("scenarios/rov-offset-free.yaml"),
+                              {"controller.trigger=periodic", "simulation.t_final=60",
+                               std::string("controller.alpha=") + alpha}));
+    ASSERT_EQ(longer.status, RunStatus::kOk) << longer.message;
+    EXPECT_LT(std::abs(longer.rows.back()[3] - longer.rows.back()[6]), 1e-7) << alpha;
+  }
   std::printf(
       "settled mean |z - beta| [mm]: none %.3f / %.3f, disturbance_model %.3f / %.3f "
       "(periodic / event); settled transmissions (event) %d -> %d of %d\n",

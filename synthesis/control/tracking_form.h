@@ -29,21 +29,28 @@
 // The structured Riccati solve then returns P12 = [P12_z, P12_d] and the law
 // U = -R^-1 B1a^T (P11 e + P12_z z_d + P12_d d_hat) feeds the estimate forward.
 //
-// What it guarantees. The 12-block of the game Riccati equation (8) reads, with
+// What it guarantees. Let the exosystem be constant (steps: F_d = 0, so F_d,ext = 0) and
+// c = Aad z = A_p H_d z_d + B2a d_hat. The 12-block of the game Riccati equation (8) is, with
 // S = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T and A_c = A_p - S P11 (A_p frozen at the state),
-//     (A_c - alpha I)^T P12 + P12 (F_d,ext - alpha I) + P11 Aad = 0,
-// so for the constant states P12_d = -(A_c - 2 alpha I)^-T P11 B2a. In the real loop (w~ = 0,
-// no worst-case disturbance) with d_hat = D and a constant z_d (steps: F_d = 0), an equilibrium
-// satisfies  A_k e + (Aad_z - B1a K2_z) z_d + (B2a - B1a K2_d) D = 0,  A_k = A_p - B1a K1, so
-//     e_ss = -A_k^-1 [(Aad_z - B1a K2_z) z_d + (B2a - B1a K2_d) D].
-// The estimate thus removes the open-loop offset A_k^-1 B2a D of `none` up to the feed-forward
-// residual, which is not zero in general: with augmentation B1a = [0; I], so B2a D is not in the
-// range of B1a, and the loop rests where the discounted game cost does. As alpha -> 0 (and for
-// the LQ limit gamma -> inf) the steady state tends to the equilibrium minimizing e^T Qa e (the
-// design input u~ is 0 at any equilibrium); with Qa weighting only the tracked error (the ROV
-// paper scenario: Q on z only) that equilibrium has e_tracked = 0, so the residual offset is
-// O(alpha) and O(gamma^-2) (the worst-case w* = gamma^-2 B2a^T P X is designed against but
-// absent). tests/tracking_form_test.cc and tests/closed_loop_test.cc check the numbers.
+//     (A_c - 2 alpha I)^T P12 + P11 Aad = 0,   so   P12 z = -(A_c - 2 alpha I)^-T P11 c,
+// and the 11-block (A_p - alpha I)^T P11 + P11 (A_p - alpha I) + Qa - P11 S P11 = 0 gives
+// (A_c - 2 alpha I)^T P11 = -P11 A_p - Qa. Hence at any e where the frozen error dynamics rest
+// under U = 0 (A_p e + c = 0; the fin rate is zero at rest, the SDC identity makes this the plant
+// at rest when d_hat = D),
+//     P11 e + P12 z = P11 e + (A_c - 2 alpha I)^-T P11 A_p e = -(A_c - 2 alpha I)^-T Qa e,
+//     u~_c = -R^-1 B1a^T (P11 e + P12 z) = R^-1 B1a^T (A_c - 2 alpha I)^-T Qa e.
+// So, for every alpha >= 0 and admissible gamma: (i) a rest point with Qa e = 0 (the ROV: Q on
+// the depth error only, so z = beta with w, theta, u at their trim) is an equilibrium of the law;
+// (ii) at any equilibrium of the loop, B1a^T (A_c - 2 alpha I)^-T Qa e = 0, which for a scalar
+// tracked error forces e_tracked = 0 whenever g = B1a^T (A_c - 2 alpha I)^-T Qa e_tracked != 0
+// (generic; the ROV: yes). alpha enters the rate of convergence, not the steady state. Without
+// the d_hat states (offset_free: none) the same algebra with c missing B2a D leaves
+// u~_c = R^-1 B1a^T (A_c - 2 alpha I)^-T (Qa e + P11 B2a D) at rest, and the equilibrium has a
+// tracked error proportional to D (the ROV: 6.6 cm). The guarantee needs d_hat = D: the estimate
+// (disturbance_estimator.h) converges to the plant's equivalent constant disturbance at the rest
+// point. Checked numerically in tests/tracking_form_test.cc (the identity) and
+// tests/closed_loop_test.cc (the ROV settles to |z - beta| < 1e-7 m by t = 60 s, alpha = 1e-4
+// and 1e-3 alike).
 #pragma once
 
 #include <Eigen/Core>
