@@ -15,6 +15,42 @@
 //     xi = [x; u],  A_p = [[F(x), b1(x) S(u)], [0, 0]],  B1a = [0; I],  B2a = [b2(x); 0],
 // with S(u) = diag(sat(u_i)/u_i) (1 at u_i = 0). F(x) may be a convex combination of the
 // model's factorizations (weights on the simplex). Evaluate() does not allocate.
+//
+// Disturbance states (offset-free tracking, scenario key controller.offset_free:
+// disturbance_model; models with q > 0). The constant disturbance D of (6) (the model's w0 plus
+// any constant external w) is written D = d_hat + w~ with an estimate d_hat (q states, held
+// constant by the exosystem: F_d block 0) and a remainder w~ left to the H-infinity design. The
+// exosystem becomes z = [z_d; d_hat] with
+//     F_d,ext = blkdiag(F_d, 0),  H_d,ext = [H_d, 0]   (the estimate is no reference for a state),
+// so, with e = xi - H_d z_d as before,
+//     e' = A_p e + (A_p H_d - H_d F_d) z_d + B2a d_hat + B1a U + B2a w~,
+// i.e. the same form (5)-(6) with
+//     Aad = [A_p H_d - H_d F_d, B2a],  Ad = blkdiag(F_d - alpha I, -alpha I),  B2a unchanged.
+// The structured Riccati solve then returns P12 = [P12_z, P12_d] and the law
+// U = -R^-1 B1a^T (P11 e + P12_z z_d + P12_d d_hat) feeds the estimate forward.
+//
+// What it guarantees. Let the exosystem be constant (steps: F_d = 0, so F_d,ext = 0) and
+// c = Aad z = A_p H_d z_d + B2a d_hat. The 12-block of the game Riccati equation (8) is, with
+// S = B1a R^-1 B1a^T - gamma^-2 B2a B2a^T and A_c = A_p - S P11 (A_p frozen at the state),
+//     (A_c - 2 alpha I)^T P12 + P11 Aad = 0,   so   P12 z = -(A_c - 2 alpha I)^-T P11 c,
+// and the 11-block (A_p - alpha I)^T P11 + P11 (A_p - alpha I) + Qa - P11 S P11 = 0 gives
+// (A_c - 2 alpha I)^T P11 = -P11 A_p - Qa. Hence at any e where the frozen error dynamics rest
+// under U = 0 (A_p e + c = 0; the fin rate is zero at rest, the SDC identity makes this the plant
+// at rest when d_hat = D),
+//     P11 e + P12 z = P11 e + (A_c - 2 alpha I)^-T P11 A_p e = -(A_c - 2 alpha I)^-T Qa e,
+//     u~_c = -R^-1 B1a^T (P11 e + P12 z) = R^-1 B1a^T (A_c - 2 alpha I)^-T Qa e.
+// So, for every alpha >= 0 and admissible gamma: (i) a rest point with Qa e = 0 (the ROV: Q on
+// the depth error only, so z = beta with w, theta, u at their trim) is an equilibrium of the law;
+// (ii) at any equilibrium of the loop, B1a^T (A_c - 2 alpha I)^-T Qa e = 0, which for a scalar
+// tracked error forces e_tracked = 0 whenever g = B1a^T (A_c - 2 alpha I)^-T Qa e_tracked != 0
+// (generic; the ROV: yes). alpha enters the rate of convergence, not the steady state. Without
+// the d_hat states (offset_free: none) the same algebra with c missing B2a D leaves
+// u~_c = R^-1 B1a^T (A_c - 2 alpha I)^-T (Qa e + P11 B2a D) at rest, and the equilibrium has a
+// tracked error proportional to D (the ROV: 6.6 cm). The guarantee needs d_hat = D: the estimate
+// (disturbance_estimator.h) converges to the plant's equivalent constant disturbance at the rest
+// point. Checked numerically in tests/tracking_form_test.cc (the identity) and
+// tests/closed_loop_test.cc (the ROV settles to |z - beta| < 1e-7 m by t = 60 s, alpha = 1e-4
+// and 1e-3 alike).
 #pragma once
 
 #include <Eigen/Core>
@@ -32,16 +68,21 @@ class TrackingForm {
  public:
   /// `weights` has one entry per model factorization (non-negative, summing to 1).
   /// Throws std::invalid_argument on inconsistent sizes.
+  /// `disturbance_states` adds the q constant estimate states d_hat to the exosystem (see
+  /// above; std::invalid_argument when the model has no disturbance channel).
   TrackingForm(const Model& design_model, const ReferenceExosystem& reference,
-               std::vector<double> weights, bool augment_input, double alpha);
+               std::vector<double> weights, bool augment_input, double alpha,
+               bool disturbance_states = false);
 
   int na() const { return na_; }  ///< design plant states (n, or n + m when augmented)
-  int nd() const { return nd_; }  ///< exosystem states
-  int m() const { return m_; }    ///< design inputs
-  int q() const { return q_; }    ///< disturbance channels
+  int nd() const { return nd_; }  ///< exosystem states (nr, plus q with disturbance states)
+  int nr() const { return nr_; }  ///< reference exosystem states z_d
+  bool disturbance_states() const { return nd_ > nr_; }  ///< z = [z_d; d_hat]
+  int m() const { return m_; }                           ///< design inputs
+  int q() const { return q_; }                           ///< disturbance channels
   bool augmented() const { return augment_; }
   double alpha() const { return alpha_; }
-  const Eigen::MatrixXd& Hd() const { return Hd_; }  ///< na x nd
+  const Eigen::MatrixXd& Hd() const { return Hd_; }  ///< na x nd (the d_hat columns zero)
   const Model& model() const { return model_; }
 
   /// Evaluates the blocks at plant state x and actuator state u (u ignored when not augmented).
@@ -64,7 +105,7 @@ class TrackingForm {
   std::vector<InputBound> bounds_;
   bool augment_;
   double alpha_;
-  int n_, na_, nd_, m_, q_;
+  int n_, na_, nd_, nr_, m_, q_;
   Eigen::MatrixXd Hd_, Fd_;
   Eigen::MatrixXd F_, Fk_, b1_, b2_, Ap_;
   Eigen::MatrixXd Aa_, Aad_, Ad_, B1a_, B2a_;
