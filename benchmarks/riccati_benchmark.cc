@@ -27,12 +27,12 @@
 #include <random>
 #include <vector>
 
-#include "etsdre/synthesis/riccati/game_riccati.h"
-#include "etsdre/synthesis/riccati/lyapunov.h"
-#include "etsdre/synthesis/riccati/internal/riccati_internal.h"
-#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/riccati/internal/riccati_internal.h"
+#include "etsdre/synthesis/riccati/lyapunov.h"
 #include "etsdre/synthesis/riccati/tracking_riccati.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/version.h"
 #include "riccati_test_problems.h"
 #include "slicot.h"

@@ -1,5 +1,6 @@
-// Tests of synthesis/riccati/game_riccati.h: random LQR and game problems (residual, symmetry, Hurwitz,
-// P >= 0, checked independently of the library), closed forms, every failure status, Newton.
+// Tests of synthesis/riccati/game_riccati.h: random LQR and game problems (residual, symmetry,
+// Hurwitz, P >= 0, checked independently of the library), closed forms, every failure status,
+// Newton.
 #include "etsdre/synthesis/riccati/game_riccati.h"
 
 #include <gtest/gtest.h>

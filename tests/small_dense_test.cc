@@ -1,7 +1,8 @@
-// Tests of the small dense kernels behind the per-sample Riccati solve (synthesis/riccati/lyapunov.h,
-// synthesis/riccati/internal/riccati_internal.h): LU factor/solve halves, factored Lyapunov and Sylvester solves,
-// SmallGemm against Eigen's products, CholeskySucceeds against Eigen's LLT, and the warm
-// (chord/Newton) Riccati iteration with its Lyapunov certificate.
+// Tests of the small dense kernels behind the per-sample Riccati solve
+// (synthesis/riccati/lyapunov.h, synthesis/riccati/internal/riccati_internal.h): LU factor/solve
+// halves, factored Lyapunov and Sylvester solves, SmallGemm against Eigen's products,
+// CholeskySucceeds against Eigen's LLT, and the warm (chord/Newton) Riccati iteration with its
+// Lyapunov certificate.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -11,8 +12,8 @@
 #include <random>
 
 #include "etsdre/synthesis/riccati/game_riccati.h"
-#include "etsdre/synthesis/riccati/lyapunov.h"
 #include "etsdre/synthesis/riccati/internal/riccati_internal.h"
+#include "etsdre/synthesis/riccati/lyapunov.h"
 #include "riccati_test_problems.h"
 
 namespace etsdre {

@@ -1,6 +1,6 @@
-// Tests of synthesis/riccati/tracking_riccati.h on the ROV-like tracking form (reference modes at -1e-4):
-// agreement with the full 9-state Schur solve and with SLICOT, residual of the full equation,
-// warm-started sequences, every admissibility check.
+// Tests of synthesis/riccati/tracking_riccati.h on the ROV-like tracking form (reference modes at
+// -1e-4): agreement with the full 9-state Schur solve and with SLICOT, residual of the full
+// equation, warm-started sequences, every admissibility check.
 #include "etsdre/synthesis/riccati/tracking_riccati.h"
 
 #include <gtest/gtest.h>

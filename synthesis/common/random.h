@@ -27,5 +27,4 @@ ParameterSet DrawParameters(const ParameterSet& nominal, const std::vector<std::
                             double spread, std::uint64_t seed,
                             const std::vector<std::vector<std::string>>& groups = {});
 
-
 }  // namespace etsdre

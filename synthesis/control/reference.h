@@ -1,4 +1,5 @@
-// etsdre/synthesis/control/reference.h — the reference exosystem of the tracking problem (paper (2)).
+// etsdre/synthesis/control/reference.h — the reference exosystem of the tracking problem (paper
+// (2)).
 //
 //     zdot_d = F_d z_d,   x_d = H_d z_d,
 //

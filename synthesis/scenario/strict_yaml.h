@@ -1,6 +1,6 @@
 // etsdre/synthesis/scenario/strict_yaml.h — the strict reader of one YAML mapping that every input
-// file section uses (scenario_spec.cc, tuning/tune_spec.cc, verify/roa/roa_spec.cc): each read records
-// its key, Finish() rejects every key that was not read, and each error is a ScenarioError
+// file section uses (scenario_spec.cc, tuning/tune_spec.cc, verify/roa/roa_spec.cc): each read
+// records its key, Finish() rejects every key that was not read, and each error is a ScenarioError
 // "<file>: key '<dotted.key>': <expectation>".
 //
 //   StrictYamlMap c(root["controller"], "controller", "scenarios/x.yaml");
