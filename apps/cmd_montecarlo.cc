@@ -57,10 +57,14 @@ Action RegisterMontecarlo(CLI::App& app) {
     const MonteCarloSummary sum =
         WriteMonteCarloOutputs(dir, s, b, nominal, runs, o->mc, &plot_error);
     if (!plot_error.empty()) std::cerr << "etsdre: warning: " << plot_error << "\n";
-    std::cout << "montecarlo: " << sum.runs << " runs, " << sum.ok << " ok, " << sum.tracked
-              << " tracked, " << sum.with_infeasible << " met an infeasible SDRE; mean MSE "
-              << sum.mean_mse << " (nominal " << nominal.mse << "); outputs in " << dir.string()
-              << "\n";
+    std::cout << "montecarlo: tracked " << sum.tracked << " of " << sum.runs << " runs (" << sum.ok
+              << " reached t_f, " << sum.with_infeasible
+              << " met an infeasible SDRE sample); the inputs can hold " << sum.can_hold
+              << " of the plants (" << sum.can_hold_tracked << " of those tracked), not "
+              << sum.cannot_hold << " (" << sum.cannot_hold_tracked << " tracked)";
+    if (sum.hold_unknown > 0) std::cout << ", undecided " << sum.hold_unknown;
+    std::cout << "; mean MSE " << sum.mean_mse << " (nominal " << nominal.mse << "); outputs in "
+              << dir.string() << "\n";
     return kExitOk;
   };
 }

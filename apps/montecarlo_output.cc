@@ -18,13 +18,18 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
   csv << "run,seed";
   if (!runs.empty())
     for (const auto& [name, v] : runs.front().parameters.values()) csv << "," << name;
-  csv << ",mse,cost,transmissions,reduction_percent,tracked,infeasible_samples,status\n";
+  csv << ",mse,cost,transmissions,reduction_percent,tracked,infeasible_samples,status,can_hold";
+  for (const std::string& in : b.plant->input_names()) csv << ",trim_" << in;
+  csv << "\n";
   for (const MonteCarloRun& r : runs) {
     csv << r.index << "," << r.seed;
     for (const auto& [name, v] : r.parameters.values()) csv << "," << Csv(v);
     csv << "," << Csv(r.result.mse) << "," << Csv(r.result.cost) << "," << r.result.transmissions
         << "," << Csv(r.result.reduction_percent) << "," << (r.result.tracked_at_end ? 1 : 0) << ","
-        << r.result.infeasible.size() << "," << r.result.status << "\n";
+        << r.result.infeasible.size() << "," << r.result.status << "," << ToString(r.can_hold);
+    for (int k = 0; k < b.plant->num_inputs(); ++k)
+      csv << "," << (k < r.trim_input.size() ? Csv(r.trim_input(k)) : std::string());
+    csv << "\n";
   }
   WriteFileAtomic(dir / "runs.csv", csv.str());
   // Tracked-state overlay: one data block per run (gnuplot 'index').
@@ -40,28 +45,54 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
         break;
       }
     if (state_col >= 0) {
-      std::ostringstream data;
+      // One data block per run (gnuplot 'index'), in two files by outcome, and the nominal run.
+      std::ostringstream tracked, failed;
+      int n_tracked = 0, n_failed = 0;
       for (const MonteCarloRun& r : runs) {
+        const bool ok = r.result.status == RunStatus::kOk && r.result.tracked_at_end;
+        std::ostringstream& data = ok ? tracked : failed;
+        (ok ? n_tracked : n_failed) += 1;
         for (const auto& row : r.result.rows)
           data << Csv(row[0]) << " " << Csv(row[state_col]) << "\n";
         data << "\n\n";
       }
-      WriteFileAtomic(dir / "overlay.dat", data.str());
+      WriteFileAtomic(dir / "overlay_tracked.dat", tracked.str());
+      WriteFileAtomic(dir / "overlay_failed.dat", failed.str());
       std::ostringstream ref;
       for (const auto& row : runs.front().result.rows)
         ref << Csv(row[0]) << " " << Csv(row[ref_col]) << "\n";
       WriteFileAtomic(dir / "reference.dat", ref.str());
+      std::ostringstream nom;
+      if (nominal.columns == cols)
+        for (const auto& row : nominal.rows)
+          nom << Csv(row[0]) << " " << Csv(row[state_col]) << "\n";
+      WriteFileAtomic(dir / "nominal.dat", nom.str());
       const bool rov = b.design->name() == "rov";
       std::ostringstream gp;
       gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output "
             "'montecarlo.png'\n"
-         << "set grid\nset xlabel 't [s]'\nset ylabel "
+         << "set grid\nset key outside right top\nset xlabel 't [s]'\nset ylabel "
          << GnuplotQuote(rov ? "depth z [m]" : cols[state_col]) << " noenhanced\n"
-         << "set title '" << runs.size() << " plants, parameters uniform in [" << 1 - o.spread
-         << " p, " << 1 + o.spread << " p] (seed " << o.seed << ")'\n"
-         << "plot for [i=0:" << runs.size() - 1
-         << "] 'overlay.dat' index i using 1:2 with lines lc rgb '#80404080' notitle, "
-         << "'reference.dat' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference'\n";
+         << "set title "
+         << GnuplotQuote(std::to_string(n_tracked) + " of " + std::to_string(runs.size()) +
+                         " plants tracked, parameters uniform in [" + Csv(1 - o.spread) + " p, " +
+                         Csv(1 + o.spread) + " p] (seed " + std::to_string(o.seed) + ")")
+         << " noenhanced\nplot ";
+      // The failed runs first (underneath), then the tracked ones, the reference and the nominal.
+      if (n_failed > 0)
+        gp << "for [i=0:" << n_failed - 1
+           << "] 'overlay_failed.dat' index i using 1:2 with lines lc rgb '#A0D04030' "
+              "title (i == 0 ? 'did not track ("
+           << n_failed << ")' : ''), ";
+      if (n_tracked > 0)
+        gp << "for [i=0:" << n_tracked - 1
+           << "] 'overlay_tracked.dat' index i using 1:2 with lines lc rgb '#B02060A0' "
+              "title (i == 0 ? 'tracked ("
+           << n_tracked << ")' : ''), ";
+      gp << "'reference.dat' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference'";
+      if (!nominal.rows.empty() && nominal.columns == cols)
+        gp << ", 'nominal.dat' using 1:2 with lines lw 2 lc rgb '#E08000' title 'nominal plant'";
+      gp << "\n";
       plotted = RunGnuplot(dir, "montecarlo", gp.str(), plot_error);
     }
   }
@@ -70,6 +101,15 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
   j["ok"] = sum.ok;
   j["tracked"] = sum.tracked;
   j["with_infeasible"] = sum.with_infeasible;
+  j["can_hold"] = sum.can_hold;
+  j["can_hold_tracked"] = sum.can_hold_tracked;
+  j["cannot_hold"] = sum.cannot_hold;
+  j["cannot_hold_tracked"] = sum.cannot_hold_tracked;
+  j["hold_unknown"] = sum.hold_unknown;
+  j["can_hold_rule"] =
+      "a trim (plant at rest with the tracked states at each set-point of the reference) found by "
+      "Newton with every input inside its bounds: for the ROV the heave and pitch force balance "
+      "with the fin at most at its limit";
   j["mean_mse"] = Number(sum.mean_mse);
   j["nominal_mse"] = Number(nominal.mse);
   j["nominal_status"] = ToString(nominal.status);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <memory>
 #include <regex>
 #include <set>
 #include <string>
@@ -113,6 +114,73 @@ TEST(monte_carlo, CommonFactorGroups) {
   EXPECT_EQ(p.Get("a"), q.Get("a"));  // the lead's own draw
   EXPECT_EQ(p.Get("b"), q.Get("b"));  // the others are untouched
   EXPECT_THROW(DrawParameters(nominal, {}, 0.5, 7, {{"a", "zz"}}), std::invalid_argument);
+}
+
+// The nominal ROV rests at its trim with the fin at -6.661 deg (the force balance of hold_analysis,
+// docs/simulation.md), well inside the 45 deg limit: it can hold.
+TEST(monte_carlo, CanHoldNominalRovAtItsTrim) {
+  const BuiltLoop b = BuildLoop(Paper({"simulation.output_dt=0"}));
+  Eigen::VectorXd trim;
+  const HoldVerdict v = CanHold(*b.plant, b.spec.reference, b.spec.simulation.t_final, b.spec.x0,
+                                b.spec.u0, b.spec.disturbance, &trim);
+  EXPECT_EQ(v, HoldVerdict::kCanHold);
+  ASSERT_EQ(trim.size(), 1);
+  EXPECT_NEAR(trim(0) * 180 / 3.141592653589793, -6.661, 5e-3);
+}
+
+// The trim fin angle grows with the net buoyancy; when it needs more than the 45 deg limit the
+// plant cannot hold, and the sign of the needed fin follows the sign of W - B0.
+TEST(monte_carlo, CannotHoldWhenTheNetBuoyancyExceedsTheFins) {
+  const BuiltLoop b = BuildLoop(Paper({"simulation.output_dt=0"}));
+  const double limit = b.plant->input_bounds()[0].upper;
+  for (double net : {-150.0, 150.0}) {
+    ParameterSet p = b.plant->parameters();
+    p.Set("W", p.Get("B0") + net);
+    std::unique_ptr<const Model> plant(b.plant->WithParameters(p));
+    Eigen::VectorXd trim;
+    EXPECT_EQ(CanHold(*plant, b.spec.reference, b.spec.simulation.t_final, b.spec.x0, b.spec.u0,
+                      b.spec.disturbance, &trim),
+              HoldVerdict::kCannotHold)
+        << "W - B0 = " << net;
+    ASSERT_EQ(trim.size(), 1);
+    EXPECT_GT(std::abs(trim(0)), limit);
+  }
+  // A small net buoyancy of either sign is held.
+  for (double net : {-3.0, 3.0}) {
+    ParameterSet p = b.plant->parameters();
+    p.Set("W", p.Get("B0") + net);
+    std::unique_ptr<const Model> plant(b.plant->WithParameters(p));
+    EXPECT_EQ(CanHold(*plant, b.spec.reference, b.spec.simulation.t_final, b.spec.x0, b.spec.u0,
+                      b.spec.disturbance),
+              HoldVerdict::kCanHold)
+        << "W - B0 = " << net;
+  }
+}
+
+// A sine reference has no set-points.
+TEST(monte_carlo, CanHoldNotApplicableToASineReference) {
+  const BuiltLoop b = BuildLoop(LoadScenario(SourcePath("scenarios/vanderpol-sine.yaml")));
+  EXPECT_EQ(CanHold(*b.plant, b.spec.reference, b.spec.simulation.t_final, b.spec.x0, b.spec.u0,
+                    b.spec.disturbance),
+            HoldVerdict::kNotApplicable);
+}
+
+// Independent +-50 % draws: the verdicts partition the runs, and no plant the fins cannot hold
+// tracks (the verdict is a physical bound: no law can hold such a vehicle at depth).
+TEST(monte_carlo, NoPlantTheInputsCannotHoldTracks) {
+  const BuiltLoop b = BuildLoop(Paper({"simulation.output_dt=0"}));
+  MonteCarloOptions o;
+  o.runs = 12;
+  o.seed = 1;
+  o.output_dt = 0;
+  const std::vector<MonteCarloRun> runs = RunMonteCarlo(b, o);
+  const MonteCarloSummary s = Summarize(runs);
+  EXPECT_EQ(s.can_hold + s.cannot_hold + s.hold_unknown, s.runs);
+  EXPECT_GT(s.cannot_hold, 0);
+  EXPECT_GT(s.can_hold, 0);
+  EXPECT_EQ(s.cannot_hold_tracked, 0);
+  for (const MonteCarloRun& r : runs)
+    if (r.can_hold == HoldVerdict::kCannotHold) EXPECT_FALSE(r.result.tracked_at_end) << r.index;
 }
 
 }  // namespace

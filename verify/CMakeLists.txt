@@ -2,7 +2,7 @@
 #   montecarlo  robustness against parameter draws (the paper's Fig. 6)
 #   roa         Lyapunov candidates (Ceres fits), level sets (Ipopt/NLopt), ROA validation
 etsdre_add_module(NAME montecarlo DIR verify/montecarlo
-  DEPS etsdre::scenario etsdre::simulation etsdre::common etsdre::models)
+  DEPS etsdre::scenario etsdre::simulation etsdre::control etsdre::common etsdre::models)
 etsdre_add_module(NAME roa DIR verify/roa
   DEPS etsdre::scenario etsdre::simulation etsdre::control etsdre::riccati etsdre::common
     etsdre::models yaml-cpp

@@ -57,7 +57,7 @@ check help 0 "SCENARIO|scenario" -- "$ETSDRE" simulate --help
 check version 0 "etsdre [0-9]" -- "$ETSDRE" --version
 
 # Monte Carlo with a few runs.
-check montecarlo 0 "montecarlo: 4 runs" -- "$ETSDRE" montecarlo "$S" --runs 4 --spread 0.2 --seed 3 --out "$tmp/mc"
+check montecarlo 0 "montecarlo: tracked [0-9]+ of 4 runs" -- "$ETSDRE" montecarlo "$S" --runs 4 --spread 0.2 --seed 3 --out "$tmp/mc"
 python3 - "$tmp/mc" <<'PY' || fail=$((fail+1))
 import csv, json, sys
 d = sys.argv[1]

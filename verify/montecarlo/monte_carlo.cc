@@ -8,6 +8,7 @@
 
 #include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/common/random.h"
+#include "etsdre/synthesis/control/hold_analysis.h"
 
 namespace etsdre {
 
@@ -20,6 +21,54 @@ bool MonteCarloOptions::IsValid(std::string* error) const {
   if (!(spread >= 0 && spread < 1)) return fail("spread: expected a number in [0, 1)");
   if (!(output_dt >= 0)) return fail("output_dt: expected a number >= 0");
   return true;
+}
+
+const char* ToString(HoldVerdict v) {
+  switch (v) {
+    case HoldVerdict::kCanHold:
+      return "yes";
+    case HoldVerdict::kCannotHold:
+      return "no";
+    case HoldVerdict::kUnknown:
+      return "unknown";
+    case HoldVerdict::kNotApplicable:
+      return "not_applicable";
+  }
+  return "?";
+}
+
+HoldVerdict CanHold(const Model& plant, const ReferenceExosystem& reference, double t_final,
+                    const VecRef& x_guess, const VecRef& u_guess, const VecRef& d,
+                    Eigen::VectorXd* trim_input) {
+  if (trim_input) trim_input->resize(0);
+  const std::vector<int> tracked = reference.TrackedStates();
+  if (tracked.empty() || reference.size() == 0 || !reference.Fd().isZero(0))
+    return HoldVerdict::kNotApplicable;
+  // The set-points: the reference at t = 0 and right after each jump before t_final.
+  std::vector<double> times{0.0};
+  for (const ReferenceJump& j : reference.Jumps())
+    if (j.t < t_final) times.push_back(j.t);
+  const std::vector<InputBound> bounds = plant.input_bounds();
+  HoldVerdict verdict = HoldVerdict::kCanHold;
+  double worst = -1;
+  Eigen::VectorXd values(tracked.size());
+  for (double t : times) {
+    for (size_t k = 0; k < tracked.size(); ++k) values(k) = reference.OutputAt(tracked[k], t);
+    const TrimResult trim = FindTrim(plant, tracked, values, x_guess, u_guess, d);
+    if (!trim.ok() || !trim.u.allFinite()) return HoldVerdict::kUnknown;
+    // The trim must lie inside every input's bounds; the kept trim input is the one of the
+    // set-point that needs the largest input magnitude.
+    bool inside = true;
+    for (int j = 0; j < trim.u.size(); ++j)
+      inside = inside && trim.u(j) >= bounds[j].lower && trim.u(j) <= bounds[j].upper;
+    if (!inside) verdict = HoldVerdict::kCannotHold;
+    const double magnitude = trim.u.cwiseAbs().maxCoeff();
+    if (trim_input && magnitude > worst) {
+      worst = magnitude;
+      *trim_input = trim.u;
+    }
+  }
+  return verdict;
 }
 
 std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarloOptions& o,
@@ -43,6 +92,12 @@ std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarlo
         spec.design = base.design.get();
         spec.simulation.record_trajectory = o.output_dt > 0;
         if (o.output_dt > 0) spec.simulation.output_dt = o.output_dt;
+        if (o.check_hold) {
+          const int m = plant->num_inputs();
+          const Eigen::VectorXd u0 = spec.u0.size() == m ? spec.u0 : Eigen::VectorXd::Zero(m);
+          run.can_hold = CanHold(*plant, spec.reference, spec.simulation.t_final, spec.x0, u0,
+                                 spec.disturbance, &run.trim_input);
+        }
         run.result = RunClosedLoop(spec);
       },
       progress);
@@ -55,6 +110,19 @@ MonteCarloSummary Summarize(const std::vector<MonteCarloRun>& runs) {
   for (const MonteCarloRun& r : runs) {
     s.seconds += r.result.seconds;
     if (!r.result.infeasible.empty()) ++s.with_infeasible;
+    const bool tracked = r.result.status == RunStatus::kOk && r.result.tracked_at_end;
+    switch (r.can_hold) {
+      case HoldVerdict::kCanHold:
+        ++s.can_hold;
+        s.can_hold_tracked += tracked;
+        break;
+      case HoldVerdict::kCannotHold:
+        ++s.cannot_hold;
+        s.cannot_hold_tracked += tracked;
+        break;
+      default:
+        ++s.hold_unknown;
+    }
     if (r.result.status != RunStatus::kOk) continue;
     ++s.ok;
     if (r.result.tracked_at_end) ++s.tracked;

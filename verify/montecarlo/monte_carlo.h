@@ -5,6 +5,20 @@
 // [(1 - spread) p, (1 + spread) p] (zeros stay zero; the model's fixed_parameters(), e.g. the
 // ROV's forward speed v, stay nominal). Run i uses the seed SplitMix64(seed + i), so results do
 // not depend on the thread count or scheduling.
+//
+// Which plants can be held. A drawn plant may be one no controller can make track: the ROV whose
+// net buoyancy W - B0 exceeds what the fins can balance (v^2 Z_vv sat(u)) sinks or rises
+// whatever the law. For a piecewise-constant reference the run's "can hold" verdict is computed
+// from the plant alone, before the run, by the force balance at each set-point: FindTrim
+// (synthesis/control/hold_analysis.h) solves
+//     f(x) + b1(x) u + b2(x) d = 0,   x_tracked = set-point,
+// for the other states and the inputs by Newton's method from the scenario's initial state, and
+// the plant can hold when, at every set-point the reference takes before t_f, that trim exists
+// and its inputs lie inside their bounds (|u_i| within [lower_i, upper_i]). For the ROV this is
+// the heave and pitch balance with the fin at most at its limit. A reference that is not
+// piecewise constant (a sine exosystem) has no set-points: verdict "not_applicable"; a trim
+// Newton cannot find: "unknown". Independent draws then say how many runs failed for the plant
+// (cannot hold) and how many for the controller (could hold, did not track).
 #pragma once
 
 #include <cstdint>
@@ -30,22 +44,47 @@ struct MonteCarloOptions {
   std::vector<std::vector<std::string>> common_factor_groups;
   /// Spacing of the trajectory rows kept per run (0: none kept).
   double output_dt = 0.1;
+  /// Compute each run's "can hold" verdict (HoldVerdict) before its run.
+  bool check_hold = true;
   bool IsValid(std::string* error) const;
 };
+
+/// Whether a plant's inputs can hold it at the reference's set-points (see the top of the file).
+enum class HoldVerdict {
+  kCanHold,        ///< "yes": a trim inside the input bounds at every set-point
+  kCannotHold,     ///< "no": at some set-point the trim needs an input beyond its bounds
+  kUnknown,        ///< "unknown": Newton found no trim at some set-point
+  kNotApplicable,  ///< "not_applicable": the reference is not piecewise constant, or not checked
+};
+const char* ToString(HoldVerdict v);
+
+/// The verdict for `plant` tracking `reference` (piecewise constant) up to t_final, Newton started
+/// from (x_guess, u_guess), constant external disturbance d (q or empty). `trim_input`, when not
+/// null, receives the trim input of largest magnitude over the set-points (empty when no trim).
+HoldVerdict CanHold(const Model& plant, const ReferenceExosystem& reference, double t_final,
+                    const VecRef& x_guess, const VecRef& u_guess, const VecRef& d,
+                    Eigen::VectorXd* trim_input = nullptr);
 
 struct MonteCarloRun {
   int index = 0;
   std::uint64_t seed = 0;
   ParameterSet parameters;  ///< the plant's draw
+  HoldVerdict can_hold = HoldVerdict::kNotApplicable;
+  Eigen::VectorXd trim_input;  ///< the trim input behind the verdict (empty when none)
   RunResult result;
 };
 
 struct MonteCarloSummary {
   int runs = 0;
-  int ok = 0;               ///< runs that ended with status ok
-  int tracked = 0;          ///< ok and |x - x_d| < band over the last window
-  int with_infeasible = 0;  ///< runs that met at least one infeasible SDRE sample
-  double mean_mse = 0;      ///< over ok runs
+  int ok = 0;                ///< runs that ended with status ok
+  int tracked = 0;           ///< ok and |x - x_d| < band over the last window
+  int with_infeasible = 0;   ///< runs that met at least one infeasible SDRE sample
+  int can_hold = 0;          ///< runs whose plant the inputs can hold (HoldVerdict::kCanHold)
+  int can_hold_tracked = 0;  ///< of those, the runs that tracked
+  int cannot_hold = 0;       ///< HoldVerdict::kCannotHold
+  int cannot_hold_tracked = 0;
+  int hold_unknown = 0;  ///< kUnknown or kNotApplicable
+  double mean_mse = 0;   ///< over ok runs
   double mean_reduction_percent = 0;
   double mean_cost = 0;
   double seconds = 0;
