@@ -65,6 +65,10 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   j["model"] = b.design->name();
   j["samples"] = r.samples;
   j["transmissions"] = r.transmissions;
+  j["messages"] = r.messages;
+  j["payload"] = r.payload;
+  j["message_size"] = r.message_size;
+  j["hold"] = ToString(b.spec.controller.hold);
   j["reduction_percent"] = Number(r.reduction_percent);
   j["cost"] = Number(r.cost);
   j["cost_u"] = Number(r.cost_u);

@@ -37,6 +37,26 @@ const char* ToString(SampleAction a) {
 
 const char* ToString(OffsetFree o) { return o == OffsetFree::kNone ? "none" : "disturbance_model"; }
 
+const char* ToString(HoldKind h) {
+  switch (h) {
+    case HoldKind::kZoh:
+      return "zoh";
+    case HoldKind::kGenerator:
+      return "generator";
+    case HoldKind::kPacket:
+      return "packet";
+  }
+  return "?";
+}
+
+const char* ToString(HoldModel h) {
+  return h == HoldModel::kNonlinear ? "nonlinear" : "frozen_linear";
+}
+
+const char* ToString(PacketLaw p) {
+  return p == PacketLaw::kFrozenGain ? "frozen_gain" : "resolved";
+}
+
 bool ControllerOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
@@ -46,6 +66,7 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (!(gamma > 0)) return fail("gamma: expected a positive number (or inf)");
   if (!(gamma_margin > 0) || !std::isfinite(gamma_margin))
     return fail("gamma_margin: expected a positive finite number");
+  if (packet_length < 1) return fail("packet_length: expected an integer >= 1");
   std::string sub;
   if (!disturbance_estimator.IsValid(&sub)) return fail(sub);
   if (!riccati.IsValid(&sub)) return fail("riccati options: " + sub);

@@ -42,7 +42,26 @@ enum class SampleAction {
   kRaisedGamma,  ///< "raised_gamma": solved at (1 + gamma_margin) gamma*(X) (kRaiseGamma)
   kFailed,       ///< "failed": no admissible P (kFail, or kHold/kRaiseGamma without a way out)
 };
+/// What the actuator applies between transmissions (synthesis/simulation/actuator_hold.h).
+enum class HoldKind {
+  kZoh,        ///< "zoh": the last transmitted command (the paper)
+  kGenerator,  ///< "generator": the design model with the last transmitted state and gain
+  kPacket,     ///< "packet": the next packet_length planned commands, then the last of them
+};
+/// The model an actuator-side generator (and a frozen-gain packet's prediction) runs.
+enum class HoldModel {
+  kNonlinear,     ///< "nonlinear": the design model integrated over T (Dormand-Prince)
+  kFrozenLinear,  ///< "frozen_linear": the tracking-form matrices at the message, e^{A T}
+};
+/// The law along a packet's prediction.
+enum class PacketLaw {
+  kFrozenGain,  ///< "frozen_gain": K of the transmitting sample
+  kResolved,    ///< "resolved": the SDRE solved again at each predicted state
+};
 const char* ToString(TriggerMode m);
+const char* ToString(HoldKind h);
+const char* ToString(HoldModel h);
+const char* ToString(PacketLaw p);
 const char* ToString(InfeasiblePolicy p);
 const char* ToString(SampleAction a);
 const char* ToString(OffsetFree o);
@@ -66,6 +85,14 @@ struct ControllerOptions {
   OffsetFree offset_free = OffsetFree::kNone;
   /// The estimator RunClosedLoop runs with kDisturbanceModel.
   DisturbanceEstimatorOptions disturbance_estimator;
+  /// What the actuator does between transmissions (RunClosedLoop; actuator_hold.h).
+  HoldKind hold = HoldKind::kZoh;
+  /// Commands per packet (hold = kPacket), >= 1; packet_length 1 is the zero-order hold.
+  int packet_length = 10;
+  /// The generator's model (hold = kGenerator) and the frozen-gain packet's prediction model.
+  HoldModel hold_model = HoldModel::kNonlinear;
+  /// The law along a packet's prediction (hold = kPacket).
+  PacketLaw packet_law = PacketLaw::kResolved;
   GameRiccatiOptions riccati;
   GammaStarOptions gamma_star;
   bool IsValid(std::string* error) const;
@@ -106,6 +133,9 @@ class SdreHinfController {
   const Eigen::VectorXd& error() const { return e_; }
   const Eigen::MatrixXd& P11() const { return P11_; }
   const Eigen::MatrixXd& P12() const { return P12_; }
+  /// The gain K = [K1, K2] = R^-1 B1a^T [P11, P12] in use (the candidate is -K1 e - K2 z).
+  const Eigen::MatrixXd& K1() const { return K1_; }
+  const Eigen::MatrixXd& K2() const { return K2_; }
   const TrackingRiccatiSolver& solver() const { return solver_; }
   const ControllerOptions& options() const { return options_; }
   const GameRiccatiSummary& last_summary() const { return solver_.summary(); }

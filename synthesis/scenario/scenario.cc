@@ -104,6 +104,12 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
   co.compute_gamma_star = c.report_gamma_star;
   co.offset_free = c.offset_free == "none" ? OffsetFree::kNone : OffsetFree::kDisturbanceModel;
   co.disturbance_estimator.gain = c.disturbance_observer_gain;
+  co.hold = c.hold == "zoh"         ? HoldKind::kZoh
+            : c.hold == "generator" ? HoldKind::kGenerator
+                                    : HoldKind::kPacket;
+  co.packet_length = c.packet_length;
+  co.hold_model = c.hold_model == "nonlinear" ? HoldModel::kNonlinear : HoldModel::kFrozenLinear;
+  co.packet_law = c.packet_law == "frozen_gain" ? PacketLaw::kFrozenGain : PacketLaw::kResolved;
   co.gamma = c.gamma;
   return co;
 }

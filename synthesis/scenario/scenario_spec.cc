@@ -429,6 +429,19 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
                     [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
                     "gain L of the disturbance estimator"),
                 [](const S& s) { return s.offset_free != "none"; }),
+      // Written only when not `zoh`, so that resolved scenarios of `zoh` stay as they were.
+      WrittenIf(ChoiceField<S, C>("hold", &S::hold, {"zoh", "generator", "packet"},
+                                  "what the actuator applies between transmissions"),
+                [](const S& s) { return s.hold != "zoh"; }),
+      WrittenIf(IntField<S, C>("packet_length", &S::packet_length, 1, 1000,
+                               "commands per packet (hold: packet)"),
+                [](const S& s) { return s.hold == "packet"; }),
+      WrittenIf(ChoiceField<S, C>("hold_model", &S::hold_model, {"nonlinear", "frozen_linear"},
+                                  "the model a generator or frozen-gain packet runs"),
+                [](const S& s) { return s.hold != "zoh"; }),
+      WrittenIf(ChoiceField<S, C>("packet_law", &S::packet_law, {"frozen_gain", "resolved"},
+                                  "the law along a packet's prediction"),
+                [](const S& s) { return s.hold == "packet"; }),
   };
   return t;
 }
@@ -639,7 +652,9 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
          gamma_auto == o.gamma_auto && (gamma_auto || gamma == o.gamma) &&
          gamma_margin == o.gamma_margin && sigma == o.sigma && trigger == o.trigger &&
          on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star &&
-         offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain;
+         offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain &&
+         hold == o.hold && packet_length == o.packet_length && hold_model == o.hold_model &&
+         packet_law == o.packet_law;
 }
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {

@@ -12,6 +12,7 @@
 
 #include "etsdre/synthesis/control/disturbance_estimator.h"
 #include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/simulation/actuator_hold.h"
 
 namespace etsdre {
 namespace {
@@ -102,7 +103,8 @@ struct LoopLayout {
   int ny;
 };
 
-/// The actuator: the command it holds between samples (zero-order hold) and the saturated input
+/// The actuator: the command it applies from one sample to the next (held constant over the
+/// sample interval; which command is the hold's choice, actuator_hold.h) and the saturated input
 /// it applies, sat(u) of the actuator state when augmented, else sat(held).
 struct Actuator {
   Actuator(const LoopLayout& layout, std::vector<InputBound> input_bounds)
@@ -111,7 +113,7 @@ struct Actuator {
   double Applied(const Eigen::VectorXd& ys, int j) const {
     return Saturate(L.aug ? ys(L.iu + j) : held(j), bounds[j]);
   }
-  /// A transmitted command, held from now on, with its design-input cost u_h^T R u_h.
+  /// The command applied from now on, with its design-input cost u_h^T R u_h.
   void Hold(const Eigen::VectorXd& command, const Eigen::MatrixXd& R) {
     held = command;
     held_cost = held.dot(R * held);
@@ -432,6 +434,11 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   size_t next_jump = 0;
 
   Actuator actuator(L, plant.input_bounds());
+  // The hold logic; the controller's replica of it is this same object: it reads only the
+  // messages and the actuator's own position (actuator_hold.h).
+  ActuatorHold hold(spec, form);
+  Eigen::VectorXd message(hold.message_size());
+  std::vector<Eigen::VectorXd> message_log;
   MetricsAccumulator metrics(spec, form, L, actuator);
   ClosedLoopRhs rhs(spec, L, actuator, metrics);
   TrajectoryRecorder recorder(spec, form, L, actuator, bps.size());
@@ -444,6 +451,8 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   r.transmitted.reserve(samples);
   r.candidates.setZero(m, samples);
   if (offset_free) r.disturbance_estimates.setZero(form.q(), samples);
+  r.commands.setZero(m, samples);
+  r.message_size = hold.message_size();
 
   DormandPrince dp(L.ny, so.integrator);
   double last_eta = 0;
@@ -465,6 +474,11 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       const int i = bp.sample;
       const auto x = y.head(n);
       const Eigen::VectorXd u_act = aug ? Eigen::VectorXd(y.segment(L.iu, m)) : actuator.held;
+      // The plan: what the actuator applies from this sample on if nothing is sent.
+      if (i > 0 && spec.controller.hold != HoldKind::kZoh) {
+        hold.Advance(u_act);
+        actuator.Hold(hold.command(), R);
+      }
       if (estimator) {
         ctrl.SetDisturbanceEstimate(estimator->Update(x, u_act));
         r.disturbance_estimates.col(i) = estimator->estimate();
@@ -484,10 +498,15 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       }
       ++r.samples;
       if (d.transmit) {
-        actuator.Hold(ctrl.candidate(), R);
+        hold.Compose(ctrl, x, u_act, y.segment(L.iz, L.nd), message);
+        hold.Receive(message, u_act);
+        actuator.Hold(hold.command(), R);
         ++r.transmissions;
+        r.payload += hold.message_size();
+        if (so.record_trajectory) message_log.push_back(message);
         tx = true;
       }
+      r.commands.col(i) = actuator.held;
       if (estimator) estimator->Hold(actuator.held);
       last_eta = d.eta;
       r.sample_time.push_back(t);
@@ -530,6 +549,9 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
 
   metrics.Finish(y, so.tracking_band, &r);
   recorder.MoveInto(&r);
+  r.messages = r.transmissions;
+  r.message_log.resize(hold.message_size(), static_cast<Eigen::Index>(message_log.size()));
+  for (size_t k = 0; k < message_log.size(); ++k) r.message_log.col(k) = message_log[k];
   r.reduction_percent = r.samples > 0 ? 100.0 * (1.0 - double(r.transmissions) / r.samples) : 0;
   if (r.status == RunStatus::kOk) {
     std::ostringstream os;

@@ -96,6 +96,12 @@ struct RunResult {
   std::string message;
   int samples = 0;
   int transmissions = 0;
+  /// Messages sent (= transmissions) and the numbers they carried in total: message_size per
+  /// message (the hold's payload, actuator_hold.h: zoh m, generator n + nd + m (na + nd),
+  /// packet m packet_length).
+  int messages = 0;
+  long payload = 0;
+  int message_size = 0;
   double reduction_percent = 0;
   double cost = 0;    ///< J
   double cost_u = 0;  ///< J_u
@@ -115,6 +121,12 @@ struct RunResult {
   std::vector<double> sample_time, eta, gamma_star;
   std::vector<char> transmitted;
   Eigen::MatrixXd candidates;  ///< m x samples, candidate commands
+  /// m x samples, the command the actuator applied from each sample (the transmitted one, or
+  /// the hold's plan).
+  Eigen::MatrixXd commands;
+  /// message_size x messages, the messages in the order sent (record_trajectory only; at the
+  /// samples where `transmitted` is 1).
+  Eigen::MatrixXd message_log;
   /// q x samples, the estimate d_hat the controller used at each sample (controller.offset_free
   /// != none; 0 x 0 otherwise).
   Eigen::MatrixXd disturbance_estimates;

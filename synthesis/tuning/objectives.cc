@@ -165,7 +165,12 @@ double HeldInputIntegral(const RunResult& r, const Eigen::MatrixXd& W, double al
   Eigen::VectorXd held = Eigen::VectorXd::Zero(r.candidates.rows());
   const int n = std::min<int>(r.samples, static_cast<int>(r.transmitted.size()));
   for (int i = 0; i < n; ++i) {
-    if (r.transmitted[i]) held = r.candidates.col(i);
+    // The command the actuator applied from sample i (the last transmitted candidate under a
+    // zero-order hold; the plan under a model-based hold).
+    if (r.commands.cols() > i)
+      held = r.commands.col(i);
+    else if (r.transmitted[i])
+      held = r.candidates.col(i);
     const double a = r.sample_time[i];
     const double b = i + 1 < n ? r.sample_time[i + 1] : std::min(a + T, t_final);
     const double w =

@@ -1,0 +1,169 @@
+// The actuator holds (controller.hold, synthesis/simulation/actuator_hold.h) along real runs of
+// the ROV scenarios: the packet of length 1 is the zero-order hold; an actuator that reads only
+// the logged messages and its own position reproduces every applied command (the controller's
+// replica is the actuator); the packet plays its commands in order and then holds the last;
+// with plant = design model the generator's plan is the frozen-gain law at the measured state
+// (its model copy tracks the plant), so the plan equals what a message would carry.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/actuator_hold.h"
+#include "etsdre/synthesis/simulation/simulation.h"
+#include "test_utilities.h"
+
+namespace etsdre {
+namespace {
+
+using etsdre::testing::SourcePath;
+
+struct HeldRun {
+  BuiltLoop loop;
+  RunResult result;
+};
+
+HeldRun RunOffsetFree(const std::vector<std::string>& sets) {
+  const Scenario s = LoadScenario(SourcePath("scenarios/rov-offset-free.yaml"), sets);
+  HeldRun r{BuildLoop(s), {}};
+  r.result = RunClosedLoop(r.loop.spec);
+  return r;
+}
+
+/// The trajectory row at t (sample instants are rows at output_dt = 0.02 s).
+const std::vector<double>& RowAt(const RunResult& r, double t) {
+  for (const auto& row : r.rows)
+    if (std::abs(row[0] - t) < 1e-9) return row;
+  ADD_FAILURE() << "no row at t = " << t;
+  return r.rows.front();
+}
+
+TEST(hold, PacketOfLengthOneIsTheZeroOrderHold) {
+  const HeldRun zoh = RunOffsetFree({});
+  const HeldRun one = RunOffsetFree({"controller.hold=packet", "controller.packet_length=1"});
+  ASSERT_EQ(zoh.result.status, RunStatus::kOk) << zoh.result.message;
+  ASSERT_EQ(one.result.status, RunStatus::kOk) << one.result.message;
+  EXPECT_EQ(zoh.result.transmissions, one.result.transmissions);
+  EXPECT_EQ(zoh.result.cost, one.result.cost);  // bit for bit
+  EXPECT_EQ(zoh.result.commands, one.result.commands);
+  EXPECT_EQ(zoh.result.payload, zoh.result.messages);  // one number per message
+  EXPECT_EQ(zoh.result.messages, zoh.result.transmissions);
+  // zoh: the command is the last candidate transmitted.
+  for (int i = 0, last = 0; i < zoh.result.samples; ++i) {
+    if (zoh.result.transmitted[i]) last = i;
+    EXPECT_EQ(zoh.result.commands(0, i), zoh.result.candidates(0, last)) << i;
+  }
+}
+
+// An actuator that has only the messages and its own position u (the trajectory rows at the
+// samples) applies, at every sample, exactly the command the controller's replica planned.
+void ExpectActuatorReproducesThePlan(const HeldRun& run) {
+  const RunResult& r = run.result;
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
+  ASSERT_EQ(r.message_log.cols(), r.messages);
+  EXPECT_EQ(r.payload, static_cast<long>(r.messages) * r.message_size);
+  const LoopSpec& spec = run.loop.spec;
+  TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, spec.augment_input, spec.alpha,
+                    spec.controller.offset_free != OffsetFree::kNone);
+  ActuatorHold actuator(spec, form);
+  const int iu = spec.design->num_states() + 1;  // actuator_fin column after t and the states
+  int k = 0;
+  double worst = 0;
+  for (int i = 0; i < r.samples; ++i) {
+    const double t = r.sample_time[i];
+    Eigen::VectorXd u(1);
+    u(0) = RowAt(r, t)[iu];
+    if (i > 0) actuator.Advance(u);
+    if (r.transmitted[i]) actuator.Receive(r.message_log.col(k++), u);
+    worst = std::max(worst, std::abs(actuator.command()(0) - r.commands(0, i)));
+  }
+  EXPECT_EQ(worst, 0.0);
+}
+
+TEST(hold, ActuatorFromMessagesAloneAppliesTheReplicasPlan) {
+  ExpectActuatorReproducesThePlan(RunOffsetFree({"controller.hold=generator"}));
+  ExpectActuatorReproducesThePlan(
+      RunOffsetFree({"controller.hold=generator", "controller.hold_model=frozen_linear"}));
+  ExpectActuatorReproducesThePlan(
+      RunOffsetFree({"controller.hold=packet", "controller.packet_length=6"}));
+  ExpectActuatorReproducesThePlan(RunOffsetFree(
+      {"controller.hold=packet", "controller.packet_length=6", "controller.packet_law=resolved"}));
+}
+
+TEST(hold, PacketPlaysItsCommandsThenHoldsTheLast) {
+  const int N = 6;
+  const HeldRun run = RunOffsetFree({"controller.hold=packet", "controller.packet_length=6"});
+  const RunResult& r = run.result;
+  ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
+  ASSERT_EQ(r.message_size, N);
+  int k = -1, since = 0;
+  for (int i = 0; i < r.samples; ++i) {
+    if (r.transmitted[i]) {
+      ++k;
+      since = 0;
+      EXPECT_EQ(r.message_log(0, k), r.candidates(0, i)) << i;  // first command: the candidate
+    } else {
+      ++since;
+    }
+    EXPECT_EQ(r.commands(0, i), r.message_log(std::min(since, N - 1), k)) << i;
+  }
+  EXPECT_LT(r.messages, r.samples);
+}
+
+// Plant = design model (the nominal scenario, d_hat = w0 throughout): the generator's model copy
+// follows the plant, so between messages and away from reference jumps the plan at sample i is
+// the frozen gain of the last message applied to the measured state,
+//     c_i = -K1 (xi_i - H_d z) - K2 z   (xi_i = [x(iT); u(iT)], z and K from the message),
+// to the integration tolerance.
+TEST(hold, GeneratorPlanIsTheFrozenLawAtTheMeasuredState) {
+  for (const char* model : {"nonlinear", "frozen_linear"}) {
+    const HeldRun run =
+        RunOffsetFree({"controller.hold=generator", std::string("controller.hold_model=") + model});
+    const RunResult& r = run.result;
+    ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
+    const int n = 4, na = 5, nd = 3;  // z = [z_d; d_hat (2)]
+    ASSERT_EQ(r.message_size, n + nd + na + nd);
+    const std::vector<ReferenceJump> jumps = run.loop.spec.reference.Jumps();
+    int k = -1;
+    double worst = 0, scale = 0;
+    int compared = 0;
+    for (int i = 0; i < r.samples; ++i) {
+      const double t = r.sample_time[i];
+      if (r.transmitted[i]) ++k;
+      bool jumped = false;  // a reference jump since the last message: the plan is stale
+      for (const ReferenceJump& j : jumps) {
+        int last = i;
+        while (last > 0 && !r.transmitted[last]) --last;
+        jumped = jumped || (j.t > r.sample_time[last] + 1e-9 && j.t <= t + 1e-9);
+      }
+      if (r.transmitted[i] || jumped) continue;
+      const std::vector<double>& row = RowAt(r, t);
+      const Eigen::VectorXd msg = r.message_log.col(k);
+      Eigen::VectorXd xi(na);
+      for (int s = 0; s < na; ++s) xi(s) = row[1 + s];
+      const Eigen::VectorXd z = msg.segment(n, nd);
+      Eigen::VectorXd e = xi;
+      e(2) -= z(0);  // H_d: z_d drives the depth
+      const Eigen::Map<const Eigen::MatrixXd> K1(msg.data() + n + nd, 1, na);
+      const Eigen::Map<const Eigen::MatrixXd> K2(msg.data() + n + nd + na, 1, nd);
+      const double law = -(K1 * e)(0) - (K2 * z)(0);
+      worst = std::max(worst, std::abs(law - r.commands(0, i)));
+      scale = std::max(scale, std::abs(law));
+      ++compared;
+    }
+    ASSERT_GT(compared, 100) << model;
+    // nonlinear: the copy is the plant up to the integrators' tolerances; frozen_linear: the SDC
+    // matrices frozen at the message, exact only to first order in the motion since then.
+    if (std::string(model) == "nonlinear") EXPECT_LT(worst, 1e-6 * scale) << model;
+    std::printf(
+        "generator (%s): max |plan - frozen law at the measured state| = %.3g (max |c| "
+        "%.3g) over %d samples; %d messages\n",
+        model, worst, scale, compared, r.messages);
+  }
+}
+
+}  // namespace
+}  // namespace etsdre
