@@ -65,10 +65,6 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   j["model"] = b.design->name();
   j["samples"] = r.samples;
   j["transmissions"] = r.transmissions;
-  j["messages"] = r.messages;
-  j["payload"] = r.payload;
-  j["message_size"] = r.message_size;
-  j["hold"] = ToString(b.spec.controller.hold);
   j["reduction_percent"] = Number(r.reduction_percent);
   j["cost"] = Number(r.cost);
   j["cost_u"] = Number(r.cost_u);
@@ -94,6 +90,13 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   j["infeasible"] = inf;
   // Only when on: the summaries of `none` runs (the golden paper outputs) stay as they were.
   if (s.spec.controller.offset_free != "none") j["offset_free"] = s.spec.controller.offset_free;
+  // Likewise only with a model-based hold (under zoh: messages = transmissions, payload = m each).
+  if (b.spec.controller.hold != HoldKind::kZoh) {
+    j["hold"] = ToString(b.spec.controller.hold);
+    j["messages"] = r.messages;
+    j["message_size"] = r.message_size;
+    j["payload"] = r.payload;
+  }
   j["tracked_at_end"] = r.tracked_at_end;
   j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);
   j["seconds"] = r.seconds;

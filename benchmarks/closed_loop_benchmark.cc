@@ -1,6 +1,9 @@
 // One closed-loop run of the paper's ROV scenario (225 samples, T = 0.2 s, t_f = 45 s):
-// event-triggered (sigma = 0.35) and periodic, with and without trajectory rows.
-// Target (issue 3): at most 5 ms per run on the 2-core CI machine.
+// event-triggered (sigma = 0.35) and periodic, with and without trajectory rows; and the
+// offset-free event-triggered run (scenarios/rov-offset-free.yaml) with each actuator hold
+// (controller.hold: zoh, generator, packet), without rows.
+// Targets: at most 5 ms per paper run (issue 3), 3 ms per offset-free event run (issue 12) on
+// the 2-core CI machine.
 //   build/benchmarks/closed_loop_benchmark --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -11,14 +14,14 @@
 namespace etsdre {
 namespace {
 
-BuiltLoop Paper(const std::vector<std::string>& sets) {
-  const Scenario s =
-      LoadScenario(std::string(ETSDRE_SOURCE_DIR) + "/scenarios/rov-paper.yaml", sets);
+BuiltLoop Load(const char* file, const std::vector<std::string>& sets) {
+  const Scenario s = LoadScenario(std::string(ETSDRE_SOURCE_DIR) + "/scenarios/" + file, sets);
   return BuildLoop(s);
 }
 
-void Run(benchmark::State& state, const std::vector<std::string>& sets) {
-  BuiltLoop b = Paper(sets);
+void Run(benchmark::State& state, const std::vector<std::string>& sets,
+         const char* file = "rov-paper.yaml") {
+  BuiltLoop b = Load(file, sets);
   long evals = 0, tx = 0;
   for (auto _ : state) {
     const RunResult r = RunClosedLoop(b.spec);
@@ -36,10 +39,20 @@ void BM_PaperPeriodicRows(benchmark::State& s) { Run(s, {"controller.trigger=per
 void BM_PaperPeriodicNoRows(benchmark::State& s) {
   Run(s, {"controller.trigger=periodic", "simulation.output_dt=0"});
 }
+void OffsetFree(benchmark::State& s, const char* hold) {
+  Run(s, {std::string("controller.hold=") + hold, "simulation.output_dt=0"},
+      "rov-offset-free.yaml");
+}
+void BM_OffsetFreeEventZoh(benchmark::State& s) { OffsetFree(s, "zoh"); }
+void BM_OffsetFreeEventGenerator(benchmark::State& s) { OffsetFree(s, "generator"); }
+void BM_OffsetFreeEventPacket(benchmark::State& s) { OffsetFree(s, "packet"); }
 BENCHMARK(BM_PaperEventRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperEventNoRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperPeriodicRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperPeriodicNoRows)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventZoh)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventGenerator)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventPacket)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace etsdre

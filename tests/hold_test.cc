@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "etsdre/synthesis/scenario/scenario.h"
@@ -88,7 +89,8 @@ TEST(hold, ActuatorFromMessagesAloneAppliesTheReplicasPlan) {
   ExpectActuatorReproducesThePlan(
       RunOffsetFree({"controller.hold=generator", "controller.hold_model=frozen_linear"}));
   ExpectActuatorReproducesThePlan(
-      RunOffsetFree({"controller.hold=packet", "controller.packet_length=6"}));
+      RunOffsetFree({"controller.hold=packet", "controller.packet_length=6",
+                     "controller.packet_law=frozen_gain"}));
   ExpectActuatorReproducesThePlan(RunOffsetFree(
       {"controller.hold=packet", "controller.packet_length=6", "controller.packet_law=resolved"}));
 }
@@ -162,6 +164,73 @@ TEST(hold, GeneratorPlanIsTheFrozenLawAtTheMeasuredState) {
         "generator (%s): max |plan - frozen law at the measured state| = %.3g (max |c| "
         "%.3g) over %d samples; %d messages\n",
         model, worst, scale, compared, r.messages);
+  }
+}
+
+RunResult RunFile(const std::string& file, const std::vector<std::string>& sets = {}) {
+  const Scenario s = LoadScenario(SourcePath(file), sets);
+  const BuiltLoop b = BuildLoop(s);
+  return RunClosedLoop(b.spec);
+}
+
+/// Over the settled windows [10, 15), [25, 30), [40, 45) s: the mean |z - beta| of the trajectory
+/// rows and the transmissions at the window samples (as scripts/settled_windows.py).
+std::pair<double, int> SettledWindows(const RunResult& r) {
+  double err = 0;
+  int rows = 0, tx = 0;
+  for (const double a : {10.0, 25.0, 40.0}) {
+    for (const auto& row : r.rows)
+      if (row[0] >= a - 1e-9 && row[0] < a + 5 - 1e-9) {
+        err += std::abs(row[3] - row[6]);  // z and ref_z
+        ++rows;
+      }
+    for (size_t i = 0; i < r.sample_time.size(); ++i)
+      if (r.sample_time[i] >= a - 1e-9 && r.sample_time[i] < a + 5 - 1e-9) tx += r.transmitted[i];
+  }
+  return {err / rows, tx};
+}
+
+// The shipped model-based designs against the targets of issue 12: at most 45 of 225 messages at
+// J <= 1.05 x the paper-form periodic SDRE's J; on Fig. 7 at least the paper's 67.86 % fewer at
+// J <= 1.05 x its periodic J; the settled windows below 1 mm with at most 10 % transmitting.
+TEST(hold, ShippedDesignsMeetTheirTargets) {
+  const RunResult paper = RunFile("scenarios/rov-paper.yaml", {"controller.trigger=periodic"});
+  ASSERT_EQ(paper.status, RunStatus::kOk) << paper.message;
+  for (const char* file : {"scenarios/rov-generator.yaml", "scenarios/rov-packet.yaml"}) {
+    const RunResult r = RunFile(file);
+    ASSERT_EQ(r.status, RunStatus::kOk) << file << ": " << r.message;
+    EXPECT_LE(r.messages, 45) << file;
+    EXPECT_LE(r.cost, 1.05 * paper.cost) << file;
+    EXPECT_EQ(r.payload, static_cast<long>(r.messages) * r.message_size) << file;
+    std::printf("%s: %d of %d messages, J = %.4g (periodic paper-form %.4g), payload %ld\n", file,
+                r.messages, r.samples, r.cost, paper.cost, r.payload);
+  }
+  const RunResult fig7p = RunFile("scenarios/rov-fig7.yaml", {"controller.trigger=periodic"});
+  const RunResult fig7 = RunFile("scenarios/rov-fig7-packet.yaml");
+  ASSERT_EQ(fig7.status, RunStatus::kOk) << fig7.message;
+  EXPECT_GE(fig7.reduction_percent, 67.86);
+  EXPECT_LE(fig7.cost, 1.05 * fig7p.cost);
+  std::printf("rov-fig7-packet: %.2f %% fewer, J = %.4g (periodic %.4g)\n", fig7.reduction_percent,
+              fig7.cost, fig7p.cost);
+  const RunResult settled = RunFile("scenarios/rov-generator-settled.yaml");
+  ASSERT_EQ(settled.status, RunStatus::kOk) << settled.message;
+  const auto [mean_error, tx] = SettledWindows(settled);
+  EXPECT_LT(mean_error, 1e-3);
+  EXPECT_LE(tx, 7);  // 10 % of the 75 window samples
+  std::printf("rov-generator-settled: mean |z - beta| %.3g mm, %d of 75 window samples transmit\n",
+              1e3 * mean_error, tx);
+}
+
+// A reference jump is unknown to the actuator: its plan is stale and the trigger sees it. Every
+// jump of the paper scenario (t = 15, 30 s) is followed by a message at that sample.
+TEST(hold, ReferenceJumpsAreSeenByTheTrigger) {
+  for (const char* hold : {"generator", "packet"}) {
+    const HeldRun run = RunOffsetFree({std::string("controller.hold=") + hold});
+    ASSERT_EQ(run.result.status, RunStatus::kOk) << run.result.message;
+    for (const ReferenceJump& j : run.loop.spec.reference.Jumps()) {
+      const int i = static_cast<int>(std::lround(j.t / 0.2));
+      EXPECT_TRUE(run.result.transmitted[i]) << hold << " at t = " << j.t;
+    }
   }
 }
 
