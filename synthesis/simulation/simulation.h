@@ -4,7 +4,9 @@
 // The plant (the "truth" model, possibly with other parameters than the design model) is
 // integrated with Dormand-Prince 5(4) between breakpoints: sample instants iT, reference
 // jumps and output instants. At each sample the controller (SdreHinfController) decides and
-// the actuator holds the last transmitted command (zero-order hold). With input augmentation
+// the actuator applies a command held constant to the next sample: the last transmitted one
+// (controller.hold: zoh, the paper) or a model-based hold's plan (generator, packet;
+// actuator_hold.h), which the trigger sees as the held command. With input augmentation
 // the command is the actuator rate u~ and the actuator position u is a state: udot = u~, the
 // plant sees sat(u). With controller.offset_free = disturbance_model a DisturbanceEstimator
 // (synthesis/control/disturbance_estimator.h) runs at each sample before the controller and
