@@ -4,7 +4,9 @@
 // The plant (the "truth" model, possibly with other parameters than the design model) is
 // integrated with Dormand-Prince 5(4) between breakpoints: sample instants iT, reference
 // jumps and output instants. At each sample the controller (SdreHinfController) decides and
-// the actuator holds the last transmitted command (zero-order hold). With input augmentation
+// the actuator applies a command held constant to the next sample: the last transmitted one
+// (controller.hold: zoh, the paper) or a model-based hold's plan (generator, packet;
+// actuator_hold.h), which the trigger sees as the held command. With input augmentation
 // the command is the actuator rate u~ and the actuator position u is a state: udot = u~, the
 // plant sees sat(u). With controller.offset_free = disturbance_model a DisturbanceEstimator
 // (synthesis/control/disturbance_estimator.h) runs at each sample before the controller and
@@ -96,6 +98,12 @@ struct RunResult {
   std::string message;
   int samples = 0;
   int transmissions = 0;
+  /// Messages sent (= transmissions) and the numbers they carried in total: message_size per
+  /// message (the hold's payload, actuator_hold.h: zoh m, generator n + nd + m (na + nd),
+  /// packet m packet_length).
+  int messages = 0;
+  long payload = 0;
+  int message_size = 0;
   double reduction_percent = 0;
   double cost = 0;    ///< J
   double cost_u = 0;  ///< J_u
@@ -115,6 +123,12 @@ struct RunResult {
   std::vector<double> sample_time, eta, gamma_star;
   std::vector<char> transmitted;
   Eigen::MatrixXd candidates;  ///< m x samples, candidate commands
+  /// m x samples, the command the actuator applied from each sample (the transmitted one, or
+  /// the hold's plan).
+  Eigen::MatrixXd commands;
+  /// message_size x messages, the messages in the order sent (record_trajectory only; at the
+  /// samples where `transmitted` is 1).
+  Eigen::MatrixXd message_log;
   /// q x samples, the estimate d_hat the controller used at each sample (controller.offset_free
   /// != none; 0 x 0 otherwise).
   Eigen::MatrixXd disturbance_estimates;
