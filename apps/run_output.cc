@@ -116,12 +116,19 @@ std::string SamplesCsv(const RunResult& r) {
   os << ",gamma_star";
   const Eigen::MatrixXd& dh = r.disturbance_estimates;  // rows only with offset_free
   for (int k = 0; k < dh.rows(); ++k) os << ",d_hat_" << k;
+  const bool rule = !r.trigger_records.empty();  // trigger_rule other than static
+  if (rule) os << ",trigger_decrease,trigger_nu,trigger_v,trigger_v_held,trigger_v_candidate";
   os << "\n";
   for (size_t i = 0; i < r.sample_time.size(); ++i) {
     os << Csv(r.sample_time[i]) << "," << Csv(r.eta[i]) << "," << int(r.transmitted[i]);
     for (int j = 0; j < r.candidates.rows(); ++j) os << "," << Csv(r.candidates(j, i));
     os << "," << (std::isfinite(r.gamma_star[i]) ? Csv(r.gamma_star[i]) : "nan");
     for (int k = 0; k < dh.rows(); ++k) os << "," << Csv(dh(k, i));
+    if (rule) {
+      const TriggerRecord& tr = r.trigger_records[i];
+      for (double v : {tr.decrease, tr.nu, tr.v, tr.v_held, tr.v_candidate})
+        os << "," << (std::isfinite(v) ? Csv(v) : "nan");
+    }
     os << "\n";
   }
   return os.str();

@@ -48,6 +48,7 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail("gamma_margin: expected a positive finite number");
   std::string sub;
   if (!disturbance_estimator.IsValid(&sub)) return fail(sub);
+  if (!trigger_rule.IsValid(&sub)) return fail(sub);
   if (!riccati.IsValid(&sub)) return fail("riccati options: " + sub);
   if (!gamma_star.IsValid(&sub)) return fail("gamma* options: " + sub);
   return true;
@@ -60,7 +61,7 @@ SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd
       R_(R),
       options_(options),
       solver_(form.na(), form.nd(), form.m(), form.q(), options.riccati),
-      trigger_(form.na(), form.m(), form.q()) {
+      trigger_(form.na(), form.nd(), form.m(), form.q(), options.trigger_rule) {
   std::string err;
   if (!options_.IsValid(&err)) throw std::invalid_argument("controller: " + err);
   const int na = form.na(), nd = form.nd(), m = form.m();
@@ -186,29 +187,30 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
   else if (zd.size() > 0)
     candidate_.noalias() -= K2_ * zd;
 
-  if (first) {
-    d.transmit = true;
-    d.eta = 0;
-  } else {
-    TriggerInputs in;
-    in.sigma = options_.sigma;
-    in.gamma = d.gamma;
-    in.discount = std::exp(-2.0 * form_.alpha() * t);
-    in.e = &e_;
-    in.P11 = &P11_;
-    in.P12 = &P12_;
-    in.B1a = &form_.B1a();
-    in.B2a = &form_.B2a();
-    in.Qa = &Qa_;
-    in.R = &R_;
-    in.u_candidate = &candidate_;
-    tmp_m_ = held;
-    in.u_held = &tmp_m_;
-    if (!with_d) zd_buffer_ = zd;
-    in.zd = &zd_buffer_;
-    d.eta = trigger_.Eta(in);
-    d.transmit = options_.trigger == TriggerMode::kPeriodic || d.eta >= 0;
-  }
+  TriggerInputs in;
+  in.sigma = options_.sigma;
+  in.gamma = d.gamma;
+  in.discount = std::exp(-2.0 * form_.alpha() * t);
+  in.e = &e_;
+  in.P11 = &P11_;
+  in.P12 = &P12_;
+  in.B1a = &form_.B1a();
+  in.B2a = &form_.B2a();
+  in.Qa = &Qa_;
+  in.R = &R_;
+  in.u_candidate = &candidate_;
+  tmp_m_ = held;
+  in.u_held = &tmp_m_;
+  if (!with_d) zd_buffer_ = zd;
+  in.zd = &zd_buffer_;
+  in.Aa = &form_.Aa();
+  in.Aad = &form_.Aad();
+  in.Ad = &form_.Ad();
+  in.alpha = form_.alpha();
+  in.t = t;
+  d.rule = trigger_.Decide(in, first, first || options_.trigger == TriggerMode::kPeriodic);
+  d.eta = d.rule.eta;
+  d.transmit = d.rule.transmit;
   return d;
 }
 

@@ -6,8 +6,9 @@
 //   2. solves the game Riccati equation (8) for P11, P12 (TrackingRiccatiSolver, warm-started
 //      from the previous sample, structured: the reference block is never factorized),
 //   3. forms the candidate u~_c = -R^-1 B1^T P [e; z_d]   (7)
-//   4. evaluates eta of (11) against the command the actuator holds, and transmits the
-//      candidate when eta >= 0, on the first sample, or always in periodic mode.
+//   4. evaluates eta of (11) against the command the actuator applies if nothing is sent, and
+//      transmits the candidate when the trigger rule says so (options.trigger_rule; static:
+//      eta >= 0, event_trigger.h), on the first sample, or always in periodic mode.
 // When (8) has no admissible solution at a sample the policy decides: kFail stops the run,
 // kHold keeps the last admissible P (and gain), kRaiseGamma solves again at
 // (1 + margin) gamma*(X) for that sample. Every such sample is reported by the caller.
@@ -51,6 +52,8 @@ struct ControllerOptions {
   /// Triggering factor sigma in (0, 1] of (12).
   double sigma = 0.35;
   TriggerMode trigger = TriggerMode::kEvent;
+  /// Which inequality decides at a sample in event mode, and its parameters (event_trigger.h).
+  TriggerRuleOptions trigger_rule;
   /// Attenuation level gamma of (3)-(4) and (8); +inf gives the LQR-SDRE.
   double gamma = 1.0;
   /// What to do at a sample where (8) has no admissible solution.
@@ -76,8 +79,9 @@ struct SampleDecision {
   bool admissible = true;   ///< an admissible P was available (solved, held or raised)
   bool infeasible = false;  ///< (8) had no admissible solution at the nominal gamma
   bool transmit = false;
-  double eta = 0;    ///< (11), discounted; 0 on the first sample
-  double gamma = 0;  ///< gamma used at this sample
+  double eta = 0;      ///< (11), discounted; 0 on the first sample
+  TriggerRecord rule;  ///< what the trigger rule computed (its guarantee's quantities)
+  double gamma = 0;    ///< gamma used at this sample
   double gamma_star = std::numeric_limits<double>::quiet_NaN();
   RiccatiStatus status = RiccatiStatus::kOk;  ///< of the nominal-gamma solve
   SampleAction action = SampleAction::kSolved;
@@ -120,7 +124,7 @@ class SdreHinfController {
   Eigen::MatrixXd Qa_, R_, Rinv_;
   ControllerOptions options_;
   TrackingRiccatiSolver solver_;
-  EventTrigger trigger_;
+  TriggerRuleEvaluator trigger_;
   Eigen::VectorXd xi_, e_, candidate_, tmp_m_, zd_buffer_, d_hat_;
   Eigen::MatrixXd P11_, P12_;  // the P in use (last admissible)
   Eigen::MatrixXd K1_, K2_;    // K = [K1, K2] = R^-1 B1a^T [P11, P12]

@@ -97,6 +97,10 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
   ControllerOptions co;
   co.sigma = c.sigma;
   co.trigger = c.trigger == "periodic" ? TriggerMode::kPeriodic : TriggerMode::kEvent;
+  ParseTriggerRule(c.trigger_rule, &co.trigger_rule.rule);  // the table admits only its words
+  co.trigger_rule.floor = c.trigger_floor;
+  co.trigger_rule.rate = c.trigger_rate;
+  co.trigger_rule.theta = c.trigger_theta;
   co.on_infeasible = c.on_infeasible == "fail"   ? InfeasiblePolicy::kFail
                      : c.on_infeasible == "hold" ? InfeasiblePolicy::kHold
                                                  : InfeasiblePolicy::kRaiseGamma;

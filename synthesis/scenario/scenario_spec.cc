@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 
 #include "etsdre/models/registry.h"
 #include "etsdre/synthesis/scenario/scenario.h"
@@ -416,6 +418,22 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
           "sigma", &S::sigma, [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
           "triggering factor of (12)"),
       ChoiceField<S, C>("trigger", &S::trigger, {"event", "periodic"}, "event or periodic"),
+      // The rule and its parameters are written only where they apply, so that resolved
+      // scenarios of the static rule stay as they were.
+      WrittenIf(ChoiceField<S, C>("trigger_rule", &S::trigger_rule,
+                                  {"static", "mixed", "dynamic", "predictive"},
+                                  "the inequality deciding a transmission (docs/triggers.md)"),
+                [](const S& s) { return s.trigger_rule != "static"; }),
+      WrittenIf(
+          NumberField<S, C>("trigger_floor", &S::trigger_floor, kNonNegative, "a number >= 0",
+                            "absolute floor eps of mixed and predictive"),
+          [](const S& s) { return s.trigger_rule == "mixed" || s.trigger_rule == "predictive"; }),
+      WrittenIf(NumberField<S, C>("trigger_rate", &S::trigger_rate, kPositive,
+                                  "a positive rate [1/s]", "filter rate lambda of dynamic"),
+                [](const S& s) { return s.trigger_rule == "dynamic"; }),
+      WrittenIf(NumberField<S, C>("trigger_theta", &S::trigger_theta, kPositive,
+                                  "a positive number", "weight theta of dynamic"),
+                [](const S& s) { return s.trigger_rule == "dynamic"; }),
       ChoiceField<S, C>("on_infeasible", &S::on_infeasible, {"fail", "hold", "raise_gamma"},
                         "policy where (8) has no admissible solution"),
       BoolField<S, C>("report_gamma_star", &S::report_gamma_star,
@@ -550,6 +568,22 @@ void ResolveClosedLoop(StrictYamlMap& top, Scenario& s) {
   ReadFields(ControllerFields(), cr, spec.controller, ctx, 1);
   cr.Finish();
   ResolveSimulation(top, spec);
+  const ControllerSpec& c = spec.controller;
+  if (c.trigger_rule == "dynamic") {
+    auto num = [](double v) {
+      std::ostringstream os;
+      os << std::setprecision(6) << v;
+      return os.str();
+    };
+    const double min_theta =
+        TriggerRuleOptions::MinTheta(c.trigger_rate, spec.simulation.sampling_time);
+    if (!(c.trigger_theta >= min_theta))
+      cr.Fail("controller.trigger_theta",
+              "expected theta >= (e^{lambda T} - 1) / lambda = " + num(min_theta) +
+                  " for trigger_rate lambda = " + num(c.trigger_rate) +
+                  " and sampling_time T = " + num(spec.simulation.sampling_time) +
+                  " (nu >= 0 needs it), got " + num(c.trigger_theta));
+  }
 }
 
 }  // namespace
@@ -638,6 +672,8 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
   return saturation == o.saturation && same(Q, o.Q) && same(R, o.R) && alpha == o.alpha &&
          gamma_auto == o.gamma_auto && (gamma_auto || gamma == o.gamma) &&
          gamma_margin == o.gamma_margin && sigma == o.sigma && trigger == o.trigger &&
+         trigger_rule == o.trigger_rule && trigger_floor == o.trigger_floor &&
+         trigger_rate == o.trigger_rate && trigger_theta == o.trigger_theta &&
          on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star &&
          offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain;
 }

@@ -67,8 +67,12 @@ struct ControllerSpec {
   double gamma = 1.0;       ///< when !gamma_auto; may be +inf
   double gamma_margin = 0.1;
   double sigma = 0.35;
-  std::string trigger = "event";       ///< event | periodic
-  std::string on_infeasible = "fail";  ///< fail | hold | raise_gamma
+  std::string trigger = "event";        ///< event | periodic
+  std::string trigger_rule = "static";  ///< static | mixed | dynamic | predictive
+  double trigger_floor = 0;             ///< eps >= 0 of mixed and predictive
+  double trigger_rate = 1;              ///< lambda > 0 [1/s] of dynamic
+  double trigger_theta = 1;             ///< theta >= (e^{lambda T} - 1) / lambda of dynamic
+  std::string on_infeasible = "fail";   ///< fail | hold | raise_gamma
   bool report_gamma_star = false;
   std::string offset_free = "none";        ///< none | disturbance_model
   double disturbance_observer_gain = 0.5;  ///< L in (0, 1] of the estimator

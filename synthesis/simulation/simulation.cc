@@ -444,6 +444,8 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   r.transmitted.reserve(samples);
   r.candidates.setZero(m, samples);
   if (offset_free) r.disturbance_estimates.setZero(form.q(), samples);
+  const bool record_rule = spec.controller.trigger_rule.rule != TriggerRule::kStatic;
+  if (record_rule) r.trigger_records.reserve(samples);
 
   DormandPrince dp(L.ny, so.integrator);
   double last_eta = 0;
@@ -494,6 +496,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       r.eta.push_back(d.eta);
       r.gamma_star.push_back(d.gamma_star);
       r.transmitted.push_back(d.transmit ? 1 : 0);
+      if (record_rule) r.trigger_records.push_back(d.rule);
       r.candidates.col(i) = ctrl.candidate();
       if (std::isfinite(d.gamma_star))
         r.gamma_star_max =
