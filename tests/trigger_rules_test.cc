@@ -279,11 +279,8 @@ TEST(trigger_rules, StaticSkipsOnlyWhereEtaIsNegative) {
 
 // mixed: a skipped sample has eta < eps e^{-2 alpha t}, i.e. Vdot_i = eta_i - sigma D_i <
 // -sigma D_i + eps e^{-2 alpha t}: V decreases at every skipped sample with sigma D_i > eps
-// e^{-2 alpha t}. On the offset-free ROV the floor removes the transmissions the static rule
-// spends on rounding at rest, and the error Lyapunov function V_e stays below the level
-// eps / (sigma kappa) of the guarantee in the settled windows (kappa read off the rest point's
-// D / V_e, the ratio that the rest point's quadratic forms give).
-TEST(trigger_rules, MixedSkipsOnlyBelowTheFloorAndSettlesInItsLevelSet) {
+// e^{-2 alpha t}. On the offset-free ROV the floor saves settled transmissions of the static rule.
+TEST(trigger_rules, MixedSkipsOnlyBelowTheFloorAndDecreasesVAboveIt) {
   const double eps = 1e-3, sigma = 0.35;
   for (const RunCase& c : Runs()) {
     const RunResult r =
