@@ -453,6 +453,8 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   if (offset_free) r.disturbance_estimates.setZero(form.q(), samples);
   r.commands.setZero(m, samples);
   r.message_size = hold.message_size();
+  const bool record_rule = spec.controller.trigger_rule.rule != TriggerRule::kStatic;
+  if (record_rule) r.trigger_records.reserve(samples);
 
   DormandPrince dp(L.ny, so.integrator);
   double last_eta = 0;
@@ -513,6 +515,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       r.eta.push_back(d.eta);
       r.gamma_star.push_back(d.gamma_star);
       r.transmitted.push_back(d.transmit ? 1 : 0);
+      if (record_rule) r.trigger_records.push_back(d.rule);
       r.candidates.col(i) = ctrl.candidate();
       if (std::isfinite(d.gamma_star))
         r.gamma_star_max =
