@@ -116,12 +116,15 @@ std::string SamplesCsv(const RunResult& r) {
   os << ",gamma_star";
   const Eigen::MatrixXd& dh = r.disturbance_estimates;  // rows only with offset_free
   for (int k = 0; k < dh.rows(); ++k) os << ",d_hat_" << k;
+  const Eigen::MatrixXd& qi = r.integrator_states;  // rows only with offset_free: integral
+  for (const std::string& name : r.integrator_names) os << ",integral_" << name;
   os << "\n";
   for (size_t i = 0; i < r.sample_time.size(); ++i) {
     os << Csv(r.sample_time[i]) << "," << Csv(r.eta[i]) << "," << int(r.transmitted[i]);
     for (int j = 0; j < r.candidates.rows(); ++j) os << "," << Csv(r.candidates(j, i));
     os << "," << (std::isfinite(r.gamma_star[i]) ? Csv(r.gamma_star[i]) : "nan");
     for (int k = 0; k < dh.rows(); ++k) os << "," << Csv(dh(k, i));
+    for (int k = 0; k < qi.rows(); ++k) os << "," << Csv(qi(k, i));
     os << "\n";
   }
   return os.str();

@@ -35,7 +35,19 @@ const char* ToString(SampleAction a) {
   return "?";
 }
 
-const char* ToString(OffsetFree o) { return o == OffsetFree::kNone ? "none" : "disturbance_model"; }
+const char* ToString(OffsetFree o) {
+  switch (o) {
+    case OffsetFree::kNone:
+      return "none";
+    case OffsetFree::kDisturbanceModel:
+      return "disturbance_model";
+    case OffsetFree::kIntegral:
+      return "integral";
+  }
+  return "?";
+}
+
+const char* ToString(AntiWindup a) { return a == AntiWindup::kNone ? "none" : "conditional"; }
 
 bool ControllerOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -46,6 +58,8 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (!(gamma > 0)) return fail("gamma: expected a positive number (or inf)");
   if (!(gamma_margin > 0) || !std::isfinite(gamma_margin))
     return fail("gamma_margin: expected a positive finite number");
+  if (!(integral_weight > 0) || !std::isfinite(integral_weight))
+    return fail("integral_weight: expected a positive finite number");
   std::string sub;
   if (!disturbance_estimator.IsValid(&sub)) return fail(sub);
   if (!riccati.IsValid(&sub)) return fail("riccati options: " + sub);
@@ -63,10 +77,16 @@ SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd
       trigger_(form.na(), form.m(), form.q()) {
   std::string err;
   if (!options_.IsValid(&err)) throw std::invalid_argument("controller: " + err);
-  const int na = form.na(), nd = form.nd(), m = form.m();
-  if (Qa.rows() != na || Qa.cols() != na)
-    throw std::invalid_argument("controller: Q must be " + std::to_string(na) + "x" +
-                                std::to_string(na));
+  const int na = form.na(), np = form.np(), nd = form.nd(), m = form.m();
+  if (form.integral_states() && Qa.rows() == np && Qa.cols() == np) {
+    Qa_.setZero(na, na);
+    Qa_.topLeftCorner(np, np) = Qa;
+    Qa_.bottomRightCorner(na - np, na - np).diagonal().setConstant(options_.integral_weight);
+  }
+  if (Qa_.rows() != na || Qa_.cols() != na)
+    throw std::invalid_argument(
+        "controller: Q must be " + std::to_string(np) + "x" + std::to_string(np) +
+        (na != np ? " or " + std::to_string(na) + "x" + std::to_string(na) : std::string()));
   if (R.rows() != m || R.cols() != m)
     throw std::invalid_argument("controller: R must be " + std::to_string(m) + "x" +
                                 std::to_string(m));
@@ -74,10 +94,19 @@ SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd
   if (llt.info() != Eigen::Success)
     throw std::invalid_argument("controller: R must be positive definite");
   Rinv_ = llt.solve(Eigen::MatrixXd::Identity(m, m));
-  if ((options_.offset_free != OffsetFree::kNone) != form.disturbance_states())
+  if ((options_.offset_free == OffsetFree::kDisturbanceModel) != form.disturbance_states())
     throw std::invalid_argument(
-        "controller: offset_free needs a tracking form with disturbance states, and only then");
+        "controller: offset_free: disturbance_model needs a tracking form with disturbance "
+        "states, and only then");
+  if ((options_.offset_free == OffsetFree::kIntegral) != form.integral_states())
+    throw std::invalid_argument(
+        "controller: offset_free: integral needs a tracking form with integral states, and only "
+        "then");
   d_hat_.setZero(form.disturbance_states() ? form.q() : 0);
+  q_.setZero(form.ni());
+  e_tracked_.setZero(form.ni());
+  frozen_.assign(form.ni(), 0);
+  bounds_ = form.model().input_bounds();
   xi_.setZero(na);
   e_.setZero(na);
   candidate_.setZero(m);
@@ -117,13 +146,46 @@ double SdreHinfController::GammaStarHere(double hint, double relative_tolerance)
   return r.found ? r.gamma_star : std::numeric_limits<double>::quiet_NaN();
 }
 
+void SdreHinfController::IntegrateSampledError(double t, bool first) {
+  if (first) {
+    q_.setZero();
+  } else {
+    const double h = t - t_previous_;
+    for (int k = 0; k < q_.size(); ++k)
+      if (!frozen_[k]) q_(k) += h * e_tracked_(k);
+  }
+  t_previous_ = t;
+}
+
+void SdreHinfController::DecideFreeze(const VecRef& u, const VecRef& held_next) {
+  const int np = form_.np();
+  for (int k = 0; k < q_.size(); ++k) {
+    e_tracked_(k) = e_(form_.tracked()[k]);
+    bool freeze = false;
+    if (options_.anti_windup == AntiWindup::kConditional) {
+      for (int j = 0; j < form_.m(); ++j) {
+        const double s = form_.augmented() ? u(j) : held_next(j);
+        const double push = -K1_(j, np + k) * e_tracked_(k);  // change of the command's j
+        freeze =
+            freeze || (s >= bounds_[j].upper && push > 0) || (s <= bounds_[j].lower && push < 0);
+      }
+    }
+    frozen_[k] = freeze ? 1 : 0;
+  }
+}
+
 SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRef& u,
                                           const VecRef& zd, const VecRef& held, bool first) {
   SampleDecision d;
   form_.Evaluate(x, u);
   const int n = static_cast<int>(x.size());
   xi_.head(n) = x;
-  if (form_.augmented()) xi_.tail(form_.m()) = u;
+  if (form_.augmented()) xi_.segment(n, form_.m()) = u;
+  const bool with_q = form_.integral_states();
+  if (with_q) {
+    IntegrateSampledError(t, first);
+    xi_.tail(q_.size()) = q_;  // H_d's integrator rows are zero: e_I = [e; q]
+  }
   e_ = xi_;
   const bool with_d = form_.disturbance_states();
   if (with_d) {
@@ -208,6 +270,12 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
     in.zd = &zd_buffer_;
     d.eta = trigger_.Eta(in);
     d.transmit = options_.trigger == TriggerMode::kPeriodic || d.eta >= 0;
+  }
+  if (with_q) {
+    if (d.transmit)
+      DecideFreeze(u, candidate_);
+    else
+      DecideFreeze(u, held);
   }
   return d;
 }

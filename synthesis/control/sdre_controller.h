@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "etsdre/synthesis/control/disturbance_estimator.h"
 #include "etsdre/synthesis/control/event_trigger.h"
@@ -33,6 +34,23 @@ enum class InfeasiblePolicy { kFail, kHold, kRaiseGamma };
 enum class OffsetFree {
   kNone,              ///< "none": the paper's law (a constant disturbance leaves an offset)
   kDisturbanceModel,  ///< "disturbance_model": d_hat states in the exosystem, estimated
+  kIntegral,          ///< "integral": integrators of the tracked errors in the design state
+};
+/// What the integrators of offset_free: integral do while the actuator saturates.
+///
+/// kConditional (conditional integration): at sample i the controller integrates tracked error
+/// k over [t_i, t_{i+1}) unless, for some input channel j whose actuator is at or beyond a
+/// bound (the position u_j when augmented, else the held command), the increment would push
+/// the command further into that bound:
+///     freeze_k  iff  exists j:  (s_j >= u_max,j  and  -K_I(j,k) e_k > 0)
+///                           or  (s_j <= u_min,j  and  -K_I(j,k) e_k < 0),
+///     q_{k,i+1} = q_{k,i} + (t_{i+1} - t_i) e_{k,i}   unless freeze_k,
+/// with K_I = R^-1 B1a^T P11 restricted to the integrator columns (the gain of the integrators
+/// in the candidate -K [e_I; z_d]) and e_k = (C_t e)_k at t_i. An increment that pulls the command
+/// back out of saturation is always integrated.
+enum class AntiWindup {
+  kNone,         ///< "none": integrate at every sample
+  kConditional,  ///< "conditional": the rule above
 };
 /// What the controller did at a sample: solved at the nominal gamma, or, when (8) had no
 /// admissible solution there, what the InfeasiblePolicy made of it.
@@ -46,6 +64,7 @@ const char* ToString(TriggerMode m);
 const char* ToString(InfeasiblePolicy p);
 const char* ToString(SampleAction a);
 const char* ToString(OffsetFree o);
+const char* ToString(AntiWindup a);
 
 struct ControllerOptions {
   /// Triggering factor sigma in (0, 1] of (12).
@@ -66,6 +85,10 @@ struct ControllerOptions {
   OffsetFree offset_free = OffsetFree::kNone;
   /// The estimator RunClosedLoop runs with kDisturbanceModel.
   DisturbanceEstimatorOptions disturbance_estimator;
+  /// kIntegral needs a TrackingForm with integral_states. Q_I = integral_weight I weighs the
+  /// integrators (scenario key controller.integral_weight); anti_windup as above.
+  double integral_weight = 1.0;
+  AntiWindup anti_windup = AntiWindup::kConditional;
   GameRiccatiOptions riccati;
   GammaStarOptions gamma_star;
   bool IsValid(std::string* error) const;
@@ -85,7 +108,8 @@ struct SampleDecision {
 
 class SdreHinfController {
  public:
-  /// Qa (na x na) weighs the error e of the design state, R (m x m) the design input.
+  /// Qa weighs the error e of the design state, R (m x m) the design input: Qa is na x na, or,
+  /// for a form with integral states, np x np and the controller uses blkdiag(Qa, Q_I).
   /// `form` must outlive the controller. Throws std::invalid_argument on bad sizes/options.
   SdreHinfController(TrackingForm& form, const Eigen::MatrixXd& Qa, const Eigen::MatrixXd& R,
                      const ControllerOptions& options);
@@ -99,6 +123,15 @@ class SdreHinfController {
   /// starts at zero).
   void SetDisturbanceEstimate(const VecRef& d_hat) { d_hat_ = d_hat; }
   const Eigen::VectorXd& disturbance_estimate() const { return d_hat_; }
+
+  /// The integrator states q (form with integral states; ni entries, else empty) the last Sample
+  /// used: q_0 = 0 at the first sample, then q_{i} = q_{i-1} + (t_i - t_{i-1}) C_t e_{i-1} for
+  /// the integrators not frozen at sample i - 1 (anti_windup).
+  const Eigen::VectorXd& integrator() const { return q_; }
+  /// Which integrators the last Sample froze for the interval that follows it.
+  const std::vector<char>& integrator_frozen() const { return frozen_; }
+  /// The weight the Riccati solve uses (na x na: blkdiag(Qa, Q_I) with integral states).
+  const Eigen::MatrixXd& Q() const { return Qa_; }
 
   /// The candidate command of the last Sample (u~_c, undiscounted).
   const Eigen::VectorXd& candidate() const { return candidate_; }
@@ -116,12 +149,18 @@ class SdreHinfController {
 
  private:
   bool Solve(double gamma);
+  void IntegrateSampledError(double t, bool first);
+  void DecideFreeze(const VecRef& u, const VecRef& held_next);
   TrackingForm& form_;
   Eigen::MatrixXd Qa_, R_, Rinv_;
   ControllerOptions options_;
   TrackingRiccatiSolver solver_;
   EventTrigger trigger_;
   Eigen::VectorXd xi_, e_, candidate_, tmp_m_, zd_buffer_, d_hat_;
+  Eigen::VectorXd q_, e_tracked_;  // integrators and the tracked error they integrate next
+  std::vector<char> frozen_;
+  std::vector<InputBound> bounds_;
+  double t_previous_ = 0;
   Eigen::MatrixXd P11_, P12_;  // the P in use (last admissible)
   Eigen::MatrixXd K1_, K2_;    // K = [K1, K2] = R^-1 B1a^T [P11, P12]
   bool have_admissible_ = false;

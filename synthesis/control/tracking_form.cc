@@ -11,7 +11,7 @@ double Saturate(double u, const InputBound& b) { return std::clamp(u, b.lower, b
 
 TrackingForm::TrackingForm(const Model& design_model, const ReferenceExosystem& reference,
                            std::vector<double> weights, bool augment_input, double alpha,
-                           bool disturbance_states)
+                           bool disturbance_states, bool integral_states)
     : model_(design_model),
       weights_(std::move(weights)),
       bounds_(design_model.input_bounds()),
@@ -22,7 +22,11 @@ TrackingForm::TrackingForm(const Model& design_model, const ReferenceExosystem& 
   q_ = model_.num_disturbances();
   if (m_ == 0)
     throw std::invalid_argument("model '" + model_.name() + "' has no inputs to control");
-  na_ = augment_ ? n_ + m_ : n_;
+  np_ = augment_ ? n_ + m_ : n_;
+  tracked_ = integral_states ? reference.TrackedStates() : std::vector<int>{};
+  if (integral_states && tracked_.empty())
+    throw std::invalid_argument("offset_free: integral needs a reference (a tracked state)");
+  na_ = np_ + static_cast<int>(tracked_.size());
   nr_ = reference.size();
   if (disturbance_states && q_ == 0)
     throw std::invalid_argument("offset_free: model '" + model_.name() +
@@ -42,18 +46,18 @@ TrackingForm::TrackingForm(const Model& design_model, const ReferenceExosystem& 
     throw std::invalid_argument("SDC weights: expected weights summing to 1 (got " +
                                 std::to_string(sum) + ")");
   for (int s : reference.TrackedStates())
-    if (s >= na_)
+    if (s >= np_)
       throw std::invalid_argument("reference: tracked state index " + std::to_string(s) +
-                                  " out of range for " + std::to_string(na_) + " design states");
+                                  " out of range for " + std::to_string(np_) + " design states");
   Hd_.setZero(na_, nd_);
-  Hd_.leftCols(nr_) = reference.Hd(na_);
+  Hd_.topLeftCorner(np_, nr_) = reference.Hd(np_);
   Fd_.setZero(nd_, nd_);
   Fd_.topLeftCorner(nr_, nr_) = reference.Fd();
   F_.setZero(n_, n_);
   Fk_.setZero(n_, n_);
   b1_.setZero(n_, m_);
   b2_.setZero(n_, q_);
-  Ap_.setZero(na_, na_);
+  Ap_.setZero(np_, np_);
   Aa_.setZero(na_, na_);
   Aad_.setZero(na_, nd_);
   Ad_ = Fd_ - alpha_ * Eigen::MatrixXd::Identity(nd_, nd_);
@@ -80,15 +84,24 @@ void TrackingForm::Evaluate(const VecRef& x, const VecRef& u) {
       const double s = std::abs(uj) > 1e-300 ? Saturate(uj, bounds_[j]) / uj : 1.0;
       Ap_.block(0, n_ + j, n_, 1) = s * b1_.col(j);
     }
-    B1a_.bottomRows(m_).setIdentity();
+    B1a_.block(n_, 0, m_, m_).setIdentity();
   } else {
-    B1a_ = b1_;
+    B1a_.topRows(n_) = b1_;
   }
   if (q_ > 0) B2a_.topRows(n_) = b2_;
-  Aa_ = Ap_;
+  if (na_ == np_) {
+    Aa_ = Ap_;
+    Aad_.noalias() = Ap_ * Hd_;
+    Aad_.noalias() -= Hd_ * Fd_;
+  } else {
+    // e_I = [e; q]: q' = C_t e; the integrator rows of Aad, B1a, B2a and H_d stay zero.
+    Aa_.topLeftCorner(np_, np_) = Ap_;
+    Aa_.bottomRows(na_ - np_).setZero();
+    for (size_t k = 0; k < tracked_.size(); ++k) Aa_(np_ + k, tracked_[k]) = 1.0;
+    Aad_.topRows(np_).noalias() = Ap_ * Hd_.topRows(np_);
+    Aad_.topRows(np_).noalias() -= Hd_.topRows(np_) * Fd_;
+  }
   Aa_.diagonal().array() -= alpha_;
-  Aad_.noalias() = Ap_ * Hd_;
-  Aad_.noalias() -= Hd_ * Fd_;
   if (nd_ > nr_) Aad_.rightCols(q_) = B2a_;
 }
 

@@ -51,6 +51,35 @@
 // point. Checked numerically in tests/tracking_form_test.cc (the identity) and
 // tests/closed_loop_test.cc (the ROV settles to |z - beta| < 1e-7 m by t = 60 s, alpha = 1e-4
 // and 1e-3 alike).
+//
+// Integrator states (offset-free tracking, scenario key controller.offset_free: integral; every
+// model). For the nt tracked design states (the reference's tracked states, selected by the
+// nt x np matrix C_t, np = n or n + m the design plant states) the controller carries
+//     q = int (C_t (xi - H_d z_d)) dt = int C_t e dt,      q' = C_t e,
+// an error state whose reference is 0: the design error becomes e_I = [e; q] (na = np + nt), and
+//     e_I' = [[A_p, 0], [C_t, 0]] e_I + [A_p H_d - H_d F_d; 0] z_d + [B1a; 0] U + [B2a; 0] D,
+// the same form (5)-(6) with
+//     Aa = [[A_p, 0], [C_t, 0]] - alpha I,   Aad = [A_p H_d - H_d F_d; 0],
+//     B1a = [B1a_p; 0],   B2a = [B2a_p; 0],   H_d = [H_d,p; 0]   (Ad and the exosystem unchanged).
+// The design weight is Q = blkdiag(Qa, Q_I) with Q_I = integral_weight I (sdre_controller.h); the
+// game Riccati equation (8) is solved on the enlarged state and the law
+//     U = -R^-1 B1a^T (P11 [e; q] + P12 z_d)
+// feeds back the integral. Reference steps enter through e only: z_d jumps, e jumps with it,
+// q is continuous (it integrates the error; its own reference is 0, never stepped).
+//
+// What it guarantees. At an equilibrium of the loop every state is constant, q among them, so
+// q' = C_t e = 0: the tracked states equal the reference exactly, for any constant D (the
+// model's w0 and any external w, known or not) and any model error that leaves an equilibrium,
+// for every alpha, gamma and Q_I > 0 -- the integrator absorbs D in its value q, not in the
+// error. The controller integrates the sampled error, q_{i+1} = q_i + (t_{i+1} - t_i) C_t e_i
+// (SdreHinfController), and the same holds for the sampled loop: q_{i+1} = q_i iff C_t e_i = 0
+// for an integrator that is not frozen by anti-windup, so at a sampled equilibrium the tracked
+// states equal the reference at the samples (and, the plant being at rest, in between). The
+// guarantee is about equilibria: it does not give one, nor its stability (that is the design's,
+// checked along runs in tests/integral_action_test.cc). An integrator frozen at saturation
+// (anti-windup, sdre_controller.h) may rest with C_t e != 0: at a set-point the actuator cannot
+// hold, no law tracks. Checked in tests/integral_action_test.cc (the enlarged blocks against
+// hand-built ones, the ROV and the pendulum settling without offset).
 #pragma once
 
 #include <Eigen/Core>
@@ -70,11 +99,18 @@ class TrackingForm {
   /// Throws std::invalid_argument on inconsistent sizes.
   /// `disturbance_states` adds the q constant estimate states d_hat to the exosystem (see
   /// above; std::invalid_argument when the model has no disturbance channel).
+  /// `integral_states` appends the integrators q of the tracked errors to the design state (see
+  /// above); both extensions may be combined.
   TrackingForm(const Model& design_model, const ReferenceExosystem& reference,
                std::vector<double> weights, bool augment_input, double alpha,
-               bool disturbance_states = false);
+               bool disturbance_states = false, bool integral_states = false);
 
-  int na() const { return na_; }  ///< design plant states (n, or n + m when augmented)
+  int na() const { return na_; }        ///< design error states (np, plus nt integrators)
+  int np() const { return np_; }        ///< design plant states xi (n, or n + m when augmented)
+  int ni() const { return na_ - np_; }  ///< integrator states (nt or 0)
+  bool integral_states() const { return na_ > np_; }  ///< e_I = [e; q]
+  /// The design-plant index of integrator k's tracked state (C_t(k, tracked()[k]) = 1).
+  const std::vector<int>& tracked() const { return tracked_; }
   int nd() const { return nd_; }  ///< exosystem states (nr, plus q with disturbance states)
   int nr() const { return nr_; }  ///< reference exosystem states z_d
   bool disturbance_states() const { return nd_ > nr_; }  ///< z = [z_d; d_hat]
@@ -82,7 +118,8 @@ class TrackingForm {
   int q() const { return q_; }                           ///< disturbance channels
   bool augmented() const { return augment_; }
   double alpha() const { return alpha_; }
-  const Eigen::MatrixXd& Hd() const { return Hd_; }  ///< na x nd (the d_hat columns zero)
+  /// na x nd (the d_hat columns and the integrator rows zero).
+  const Eigen::MatrixXd& Hd() const { return Hd_; }
   const Model& model() const { return model_; }
 
   /// Evaluates the blocks at plant state x and actuator state u (u ignored when not augmented).
@@ -105,7 +142,8 @@ class TrackingForm {
   std::vector<InputBound> bounds_;
   bool augment_;
   double alpha_;
-  int n_, na_, nd_, nr_, m_, q_;
+  int n_, np_, na_, nd_, nr_, m_, q_;
+  std::vector<int> tracked_;
   Eigen::MatrixXd Hd_, Fd_;
   Eigen::MatrixXd F_, Fk_, b1_, b2_, Ap_;
   Eigen::MatrixXd Aa_, Aad_, Ad_, B1a_, B2a_;

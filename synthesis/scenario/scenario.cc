@@ -102,7 +102,11 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
                                                  : InfeasiblePolicy::kRaiseGamma;
   co.gamma_margin = c.gamma_margin;
   co.compute_gamma_star = c.report_gamma_star;
-  co.offset_free = c.offset_free == "none" ? OffsetFree::kNone : OffsetFree::kDisturbanceModel;
+  co.offset_free = c.offset_free == "none"                ? OffsetFree::kNone
+                   : c.offset_free == "disturbance_model" ? OffsetFree::kDisturbanceModel
+                                                          : OffsetFree::kIntegral;
+  co.integral_weight = c.integral_weight;
+  co.anti_windup = c.anti_windup == "none" ? AntiWindup::kNone : AntiWindup::kConditional;
   co.disturbance_estimator.gain = c.disturbance_observer_gain;
   co.gamma = c.gamma;
   return co;

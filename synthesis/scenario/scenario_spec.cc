@@ -421,14 +421,23 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
       BoolField<S, C>("report_gamma_star", &S::report_gamma_star,
                       "compute gamma*(X(iT)) at every sample"),
       // Written only when not `none`, so that resolved scenarios of `none` stay as they were.
-      WrittenIf(ChoiceField<S, C>("offset_free", &S::offset_free, {"none", "disturbance_model"},
+      WrittenIf(ChoiceField<S, C>("offset_free", &S::offset_free,
+                                  {"none", "disturbance_model", "integral"},
                                   "constant-disturbance rejection"),
                 [](const S& s) { return s.offset_free != "none"; }),
       WrittenIf(NumberField<S, C>(
                     "disturbance_observer_gain", &S::disturbance_observer_gain,
                     [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
                     "gain L of the disturbance estimator"),
-                [](const S& s) { return s.offset_free != "none"; }),
+                [](const S& s) { return s.offset_free == "disturbance_model"; }),
+      WrittenIf(NumberField<S, C>(
+                    "integral_weight", &S::integral_weight,
+                    [](double v) { return v > 0 && std::isfinite(v); }, "a positive finite number",
+                    "weight Q_I of the tracked-error integrators"),
+                [](const S& s) { return s.offset_free == "integral"; }),
+      WrittenIf(ChoiceField<S, C>("anti_windup", &S::anti_windup, {"conditional", "none"},
+                                  "integrators under saturation"),
+                [](const S& s) { return s.offset_free == "integral"; }),
   };
   return t;
 }
@@ -639,7 +648,8 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
          gamma_auto == o.gamma_auto && (gamma_auto || gamma == o.gamma) &&
          gamma_margin == o.gamma_margin && sigma == o.sigma && trigger == o.trigger &&
          on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star &&
-         offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain;
+         offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain &&
+         integral_weight == o.integral_weight && anti_windup == o.anti_windup;
 }
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {

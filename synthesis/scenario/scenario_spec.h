@@ -70,8 +70,10 @@ struct ControllerSpec {
   std::string trigger = "event";       ///< event | periodic
   std::string on_infeasible = "fail";  ///< fail | hold | raise_gamma
   bool report_gamma_star = false;
-  std::string offset_free = "none";        ///< none | disturbance_model
-  double disturbance_observer_gain = 0.5;  ///< L in (0, 1] of the estimator
+  std::string offset_free = "none";         ///< none | disturbance_model | integral
+  double disturbance_observer_gain = 0.5;   ///< L in (0, 1] of the estimator
+  double integral_weight = 1.0;             ///< Q_I of the integrators (integral)
+  std::string anti_windup = "conditional";  ///< conditional | none (integral)
   bool operator==(const ControllerSpec& o) const;
 };
 

@@ -148,14 +148,14 @@ class MetricsAccumulator {
         alpha_(spec.alpha),
         tracked_(spec.reference.TrackedStates()),
         window_start_(spec.simulation.t_final - spec.simulation.tracking_window),
-        e_(form.na()),
-        qe_(form.na()),
+        e_(form.np()),
+        qe_(form.np()),
         ru_(layout.m),
         max_abs_input_(layout.m, 0.0) {
     // H_d is a 0/1 selection (each exosystem state drives at most one design state): keep the
     // pairs instead of multiplying by it.
     for (int j = 0; j < form.nd(); ++j)
-      for (int i = 0; i < form.na(); ++i)
+      for (int i = 0; i < form.np(); ++i)
         if (Hd_(i, j) != 0) hd_pairs_.emplace_back(i, j);
   }
 
@@ -369,10 +369,13 @@ bool SimulationOptions::IsValid(std::string* error) const {
 }
 
 double InitialGammaStar(const LoopSpec& spec) {
-  TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, spec.augment_input, spec.alpha);
+  // gamma* depends on the (8) 11-block only: the integrators are in it, the d_hat states not.
+  const bool integral = spec.controller.offset_free == OffsetFree::kIntegral;
+  TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, spec.augment_input, spec.alpha,
+                    false, integral);
   ControllerOptions co = spec.controller;
-  co.gamma = 1.0;                      // unused by GammaStarHere
-  co.offset_free = OffsetFree::kNone;  // gamma* depends on the (8) 11-block only
+  co.gamma = 1.0;  // unused by GammaStarHere
+  if (!integral) co.offset_free = OffsetFree::kNone;
   SdreHinfController ctrl(form, spec.Qa, spec.R, co);
   const int m = spec.design->num_inputs();
   Eigen::VectorXd u0 = spec.u0.size() == m ? spec.u0 : Eigen::VectorXd::Zero(m);
@@ -407,8 +410,10 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   const bool aug = spec.augment_input;
   const int n = plant.num_states(), m = plant.num_inputs();
 
-  const bool offset_free = spec.controller.offset_free != OffsetFree::kNone;
-  TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, aug, spec.alpha, offset_free);
+  const bool offset_free = spec.controller.offset_free == OffsetFree::kDisturbanceModel;
+  const bool integral = spec.controller.offset_free == OffsetFree::kIntegral;
+  TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, aug, spec.alpha, offset_free,
+                    integral);
   SdreHinfController ctrl(form, spec.Qa, spec.R, spec.controller);
   const LoopLayout L(n, m, plant.num_disturbances(), form.nr(), aug);
   std::optional<DisturbanceEstimator> estimator;
@@ -444,6 +449,12 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   r.transmitted.reserve(samples);
   r.candidates.setZero(m, samples);
   if (offset_free) r.disturbance_estimates.setZero(form.q(), samples);
+  if (integral) {
+    r.integrator_states.setZero(form.ni(), samples);
+    const std::vector<std::string> states = plant.state_names(), in = plant.input_names();
+    for (int i : form.tracked())
+      r.integrator_names.push_back(i < n ? states[i] : "actuator_" + in[i - n]);
+  }
 
   DormandPrince dp(L.ny, so.integrator);
   double last_eta = 0;
@@ -495,6 +506,10 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       r.gamma_star.push_back(d.gamma_star);
       r.transmitted.push_back(d.transmit ? 1 : 0);
       r.candidates.col(i) = ctrl.candidate();
+      if (integral) {
+        r.integrator_states.col(i) = ctrl.integrator();
+        for (char f : ctrl.integrator_frozen()) r.integrator_frozen_samples += f ? 1 : 0;
+      }
       if (std::isfinite(d.gamma_star))
         r.gamma_star_max =
             std::isnan(r.gamma_star_max) ? d.gamma_star : std::max(r.gamma_star_max, d.gamma_star);

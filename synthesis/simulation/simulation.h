@@ -8,7 +8,10 @@
 // the command is the actuator rate u~ and the actuator position u is a state: udot = u~, the
 // plant sees sat(u). With controller.offset_free = disturbance_model a DisturbanceEstimator
 // (synthesis/control/disturbance_estimator.h) runs at each sample before the controller and
-// hands it d_hat; the plant still integrates its own w0 (and the spec's w). The metrics are
+// hands it d_hat; the plant still integrates its own w0 (and the spec's w). With
+// controller.offset_free = integral the controller carries the integrators of the sampled
+// tracked errors itself (sdre_controller.h): nothing of them is in the ODE state or the
+// actuator. The metrics are
 // integrated along the continuous trajectory:
 //     J   = int_0^tf e^{-2 alpha t} (e^T Qa e + u~^T R u~) dt       (the cost of (4), design (25))
 //     J_u = int_0^tf e^{-2 alpha t} (e^T Qa e + sat(u)^T R sat(u)) dt
@@ -118,6 +121,12 @@ struct RunResult {
   /// q x samples, the estimate d_hat the controller used at each sample (controller.offset_free
   /// != none; 0 x 0 otherwise).
   Eigen::MatrixXd disturbance_estimates;
+  /// ni x samples, the integrator states q the controller used at each sample
+  /// (controller.offset_free = integral; 0 x 0 otherwise), and how many (integrator, sample)
+  /// pairs anti-windup froze.
+  Eigen::MatrixXd integrator_states;
+  std::vector<std::string> integrator_names;  ///< the tracked state of each integrator
+  int integrator_frozen_samples = 0;
 
   // Trajectory rows (record_trajectory): columns named in `columns`.
   std::vector<std::string> columns;
