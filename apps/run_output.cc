@@ -123,6 +123,8 @@ std::string SamplesCsv(const RunResult& r) {
   os << ",gamma_star";
   const Eigen::MatrixXd& dh = r.disturbance_estimates;  // rows only with offset_free
   for (int k = 0; k < dh.rows(); ++k) os << ",d_hat_" << k;
+  const Eigen::MatrixXd& qi = r.integrator_states;  // rows only with offset_free: integral
+  for (const std::string& name : r.integrator_names) os << ",integral_" << name;
   const bool rule = !r.trigger_records.empty();  // trigger_rule other than static
   if (rule) os << ",trigger_decrease,trigger_nu,trigger_v,trigger_v_held,trigger_v_candidate";
   os << "\n";
@@ -131,6 +133,7 @@ std::string SamplesCsv(const RunResult& r) {
     for (int j = 0; j < r.candidates.rows(); ++j) os << "," << Csv(r.candidates(j, i));
     os << "," << (std::isfinite(r.gamma_star[i]) ? Csv(r.gamma_star[i]) : "nan");
     for (int k = 0; k < dh.rows(); ++k) os << "," << Csv(dh(k, i));
+    for (int k = 0; k < qi.rows(); ++k) os << "," << Csv(qi(k, i));
     if (rule) {
       const TriggerRecord& tr = r.trigger_records[i];
       for (double v : {tr.decrease, tr.nu, tr.v, tr.v_held, tr.v_candidate})

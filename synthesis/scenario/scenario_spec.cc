@@ -439,14 +439,15 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
       BoolField<S, C>("report_gamma_star", &S::report_gamma_star,
                       "compute gamma*(X(iT)) at every sample"),
       // Written only when not `none`, so that resolved scenarios of `none` stay as they were.
-      WrittenIf(ChoiceField<S, C>("offset_free", &S::offset_free, {"none", "disturbance_model"},
+      WrittenIf(ChoiceField<S, C>("offset_free", &S::offset_free,
+                                  {"none", "disturbance_model", "integral"},
                                   "constant-disturbance rejection"),
                 [](const S& s) { return s.offset_free != "none"; }),
       WrittenIf(NumberField<S, C>(
                     "disturbance_observer_gain", &S::disturbance_observer_gain,
                     [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
                     "gain L of the disturbance estimator"),
-                [](const S& s) { return s.offset_free != "none"; }),
+                [](const S& s) { return s.offset_free == "disturbance_model"; }),
       // Written only when not `zoh`, so that resolved scenarios of `zoh` stay as they were.
       WrittenIf(ChoiceField<S, C>("hold", &S::hold, {"zoh", "generator", "packet"},
                                   "what the actuator applies between transmissions"),
@@ -460,6 +461,14 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
       WrittenIf(ChoiceField<S, C>("packet_law", &S::packet_law, {"frozen_gain", "resolved"},
                                   "the law along a packet's prediction"),
                 [](const S& s) { return s.hold == "packet"; }),
+      WrittenIf(NumberField<S, C>(
+                    "integral_weight", &S::integral_weight,
+                    [](double v) { return v > 0 && std::isfinite(v); }, "a positive finite number",
+                    "weight Q_I of the tracked-error integrators"),
+                [](const S& s) { return s.offset_free == "integral"; }),
+      WrittenIf(ChoiceField<S, C>("anti_windup", &S::anti_windup, {"conditional", "none"},
+                                  "integrators under saturation"),
+                [](const S& s) { return s.offset_free == "integral"; }),
   };
   return t;
 }
@@ -690,7 +699,8 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
          on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star &&
          offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain &&
          hold == o.hold && packet_length == o.packet_length && hold_model == o.hold_model &&
-         packet_law == o.packet_law;
+         packet_law == o.packet_law &&
+         integral_weight == o.integral_weight && anti_windup == o.anti_windup;
 }
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {
