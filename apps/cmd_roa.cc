@@ -1,6 +1,10 @@
 // `etsdre roa SCENARIO.yaml --out DIR`: region of attraction by Lyapunov level sets (c* by
-// Ipopt + NLopt for the continuous-time field) and its validation by simulation of the real
+// Ipopt + NLopt for the continuous-time field, certified by interval branch-and-bound where the
+// field has an interval extension) and its validation by simulation of the real
 // (sampled-data, event-triggered) loop. Writes roa.json, samples.csv and slice plots.
+#include <unistd.h>
+
+#include <cstdio>
 #include <iostream>
 
 #include "cli_common.h"
@@ -8,12 +12,32 @@
 #include "run_output.h"
 
 namespace etsdre::cli {
+namespace {
+
+// "roa certificate: c = ..., N boxes" on one rewritten line of a terminal (nothing when piped).
+CertificateProgress CertificateTerminalProgress() {
+  if (!isatty(fileno(stderr))) return {};
+  return [](double c, long boxes) {
+    std::fprintf(stderr, "\rroa certificate: c = %.6g, %ld boxes   ", c, boxes);
+    std::fflush(stderr);
+  };
+}
+
+void PrintLevel(const RoaProblem& p, const LevelSetResult& level) {
+  std::cout << "roa: " << p.V->kind() << " V, c* = " << level.c_star << " (" << level.starts_agreed
+            << " of " << level.starts_converged << " converged Ipopt starts agree";
+  if (level.nlopt.ran) std::cout << "; NLopt " << level.nlopt.c_star;
+  std::cout << ")\n";
+}
+
+}  // namespace
 
 Action RegisterRoa(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "roa",
       "Region of attraction: c* = min V s.t. Vdot >= 0 (Ipopt multi-start, NLopt check) "
-      "for the continuous-time loop, then sampled validation of the real loop");
+      "for the continuous-time loop, an interval certificate of the largest provable level "
+      "(autonomous models), then sampled validation of the real loop");
   struct Opts {
     std::string scenario, out;
     std::vector<std::string> sets;
@@ -45,7 +69,13 @@ Action RegisterRoa(CLI::App& app) {
     const auto dir = ResolveOutDir(o->out, "roa");
     RoaReport r;
     try {
-      r = RunRoa(p, TerminalProgress("roa validation"));
+      const bool tty = isatty(fileno(stderr));
+      r = RunRoa(p, TerminalProgress("roa validation"), CertificateTerminalProgress(),
+                 [&](const LevelSetResult& level) {
+                   PrintLevel(p, level);
+                   std::cout.flush();
+                 });
+      if (tty && r.certificate.ran) std::fprintf(stderr, "\n");
     } catch (const std::invalid_argument& e) {
       throw InputError(o->scenario + ": " + e.what());
     } catch (const std::runtime_error& e) {
@@ -54,11 +84,13 @@ Action RegisterRoa(CLI::App& app) {
     std::string plot_error;
     if (!WriteRoaOutputs(dir, p, r, &plot_error))
       std::cerr << "etsdre: warning: " << plot_error << "\n";
-    std::cout << "roa: " << p.V->kind() << " V, c* = " << r.level.c_star << " ("
-              << r.level.starts_agreed << " of " << r.level.starts_converged
-              << " converged Ipopt starts agree";
-    if (r.level.nlopt.ran) std::cout << "; NLopt " << r.level.nlopt.c_star;
-    std::cout << ")\n";
+    const auto& C = r.certificate;
+    if (C.ran)
+      std::cout << "roa: certified c = " << C.certified_c << " (interval proof; gap to c* "
+                << C.relative_gap << ", " << C.boxes << " boxes, depth " << C.max_depth << ", "
+                << C.seconds << " s)" << (C.reason.empty() ? "" : "; " + C.reason) << "\n";
+    else
+      std::cout << "roa: no certificate: " << C.reason << "\n";
     if (r.validated_ran) {
       const auto& v = r.validation;
       std::cout << "roa: sampled: c* "

@@ -120,17 +120,50 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
         {"algorithm", L.nlopt.algorithm},
         {"evaluations", L.nlopt.evaluations},
         {"seconds", Number(L.nlopt.seconds)}}}};
-  j["proven"] =
-      level_ok ? "Proven (up to the optimizers' tolerances; Ipopt is local, cross-checked by "
-                 "NLopt's global radial search): for the " +
+  j["optimized"] =
+      level_ok ? "Optimized, not proven: c* is the smallest V that Ipopt (local, multi-start) and "
+                 "NLopt (global radial search) found at a point with Vdot >= 0 for the " +
                      std::string(p.loop ? "continuous-time SDRE loop (T -> 0, every sample "
                                           "transmitted, saturation included)"
                                         : "vector field xdot = f(x)") +
-                     ", Vdot < 0 on {V < c*} within the domain box, away from the origin ball of "
-                     "radius r_min; the connected component of {V < c*} around the origin is in "
-                     "the region of attraction. Not proven: anything about the sampled-data "
-                     "event-triggered loop, which is only sampled below."
+                     ", up to the optimizers' tolerances; a missed pocket where Vdot >= 0 would "
+                     "make it too large. It is an upper bound of what V can certify. What is "
+                     "proven is under certificate."
                : "nothing: no level set was found (" + L.message + ")";
+  const RoaCertificate& C = r.certificate;
+  nlohmann::json cert;
+  cert["ran"] = C.ran;
+  cert["reason"] = C.reason;
+  if (C.ran) {
+    cert["ball"] = {
+        {"proven", C.ball.proven}, {"radius", Number(C.ball.radius)}, {"reason", C.ball.reason}};
+    cert["certified_c"] = Number(C.certified_c);
+    cert["c_star_upper_bound"] = Number(C.c_upper);
+    cert["c_refuted"] = Number(C.c_refuted);
+    cert["relative_gap"] = Number(C.relative_gap);
+    cert["target_relative_gap"] = p.spec.certificate.relative_gap;
+    cert["boxes"] = C.boxes;
+    cert["max_depth"] = C.max_depth;
+    cert["seconds"] = Number(C.seconds);
+    nlohmann::json attempts = nlohmann::json::array();
+    for (const auto& a : C.attempts)
+      attempts.push_back({{"c", Number(a.c)},
+                          {"verdict", ToString(a.verdict)},
+                          {"boxes", a.boxes},
+                          {"max_depth", a.max_depth},
+                          {"reason", a.reason},
+                          {"seconds", Number(a.seconds)}});
+    cert["attempts"] = attempts;
+  }
+  cert["statement"] =
+      C.ran && C.certified_c > 0
+          ? "Certified by interval arithmetic (Boost.Interval, outward rounding): V > c on the "
+            "domain boundary and Vdot < 0 on {V <= c} ∩ D minus the origin for c = certified_c, "
+            "so the connected component of {V <= certified_c} around the origin lies in the "
+            "region of attraction of xdot = f(x)."
+          : "Nothing certified: " +
+                (C.reason.empty() ? std::string("no level was proven") : C.reason);
+  j["certificate"] = cert;
   const RoaValidationResult& v = r.validation;
   const LevelTrial* at_c = CStarTrial(v);
   j["samples"] = at_c ? at_c->samples : 0;
@@ -180,6 +213,8 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
   }
   j["true_boundary"]["area"] = Number(r.boundary_area);
   j["certified_area"] = Number(r.certified_area);
+  j["optimized_area"] = Number(r.optimized_area);
+  j["coverage"] = Number(r.certified_area / r.boundary_area);
   j["roa"] = YamlToJson(RoaSpecToYaml(p.spec, p.names));
   j["scenario"] = YamlToJson(p.scenario.resolved);
   j["seconds"] = Number(r.seconds);

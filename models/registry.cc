@@ -12,6 +12,7 @@
 #include "etsdre/models/cubic_1d.h"
 #include "etsdre/models/pendulum.h"
 #include "etsdre/models/plugin.h"
+#include "etsdre/models/roa_benchmarks.h"
 #include "etsdre/models/rov.h"
 #include "etsdre/models/vanderpol.h"
 
@@ -29,8 +30,8 @@ std::pair<std::string, Factory> Entry() {
 
 const std::vector<std::pair<std::string, Factory>>& Builtins() {
   static const std::vector<std::pair<std::string, Factory>> builtins = {
-      Entry<Rov>(), Entry<Pendulum>(), Entry<VanDerPol>(), Entry<VanDerPolReversed>(),
-      Entry<Cubic1d>()};
+      Entry<Rov>(),     Entry<Pendulum>(),        Entry<VanDerPol>(), Entry<VanDerPolReversed>(),
+      Entry<Cubic1d>(), Entry<PowerTwoMachine>(), Entry<Parrilo>(),   Entry<Hachicho3>()};
   return builtins;
 }
 

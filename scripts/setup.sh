@@ -13,6 +13,7 @@ PACKAGES=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox
   libslicot-dev
+  libboost-dev
 )
 
 build=1

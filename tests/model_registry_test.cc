@@ -14,8 +14,9 @@ namespace {
 using etsdre::testing::InvalidArgumentMessage;
 
 TEST(model_registry, BuiltinsAreCreatedByName) {
-  const std::vector<std::string> expected = {"rov", "pendulum", "vanderpol", "vanderpol_reversed",
-                                             "cubic_1d"};
+  const std::vector<std::string> expected = {
+      "rov",      "pendulum",          "vanderpol", "vanderpol_reversed",
+      "cubic_1d", "power_two_machine", "parrilo",   "hachicho3"};
   EXPECT_EQ(BuiltinModelNames(), expected);
   for (const auto& name : expected) {
     const auto m = CreateModel(name);

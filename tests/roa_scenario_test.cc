@@ -44,6 +44,9 @@ TEST(roa_scenario, StrictValidation) {
   ExpectError("{fit: {degree: 7}}", "key 'roa.fit.degree': expected an integer in [1, 4]");
   ExpectError("{slices: [[x1, x3]]}", "key 'roa.slices[0]': unknown coordinate 'x3'");
   ExpectError("{slices: [[x1, x1]]}", "key 'roa.slices[0]': expected two different");
+  ExpectError("{certificate: {split: random}}", "key 'roa.certificate.split': expected one of");
+  ExpectError("{certificate: {relative_gap: 0}}",
+              "key 'roa.certificate.relative_gap': expected a number in (0, 1)");
   ExpectError("[1, 2]", "key 'roa': expected a mapping");
 }
 
@@ -95,12 +98,39 @@ TEST(roa_scenario, ShippedRoaScenariosGiveTheExpectedLevels) {
     }
     EXPECT_TRUE(r.validation.c_star_passed);
     EXPECT_TRUE(r.boundary.computed);
+    // The interval certificate comes within its relative gap of the optimized c*.
+    ASSERT_TRUE(r.certificate.ran) << r.certificate.reason;
+    EXPECT_LE(r.certificate.certified_c, r.level.c_star);
+    EXPECT_GE(r.certificate.certified_c, r.level.c_star * (1 - 1e-3 * (1 + 1e-9)));
     if (p.fit) {
       EXPECT_TRUE(p.fit->success);
       EXPECT_LE(p.fit_held_out.decrease_violated, p.fit_held_out.states / 50);
       EXPECT_GT(r.certified_area, 6.5);  // larger than the quadratic V's certified area (6.48)
     }
   }
+}
+
+// The 2-D benchmark set: quadratic V certified within 0.1 % of the optimized c*.
+TEST(roa_scenario, BenchmarkQuadraticLevelsAreCertifiedWithinTheGap) {
+  for (const char* file : {"scenarios/roa/vanderpol-reversed-mu3.yaml",
+                           "scenarios/roa/power-two-machine.yaml", "scenarios/roa/parrilo.yaml"}) {
+    SCOPED_TRACE(file);
+    RoaProblem p =
+        BuildRoaProblem(LoadScenario(testing::SourcePath(file), {"roa.validation.enabled=false"}));
+    const RoaReport r = RunRoa(p);
+    ASSERT_EQ(r.level.status, LevelSetStatus::kOk) << r.level.message;
+    ASSERT_TRUE(r.certificate.ran) << r.certificate.reason;
+    EXPECT_LE(r.certificate.certified_c, r.level.c_star);
+    EXPECT_GE(r.certificate.certified_c, r.level.c_star * (1 - 1e-3 * (1 + 1e-9)));
+  }
+}
+
+// The SDRE loop has no interval extension: the certificate says so instead of running.
+TEST(roa_scenario, CertificateDoesNotRunOnTheSdreLoop) {
+  RoaProblem p = BuildRoaProblem(LoadScenario(testing::SourcePath("scenarios/rov-roa.yaml"), {}));
+  const RoaCertificate c = CertifyProblem(p, 1.0);
+  EXPECT_FALSE(c.ran);
+  EXPECT_NE(c.reason.find("Riccati"), std::string::npos) << c.reason;
 }
 
 }  // namespace

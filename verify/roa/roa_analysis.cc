@@ -1,5 +1,6 @@
 #include "etsdre/verify/roa/roa_analysis.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -164,10 +165,82 @@ RegionBoundary ComputeRegionBoundary(const VectorField& g, double radius_limit) 
   return {};
 }
 
-RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress) {
+namespace {
+
+void DomainBox(const LevelSetOptions& L, int n, std::vector<double>* lo, std::vector<double>* hi) {
+  *lo = L.domain_lower;
+  *hi = L.domain_upper;
+  if (lo->empty()) {
+    lo->assign(n, -L.default_domain_radius);
+    hi->assign(n, L.default_domain_radius);
+  }
+}
+
+// Area of the connected component of the origin of {V < c} within the 2-D box (grid count).
+double ComponentArea(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
+                     const std::vector<double>& hi) {
+  const int N = 400;
+  const double hx = (hi[0] - lo[0]) / N, hy = (hi[1] - lo[1]) / N;
+  std::vector<char> seen(N * N, 0);
+  auto inside = [&](int i, int j) {
+    return V.Value(Eigen::Vector2d(lo[0] + (i + 0.5) * hx, lo[1] + (j + 0.5) * hy)) < c;
+  };
+  const int i0 = std::clamp(static_cast<int>(-lo[0] / hx), 0, N - 1),
+            j0 = std::clamp(static_cast<int>(-lo[1] / hy), 0, N - 1);
+  if (!inside(i0, j0)) return 0;
+  std::vector<std::pair<int, int>> stack = {{i0, j0}};
+  seen[i0 * N + j0] = 1;
+  long count = 0;
+  while (!stack.empty()) {
+    const auto [i, j] = stack.back();
+    stack.pop_back();
+    ++count;
+    const int di[] = {1, -1, 0, 0}, dj[] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const int a = i + di[k], b = j + dj[k];
+      if (a < 0 || b < 0 || a >= N || b >= N || seen[a * N + b]) continue;
+      seen[a * N + b] = 1;
+      if (inside(a, b)) stack.push_back({a, b});
+    }
+  }
+  return count * hx * hy;
+}
+
+}  // namespace
+
+RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
+                              const CertificateProgress& progress) {
+  RoaCertificate c;
+  if (!p.spec.certificate.enabled) {
+    c.reason = "disabled (roa.certificate.enabled: false)";
+    return c;
+  }
+  std::string why;
+  const auto g = MakeIntervalField(*p.field, &why);
+  const auto* poly = dynamic_cast<const PolynomialLyapunov*>(p.V.get());
+  if (g && !poly)
+    why = "V (" + p.V->kind() + ") is not a polynomial: it has no interval extension here";
+  if (!g || !poly) {
+    c.reason = why;
+    return c;
+  }
+  const PolynomialIntervalCandidate vi(*poly);
+  std::vector<double> lo, hi;
+  DomainBox(p.spec.level_set, p.field->dim(), &lo, &hi);
+  Box domain;
+  for (size_t i = 0; i < lo.size(); ++i) domain.emplace_back(lo[i], hi[i]);
+  return CertifyRegion(*g, vi, c_upper, domain, p.spec.certificate, progress);
+}
+
+RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
+                 const CertificateProgress& certificate_progress,
+                 const std::function<void(const LevelSetResult&)>& on_level) {
   const auto t0 = std::chrono::steady_clock::now();
   RoaReport r;
   r.level = FindLevelSet(*p.field, *p.V, p.spec.level_set);
+  if (on_level) on_level(r.level);
+  r.certificate = CertifyProblem(p, r.level.status == LevelSetStatus::kOk ? r.level.c_star : NAN,
+                                 certificate_progress);
   if (p.spec.validate) {
     const bool have_level = std::isfinite(r.level.c_star) && r.level.c_star > 0;
     if (have_level || p.spec.validation.c_upper > 0) {
@@ -182,24 +255,13 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress) {
       radius = std::max({radius, -L.domain_lower[i], L.domain_upper[i]});
     r.boundary = ComputeRegionBoundary(*p.field, 10 * radius);
   }
-  if (p.field->dim() == 2 && std::isfinite(r.level.c_star)) {
-    const auto& L = p.spec.level_set;
-    const double r0 = L.default_domain_radius;
-    const Eigen::Vector2d lo = L.domain_lower.empty()
-                                   ? Eigen::Vector2d(-r0, -r0)
-                                   : Eigen::Vector2d(L.domain_lower[0], L.domain_lower[1]);
-    const Eigen::Vector2d hi = L.domain_upper.empty()
-                                   ? Eigen::Vector2d(r0, r0)
-                                   : Eigen::Vector2d(L.domain_upper[0], L.domain_upper[1]);
-    const int N = 400;
-    long inside = 0;
-    for (int i = 0; i < N; ++i)
-      for (int j = 0; j < N; ++j) {
-        const Eigen::Vector2d x(lo[0] + (i + 0.5) * (hi[0] - lo[0]) / N,
-                                lo[1] + (j + 0.5) * (hi[1] - lo[1]) / N);
-        inside += p.V->Value(x) < r.level.c_star ? 1 : 0;
-      }
-    r.certified_area = inside * (hi[0] - lo[0]) * (hi[1] - lo[1]) / (N * N);
+  if (p.field->dim() == 2) {
+    std::vector<double> lo, hi;
+    DomainBox(p.spec.level_set, 2, &lo, &hi);
+    if (std::isfinite(r.level.c_star))
+      r.optimized_area = ComponentArea(*p.V, r.level.c_star, lo, hi);
+    if (r.certificate.ran && r.certificate.certified_c > 0)
+      r.certified_area = ComponentArea(*p.V, r.certificate.certified_c, lo, hi);
     if (r.boundary.computed && r.boundary.points.size() > 2) {
       double a = 0;
       const auto& q = r.boundary.points;

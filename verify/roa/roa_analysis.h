@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/verify/roa/certificate.h"
 #include "etsdre/verify/roa/level_set.h"
 #include "etsdre/verify/roa/lyapunov_candidate.h"
 #include "etsdre/verify/roa/lyapunov_fit.h"
@@ -69,16 +70,28 @@ struct RoaReport {
   bool validated_ran = false;
   RoaValidationResult validation;
   RegionBoundary boundary;
-  /// 2-D only: area of {V < c*} ∩ domain (grid count) and of the true region (shoelace formula
-  /// on the boundary), NaN when not computed.
+  /// The interval certificate (ran = false with the reason when it cannot run).
+  RoaCertificate certificate;
+  /// 2-D only: areas (400 x 400 grid count of the connected component of the origin within the
+  /// domain) of {V < certified c} and of {V < c*} (optimized), and of the true region (shoelace
+  /// formula on the boundary), NaN when not computed.
   double certified_area = std::numeric_limits<double>::quiet_NaN();
+  double optimized_area = std::numeric_limits<double>::quiet_NaN();
   double boundary_area = std::numeric_limits<double>::quiet_NaN();
   double seconds = 0;
 };
 
-/// Runs the level search and (when enabled) the validation. Never throws for numerical
-/// outcomes. `progress(done, total)` for the batches of runs.
-RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress = {});
+/// Runs the level search, the certificate and (when enabled) the validation. Never throws for
+/// numerical outcomes. `progress(done, total)` for the batches of runs, `certificate_progress`
+/// (c, boxes) for the certificate's level attempts, `on_level` once c* is known.
+RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress = {},
+                 const CertificateProgress& certificate_progress = {},
+                 const std::function<void(const LevelSetResult&)>& on_level = {});
+
+/// The certificate of p.V for p.field below c_upper (ran = false with the reason when the
+/// field or V has no interval extension or it is disabled).
+RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
+                              const CertificateProgress& progress = {});
 
 /// For 2-D autonomous fields: the stable limit cycle of the time-reversed field (the boundary of
 /// the origin's region of attraction when that is bounded by an unstable limit cycle, e.g. the

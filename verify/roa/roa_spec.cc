@@ -119,6 +119,30 @@ const FieldTable<RoaSpec>& LevelSetFields() {
   return t;
 }
 
+// roa.certificate: the interval certificate (certificate.h).
+const FieldTable<RoaSpec>& CertificateFields() {
+  using S = RoaSpec;
+  static const FieldTable<S> t = {
+      BoolField<S>("enabled", ETSDRE_ROA(bool, certificate.enabled), "run the certificate"),
+      NumberField<S>(
+          "relative_gap", ETSDRE_ROA(double, certificate.relative_gap),
+          [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)",
+          "bisection over c stops at this relative gap"),
+      IntField<S>("max_boxes", ETSDRE_ROA(int, certificate.max_boxes), 1, 2000000000,
+                  "boxes per root subtree of a level attempt"),
+      IntField<S>("max_depth", ETSDRE_ROA(int, certificate.max_depth), 1, 200,
+                  "bisections of one box"),
+      ChoiceField<S>("split", ETSDRE_ROA(std::string, certificate.split), {"smear", "width"},
+                     "box splitting rule"),
+      IntField<S>("threads", ETSDRE_ROA(int, certificate.threads), 0, 1024, "0: all cores"),
+      NumberField<S>("ball_radius", ETSDRE_ROA(double, certificate.ball_radius), kNonNegative,
+                     "a number >= 0 (0: automatic)", "box around 0 proven by linearization"),
+      IntField<S>("max_levels", ETSDRE_ROA(int, certificate.max_levels), 1, 200,
+                  "level attempts of the bisection"),
+  };
+  return t;
+}
+
 // roa.validation: the sampled check of c* (roa_validation.h).
 const FieldTable<RoaSpec>& ValidationFields() {
   using S = RoaSpec;
@@ -164,6 +188,7 @@ std::vector<std::string> RoaKeys() {
                                    "roa.reference_time", "roa.slices"};
   for (const auto& [prefix, table] :
        {std::pair{"roa.fit.", &FitFields()}, std::pair{"roa.level_set.", &LevelSetFields()},
+        std::pair{"roa.certificate.", &CertificateFields()},
         std::pair{"roa.validation.", &ValidationFields()}})
     for (const std::string& k : FieldNames(*table, prefix)) keys.push_back(k);
   return keys;
@@ -247,6 +272,10 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   ls.Finish();
   r.fit_data.divergence_radius = r.autonomous.divergence_radius;
 
+  StrictYamlMap ce(top.Get("certificate"), "roa.certificate", source);
+  ReadFields(CertificateFields(), ce, r);
+  ce.Finish();
+
   StrictYamlMap va(top.Get("validation"), "roa.validation", source);
   ReadFields(ValidationFields(), va, r);
   va.Finish();
@@ -299,6 +328,7 @@ YAML::Node RoaSpecToYaml(const RoaSpec& r, const std::vector<std::string>& names
   }
   if (r.candidate == "fitted") y["fit"] = FieldsToYaml(FitFields(), r);
   y["level_set"] = FieldsToYaml(LevelSetFields(), r);
+  y["certificate"] = FieldsToYaml(CertificateFields(), r);
   y["validation"] = FieldsToYaml(ValidationFields(), r);
   y["reference_time"] = r.reference_time;
   for (const auto& [a, b] : r.slices) {

@@ -10,6 +10,7 @@
 //     terms: [{coefficient: 1, exponents: [2, 0]}]   # polynomial
 //     fit: {degree: 2, samples: 300, region_factor: 1.5, ...}       # fitted (lyapunov_fit.h)
 //     level_set: {r_min: 1.0e-3, domain: {lower: [..], upper: [..]}, starts: 24, ...}
+//     certificate: {enabled: true, relative_gap: 1.0e-3, max_boxes: 200000, split: smear, ...}
 //     validation: {samples_at_c_star: 1000, samples_per_level: 200, final_samples: 1000, ...}
 //     reference_time: 0              # loops: the reference value z_d(t) held constant
 //     slices: [[x1, x2]]             # coordinate pairs to plot (names or indices)
@@ -22,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "etsdre/verify/roa/certificate.h"
 #include "etsdre/verify/roa/level_set.h"
 #include "etsdre/verify/roa/lyapunov_candidate.h"
 #include "etsdre/verify/roa/lyapunov_fit.h"
@@ -42,6 +44,7 @@ struct RoaSpec {
   double fit_region_factor = 1.5;  ///< training states uniform in {V0 <= factor c0*}
   std::uint64_t fit_seed = 1;
   LevelSetOptions level_set;
+  CertificateOptions certificate;  ///< roa.certificate (certificate.h)
   bool validate = true;
   RoaValidationOptions validation;
   AutonomousOracleOptions autonomous;

@@ -1,0 +1,482 @@
+#include "etsdre/verify/roa/certificate.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "etsdre/synthesis/common/parallel.h"
+
+namespace etsdre {
+namespace {
+
+namespace bn = boost::numeric;
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double Mag(const Interval& x) { return std::max(std::abs(x.lower()), std::abs(x.upper())); }
+bool Empty(const Interval& x) { return !(x.lower() <= x.upper()); }
+Interval Intersect(const Interval& a, const Interval& b) {
+  return Interval(std::max(a.lower(), b.lower()), std::min(a.upper(), b.upper()), true);
+}
+bool Overlap(const Interval& a, const Interval& b) {
+  return a.lower() <= b.upper() && b.lower() <= a.upper();
+}
+Box Point(const std::vector<double>& x) {
+  Box b;
+  for (double v : x) b.emplace_back(v);
+  return b;
+}
+std::vector<double> Midpoint(const Box& X) {
+  std::vector<double> m(X.size());
+  for (size_t i = 0; i < X.size(); ++i) m[i] = bn::median(X[i]);
+  return m;
+}
+
+// Every state of one box evaluation, kept per thread (no allocation per box).
+struct Workspace {
+  explicit Workspace(int n)
+      : n(n),
+        g(n),
+        J(n * n),
+        grad(n),
+        H(n * n),
+        gm(n),
+        Jm(n * n),
+        gradm(n),
+        Hm(n * n),
+        gv(n),
+        Jv(n * n),
+        gradv(n),
+        Hv(n * n),
+        dvdot(n) {}
+  int n;
+  std::vector<Interval> g, J, grad, H, gm, Jm, gradm, Hm, gv, Jv, gradv, Hv, dvdot;
+};
+
+enum class BoxOutcome { kDone, kSplit, kRefuted, kInconsistent };
+
+struct LevelProblem {
+  const IntervalField& g;
+  const IntervalCandidate& V;
+  double c;
+  const Box& domain;
+  double r;
+  const CertificateOptions& o;
+};
+
+Interval Dot(const std::vector<Interval>& a, const std::vector<Interval>& b) {
+  Interval s(0.0);
+  for (size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+// V over X: natural extension intersected with the mean-value form around m.
+Interval EncloseV(const LevelProblem& p, const Box& X, const std::vector<double>& m, Workspace& w) {
+  Interval v = p.V.Value(X);
+  p.V.Gradient(X, w.gv.data());
+  Interval mv = p.V.Value(Point(m));
+  for (int j = 0; j < w.n; ++j) mv += w.gv[j] * (X[j] - m[j]);
+  return Intersect(v, mv);
+}
+
+// The mean-value theorem between m and the vertex v for f with slope enclosure D (rows of n).
+bool MeanValueHolds(const Interval* fv, const Interval* fm, const Interval* D, int rows,
+                    const std::vector<double>& v, const std::vector<double>& m) {
+  for (int i = 0; i < rows; ++i) {
+    Interval s(0.0);
+    for (size_t j = 0; j < v.size(); ++j) s += D[i * v.size() + j] * (Interval(v[j]) - m[j]);
+    if (!Overlap(fv[i] - fm[i], s)) return false;
+  }
+  return true;
+}
+
+BoxOutcome ProcessBox(const LevelProblem& p, const Box& X, Workspace& w, int* split_dim,
+                      std::vector<double>* counterexample, std::string* reason) {
+  const int n = w.n;
+  bool in_ball = true;
+  for (int i = 0; i < n; ++i) in_ball = in_ball && X[i].lower() >= -p.r && X[i].upper() <= p.r;
+  if (in_ball) return BoxOutcome::kDone;
+  const std::vector<double> m = Midpoint(X);
+  const Interval v = EncloseV(p, X, m, w);
+  if (Empty(v)) {
+    *reason = "the enclosures of V (natural and mean-value form) do not intersect";
+    return BoxOutcome::kInconsistent;
+  }
+  if (v.lower() > p.c) return BoxOutcome::kDone;
+
+  // Faces of X on the boundary of D must have V > c.
+  bool faces_ok = true;
+  for (int i = 0; i < n && faces_ok; ++i)
+    for (int side = 0; side < 2; ++side) {
+      const double b = side == 0 ? p.domain[i].lower() : p.domain[i].upper();
+      if ((side == 0 ? X[i].lower() : X[i].upper()) != b) continue;
+      Box F = X;
+      F[i] = Interval(b);
+      std::vector<double> fm = m;
+      fm[i] = b;
+      if (EncloseV(p, F, fm, w).lower() > p.c) continue;
+      faces_ok = false;
+      if (p.V.Value(Point(fm)).upper() <= p.c) {
+        *counterexample = fm;
+        *reason = "V <= c on the boundary of the domain";
+        return BoxOutcome::kRefuted;
+      }
+    }
+
+  p.V.Gradient(X, w.grad.data());
+  p.V.Hessian(X, w.H.data());
+  p.g.Enclose(X, w.g.data(), w.J.data());
+  const Box M = Point(m);
+  p.V.Gradient(M, w.gradm.data());
+  p.V.Hessian(M, w.Hm.data());
+  p.g.Enclose(M, w.gm.data(), w.Jm.data());
+  const Interval vdot_m = Dot(w.gradm, w.gm);
+  Interval mv = vdot_m;
+  for (int j = 0; j < n; ++j) {
+    Interval d(0.0);
+    for (int k = 0; k < n; ++k) d += w.H[k * n + j] * w.g[k] + w.grad[k] * w.J[k * n + j];
+    w.dvdot[j] = d;
+    mv += d * (X[j] - m[j]);
+  }
+  const Interval vdot = Intersect(Dot(w.grad, w.g), mv);
+
+  // The mean-value theorem at the lower vertex.
+  std::vector<double> vx(n);
+  for (int i = 0; i < n; ++i) vx[i] = X[i].lower();
+  const Box VX = Point(vx);
+  p.V.Gradient(VX, w.gradv.data());
+  p.g.Enclose(VX, w.gv.data(), w.Jv.data());
+  const Interval Vv = p.V.Value(VX), Vm = p.V.Value(M);
+  if (Empty(vdot) || !MeanValueHolds(&Vv, &Vm, w.grad.data(), 1, vx, m)) {
+    *reason = "grad V enclosure contradicts the mean-value theorem";
+    return BoxOutcome::kInconsistent;
+  }
+  if (!MeanValueHolds(w.gv.data(), w.gm.data(), w.J.data(), n, vx, m)) {
+    *reason = "the Jacobian enclosure of the field contradicts the mean-value theorem";
+    return BoxOutcome::kInconsistent;
+  }
+  if (!MeanValueHolds(w.gradv.data(), w.gradm.data(), w.H.data(), n, vx, m)) {
+    *reason = "Hess V enclosure contradicts the mean-value theorem";
+    return BoxOutcome::kInconsistent;
+  }
+  if (vdot.upper() < 0 && faces_ok) return BoxOutcome::kDone;
+
+  bool origin = true;
+  for (double x : m) origin = origin && x == 0;
+  if (!origin && Vm.upper() <= p.c && vdot_m.lower() >= 0) {
+    *counterexample = m;
+    *reason = "Vdot >= 0 at a point with V <= c";
+    return BoxOutcome::kRefuted;
+  }
+  int best = 0;
+  double best_score = -1;
+  for (int j = 0; j < n; ++j) {
+    const double wj = bn::width(X[j]);
+    const double score = p.o.split == "width" ? wj : Mag(w.dvdot[j]) * wj;
+    if (score > best_score) best = j, best_score = score;
+  }
+  if (!(best_score > 0)) {
+    for (int j = 0; j < n; ++j)
+      if (bn::width(X[j]) > bn::width(X[best])) best = j;
+  }
+  *split_dim = best;
+  return BoxOutcome::kSplit;
+}
+
+void Bisect(const Box& X, int j, Box* lo, Box* hi) {
+  *lo = X;
+  *hi = X;
+  const double m = bn::median(X[j]);
+  (*lo)[j] = Interval(X[j].lower(), m);
+  (*hi)[j] = Interval(m, X[j].upper());
+}
+
+std::string Format(const std::vector<double>& x) {
+  std::ostringstream s;
+  s.precision(10);
+  s << "[";
+  for (size_t i = 0; i < x.size(); ++i) s << (i ? ", " : "") << x[i];
+  s << "]";
+  return s.str();
+}
+
+}  // namespace
+
+bool CertificateOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& e) {
+    *error = e;
+    return false;
+  };
+  if (!(relative_gap > 0 && relative_gap < 1)) return fail("relative_gap must be in (0, 1)");
+  if (max_boxes < 1) return fail("max_boxes must be >= 1");
+  if (max_depth < 1 || max_depth > 200) return fail("max_depth must be in [1, 200]");
+  if (split != "smear" && split != "width") return fail("split must be smear or width");
+  if (threads < 0) return fail("threads must be >= 0");
+  if (!(ball_radius >= 0)) return fail("ball_radius must be >= 0");
+  if (max_levels < 1) return fail("max_levels must be >= 1");
+  return true;
+}
+
+const char* ToString(CertificateVerdict v) {
+  switch (v) {
+    case CertificateVerdict::kCertified:
+      return "certified";
+    case CertificateVerdict::kRefuted:
+      return "refuted";
+    case CertificateVerdict::kInconclusive:
+      return "inconclusive";
+    case CertificateVerdict::kInconsistent:
+      return "inconsistent";
+  }
+  return "?";
+}
+
+BallProof ProveBall(const IntervalField& g, const IntervalCandidate& V, double radius) {
+  BallProof b;
+  b.radius = radius;
+  const int n = g.dim();
+  std::vector<Interval> g0(n), J(n * n), grad0(n), H(n * n);
+  const Box zero(n, Interval(0.0));
+  g.Enclose(zero, g0.data(), J.data());
+  V.Gradient(zero, grad0.data());
+  for (int i = 0; i < n; ++i)
+    if (g0[i].lower() != 0 || g0[i].upper() != 0 || grad0[i].lower() != 0 ||
+        grad0[i].upper() != 0) {
+      b.reason = "g(0) = 0 and grad V(0) = 0 do not hold exactly in interval arithmetic";
+      return b;
+    }
+  const Box B(n, Interval(-radius, radius));
+  g.Enclose(B, g0.data(), J.data());
+  V.Hessian(B, H.data());
+  // S = sym(H J).
+  std::vector<Interval> N(n * n), S(n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Interval s(0.0);
+      for (int k = 0; k < n; ++k) s += H[i * n + k] * J[k * n + j];
+      N[i * n + j] = s;
+    }
+  Eigen::MatrixXd mid(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      S[i * n + j] = (N[i * n + j] + N[j * n + i]) * 0.5;
+      mid(i, j) = bn::median(S[i * n + j]);
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(mid);
+  const Eigen::MatrixXd T = es.eigenvectors();
+  // Gershgorin on T^T T (nonsingular T) and on T^T S T (negative definite).
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int a = 0; a < n; ++a) {
+      Interval diag(0.0);
+      double off = 0;
+      for (int c = 0; c < n; ++c) {
+        Interval e(0.0);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            const Interval s = pass == 0 ? Interval(i == j ? 1.0 : 0.0) : S[i * n + j];
+            e += Interval(T(i, a)) * s * T(j, c);
+          }
+        if (c == a)
+          diag = e;
+        else
+          off = (Interval(off) + Mag(e)).upper();
+      }
+      const bool ok = pass == 0 ? (diag - off).lower() > 0 : (diag + off).upper() < 0;
+      if (!ok) {
+        b.reason = pass == 0 ? "the eigenvector matrix is not provably nonsingular"
+                             : "sym(Hess V Dg) over the ball is not provably negative definite";
+        return b;
+      }
+    }
+  }
+  b.proven = true;
+  return b;
+}
+
+LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, double c,
+                          const Box& domain, double ball_radius, const CertificateOptions& o,
+                          const CertificateProgress& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LevelAttempt a;
+  a.c = c;
+  const int n = g.dim();
+  const LevelProblem p{g, V, c, domain, ball_radius, o};
+  // Breadth-first splits of D by width into at least 64 boxes (the parallel grain).
+  std::vector<std::pair<Box, int>> roots = {{domain, 0}};
+  while (roots.size() < 64) {
+    std::vector<std::pair<Box, int>> next;
+    for (const auto& [X, d] : roots) {
+      int j = 0;
+      for (int i = 1; i < n; ++i)
+        if (bn::width(X[i]) > bn::width(X[j])) j = i;
+      Box lo, hi;
+      Bisect(X, j, &lo, &hi);
+      next.push_back({lo, d + 1});
+      next.push_back({hi, d + 1});
+    }
+    roots = std::move(next);
+  }
+  // Roots run independently; a failure in root k stops the roots after k only, and the result
+  // is that of the first failing root with the boxes of the roots up to it: the same for any
+  // thread count and schedule.
+  const int R = static_cast<int>(roots.size());
+  std::atomic<long> boxes{0};
+  std::atomic<int> first_fail{R};
+  std::vector<long> root_boxes(R, 0);
+  std::vector<int> root_depth(R, 0);
+  std::vector<CertificateVerdict> root_verdict(R, CertificateVerdict::kCertified);
+  std::vector<std::string> root_reason(R);
+  std::vector<std::vector<double>> root_cex(R);
+  ParallelFor(
+      R, o.threads,
+      [&](int k) {
+        Workspace w(n);
+        std::vector<std::pair<Box, int>> stack = {roots[k]};
+        Box lo, hi;
+        std::vector<double> cex;
+        std::string reason;
+        // Refuted and inconsistent stop the later roots; inconclusive (budget, depth) only
+        // records, so that a refutation elsewhere still shows.
+        auto fail = [&](CertificateVerdict v, std::string why) {
+          if (root_verdict[k] != CertificateVerdict::kCertified &&
+              v == CertificateVerdict::kInconclusive)
+            return;
+          root_verdict[k] = v;
+          root_reason[k] = std::move(why);
+          if (v == CertificateVerdict::kInconclusive) return;
+          int prev = first_fail.load();
+          while (k < prev && !first_fail.compare_exchange_weak(prev, k)) {
+          }
+        };
+        while (!stack.empty() && first_fail.load(std::memory_order_relaxed) > k) {
+          auto [X, d] = std::move(stack.back());
+          stack.pop_back();
+          if (++root_boxes[k] > o.max_boxes)
+            return fail(CertificateVerdict::kInconclusive,
+                        "box budget of " + std::to_string(o.max_boxes) + " per root exhausted");
+          boxes.fetch_add(1, std::memory_order_relaxed);
+          root_depth[k] = std::max(root_depth[k], d);
+          int j = 0;
+          switch (ProcessBox(p, X, w, &j, &cex, &reason)) {
+            case BoxOutcome::kDone:
+              break;
+            case BoxOutcome::kRefuted:
+              root_cex[k] = cex;
+              return fail(CertificateVerdict::kRefuted, reason + " at x = " + Format(cex));
+            case BoxOutcome::kInconsistent:
+              return fail(CertificateVerdict::kInconsistent,
+                          reason + " on a box around " + Format(Midpoint(X)));
+            case BoxOutcome::kSplit:
+              if (d >= o.max_depth) {
+                fail(CertificateVerdict::kInconclusive,
+                     "depth " + std::to_string(o.max_depth) +
+                         " reached near x = " + Format(Midpoint(X)));
+                break;
+              }
+              Bisect(X, j, &lo, &hi);
+              stack.push_back({hi, d + 1});
+              stack.push_back({lo, d + 1});
+              break;
+          }
+        }
+      },
+      progress ? std::function<void(int, int)>([&](int, int) { progress(c, boxes.load()); })
+               : std::function<void(int, int)>());
+  const int kf = first_fail.load();
+  CertificateVerdict verdict = CertificateVerdict::kCertified;
+  int shown = kf;
+  if (kf == R)
+    for (int k = R - 1; k >= 0; --k)
+      if (root_verdict[k] != CertificateVerdict::kCertified) shown = k;
+  if (shown < R) {
+    verdict = root_verdict[shown];
+    a.reason = root_reason[shown];
+    a.counterexample = root_cex[shown];
+  }
+  long total = 0;
+  int depth = 0;
+  for (int k = 0; k <= std::min(kf, R - 1); ++k) {
+    total += std::min<long>(root_boxes[k], o.max_boxes);
+    depth = std::max(depth, root_depth[k]);
+  }
+  a.verdict = verdict;
+  a.boxes = total;
+  a.max_depth = depth;
+  a.seconds = Seconds(t0);
+  return a;
+}
+
+RoaCertificate CertifyRegion(const IntervalField& g, const IntervalCandidate& V, double c_upper,
+                             const Box& domain, const CertificateOptions& o,
+                             const CertificateProgress& progress) {
+  std::string error;
+  if (!o.IsValid(&error)) throw std::invalid_argument("certificate options: " + error);
+  const int n = g.dim();
+  if (V.dim() != n || static_cast<int>(domain.size()) != n)
+    throw std::invalid_argument("certificate: dimensions of field, V and domain differ");
+  const auto t0 = std::chrono::steady_clock::now();
+  RoaCertificate r;
+  r.ran = true;
+  r.c_upper = c_upper;
+  double reach = std::numeric_limits<double>::infinity();
+  for (const auto& d : domain) reach = std::min({reach, -d.lower(), d.upper()});
+  if (!(reach > 0)) {
+    r.reason = "the domain box does not contain the origin in its interior";
+    r.seconds = Seconds(t0);
+    return r;
+  }
+  if (o.ball_radius > 0) {
+    r.ball = ProveBall(g, V, std::min(o.ball_radius, reach));
+  } else {
+    for (double rad = 0.5 * reach; rad > 1e-9 * reach; rad *= 0.5) {
+      r.ball = ProveBall(g, V, rad);
+      if (r.ball.proven) break;
+    }
+  }
+  if (!r.ball.proven) {
+    r.reason = "the neighbourhood of the origin is not proven: " + r.ball.reason;
+    r.seconds = Seconds(t0);
+    return r;
+  }
+  if (!(std::isfinite(c_upper) && c_upper > 0)) {
+    r.reason = "no finite optimized level c* to start from";
+    r.seconds = Seconds(t0);
+    return r;
+  }
+  double lo = 0, hi = c_upper;
+  double c = c_upper * (1 - o.relative_gap);
+  for (int k = 0; k < o.max_levels; ++k) {
+    LevelAttempt a = CertifyLevel(g, V, c, domain, r.ball.radius, o, progress);
+    r.boxes += a.boxes;
+    r.max_depth = std::max(r.max_depth, a.max_depth);
+    if (a.verdict == CertificateVerdict::kCertified) {
+      lo = c;
+    } else {
+      hi = c;
+      if (a.verdict == CertificateVerdict::kRefuted && !a.counterexample.empty())
+        hi = std::min(hi, V.Value(Point(a.counterexample)).upper());
+      if (a.verdict == CertificateVerdict::kRefuted) r.c_refuted = hi;
+      if (a.verdict == CertificateVerdict::kInconsistent) r.reason = a.reason;
+    }
+    const bool inconsistent = a.verdict == CertificateVerdict::kInconsistent;
+    r.attempts.push_back(std::move(a));
+    if (inconsistent) {
+      lo = 0;
+      break;
+    }
+    if ((hi - lo) <= o.relative_gap * hi * (1 + 1e-9)) break;
+    c = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
+  }
+  r.certified_c = lo;
+  r.relative_gap = (c_upper - lo) / c_upper;
+  r.seconds = Seconds(t0);
+  return r;
+}
+
+}  // namespace etsdre
