@@ -115,8 +115,8 @@ TEST(roa_scenario, BenchmarkQuadraticLevelsAreCertifiedWithinTheGap) {
   for (const char* file : {"scenarios/roa/vanderpol-reversed-mu3.yaml",
                            "scenarios/roa/power-two-machine.yaml", "scenarios/roa/parrilo.yaml"}) {
     SCOPED_TRACE(file);
-    RoaProblem p =
-        BuildRoaProblem(LoadScenario(testing::SourcePath(file), {"roa.validation.enabled=false"}));
+    RoaProblem p = BuildRoaProblem(LoadScenario(
+        testing::SourcePath(file), {"roa.validation.enabled=false", "roa.true_region_grid=0"}));
     const RoaReport r = RunRoa(p);
     ASSERT_EQ(r.level.status, LevelSetStatus::kOk) << r.level.message;
     ASSERT_TRUE(r.certificate.ran) << r.certificate.reason;

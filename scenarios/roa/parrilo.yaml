@@ -8,4 +8,5 @@ roa:
   P: [[1, 0], [0, 1]]
   level_set: {domain: {lower: [-4, -4], upper: [4, 4]}}
   validation: {samples_at_c_star: 1000, samples_per_level: 200, bisection_steps: 8, final_samples: 1000, horizon: 60}
+  true_region_grid: 200
   slices: [[x, y]]

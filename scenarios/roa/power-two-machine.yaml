@@ -7,4 +7,5 @@ roa:
   candidate: lyapunov_equation
   level_set: {domain: {lower: [-2, -3], upper: [2, 3]}}
   validation: {samples_at_c_star: 1000, samples_per_level: 200, bisection_steps: 8, final_samples: 1000, horizon: 60}
+  true_region_grid: 200
   slices: [[x1, x2]]

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
@@ -206,6 +207,22 @@ double ComponentArea(const LyapunovCandidate& V, double c, const std::vector<dou
   return count * hx * hy;
 }
 
+// The area of {x0 in the box : the simulated trajectory from x0 converges} by an N x N grid of
+// cell centres (AutonomousOracle: converged when |x| <= converge_radius within the horizon).
+double GridRegionArea(const RoaProblem& p, int N, const std::vector<double>& lo,
+                      const std::vector<double>& hi) {
+  const double hx = (hi[0] - lo[0]) / N, hy = (hi[1] - lo[1]) / N;
+  std::vector<char> ok(N * N, 0);
+  ParallelFor(N, p.spec.validation.threads, [&](int i) {
+    for (int j = 0; j < N; ++j)
+      ok[i * N + j] =
+          p.oracle->Run(Eigen::Vector2d(lo[0] + (i + 0.5) * hx, lo[1] + (j + 0.5) * hy)).converged;
+  });
+  long count = 0;
+  for (char c : ok) count += c;
+  return count * hx * hy;
+}
+
 }  // namespace
 
 RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
@@ -262,6 +279,12 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
       r.optimized_area = ComponentArea(*p.V, r.level.c_star, lo, hi);
     if (r.certificate.ran && r.certificate.certified_c > 0)
       r.certified_area = ComponentArea(*p.V, r.certificate.certified_c, lo, hi);
+    if (!r.boundary.computed && !p.loop && p.spec.true_region_grid > 0) {
+      const int N = p.spec.true_region_grid;
+      r.boundary_area = GridRegionArea(p, N, lo, hi);
+      r.boundary.method = "simulation grid of " + std::to_string(N) + " x " + std::to_string(N) +
+                          " initial states in the domain box (area of those that converge)";
+    }
     if (r.boundary.computed && r.boundary.points.size() > 2) {
       double a = 0;
       const auto& q = r.boundary.points;

@@ -184,8 +184,9 @@ const FieldTable<RoaSpec>& ValidationFields() {
 }  // namespace
 
 std::vector<std::string> RoaKeys() {
-  std::vector<std::string> keys = {"roa.candidate",      "roa.Q",     "roa.P", "roa.terms",
-                                   "roa.reference_time", "roa.slices"};
+  std::vector<std::string> keys = {
+      "roa.candidate",       "roa.Q", "roa.P", "roa.terms", "roa.reference_time", "roa.slices",
+      "roa.true_region_grid"};
   for (const auto& [prefix, table] :
        {std::pair{"roa.fit.", &FitFields()}, std::pair{"roa.level_set.", &LevelSetFields()},
         std::pair{"roa.certificate.", &CertificateFields()},
@@ -287,6 +288,10 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   r.fit_data.converge_radius = r.autonomous.converge_radius;
 
   r.reference_time = top.Number("reference_time", 0.0, kNonNegative, "a time >= 0 [s]");
+  const double grid = top.Number(
+      "true_region_grid", 0.0, [](double v) { return v >= 0 && v <= 2000 && v == std::floor(v); },
+      "an integer in [0, 2000]");
+  r.true_region_grid = static_cast<int>(grid);
   const YAML::Node sl = top.Get("slices");
   if (sl) {
     if (!sl.IsSequence()) top.FailAt("slices", "expected a list of coordinate pairs");
@@ -331,6 +336,7 @@ YAML::Node RoaSpecToYaml(const RoaSpec& r, const std::vector<std::string>& names
   y["certificate"] = FieldsToYaml(CertificateFields(), r);
   y["validation"] = FieldsToYaml(ValidationFields(), r);
   y["reference_time"] = r.reference_time;
+  if (r.true_region_grid > 0) y["true_region_grid"] = r.true_region_grid;
   for (const auto& [a, b] : r.slices) {
     YAML::Node p(YAML::NodeType::Sequence);
     p.push_back(names[a]);

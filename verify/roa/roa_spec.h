@@ -50,6 +50,9 @@ struct RoaSpec {
   AutonomousOracleOptions autonomous;
   double horizon = 0;  ///< loops: overrides simulation.t_final when > 0
   double reference_time = 0;
+  /// 2-D autonomous fields without a limit-cycle boundary: the true region within the domain by
+  /// a grid of N x N simulated initial states (0: not computed).
+  int true_region_grid = 0;
   std::vector<std::pair<int, int>> slices;
 };
 
