@@ -12,7 +12,7 @@
 //   equilibria on y = x at x = 0 and x = -5 +- sqrt(6) (-2.551, a saddle, and -7.449).
 // "hachicho3": x1' = -x2,  x2' = -x3,  x3' = -0.915 x1 + (1 - 0.915 x1^2) x2 - x3
 //   (Hachicho and Tibken 2002; Topcu, Packard and Seiler 2008), three states.
-// No inputs, no disturbances; the generic factorization is the only SDC form.
+// No inputs, no disturbances. Factorizations "standard" (F(x) x = f(x), below) and generic.
 #pragma once
 
 #include <cmath>
@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "etsdre/models/parameter_set.h"
+#include "etsdre/models/sdc_functions.h"
 
 namespace etsdre {
 
@@ -42,6 +43,16 @@ class PowerTwoMachine {
     f[0] = x[1];
     f[1] = -damping_ * x[1] - (cos_delta_ * sin(x[0]) - two_sin_delta_ * (s * s));
   }
+  static std::vector<std::string> FactorizationNames() { return {"standard"}; }
+  /// sin x1 = Sinc(x1) x1, sin^2(x1/2) = (x1/4) Sinc(x1/2)^2 x1.
+  template <typename T>
+  void Sdc(int k, const T* x, T* F) const {
+    const T h = Sinc(x[0] * 0.5);
+    F[0] = T(0.0);
+    F[1] = -cos_delta_ * Sinc(x[0]) + two_sin_delta_ * (x[0] * 0.25) * (h * h);
+    F[2] = T(1.0);
+    F[3] = T(-damping_);
+  }
 
  private:
   double damping_, cos_delta_, two_sin_delta_;
@@ -60,6 +71,15 @@ class Parrilo {
     f[0] = -x[0] + x[1];
     f[1] = 0.1 * x[0] - 2.0 * x[1] - x[0] * x[0] - 0.1 * (x[0] * x[0] * x[0]);
   }
+  static std::vector<std::string> FactorizationNames() { return {"standard"}; }
+  /// F = [-1, 1; 0.1 - x - 0.1 x^2, -2].
+  template <typename T>
+  void Sdc(int k, const T* x, T* F) const {
+    F[0] = T(-1.0);
+    F[1] = T(0.1) - x[0] - 0.1 * (x[0] * x[0]);
+    F[2] = T(1.0);
+    F[3] = T(-2.0);
+  }
 };
 
 class Hachicho3 {
@@ -75,6 +95,17 @@ class Hachicho3 {
     f[0] = -x[1];
     f[1] = -x[2];
     f[2] = -0.915 * x[0] + (T(1.0) - 0.915 * (x[0] * x[0])) * x[1] - x[2];
+  }
+  static std::vector<std::string> FactorizationNames() { return {"standard"}; }
+  /// F = [0, -1, 0; 0, 0, -1; -0.915, 1 - 0.915 x1^2, -1] (column-major).
+  template <typename T>
+  void Sdc(int k, const T* x, T* F) const {
+    for (int i = 0; i < 9; ++i) F[i] = T(0.0);
+    F[3] = T(-1.0);
+    F[7] = T(-1.0);
+    F[2] = T(-0.915);
+    F[5] = T(1.0) - 0.915 * (x[0] * x[0]);
+    F[8] = T(-1.0);
   }
 };
 
