@@ -22,9 +22,9 @@ check "cubic validated" json "$OUT/cubic/roa.json" "d['validated'] and d['sample
 
 # reversed Van der Pol: fields of interfaces.md, plots, true boundary
 check "vdp runs" "$EXE" roa "$SRC/scenarios/roa/vanderpol-reversed.yaml" --out "$OUT/vdp" $small
-check "vdp fields" json "$OUT/vdp/roa.json" "all(k in d for k in ['c_star','minimizer','candidate','samples','samples_converged','validated','confidence','proven','scenario'])"
+check "vdp fields" json "$OUT/vdp/roa.json" "all(k in d for k in ['c_star','minimizer','candidate','samples','samples_converged','validated','confidence','optimized','certificate','scenario'])"
 check "vdp c*" json "$OUT/vdp/roa.json" "abs(d['c_star'] - 2.3044775666) < 1e-5 and d['candidate']['kind'] == 'lyapunov_equation' and d['level_set']['starts_agreed'] >= 2 and abs(d['level_set']['nlopt']['c_star'] - d['c_star']) < 1e-6"
-check "vdp statement" json "$OUT/vdp/roa.json" "'3/N' in d['confidence']['statement'] and 'not a proof' in d['confidence']['statement'] and 'Proven' in d['proven']"
+check "vdp statement" json "$OUT/vdp/roa.json" "'3/N' in d['confidence']['statement'] and 'not a proof' in d['confidence']['statement'] and 'not proven' in d['optimized'] and d['certificate']['ran'] and d['certificate']['statement'].startswith('Certified')"
 check "vdp boundary" json "$OUT/vdp/roa.json" "d['true_boundary']['computed'] and d['true_boundary']['min_V_on_boundary'] > d['c_star']"
 check "vdp plot" test -s "$OUT/vdp/roa_slice_x1_x2.png"
 check "vdp samples.csv" bash -c "head -1 '$OUT/vdp/samples.csv' | grep -q '^x1,x2,V,converged,set$'"
