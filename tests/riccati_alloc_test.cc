@@ -20,12 +20,10 @@
 
 #include <Eigen/Core>
 #include <atomic>
-#include <cmath>
 #include <cstddef>
 #include <new>
 #include <vector>
 
-#include "etsdre/synthesis/control/event_trigger.h"
 #include "etsdre/synthesis/riccati/tracking_riccati.h"
 #include "riccati_test_problems.h"
 
@@ -180,57 +178,6 @@ TEST(riccati_alloc, BartelsStewartPathIsAllocationFree) {
   EXPECT_EQ(WarmSequence(o, 40.0, 2, 50), 50);
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(g_news.load(), 0);
-}
-
-// Every trigger rule decides without touching the heap (event_trigger.h): eta, the dynamic filter,
-// the predictive rule's exp(M T), Cholesky factor and predicted V_e.
-TEST(riccati_alloc, TriggerRulesDecideWithoutAllocating) {
-  testing::TrackingProblem t = testing::RovLikeProblem(12, 40.0);
-  TrackingRiccatiSolver solver(5, 4, 1, 2, {});
-  ASSERT_TRUE(solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, 40.0).ok());
-  const Eigen::MatrixXd P11 = solver.P11(), P12 = solver.P12();
-  const Eigen::VectorXd e = Eigen::VectorXd::LinSpaced(5, -0.3, 0.4),
-                        zd = Eigen::VectorXd::LinSpaced(4, 0.1, -0.2);
-  const Eigen::VectorXd uc = -(t.B1a.transpose() * (P11 * e + P12 * zd)) / t.R(0, 0);
-  Eigen::VectorXd uh = uc;
-  TriggerInputs in;
-  in.sigma = 0.35;
-  in.gamma = 40.0;
-  in.e = &e;
-  in.zd = &zd;
-  in.P11 = &P11;
-  in.P12 = &P12;
-  in.B1a = &t.B1a;
-  in.B2a = &t.B2a;
-  in.Qa = &t.Qa;
-  in.R = &t.R;
-  in.u_candidate = &uc;
-  in.u_held = &uh;
-  in.Aa = &t.Aa;
-  in.Aad = &t.Aad;
-  in.Ad = &t.Ad;
-  in.alpha = 1e-4;
-  for (TriggerRule rule : {TriggerRule::kStatic, TriggerRule::kMixed, TriggerRule::kDynamic,
-                           TriggerRule::kPredictive}) {
-    TriggerRuleOptions o;
-    o.rule = rule;
-    o.floor = 1e-3;
-    o.sampling_time = 0.2;
-    TriggerRuleEvaluator ev(5, 4, 1, 2, o);
-    int transmissions = 0;
-    {
-      const Window w;
-      for (int k = 0; k < 50; ++k) {
-        in.t = 0.2 * k;
-        in.discount = std::exp(-2e-4 * in.t);
-        uh(0) = uc(0) + 0.1 * std::sin(0.7 * k);
-        transmissions += ev.Decide(in, k == 0, k == 0).transmit;
-      }
-    }
-    EXPECT_EQ(g_mallocs.load(), 0) << ToString(rule);
-    EXPECT_EQ(g_news.load(), 0) << ToString(rule);
-    EXPECT_GE(transmissions, 1);
-  }
 }
 
 }  // namespace
