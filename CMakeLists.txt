@@ -12,6 +12,23 @@ endif()
 option(ETSDRE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ETSDRE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(BUILD_SHARED_LIBS "Build shared libraries (needed for model plugins)" ON)
+# Sanitizers for every target, e.g. -DETSDRE_SANITIZE=address,undefined (clang or gcc;
+# docs/architecture.md, "Sanitizers and fuzzing"). A report aborts the program.
+set(ETSDRE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target (empty: none)")
+# libFuzzer harnesses under tests/fuzz (clang only; implies coverage instrumentation everywhere).
+option(ETSDRE_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
+if(ETSDRE_SANITIZE)
+  add_compile_options(-fsanitize=${ETSDRE_SANITIZE} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${ETSDRE_SANITIZE})
+  add_compile_definitions(ETSDRE_SANITIZED=1)
+endif()
+if(ETSDRE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ETSDRE_BUILD_FUZZERS needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 include(GNUInstallDirs)
 # Installed binaries find the installed libraries.
@@ -66,6 +83,9 @@ if(ETSDRE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(ETSDRE_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(ETSDRE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

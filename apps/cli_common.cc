@@ -1,9 +1,19 @@
 #include "cli_common.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <charconv>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "output_files.h"
 
 namespace etsdre::cli {
 namespace {
@@ -26,6 +36,75 @@ std::vector<Registrar> RegisteredSubcommands() {
   return out;
 }
 
+namespace {
+std::string Range(double lo, double hi) {
+  std::ostringstream s;
+  s << "[" << lo << ", " << hi << "]";
+  return s.str();
+}
+}  // namespace
+
+CLI::Validator IntegerIn(long long lo, long long hi) {
+  const std::string what = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, what](std::string& text) -> std::string {
+        long long v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec != std::errc() || ptr != end || v < lo || v > hi)
+          return "expected " + what + ", got '" + text + "'";
+        return "";
+      },
+      what);
+}
+
+CLI::Validator Uint64() {
+  const std::string what = "an integer in [0, 18446744073709551615]";
+  return CLI::Validator(
+      [what](std::string& text) -> std::string {
+        unsigned long long v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec != std::errc() || ptr != end)
+          return "expected " + what + ", got '" + text + "'";
+        return "";
+      },
+      what);
+}
+
+CLI::Validator FiniteIn(double lo, double hi) {
+  const std::string what = "a finite number in " + Range(lo, hi);
+  return CLI::Validator(
+      [lo, hi, what](std::string& text) -> std::string {
+        char* end = nullptr;
+        errno = 0;
+        const double v = text.empty() ? NAN : std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v) || v < lo ||
+            v > hi)
+          return "expected " + what + ", got '" + text + "'";
+        return "";
+      },
+      what);
+}
+
+std::string FormatBytes(double bytes) {
+  static const char* const units[] = {"B", "kB", "MB", "GB", "TB", "PB", "EB"};
+  int u = 0;
+  while (bytes >= 1000 && u < 6) {
+    bytes /= 1000;
+    ++u;
+  }
+  std::ostringstream s;
+  s << std::setprecision(3) << bytes << " " << units[u];
+  return s.str();
+}
+
+void RequireMemory(const std::string& what, double bytes, const std::string& estimate) {
+  if (bytes <= kMaxMemoryBytes) return;
+  throw InputError(what + ": needs about " + FormatBytes(bytes) + " of memory (" + estimate +
+                   "), more than the limit of " + FormatBytes(kMaxMemoryBytes));
+}
+
 std::filesystem::path ResolveOutDir(const std::string& out, const std::string& sub) {
   std::filesystem::path dir;
   if (!out.empty()) {
@@ -37,6 +116,15 @@ std::filesystem::path ResolveOutDir(const std::string& out, const std::string& s
     dir = std::filesystem::path("etsdre-out") / (sub + "-" + stamp);
   }
   std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    throw InputError("--out '" + dir.string() + "': exists and is not a directory");
+  if (std::filesystem::is_directory(dir, ec) && !std::filesystem::is_empty(dir, ec)) {
+    if (!ForceOutput())
+      throw InputError("--out '" + dir.string() +
+                       "': the folder already holds files (an earlier run?): give a new or "
+                       "empty folder, or --force to replace its contents");
+    RememberEarlierOutputs(dir);
+  }
   std::filesystem::create_directories(dir, ec);
   if (ec)
     throw InputError("--out: cannot create directory '" + dir.string() + "': " + ec.message());
@@ -46,15 +134,26 @@ std::filesystem::path ResolveOutDir(const std::string& out, const std::string& s
 void WriteFileAtomic(const std::filesystem::path& path, const std::string& text) {
   const std::filesystem::path tmp = path.string() + ".partial";
   {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw InputError("cannot write '" + tmp.string() + "'");
-    f << text;
-    f.flush();
-    if (!f) throw InputError("error while writing '" + tmp.string() + "'");
+    const PartialFile guard(tmp);
+    FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw InputError("cannot write '" + tmp.string() + "': " + std::strerror(errno));
+    const size_t n = std::fwrite(text.data(), 1, text.size(), f);
+    const int write_errno = n == text.size() ? 0 : errno;
+    const bool closed = std::fclose(f) == 0;
+    if (n != text.size() || !closed) {
+      const int e = write_errno ? write_errno : errno;
+      std::remove(tmp.c_str());
+      throw InputError("error while writing '" + tmp.string() + "': " + std::strerror(e));
+    }
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) {
+      std::remove(tmp.c_str());
+      throw InputError("cannot rename '" + tmp.string() + "' to '" + path.string() +
+                       "': " + ec.message());
+    }
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InputError("cannot rename '" + tmp.string() + "' to '" + path.string() + "'");
+  RecordOutput(path);
 }
 
 }  // namespace etsdre::cli

@@ -41,6 +41,27 @@ struct SubcommandRegistration {
 /// The registered subcommands, sorted by order.
 std::vector<Registrar> RegisteredSubcommands();
 
+/// Command-line numbers are range-checked like their YAML twins; a bad value is a CLI11
+/// ValidationError "--opt: expected ..., got 'text'" (exit 2).
+inline constexpr long long kMaxThreads = 1024;
+/// Monte Carlo runs per command (each run keeps its samples and trajectory rows in memory; the
+/// memory estimate is checked as well, see RequireMemory).
+inline constexpr long long kMaxRuns = 1000000;
+/// An integer in [lo, hi] written in decimal (no sign for lo >= 0, no exponent, no wrap-around).
+CLI::Validator IntegerIn(long long lo, long long hi);
+/// An unsigned 64-bit integer in [0, 2^64 - 1] in decimal (a seed).
+CLI::Validator Uint64();
+/// A finite number in [lo, hi] (NaN and infinities refused).
+CLI::Validator FiniteIn(double lo, double hi);
+
+/// The memory a command may plan to hold (bytes): 4 GB, below the 7 GB of a 2-core CI host.
+inline constexpr double kMaxMemoryBytes = 4e9;
+/// "1.2 GB", "340 kB".
+std::string FormatBytes(double bytes);
+/// Throws InputError "<what>: needs about <bytes> (<estimate>), more than the limit of 4 GB"
+/// when bytes > kMaxMemoryBytes, before anything is allocated.
+void RequireMemory(const std::string& what, double bytes, const std::string& estimate);
+
 /// `--out DIR`, or ./etsdre-out/<sub>-<timestamp>/ when empty. Creates the folder.
 std::filesystem::path ResolveOutDir(const std::string& out, const std::string& sub);
 

@@ -20,8 +20,11 @@
 #include <sstream>
 #include <string>
 
+#include "care_input.h"
 #include "cli_common.h"
 #include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/scenario/strict_yaml.h"
 
 namespace etsdre::cli {
 namespace {
@@ -77,20 +80,12 @@ json MatrixToJson(const Eigen::MatrixXd& M) {
 
 json Number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
-struct CareInput {
-  GameRiccatiProblem problem;
-  Eigen::MatrixXd P0;
-};
+}  // namespace
 
-CareInput ReadCareInput(const std::string& file) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec))
-    throw InputError(file + ": is a directory, expected a JSON file");
-  std::ifstream in(file);
-  if (!in) throw InputError(file + ": cannot open file");
+CareInput ParseCareInput(const std::string& text, const std::string& file) {
   json doc;
   try {
-    doc = json::parse(in);
+    doc = json::parse(text);
   } catch (const json::exception& e) {  // parse_error, out_of_range (number overflow), ...
     throw InputError(file + ": malformed JSON: " + e.what());
   }
@@ -119,9 +114,25 @@ CareInput ReadCareInput(const std::string& file) {
                        g.dump());
     p.gamma = g.get<double>();
   }
+  if (p.A.rows() > kMaxCareStates)
+    throw InputError(file + ": key 'A': expected at most " + std::to_string(kMaxCareStates) +
+                     " states, got " + std::to_string(p.A.rows()) + " (the Hamiltonian's Schur " +
+                     "form costs about 200 n^3 flops and 128 n^2 bytes)");
   std::string error;
   if (!ValidateGameRiccatiProblem(p, {}, &error)) throw InputError(file + ": " + error);
   return c;
+}
+
+namespace {
+
+CareInput ReadCareInput(const std::string& file) {
+  std::string text;
+  try {
+    text = ReadTextFile(file, kMaxCareFileBytes, "a JSON file");
+  } catch (const ScenarioError& e) {
+    throw InputError(e.what());
+  }
+  return ParseCareInput(text, file);
 }
 
 int RunCare(const std::string& file, const std::string& method) {

@@ -4,12 +4,15 @@
 // within periodic schedules. Writes hold_bound.json, rho.csv and rho.png.
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "cli_common.h"
 #include "etsdre/synthesis/simulation/loop_hold_analysis.h"
 #include "gnuplot.h"
+#include "output_files.h"
 #include "run_output.h"
+#include "scenario_checks.h"
 
 namespace etsdre::cli {
 namespace {
@@ -68,7 +71,7 @@ std::string RhoCsv(const LoopHoldAnalysis& a) {
 
 std::string RhoPlot(const std::string& title) {
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output 'rho.png'\n"
+  gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output outfile\n"
      << "set datafile separator ','\nset datafile missing 'nan'\nset grid\nset logscale y\n"
      << "set key left top\nset xlabel 'hold length k [samples]'\n"
      << "set ylabel 'spectral radius of the held transition Phi_k' noenhanced\n"
@@ -109,18 +112,20 @@ Action RegisterHoldBound(CLI::App& app) {
   sub->add_option("scenario", o->scenario, "Scenario YAML file")->required();
   sub->add_option("--set", o->sets, "Override a scenario key")->type_name("KEY=VALUE");
   sub->add_option("--set-point", o->set_point,
-                  "Set-point of the tracked state (default: the reference at t = 0)");
+                  "Set-point of the tracked state (default: the reference at t = 0)")
+      ->check(FiniteIn(-std::numeric_limits<double>::max(), std::numeric_limits<double>::max()));
   sub->add_option("--max-period", o->analysis.bound.max_period,
                   "Largest period L_max of a spacing pattern, in samples")
-      ->check(CLI::Range(1, 40))
+      ->check(IntegerIn(1, 40))
       ->capture_default_str();
   sub->add_option("--max-spacing", o->analysis.bound.max_spacing,
                   "Largest spacing between two transmissions, in samples")
-      ->check(CLI::Range(1, 40))
+      ->check(IntegerIn(1, 40))
       ->capture_default_str();
   sub->add_option("--out", o->out, "Output folder");
+  AddForceFlag(sub);
   return [o]() -> int {
-    const Scenario s = LoadScenario(o->scenario, o->sets);
+    const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     const BuiltLoop b = BuildLoopOrVerdict(s);
     const LoopSpec& L = b.spec;
     const std::vector<int> tracked = L.reference.TrackedStates();

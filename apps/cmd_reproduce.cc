@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "output_files.h"
 #include "reproduce_output.h"
 
 namespace etsdre::cli {
@@ -66,11 +67,15 @@ Action RegisterReproduce(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/reproduce-paper-<time>/)");
+  AddForceFlag(sub);
   sub->add_option("--runs", o->run.runs, "Monte Carlo runs for Fig. 6")
-      ->check(CLI::PositiveNumber)
+      ->check(IntegerIn(1, kMaxRuns))
       ->capture_default_str();
-  sub->add_option("--seed", o->run.seed, "Monte Carlo base seed")->capture_default_str();
+  sub->add_option("--seed", o->run.seed, "Monte Carlo base seed")
+      ->check(Uint64())
+      ->capture_default_str();
   sub->add_option("--threads", o->run.threads, "Worker threads (0: all cores)")
+      ->check(IntegerIn(0, kMaxThreads))
       ->capture_default_str();
   return [o]() -> int {
     const auto start = std::chrono::steady_clock::now();

@@ -4,8 +4,10 @@
 #include <iostream>
 
 #include "cli_common.h"
+#include "output_files.h"
 #include "roa_output.h"
 #include "run_output.h"
+#include "scenario_checks.h"
 
 namespace etsdre::cli {
 
@@ -25,13 +27,15 @@ Action RegisterRoa(CLI::App& app) {
       ->required();
   sub->add_option("--set", o->sets, "Override a scenario key (roa.validation.final_samples=500)")
       ->type_name("KEY=VALUE");
-  sub->add_option("--threads", o->threads, "Worker threads for the validation runs (0: all cores)");
+  sub->add_option("--threads", o->threads, "Worker threads for the validation runs (0: all cores)")
+      ->check(IntegerIn(0, kMaxThreads));
   sub->add_flag("--no-validate", o->no_validate, "Compute c* only (no simulation)");
   sub->add_option("--out", o->out, "Output folder");
+  AddForceFlag(sub);
   return [o]() -> int {
     if (o->threads >= 0) o->sets.push_back("roa.validation.threads=" + std::to_string(o->threads));
     if (o->no_validate) o->sets.push_back("roa.validation.enabled=false");
-    const Scenario s = LoadScenario(o->scenario, o->sets);
+    const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     RoaProblem p;
     try {
       p = BuildRoaProblem(s);
@@ -72,6 +76,10 @@ Action RegisterRoa(CLI::App& app) {
     std::cout << "roa: outputs in " << dir.string() << "\n";
     if (r.level.status == LevelSetStatus::kFailed)
       throw VerdictError(o->scenario + ": no level set: " + r.level.message);
+    if (r.level.status == LevelSetStatus::kNoCrossing)
+      throw VerdictError(o->scenario + ": no level set: " + r.level.message +
+                         "; c* is bounded only by the domain, not by Vdot (roa.json status "
+                         "no_crossing): enlarge roa.level_set.domain or its radius");
     return kExitOk;
   };
 }

@@ -2,7 +2,9 @@
 #include <iostream>
 
 #include "cli_common.h"
+#include "output_files.h"
 #include "run_output.h"
+#include "scenario_checks.h"
 
 namespace etsdre::cli {
 
@@ -19,8 +21,9 @@ Action RegisterSimulate(CLI::App& app) {
   sub->add_option("--set", o->sets, "Override a scenario key: --set controller.sigma=0.5")
       ->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/simulate-<timestamp>/)");
+  AddForceFlag(sub);
   return [o]() -> int {
-    const Scenario s = LoadScenario(o->scenario, o->sets);
+    const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     const BuiltLoop b = BuildLoopOrVerdict(s);
     const RunResult r = RunClosedLoop(b.spec);
     const auto dir = ResolveOutDir(o->out, "simulate");

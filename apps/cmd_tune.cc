@@ -8,6 +8,8 @@
 
 #include "cli_common.h"
 #include "etsdre/synthesis/tuning/tuner.h"
+#include "output_files.h"
+#include "scenario_checks.h"
 #include "tune_output.h"
 
 namespace etsdre::cli {
@@ -39,10 +41,12 @@ Action RegisterTune(CLI::App& app) {
   sub->add_option("--set", o->sets, "Override a scenario key: --set tune.search.seed=3")
       ->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/tune-<timestamp>/)");
+  AddForceFlag(sub);
   sub->add_option("--threads", o->threads,
-                  "Worker threads (0: all cores; default: tune.search.threads)");
+                  "Worker threads (0: all cores; default: tune.search.threads)")
+      ->check(IntegerIn(0, kMaxThreads));
   return [o]() -> int {
-    const Scenario s = LoadScenario(o->scenario, o->sets);
+    const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     if (!s.resolved["tune"])
       throw InputError(o->scenario +
                        ": key 'tune': is required: expected a mapping naming the "

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli_common.h"
+#include "output_files.h"
 
 extern char** environ;
 
@@ -70,13 +71,16 @@ bool SpawnGnuplot(const std::filesystem::path& dir, const std::vector<std::strin
     if (error) *error = std::string("cannot run gnuplot: ") + std::strerror(rc);
     return false;
   }
+  SetChildProcess(pid);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) {
+      SetChildProcess(0);
       if (error) *error = std::string("waiting for gnuplot: ") + std::strerror(errno);
       return false;
     }
   }
+  SetChildProcess(0);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     if (error) {
       *error = "gnuplot failed on " + what +
@@ -90,14 +94,45 @@ bool SpawnGnuplot(const std::filesystem::path& dir, const std::vector<std::strin
   return true;
 }
 
+/// Runs gnuplot writing the plot to dir/<output>.partial (registered for removal on SIGINT /
+/// SIGTERM), then renames it to dir/<output>; on any failure the .partial file is removed.
+bool SpawnPlot(const std::filesystem::path& dir, const std::vector<std::string>& args,
+               const std::string& output, const std::string& log_name, const std::string& what,
+               std::string* error) {
+  const std::filesystem::path final_path = dir / output;
+  const std::filesystem::path partial = dir / (output + ".partial");
+  const PartialFile guard(partial);
+  bool ok = SpawnGnuplot(dir, args, log_name, what, error);
+  std::error_code ec;
+  if (ok && !std::filesystem::exists(partial, ec)) {
+    ok = false;
+    if (error) *error = "gnuplot wrote no " + output + " (" + what + ")";
+  }
+  if (ok) {
+    std::filesystem::rename(partial, final_path, ec);
+    if (ec) {
+      ok = false;
+      if (error) *error = "cannot rename '" + partial.string() + "': " + ec.message();
+    }
+  }
+  if (!ok) {
+    std::filesystem::remove(partial, ec);
+    return false;
+  }
+  RecordOutput(final_path);
+  return true;
+}
+
 }  // namespace
 
 bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
                 const std::string& script, std::string* error) {
-  const std::string gp_name = name + ".gp";
+  const std::string gp_name = name + ".gp", png = name + ".png";
   const std::filesystem::path gp = dir / gp_name;
-  WriteFileAtomic(gp, script);
-  return SpawnGnuplot(dir, {gp_name}, name + ".gnuplot.log", gp.string(), error);
+  // Run by hand, the saved script writes <name>.png; run here, <name>.png.partial.
+  WriteFileAtomic(gp, "if (!exists('outfile')) outfile = " + GnuplotQuote(png) + "\n" + script);
+  return SpawnPlot(dir, {"-e", "outfile = " + GnuplotQuote(png + ".partial"), gp_name}, png,
+                   name + ".gnuplot.log", gp.string(), error);
 }
 
 bool RunGnuplotScript(const std::filesystem::path& dir, const std::filesystem::path& script,
@@ -106,7 +141,12 @@ bool RunGnuplotScript(const std::filesystem::path& dir, const std::filesystem::p
   const std::string path = std::filesystem::absolute(script).string();
   std::vector<std::string> argv = {"-c", path};
   argv.insert(argv.end(), args.begin(), args.end());
-  return SpawnGnuplot(dir, argv, script.stem().string() + ".gnuplot.log", path, error);
+  if (args.empty()) {
+    if (error) *error = "RunGnuplotScript: no output file (ARG1) for " + path;
+    return false;
+  }
+  argv[2] = args[0] + ".partial";
+  return SpawnPlot(dir, argv, args[0], script.stem().string() + ".gnuplot.log", path, error);
 }
 
 }  // namespace etsdre::cli

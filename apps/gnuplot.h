@@ -32,15 +32,19 @@ namespace etsdre::cli {
 /// `text` as a gnuplot single-quoted string literal, quotes included.
 std::string GnuplotQuote(std::string_view text);
 
-/// Writes dir/<name>.gp and runs `gnuplot <name>.gp` in dir (stdin and stdout on /dev/null,
+/// A script given to RunGnuplot sets its output with `set output outfile`.
+/// Writes dir/<name>.gp (setting `outfile` to '<name>.png' when run by hand) and runs
+/// `gnuplot -e "outfile = '<name>.png.partial'" <name>.gp` in dir, then renames the plot to
+/// <name>.png (removing the .partial file on failure) (stdin and stdout on /dev/null,
 /// stderr to dir/<name>.gnuplot.log, removed on success). Returns false with the reason when
 /// gnuplot cannot be started, exits non-zero or is killed by a signal.
 bool RunGnuplot(const std::filesystem::path& dir, const std::string& name,
                 const std::string& script, std::string* error);
 
-/// Runs `gnuplot -c <script> <args...>` in dir (stdin and stdout on /dev/null, stderr to
-/// dir/<script stem>.gnuplot.log, removed on success). The script reads args as ARG1, ARG2, ...
-/// Returns false with the reason like RunGnuplot.
+/// Runs `gnuplot -c <script> <args...>` in dir with args[0] (ARG1, the output file) replaced by
+/// args[0] + ".partial", renamed to args[0] when gnuplot has finished (stdin and stdout on
+/// /dev/null, stderr to dir/<script stem>.gnuplot.log, removed on success). The script reads args
+/// as ARG1, ARG2, ... Returns false with the reason like RunGnuplot.
 bool RunGnuplotScript(const std::filesystem::path& dir, const std::filesystem::path& script,
                       const std::vector<std::string>& args, std::string* error);
 

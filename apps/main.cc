@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "etsdre/version.h"
+#include "output_files.h"
 
 int main(int argc, char** argv) {
   using namespace etsdre::cli;
@@ -29,9 +30,14 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : kExitBadInput;
   }
+  InstallInterruptHandlers();
   try {
     for (auto& [sub, action] : actions)
-      if (sub->parsed()) return action();
+      if (sub->parsed()) {
+        const int code = action();
+        FinishOutputs();
+        return code;
+      }
   } catch (const InputError& e) {
     std::cerr << "etsdre: error: " << e.what() << "\n";
     return kExitBadInput;

@@ -53,8 +53,7 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
       WriteFileAtomic(dir / "reference.dat", ref.str());
       const bool rov = b.design->name() == "rov";
       std::ostringstream gp;
-      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output "
-            "'montecarlo.png'\n"
+      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output outfile\n"
          << "set grid\nset xlabel 't [s]'\nset ylabel "
          << GnuplotQuote(rov ? "depth z [m]" : cols[state_col]) << " noenhanced\n"
          << "set title '" << runs.size() << " plants, parameters uniform in [" << 1 - o.spread

@@ -257,7 +257,7 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
     const int cconv = n + 2;
     std::ostringstream gp;
     gp << "set terminal pngcairo size 800,700 enhanced font 'Sans,10'\n"
-       << "set output 'roa_slice_" << tag << ".png'\nset datafile separator ','\n"
+       << "set output outfile\nset datafile separator ','\n"
        << "set datafile missing 'nan'\nset key outside bottom center horizontal\n"
        << "set title "
        << GnuplotQuote(p.V->kind() + " V, slice (" + p.names[a] + ", " + p.names[b] + ")" +

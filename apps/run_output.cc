@@ -10,6 +10,15 @@
 
 namespace etsdre::cli {
 
+double RecordBytes(const RunResult& r, double rows) {
+  const double samples = static_cast<double>(r.sample_time.size());
+  const double per_sample =
+      3 * sizeof(double) + sizeof(char) +
+      sizeof(double) * static_cast<double>(r.candidates.rows() + r.disturbance_estimates.rows());
+  const double per_row = sizeof(std::vector<double>) + sizeof(double) * r.columns.size();
+  return samples * per_sample + rows * per_row + sizeof(RunResult);
+}
+
 BuiltLoop BuildLoopOrVerdict(const Scenario& s) {
   try {
     return BuildLoop(s);
@@ -152,7 +161,7 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
         "set xlabel 't [s]'\n";
     // Tracked states and their references.
     std::ostringstream track;
-    track << head << "set output 'tracking.png'\n";
+    track << head << "set output outfile\n";
     track << "set title "
           << GnuplotQuote(s.resolved["name"].as<std::string>() + ": tracked states and reference")
           << " noenhanced\n";
@@ -178,7 +187,7 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     }
     // Applied inputs (degrees for the ROV's fin).
     std::ostringstream in;
-    in << head << "set output 'input.png'\nset title 'applied input'\n";
+    in << head << "set output outfile\nset title 'applied input'\n";
     in << (rov ? "set ylabel 'fin angle [deg]'\n" : "set ylabel 'input'\n");
     std::string ip;
     for (size_t i = 0; i < r.columns.size(); ++i)
@@ -193,7 +202,7 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     // eta at the samples with the transmission instants.
     std::ostringstream eta;
     eta << head
-        << "set output 'eta.png'\nset title 'trigger condition eta (11) at the samples; "
+        << "set output outfile\nset title 'trigger condition eta (11) at the samples; "
            "transmissions marked'\n"
         << "set ylabel 'eta'\nset style fill solid\n"
         << "plot 'samples.csv' using 1:2 skip 1 with linespoints pt 7 ps 0.4 title 'eta', "

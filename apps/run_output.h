@@ -18,6 +18,10 @@ namespace etsdre::cli {
 /// the scenario file.
 BuiltLoop BuildLoopOrVerdict(const Scenario& s);
 
+/// The bytes a run's records take in memory: its per-sample records and `rows` trajectory rows
+/// of r.columns (the memory estimate of a batch of runs like r).
+double RecordBytes(const RunResult& r, double rows);
+
 /// YAML tree to JSON (numbers stay numbers, "inf" stays a string).
 nlohmann::json YamlToJson(const YAML::Node& node);
 

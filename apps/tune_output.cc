@@ -135,7 +135,7 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
   const int c_red = c_obj + 7;
   std::ostringstream gp;
   const std::string ylabel = spec.objective == "mse" ? "MSE [m^2]" : "cost J (scenario Q, R)";
-  gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,10'\nset output 'pareto.png'\n"
+  gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,10'\nset output outfile\n"
      << "set datafile separator ','\nset key left center\nset grid\n"
      << "set title "
      << GnuplotQuote("Pareto front: " + s.resolved["name"].as<std::string>() + " (" +

@@ -6,6 +6,14 @@ add_library(etsdre_test_utilities STATIC test_utilities.cc)
 target_link_libraries(etsdre_test_utilities PUBLIC etsdre::models Eigen3::Eigen)
 target_include_directories(etsdre_test_utilities PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+if(ETSDRE_SANITIZE)
+  # These two replace malloc, calloc, realloc and operator new to count heap allocations; a
+  # sanitizer's allocator intercepts the same symbols (ASan aborts at start-up, and the counts
+  # would be the sanitizer's). They prove "no allocation" only in a plain build.
+  list(FILTER test_srcs EXCLUDE REGEX "(riccati_alloc|model_no_alloc)_test\\.cc$")
+  message(STATUS "etsdre: ETSDRE_SANITIZE=${ETSDRE_SANITIZE}: riccati_alloc_test and "
+                 "model_no_alloc_test are not built (they replace the allocator)")
+endif()
 foreach(src ${test_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

@@ -102,6 +102,29 @@ TEST(scenario, EveryBadInputNamesKeyAndExpectation) {
   ExpectError({"controller.sigma"}, {"key=value"});
 }
 
+TEST(scenario, HostileTextIsRefusedBeforeAnyWork) {
+  // --set paths: a trailing dot (getline would drop it), spaces, brackets, a duplicate in the
+  // value.
+  ExpectError({"controller.sigma.=1"}, {"--set 'controller.sigma.=1'", "empty component"});
+  ExpectError({"a.b.=1"}, {"empty component in key 'a.b.'"});
+  ExpectError({".a=1"}, {"empty component"});
+  ExpectError({"controller. sigma=1"}, {"character other than"});
+  ExpectError({"reference[0].state=z"}, {"character other than"});
+  ExpectError({"controller.Q={z: 1, z: 2}"}, {"--set", "duplicate key"});
+  ExpectError({"controller.R=*x"}, {"--set", "aliases"});
+  // The scenario text itself: duplicate keys in a used and in a kept section, an alias bomb.
+  std::string twice = kBase;
+  twice.replace(twice.find("sigma: 0.35"), 11, "sigma: 0.35, sigma: 0.2");
+  ExpectError({}, {"key 'controller.sigma': duplicate key (first given at line 7) (line 7)"},
+              twice);
+  ExpectError({}, {"key 'controller': duplicate key (first given at line 7) (line 9)"},
+              std::string(kBase) + "controller: {sigma: 0.2}\n");
+  ExpectError({}, {"key 'roa.level_set.starts': duplicate key"},
+              std::string(kBase) + "roa: {level_set: {starts: 3, starts: 4}}\n");
+  ExpectError({}, {"key 'montecarlo.b[0]'", "aliases"},
+              std::string(kBase) + "montecarlo: {a: &a [1, 2], b: [*a, *a]}\n");
+}
+
 TEST(scenario, UnreadableFile) {
   EXPECT_THROW(LoadScenario("/nonexistent/x.yaml"), ScenarioError);
   try {

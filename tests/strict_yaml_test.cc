@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 
 #include "etsdre/synthesis/scenario/scenario.h"
 
@@ -155,6 +157,74 @@ TEST(strict_yaml, FailAndJoinNames) {
   EXPECT_EQ(Error([&] { m.Fail("x.y", "bad"); }), "f.yaml: key 'x.y': bad");
   EXPECT_EQ(JoinNames({"a", "b", "c"}), "a, b, c");
   EXPECT_EQ(JoinNames({}), "");
+}
+
+// LoadStrictYaml: what YAML::Load accepts silently is refused with the file, key and line.
+TEST(strict_yaml, DuplicateKeysAreRefusedAtEveryLevel) {
+  // YAML::Load keeps the first of two equal keys; the strict loader names the second.
+  EXPECT_EQ(YAML::Load("a: 1\na: 2")["a"].as<int>(), 1);
+  EXPECT_EQ(Error([] { LoadStrictYaml("a: 1\na: 2\n", "f.yaml"); }),
+            "f.yaml: key 'a': duplicate key (first given at line 1) (line 2)");
+  EXPECT_EQ(Error([] { LoadStrictYaml("c:\n  s: 1\n  t: 2\n  s: 3\n", "f.yaml"); }),
+            "f.yaml: key 'c.s': duplicate key (first given at line 2) (line 4)");
+  EXPECT_EQ(Error([] { LoadStrictYaml("r:\n  - {t: 1, t: 2}\n", "f.yaml"); }),
+            "f.yaml: key 'r[0].t': duplicate key (first given at line 2) (line 2)");
+  // Equal keys in different mappings, and equal values, are fine.
+  const YAML::Node ok = LoadStrictYaml("a: {x: 1}\nb: {x: 1}\nl: [1, 1]\n", "f.yaml");
+  EXPECT_EQ(ok["b"]["x"].as<int>(), 1);
+  EXPECT_EQ(ok["l"].size(), 2u);
+}
+
+TEST(strict_yaml, AliasesAreRefusedSoNoBombExpands) {
+  // A billion-laughs document: each level doubles; 30 levels would expand to 2^30 scalars.
+  std::string bomb = "a0: &a0 [x, x]\n";
+  for (int i = 1; i < 30; ++i)
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [*a" + std::to_string(i - 1) +
+            ", *a" + std::to_string(i - 1) + "]\n";
+  EXPECT_EQ(Error([&] { LoadStrictYaml(bomb, "f.yaml"); }),
+            "f.yaml: key 'a1[0]': aliases (*name) are not accepted: write the value out (line 2)");
+  EXPECT_NE(Error([] { LoadStrictYaml("base: &b {x: 1}\nc:\n  <<: *b\n", "f.yaml"); }), "");
+  // An anchor alone expands nothing and is accepted.
+  EXPECT_EQ(LoadStrictYaml("a: &x 3\n", "f.yaml")["a"].as<int>(), 3);
+}
+
+TEST(strict_yaml, ComplexKeysDepthSizeAndDocumentsAreBounded) {
+  EXPECT_EQ(Error([] { LoadStrictYaml("? [a, b]\n: 1\n", "f.yaml"); }),
+            "f.yaml: key '': expected a scalar key, got a list as a key (line 1)");
+  std::string deep;
+  for (int i = 0; i <= kMaxYamlDepth; ++i) deep += "[";
+  EXPECT_NE(Error([&] { LoadStrictYaml(deep, "f.yaml"); }).find("nested deeper than 64 levels"),
+            std::string::npos);
+  std::string shallow = "k: ";
+  for (int i = 0; i < kMaxYamlDepth - 1; ++i) shallow += "[";
+  for (int i = 0; i < kMaxYamlDepth - 1; ++i) shallow += "]";
+  EXPECT_TRUE(LoadStrictYaml(shallow, "f.yaml")["k"].IsSequence());
+  EXPECT_EQ(Error([] { LoadStrictYaml(std::string(kMaxYamlBytes + 1, ' '), "f.yaml"); }),
+            "f.yaml: 1048577 bytes, more than the limit of 1048576 bytes for a YAML input");
+  EXPECT_EQ(Error([] { LoadStrictYaml("a: 1\n---\nb: 2\n", "f.yaml"); }),
+            "f.yaml: expected one YAML document, got more");
+  EXPECT_NE(Error([] { LoadStrictYaml("a: [1,\n", "f.yaml"); }).find("f.yaml: not valid YAML"),
+            std::string::npos);
+  EXPECT_TRUE(LoadStrictYaml("", "f.yaml").IsNull());
+}
+
+TEST(strict_yaml, ReadTextFileRefusesDirectoriesMissingAndLargeFiles) {
+  const std::string dir = ::testing::TempDir();
+  EXPECT_EQ(Error([&] { ReadTextFile(dir, 10, "a scenario file"); }),
+            dir + ": is a directory, expected a scenario file");
+  EXPECT_EQ(Error([&] { ReadTextFile(dir + "/no-such-file.yaml", 10, "a scenario file"); }),
+            dir +
+                "/no-such-file.yaml: cannot open file (expected a scenario file): No such file "
+                "or directory");
+  const std::string path = dir + "/strict_yaml_test_big.yaml";
+  {
+    std::ofstream f(path);
+    f << std::string(11, 'x');
+  }
+  EXPECT_EQ(Error([&] { ReadTextFile(path, 10, "a scenario file"); }),
+            path + ": 11 bytes, more than the limit of 10 bytes for a scenario file");
+  EXPECT_EQ(ReadTextFile(path, 11, "a scenario file"), std::string(11, 'x'));
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -3,10 +3,13 @@
 #include "etsdre/synthesis/scenario/scenario.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "etsdre/synthesis/scenario/strict_yaml.h"
 
 namespace etsdre {
 
@@ -16,6 +19,14 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
     throw ScenarioError(source + ": --set '" + assignment +
                         "': expected key=value with a dotted key");
   const std::string key = assignment.substr(0, eq), value = assignment.substr(eq + 1);
+  // getline drops a trailing empty component ("a.b." reads as a, b): refuse it here.
+  if (key.back() == '.')
+    throw ScenarioError(source + ": --set '" + assignment + "': empty component in key '" + key +
+                        "'");
+  for (const char ch : key)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.' || ch == '-'))
+      throw ScenarioError(source + ": --set '" + assignment + "': key '" + key +
+                          "' has a character other than letters, digits, '_', '-' and '.'");
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {
@@ -24,13 +35,7 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
                           "'");
     parts.push_back(p);
   }
-  YAML::Node parsed;
-  try {
-    parsed = YAML::Load(value);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(source + ": --set '" + assignment +
-                        "': value is not valid YAML: " + e.what());
-  }
+  const YAML::Node parsed = LoadStrictYaml(value, source + ": --set '" + assignment + "': value");
   // Walk with explicit node copies (yaml-cpp nodes are references).
   std::vector<YAML::Node> chain{root};
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
@@ -46,24 +51,16 @@ void ApplyOverride(YAML::Node& root, const std::string& assignment, const std::s
 
 Scenario LoadScenarioText(const std::string& yaml, const std::string& source,
                           const std::vector<std::string>& overrides, const std::string& base_dir) {
-  YAML::Node raw;
-  try {
-    raw = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(source + ": not valid YAML: " + e.what());
-  }
+  YAML::Node raw = LoadStrictYaml(yaml, source);
   if (!raw.IsMap()) throw ScenarioError(source + ": expected a YAML mapping at the top level");
   for (const std::string& o : overrides) ApplyOverride(raw, o, source);
   return ResolveScenario(raw, source, base_dir);
 }
 
 Scenario LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream f(path);
-  if (!f) throw ScenarioError(path + ": cannot open the scenario file");
-  std::stringstream ss;
-  ss << f.rdbuf();
+  const std::string text = ReadTextFile(path, kMaxYamlBytes, "a scenario file");
   const std::string dir = std::filesystem::absolute(path).parent_path().string();
-  return LoadScenarioText(ss.str(), path, overrides, dir);
+  return LoadScenarioText(text, path, overrides, dir);
 }
 
 BuiltLoop BuildLoopWithPlant(const Scenario& s, const BuiltLoop& base,

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 
 #include "etsdre/models/registry.h"
 #include "etsdre/synthesis/scenario/scenario.h"
@@ -504,8 +506,10 @@ void ResolveSimulation(StrictYamlMap& top, ScenarioSpec& spec) {
   StrictYamlMap sr(top.Get("simulation"), "simulation", top.source());
   ReadFields(SimulationFields(), sr, spec.simulation);
   sr.Finish();
-  if (spec.simulation.sampling_time > spec.simulation.t_final)
+  const SimulationSpec& sim = spec.simulation;
+  if (sim.sampling_time > sim.t_final)
     sr.Fail("simulation.sampling_time", "expected a sampling time no longer than t_final");
+  CheckSimulationSize(sim, top.source());
 }
 
 void ResolveKeptSections(StrictYamlMap& top, ScenarioSpec& spec) {
@@ -553,6 +557,26 @@ void ResolveClosedLoop(StrictYamlMap& top, Scenario& s) {
 }
 
 }  // namespace
+
+void CheckSimulationSize(const SimulationSpec& sim, const std::string& source) {
+  auto g = [](double v) {
+    std::ostringstream s;
+    s << std::setprecision(3) << v;
+    return s.str();
+  };
+  const double samples = std::ceil(sim.t_final / sim.sampling_time);
+  if (!(samples <= kMaxSamples))
+    Fail(source, "simulation.sampling_time",
+         "expected at most " + g(kMaxSamples) + " samples, got t_final / sampling_time = " +
+             g(samples) + " samples (about " + g(samples * 40) +
+             " bytes of per-sample records): raise sampling_time or shorten t_final");
+  const double rows = sim.output_dt > 0 ? std::floor(sim.t_final / sim.output_dt) + 1 : samples + 1;
+  if (!(rows <= kMaxTrajectoryRows))
+    Fail(source, "simulation.output_dt",
+         "expected at most " + g(kMaxTrajectoryRows) + " trajectory rows, got " +
+             (sim.output_dt > 0 ? "t_final / output_dt + 1 = " : "one per sample: ") + g(rows) +
+             " rows: raise output_dt or shorten t_final");
+}
 
 YAML::Node FlowSequence(const std::vector<double>& v) {
   YAML::Node n(YAML::NodeType::Sequence);

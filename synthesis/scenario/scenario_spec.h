@@ -75,6 +75,12 @@ struct ControllerSpec {
   bool operator==(const ControllerSpec& o) const;
 };
 
+/// Size limits checked when the simulation section is read (docs/scenarios.md, "Limits"): a run
+/// keeps every sample's record (time, eta, gamma*, the candidate command) and every trajectory
+/// row in memory before writing them.
+inline constexpr double kMaxSamples = 1e7;         ///< t_final / sampling_time
+inline constexpr double kMaxTrajectoryRows = 2e6;  ///< t_final / output_dt + 1
+
 struct SimulationSpec {
   double sampling_time = 0.2, t_final = 45.0, output_dt = 0.02;
   double rtol = 1e-9, atol = 1e-11;
@@ -104,5 +110,10 @@ std::string ScenarioToYaml(const ScenarioSpec& spec);
 
 /// Every key the tables read, dotted ("controller.sigma", "reference[i].type", "tune").
 std::vector<std::string> ScenarioKeys();
+
+/// Throws ScenarioError "<source>: key 'simulation.sampling_time' | 'simulation.output_dt':
+/// expected at most ..., got ..." when a run of `sim` would pass kMaxSamples or
+/// kMaxTrajectoryRows, with the count it would need.
+void CheckSimulationSize(const SimulationSpec& sim, const std::string& source);
 
 }  // namespace etsdre

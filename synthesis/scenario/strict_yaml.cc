@@ -1,7 +1,15 @@
 #include "etsdre/synthesis/scenario/strict_yaml.h"
 
+#include <yaml-cpp/eventhandler.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <map>
+#include <sstream>
 
 #include "etsdre/synthesis/scenario/scenario.h"
 
@@ -11,6 +19,152 @@ std::string JoinNames(const std::vector<std::string>& names) {
   std::string s;
   for (const auto& x : names) s += (s.empty() ? "" : ", ") + x;
   return s;
+}
+
+namespace {
+
+// Walks the parser's events (before any node is built) and throws for what YAML::Load would
+// accept silently: duplicate keys (the first would win), aliases, non-scalar keys, deep nesting.
+class StrictYamlScanner : public YAML::EventHandler {
+ public:
+  explicit StrictYamlScanner(std::string source) : source_(std::move(source)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {
+    if (++documents_ > 1) throw ScenarioError(source_ + ": expected one YAML document, got more");
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { Scalar(m, "~"); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override {
+    Fail(Path(), "aliases (*name) are not accepted: write the value out", m);
+  }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    Scalar(m, value);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Open(m, false);
+  }
+  void OnSequenceEnd() override { Close(); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Open(m, true);
+  }
+  void OnMapEnd() override { Close(); }
+
+ private:
+  struct Frame {
+    bool map = false;
+    std::string path;                 // dotted key of this node
+    std::map<std::string, int> keys;  // key -> line (maps)
+    bool expect_key = true;           // maps: the next node is a key
+    std::string key;                  // maps: the key whose value comes next
+    int index = 0;                    // lists: the next element's index
+  };
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& what,
+                         const YAML::Mark& m) const {
+    const std::string line = " (line " + std::to_string(m.line + 1) + ")";
+    if (key.empty()) throw ScenarioError(source_ + ": " + what + line);
+    throw ScenarioError(source_ + ": key '" + key + "': " + what + line);
+  }
+  // The dotted key of the node about to start.
+  std::string Path() const {
+    if (stack_.empty()) return "";
+    const Frame& f = stack_.back();
+    if (!f.map) return f.path + "[" + std::to_string(f.index) + "]";
+    const std::string& k = f.expect_key ? std::string() : f.key;
+    return f.path.empty() ? k : k.empty() ? f.path : f.path + "." + k;
+  }
+  // A complete value was read in the innermost container.
+  void Consumed() {
+    if (stack_.empty()) return;
+    Frame& f = stack_.back();
+    if (f.map)
+      f.expect_key = true;
+    else
+      ++f.index;
+  }
+  void Scalar(const YAML::Mark& m, const std::string& value) {
+    if (!stack_.empty() && stack_.back().map && stack_.back().expect_key) {
+      Frame& f = stack_.back();
+      const auto [it, fresh] = f.keys.emplace(value, m.line + 1);
+      if (!fresh) {
+        f.key = value;
+        f.expect_key = false;
+        Fail(Path(), "duplicate key (first given at line " + std::to_string(it->second) + ")", m);
+      }
+      f.key = value;
+      f.expect_key = false;
+      return;
+    }
+    Consumed();
+  }
+  void Open(const YAML::Mark& m, bool map) {
+    if (!stack_.empty() && stack_.back().map && stack_.back().expect_key)
+      Fail(stack_.back().path,
+           "expected a scalar key, got a " + std::string(map ? "mapping" : "list") + " as a key",
+           m);
+    if (static_cast<int>(stack_.size()) >= kMaxYamlDepth)
+      Fail(Path(), "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels", m);
+    Frame f;
+    f.map = map;
+    f.path = Path();
+    stack_.push_back(std::move(f));
+  }
+  void Close() {
+    stack_.pop_back();
+    Consumed();
+  }
+
+  std::string source_;
+  std::vector<Frame> stack_;
+  int documents_ = 0;
+};
+
+}  // namespace
+
+YAML::Node LoadStrictYaml(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxYamlBytes)
+    throw ScenarioError(source + ": " + std::to_string(text.size()) +
+                        " bytes, more than the limit of " + std::to_string(kMaxYamlBytes) +
+                        " bytes for a YAML input");
+  try {
+    {
+      std::istringstream in(text);
+      YAML::Parser parser(in);
+      StrictYamlScanner scanner(source);
+      while (parser.HandleNextDocument(scanner)) {
+      }
+    }
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(source + ": not valid YAML: " + e.what());
+  }
+}
+
+std::string ReadTextFile(const std::string& path, std::size_t max_bytes, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ScenarioError(path + ": is a directory, expected " + what);
+  std::ifstream f(path, std::ios::binary);
+  if (!f)
+    throw ScenarioError(path + ": cannot open file (expected " + what +
+                        "): " + std::strerror(errno));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    throw ScenarioError(path + ": " + std::to_string(size) + " bytes, more than the limit of " +
+                        std::to_string(max_bytes) + " bytes for " + what);
+  std::string text;
+  char buf[65536];
+  while (f.read(buf, sizeof buf) || f.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(f.gcount()));
+    if (text.size() > max_bytes)  // a pipe or a growing file: no size known up front
+      throw ScenarioError(path + ": more than the limit of " + std::to_string(max_bytes) +
+                          " bytes for " + what);
+  }
+  if (f.bad()) throw ScenarioError(path + ": error while reading " + what);
+  return text;
 }
 
 StrictYamlMap::StrictYamlMap(const YAML::Node& node, std::string path, std::string source)

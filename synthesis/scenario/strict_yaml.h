@@ -19,6 +19,22 @@
 
 namespace etsdre {
 
+/// The largest YAML text LoadStrictYaml accepts (bytes): shipped scenarios are under 4 KiB.
+inline constexpr std::size_t kMaxYamlBytes = 1 << 20;
+/// The deepest nesting of mappings and lists LoadStrictYaml accepts.
+inline constexpr int kMaxYamlDepth = 64;
+
+/// Parses one YAML document strictly: a duplicate key in any mapping, an alias (`*name`, which
+/// could expand exponentially), a non-scalar mapping key, a second document, nesting deeper
+/// than kMaxYamlDepth or text longer than kMaxYamlBytes throw ScenarioError
+/// "<source>: key '<dotted.key>': <what> (line L)" (or "<source>: <what>" for the whole text).
+/// Empty text reads as a null node.
+YAML::Node LoadStrictYaml(const std::string& text, const std::string& source);
+
+/// Reads a whole file for LoadStrictYaml: a missing or unreadable file, a directory or a file
+/// larger than max_bytes throws ScenarioError "<path>: ..." naming the size and the limit.
+std::string ReadTextFile(const std::string& path, std::size_t max_bytes, const std::string& what);
+
 /// "a, b, c".
 std::string JoinNames(const std::vector<std::string>& names);
 

@@ -26,8 +26,12 @@ void CandidateChecker::Resize(int n) {
   GP_.resize(n, n);
   PGP_.resize(n, n);
   res_.resize(n, n);
-  schur_ = Eigen::RealSchur<Eigen::MatrixXd>(n);
-  eig_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(n);
+  // Computed once on I rather than assigned from RealSchur(n) / SelfAdjointEigenSolver(n): a
+  // solver that has not computed leaves its info() unset, and copying it reads that
+  // uninitialized enum (UBSan: invalid load of ComputationInfo). Storage is sized for n.
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(std::max(n, 1), std::max(n, 1));
+  schur_.compute(I, /*computeU=*/false);
+  eig_.compute(I, Eigen::EigenvaluesOnly);
 }
 
 double CandidateChecker::RelativeResidual(const Eigen::Ref<const Eigen::MatrixXd>& A,

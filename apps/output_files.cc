@@ -1,0 +1,127 @@
+#include "output_files.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <mutex>
+#include <set>
+
+namespace etsdre::cli {
+namespace {
+
+// The registry the signal handler reads: fixed storage, so the handler neither allocates nor
+// locks (unlink, kill, write and _exit are async-signal-safe).
+constexpr int kSlots = 64;
+constexpr int kPathBytes = 4096;
+char g_paths[kSlots][kPathBytes];
+std::atomic<bool> g_used[kSlots];
+std::atomic<pid_t> g_child{0};
+std::mutex g_slot_mutex;  // registration only (never taken by the handler)
+
+void WriteStderr(const char* s) {
+  const ssize_t n = ::write(2, s, std::strlen(s));
+  (void)n;
+}
+
+extern "C" void OnInterrupt(int sig) {
+  const pid_t child = g_child.load();
+  if (child > 0) ::kill(child, SIGTERM);
+  int removed = 0;
+  for (int i = 0; i < kSlots; ++i)
+    if (g_used[i].load() && ::unlink(g_paths[i]) == 0) ++removed;
+  char digits[16];
+  int k = 0;
+  do {
+    digits[k++] = static_cast<char>('0' + removed % 10);
+    removed /= 10;
+  } while (removed > 0 && k < 15);
+  char msg[96] = "etsdre: interrupted by ";
+  std::strcat(msg, sig == SIGINT ? "SIGINT" : "SIGTERM");
+  std::strcat(msg, ": removed ");
+  size_t len = std::strlen(msg);
+  while (k > 0) msg[len++] = digits[--k];
+  msg[len] = '\0';
+  std::strcat(msg, " partial file(s)\n");
+  WriteStderr(msg);
+  ::_exit(128 + sig);
+}
+
+bool g_force = false;
+std::mutex g_outputs_mutex;
+std::set<std::filesystem::path> g_written, g_earlier;
+std::filesystem::path g_earlier_dir;
+
+}  // namespace
+
+void InstallInterruptHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnInterrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaddset(&sa.sa_mask, SIGINT);
+  sigaddset(&sa.sa_mask, SIGTERM);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+PartialFile::PartialFile(const std::filesystem::path& path) {
+  const std::string text = std::filesystem::absolute(path).string();
+  if (text.size() >= kPathBytes) return;  // not registered: too long to keep
+  std::lock_guard<std::mutex> lock(g_slot_mutex);
+  for (int i = 0; i < kSlots; ++i)
+    if (!g_used[i].load()) {
+      std::memcpy(g_paths[i], text.c_str(), text.size() + 1);
+      g_used[i].store(true);
+      slot_ = i;
+      return;
+    }
+}
+
+PartialFile::~PartialFile() {
+  if (slot_ >= 0) g_used[slot_].store(false);
+}
+
+void SetChildProcess(pid_t pid) { g_child.store(pid); }
+
+void AddForceFlag(CLI::App* sub) {
+  sub->add_flag("--force", g_force,
+                "Write into an --out folder that already holds files; the files of the earlier "
+                "run this run does not rewrite are removed once this run has written its own");
+}
+
+bool ForceOutput() { return g_force; }
+
+void RecordOutput(const std::filesystem::path& path) {
+  std::lock_guard<std::mutex> lock(g_outputs_mutex);
+  g_written.insert(std::filesystem::absolute(path).lexically_normal());
+}
+
+void RememberEarlierOutputs(const std::filesystem::path& dir) {
+  std::lock_guard<std::mutex> lock(g_outputs_mutex);
+  g_earlier_dir = std::filesystem::absolute(dir).lexically_normal();
+  std::error_code ec;
+  for (auto it = std::filesystem::recursive_directory_iterator(g_earlier_dir, ec);
+       !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_regular_file(ec) || it->is_symlink(ec))
+      g_earlier.insert(it->path().lexically_normal());
+}
+
+void FinishOutputs() {
+  std::lock_guard<std::mutex> lock(g_outputs_mutex);
+  std::error_code ec;
+  for (const auto& f : g_earlier)
+    if (!g_written.count(f)) std::filesystem::remove(f, ec);
+  // Folders the earlier run made and this one left empty.
+  std::set<std::filesystem::path, std::greater<>> dirs;
+  for (const auto& f : g_earlier)
+    for (auto d = f.parent_path(); d != g_earlier_dir && d.has_relative_path(); d = d.parent_path())
+      dirs.insert(d);
+  for (const auto& d : dirs)
+    if (std::filesystem::is_empty(d, ec)) std::filesystem::remove(d, ec);
+  g_earlier.clear();
+}
+
+}  // namespace etsdre::cli

@@ -1,0 +1,53 @@
+// etsdre/apps/output_files.h — outputs that never look complete unless they are: every file is
+// written to NAME.partial and renamed when complete (WriteFileAtomic in cli_common.h, plots in
+// gnuplot.cc); SIGINT and SIGTERM stop the gnuplot child, remove the .partial files being
+// written and exit 130 / 143; an --out folder that already holds files is refused unless
+// --force is given (docs/interfaces.md, "Output folders").
+#pragma once
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace etsdre::cli {
+
+/// Installs the SIGINT / SIGTERM handlers (main.cc, once): each kills the running gnuplot child
+/// (SIGTERM), unlinks every registered .partial file, prints
+/// "etsdre: interrupted by SIGTERM: removed N partial file(s)" and exits 128 + signal.
+void InstallInterruptHandlers();
+
+/// Registers `path` (a .partial file) for removal on SIGINT / SIGTERM while in scope.
+class PartialFile {
+ public:
+  explicit PartialFile(const std::filesystem::path& path);
+  ~PartialFile();
+  PartialFile(const PartialFile&) = delete;
+  PartialFile& operator=(const PartialFile&) = delete;
+
+ private:
+  int slot_ = -1;
+};
+
+/// The gnuplot child the handlers stop (0: none).
+void SetChildProcess(pid_t pid);
+
+/// Adds `--force` to a subcommand: write into an --out folder that already holds files.
+void AddForceFlag(CLI::App* sub);
+/// True when --force was given.
+bool ForceOutput();
+
+/// Records that this run wrote `path` (WriteFileAtomic and the plots call it).
+void RecordOutput(const std::filesystem::path& path);
+/// With --force into a used folder: removes the files that were there before the run and that
+/// this run did not rewrite (main.cc calls it once the subcommand has written everything), so
+/// the folder holds this run's files only. Does nothing otherwise.
+void FinishOutputs();
+/// Remembers the files of a used folder before the run (ResolveOutDir with --force).
+void RememberEarlierOutputs(const std::filesystem::path& dir);
+
+}  // namespace etsdre::cli

@@ -1,0 +1,20 @@
+# libFuzzer harnesses (ETSDRE_BUILD_FUZZERS=ON, clang): each reads one input per call and must
+# end with a result or the reader's bad-input exception, never a crash, a sanitizer report or
+# another exception. tests/fuzz/run.sh runs each for N seconds on its seed corpus.
+function(etsdre_add_fuzzer name)
+  add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE ${ETSDRE_WARNINGS} -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/apps)
+  target_compile_definitions(${name} PRIVATE ETSDRE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endfunction()
+
+etsdre_add_fuzzer(scenario_fuzz scenario_fuzz.cc)
+target_link_libraries(scenario_fuzz PRIVATE etsdre::scenario)
+etsdre_add_fuzzer(set_override_fuzz set_override_fuzz.cc)
+target_link_libraries(set_override_fuzz PRIVATE etsdre::scenario)
+# The care reader lives in the command line (apps/cmd_care.cc): compiled in with what it uses.
+etsdre_add_fuzzer(care_json_fuzz care_json_fuzz.cc ${CMAKE_SOURCE_DIR}/apps/cmd_care.cc
+  ${CMAKE_SOURCE_DIR}/apps/cli_common.cc ${CMAKE_SOURCE_DIR}/apps/output_files.cc)
+target_link_libraries(care_json_fuzz PRIVATE etsdre::riccati etsdre::scenario CLI11::CLI11
+  nlohmann_json::nlohmann_json)

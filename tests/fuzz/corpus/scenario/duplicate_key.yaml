@@ -1,0 +1,3 @@
+name: x
+model: {name: rov}
+model: {name: rov}
