@@ -42,7 +42,7 @@ void CheckKeptSections(const Scenario& s) {
     if (loop && roa.horizon > 0) {
       SimulationSpec sim = spec.simulation;
       sim.t_final = roa.horizon;
-      CheckSimulationSize(sim, s.source + " (with roa.horizon as t_final)");
+      CheckSimulationSize(sim, s.source + " (with roa.validation.horizon as t_final)");
     }
   }
   if (spec.montecarlo.IsMap() && spec.montecarlo.size() > 0)

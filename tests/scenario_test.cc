@@ -100,6 +100,7 @@ TEST(scenario, EveryBadInputNamesKeyAndExpectation) {
   ExpectError({}, {"not valid YAML"}, "model: [unclosed\n");
   ExpectError({"controller..sigma=1"}, {"empty component"});
   ExpectError({"controller.sigma"}, {"key=value"});
+  ExpectError({"controller.alpha=0"}, {"controller.alpha", "expected a number > 0 with a steps"});
 }
 
 TEST(scenario, HostileTextIsRefusedBeforeAnyWork) {
@@ -111,7 +112,7 @@ TEST(scenario, HostileTextIsRefusedBeforeAnyWork) {
   ExpectError({"controller. sigma=1"}, {"character other than"});
   ExpectError({"reference[0].state=z"}, {"character other than"});
   ExpectError({"controller.Q={z: 1, z: 2}"}, {"--set", "duplicate key"});
-  ExpectError({"controller.R=*x"}, {"--set", "aliases"});
+  ExpectError({"controller.Q={z: &x 1, theta: *x}"}, {"--set", "key 'theta': aliases"});
   // The scenario text itself: duplicate keys in a used and in a kept section, an alias bomb.
   std::string twice = kBase;
   twice.replace(twice.find("sigma: 0.35"), 11, "sigma: 0.35, sigma: 0.2");

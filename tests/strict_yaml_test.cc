@@ -190,9 +190,10 @@ TEST(strict_yaml, AliasesAreRefusedSoNoBombExpands) {
 
 TEST(strict_yaml, ComplexKeysDepthSizeAndDocumentsAreBounded) {
   EXPECT_EQ(Error([] { LoadStrictYaml("? [a, b]\n: 1\n", "f.yaml"); }),
-            "f.yaml: key '': expected a scalar key, got a list as a key (line 1)");
+            "f.yaml: expected a scalar key, got a list as a key (line 1)");
   std::string deep;
   for (int i = 0; i <= kMaxYamlDepth; ++i) deep += "[";
+  for (int i = 0; i <= kMaxYamlDepth; ++i) deep += "]";
   EXPECT_NE(Error([&] { LoadStrictYaml(deep, "f.yaml"); }).find("nested deeper than 64 levels"),
             std::string::npos);
   std::string shallow = "k: ";

@@ -553,6 +553,15 @@ void ResolveClosedLoop(StrictYamlMap& top, Scenario& s) {
   }
   ReadFields(ControllerFields(), cr, spec.controller, ctx, 1);
   cr.Finish();
+  // A reference mode on the imaginary axis (a step: 0, a sine: +-i w) is uncontrollable, so
+  // without the discount (8) has no stabilizing solution at any gamma.
+  for (const ReferenceSpec& c : spec.reference)
+    if (spec.controller.alpha == 0 && !(c.type == "damped_sine" && c.decay > 0))
+      cr.Fail("controller.alpha",
+              "expected a number > 0 with a " + c.type +
+                  " reference: its exosystem mode on the imaginary axis is uncontrollable, so "
+                  "with alpha = 0 the game Riccati equation (8) has no stabilizing solution "
+                  "(the paper uses alpha = 1e-4)");
   ResolveSimulation(top, spec);
 }
 

@@ -26,7 +26,7 @@ check output_dt-1e-20 2 "key 'simulation.output_dt': expected at most 2e\+06 tra
 check output_dt-1e-12 2 "key 'simulation.output_dt': expected at most 2e\+06 trajectory rows" -- sim --set simulation.output_dt=1e-12
 check runs-1e8 2 "--runs: expected an integer in \[1, 1000000\], got '100000000'" -- "$ETSDRE" montecarlo "$S" --runs 100000000 --out "$tmp/never"
 check runs-memory 2 "montecarlo: --runs 1000000: needs about .* of memory \(1000000 runs x .* per run\), more than the limit of 4 GB" -- "$ETSDRE" montecarlo "$S" --runs 1000000 --out "$tmp/never"
-check roa-horizon 2 "with roa.horizon as t_final\): key 'simulation.sampling_time'" -- "$ETSDRE" roa "$SRC/scenarios/rov-roa.yaml" --set roa.horizon=1e12 --out "$tmp/never"
+check roa-horizon 2 "with roa.validation.horizon as t_final\): key 'simulation.sampling_time'" -- "$ETSDRE" roa "$SRC/scenarios/rov-roa.yaml" --set roa.validation.horizon=1e12 --out "$tmp/never"
 printf '{"A": [[1]], "B1": [[1]], "Q": [[1]], "R": [[1]]}' >"$tmp/ok.json"
 python3 -c "
 import json; n=1001
@@ -67,7 +67,7 @@ for x in nan inf -0.1 1 1e999; do
 done
 check set-point-nan 2 "--set-point: expected a finite number" -- "$ETSDRE" hold-bound "$S" --set-point nan --out "$tmp/never"
 check max-period-float 2 "--max-period: expected an integer in \[1, 40\], got '2.5'" -- "$ETSDRE" hold-bound "$S" --max-period 2.5 --out "$tmp/never"
-check common-factor-overlap 2 "--common-factor 'B0,W': parameter 'W' is already in a group" -- "$ETSDRE" montecarlo "$S" --runs 2 --common-factor W,B0 --common-factor B0,W --out "$tmp/never"
+check common-factor-overlap 2 "--common-factor 'B0,W': parameter 'B0' is already in a group" -- "$ETSDRE" montecarlo "$S" --runs 2 --common-factor W,B0 --common-factor B0,W --out "$tmp/never"
 check common-factor-repeat 2 "parameter 'W' is already in a group" -- "$ETSDRE" montecarlo "$S" --runs 2 --common-factor W,W --out "$tmp/never"
 check common-factor-trailing 2 "--common-factor 'W,': expected parameter names separated by commas" -- "$ETSDRE" montecarlo "$S" --runs 2 --common-factor W, --out "$tmp/never"
 check set-trailing-dot 2 "--set 'a.b.=1': empty component in key 'a.b.'" -- sim --set a.b.=1
