@@ -69,8 +69,7 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
       WriteFileAtomic(dir / "nominal.dat", nom.str());
       const bool rov = b.design->name() == "rov";
       std::ostringstream gp;
-      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output "
-            "'montecarlo.png'\n"
+      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output outfile\n"
          << "set grid\nset key outside right top\nset xlabel 't [s]'\nset ylabel "
          << GnuplotQuote(rov ? "depth z [m]" : cols[state_col]) << " noenhanced\n"
          << "set title "
