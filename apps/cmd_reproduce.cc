@@ -1,14 +1,19 @@
 // `etsdre reproduce-paper --out DIR`: every table and figure of the paper, plus report.md.
 //
 // ReproducePaper (benchmarks/paper/reproduce.h) runs the shipped scenarios
-// (scenarios/rov-paper.yaml, rov-fig7.yaml) against the paper's printed numbers
-// (benchmarks/paper/paper_values.yaml); the writers of reproduce_output.h put into DIR:
+// (scenarios/rov-paper.yaml, rov-fig7.yaml, and rov-generator, rov-packet,
+// rov-generator-settled, rov-offset-free, rov-fig7-packet for "Beyond the paper") against the
+// paper's printed numbers (benchmarks/paper/paper_values.yaml); the writers of reproduce_output.h
+// put into DIR:
 //   gamma/      the gamma finding: (8) at X(0) in the paper's own 9-state coordinates for the
 //               printed gamma = 1 and for 2 and 5, gamma*(X0), gamma* along a run, a gamma sweep
 //   table3/     sigma = 1, 0.9, 0.5, 0.35 and the periodic SDRE baseline, one run folder each
 //   fig3_depth.png, fig4_fin.png, fig5_eta.png   (from the table3 runs, apps/plots/*.gp)
 //   fig6/       the Monte Carlo (100 seeded plants, +-50 %, sigma = 0.35, both cores)
 //   fig7/       steps and damped sinusoids
+//   beyond/     "Beyond the paper": the offset-free designs with model-based holds (generator,
+//               packet, generator_settled, offset_free_zoh, fig7_packet, fig7_periodic run
+//               folders), beyond.csv, depth.png; the zoh bound of the offset-free design
 //   report.md   every number the paper states beside ours, with the reading and deviations
 #include <chrono>
 #include <iomanip>
@@ -84,6 +89,11 @@ Action RegisterReproduce(CLI::App& app) {
     run.paper_scenario = FindDataFile("scenarios/rov-paper.yaml");
     run.fig7_scenario = FindDataFile("scenarios/rov-fig7.yaml");
     run.paper_values = FindDataFile("benchmarks/paper/paper_values.yaml");
+    run.generator_scenario = FindDataFile("scenarios/rov-generator.yaml");
+    run.packet_scenario = FindDataFile("scenarios/rov-packet.yaml");
+    run.generator_settled_scenario = FindDataFile("scenarios/rov-generator-settled.yaml");
+    run.offset_free_scenario = FindDataFile("scenarios/rov-offset-free.yaml");
+    run.fig7_packet_scenario = FindDataFile("scenarios/rov-fig7-packet.yaml");
     std::cerr << "reproduce-paper: writing into " << dir.string() << "\n";
     const paper::PaperReproduction r = Reproduce(run, Progress(start));
     for (const std::string& w : WriteReproduceFiles(dir, r, run.threads))

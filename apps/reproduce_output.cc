@@ -43,7 +43,8 @@ class Warnings {
   std::vector<std::string> list_;
 };
 
-/// Fig. 7: fig7/tracking.png by the shipped script (apps/plots/fig7_tracking.gp).
+/// Fig. 7 (and the same reference under another design): tracking.png in the run folder by the
+/// shipped script (apps/plots/fig7_tracking.gp).
 void WriteFig7Plot(const std::filesystem::path& folder, const DesignRun& d, Warnings& warnings) {
   const std::string title =
       d.scenario.resolved["name"].as<std::string>() + ": tracked states and reference";
@@ -61,9 +62,15 @@ void WriteRunFolders(const std::filesystem::path& dir, const PaperReproduction& 
   std::vector<const DesignRun*> runs;
   for (const DesignRun& d : r.table3.rows) runs.push_back(&d);
   runs.push_back(&r.fig7);
+  const DesignRun* fig7_packet = nullptr;
+  if (r.beyond.ran()) {
+    for (const paper::BeyondRow& b : r.beyond.rows) runs.push_back(&b.run);
+    runs.push_back(&r.beyond.fig7_periodic);
+    fig7_packet = &r.beyond.Row(paper::BeyondThePaper::kFig7Packet).run;
+  }
   ParallelFor(static_cast<int>(runs.size()), threads, [&](int i) {
     const DesignRun& d = *runs[i];
-    const bool fig7 = &d == &r.fig7;
+    const bool fig7 = &d == &r.fig7 || &d == fig7_packet;
     const std::filesystem::path folder = dir / d.folder;
     std::filesystem::create_directories(folder);
     std::string err;
@@ -94,6 +101,24 @@ void WriteFigures(const std::filesystem::path& dir, const PaperReproduction& r,
     if (!RunGnuplotScript(dir, FindDataFile("plots/" + name + ".gp"), args, &err))
       warnings.Add(err);
   }
+}
+
+/// beyond/depth.png: rov-generator against the paper-form periodic SDRE, transmissions marked
+/// (apps/plots/beyond_depth.gp).
+void WriteBeyondFigure(const std::filesystem::path& dir, const PaperReproduction& r,
+                       Warnings& warnings) {
+  const DesignRun& g = r.beyond.Row(paper::BeyondThePaper::kGenerator).run;
+  const DesignRun& p = r.table3.Periodic();
+  // Paths relative to the output folder, where gnuplot runs.
+  const std::vector<std::string> args = {"beyond/depth.png",
+                                         g.folder + "/trajectory.csv",
+                                         p.folder + "/trajectory.csv",
+                                         g.folder + "/samples.csv",
+                                         p.folder + "/samples.csv",
+                                         TrajectoryColumn(g.result, "z"),
+                                         TrajectoryColumn(g.result, "ref_z")};
+  std::string err;
+  if (!RunGnuplotScript(dir, FindDataFile("plots/beyond_depth.gp"), args, &err)) warnings.Add(err);
 }
 
 void WriteStudy(const std::filesystem::path& dir, const DesignRun& base,
@@ -141,10 +166,29 @@ std::string Table3Csv(const PaperReproduction& r) {
   return os.str();
 }
 
+std::string BeyondCsv(const PaperReproduction& r) {
+  std::ostringstream os;
+  os << "design,folder,hold,samples,messages,message_size,payload,fewer_messages_percent,cost,"
+        "cost_periodic,cost_ratio,settled_mean_abs_error,settled_transmitted,settled_samples,"
+        "status\n";
+  for (const paper::BeyondRow& b : r.beyond.rows) {
+    const RunResult& x = b.run.result;
+    const bool settled = b.settled.samples > 0;
+    os << "\"" << b.run.name << "\"," << b.run.folder << "," << b.hold << "," << x.samples << ","
+       << x.messages << "," << x.message_size << "," << x.payload << ","
+       << Csv(b.FewerMessagesPercent()) << "," << Csv(x.cost) << "," << Csv(b.cost_periodic) << ","
+       << Csv(b.CostRatio()) << "," << (settled ? Csv(b.settled.mean_abs_error) : std::string())
+       << "," << (settled ? std::to_string(b.settled.transmitted) : std::string()) << ","
+       << (settled ? std::to_string(b.settled.samples) : std::string()) << "," << x.status << "\n";
+  }
+  return os.str();
+}
+
 std::vector<std::string> WriteReproduceFiles(const std::filesystem::path& dir,
                                              const PaperReproduction& r, int threads) {
   Warnings warnings;
-  std::filesystem::create_directories(dir / "table3");  // the shared parent, before the workers
+  std::filesystem::create_directories(dir / "table3");  // the shared parents, before the workers
+  if (r.beyond.ran()) std::filesystem::create_directories(dir / "beyond");
   WriteRunFolders(dir, r, threads, warnings);
   std::filesystem::create_directories(dir / "gamma");
   WriteFileAtomic(dir / "gamma" / "paper_coordinates_x0.csv", PaperCoordinatesCsv(r.gamma));
@@ -153,6 +197,10 @@ std::vector<std::string> WriteReproduceFiles(const std::filesystem::path& dir,
   WriteStudy(dir / "fig6", r.table3.Base(), r.fig6, warnings);
   WriteStudy(dir / "fig6_coupled", r.table3.Base(), r.fig6_coupled, warnings);
   WriteFileAtomic(dir / "table3" / "table3.csv", Table3Csv(r));
+  if (r.beyond.ran()) {
+    WriteBeyondFigure(dir, r, warnings);
+    WriteFileAtomic(dir / "beyond" / "beyond.csv", BeyondCsv(r));
+  }
   return warnings.Take();
 }
 

@@ -20,6 +20,9 @@ std::string GammaSweepCsv(const paper::GammaFinding& g);
 /// table3/table3.csv: one row per design with the paper's numbers beside ours.
 std::string Table3Csv(const paper::PaperReproduction& r);
 
+/// beyond/beyond.csv: the "Beyond the paper" designs against the paper-form periodic SDRE.
+std::string BeyondCsv(const paper::PaperReproduction& r);
+
 /// Writes every file but report.md into dir (`threads` workers for the run folders).
 /// Returns the warnings (failed plots); the files are written regardless.
 std::vector<std::string> WriteReproduceFiles(const std::filesystem::path& dir,

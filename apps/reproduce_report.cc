@@ -1,5 +1,6 @@
 // report.md of `etsdre reproduce-paper`: the typed results of ReproducePaper rendered as prose
 // and tables, the paper's numbers (benchmarks/paper/paper_values.yaml) beside ours.
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -161,6 +162,121 @@ void Fig7Section(std::ostream& md, const PaperReproduction& r) {
      << "| status | - | " << x.status << " |\n\n![Fig. 7](fig7/tracking.png)\n\n";
 }
 
+/// "m/n (r %)" of a bound's lowest contracting pattern, or why there is none.
+std::string BoundText(const HoldBoundResult& b) {
+  if (!b.found) return "no contracting pattern in the class";
+  const size_t m = b.best.spacings.size();
+  return std::to_string(m) + "/" + std::to_string(std::lround(m / b.best.rate)) + " = " +
+         Fixed(100 * b.best.rate, 1) + " % of the samples";
+}
+
+std::string Met(bool ok) { return ok ? "**met**" : "**not met**"; }
+
+void BeyondSection(std::ostream& md, const PaperReproduction& r) {
+  const paper::BeyondThePaper& b = r.beyond;
+  const DesignRun& periodic = r.table3.Periodic();
+  md << "\n## 6. Beyond the paper: offset-free tracking and model-based holds\n\n"
+     << "The shipped designs of `scenarios/` (`beyond/beyond.csv`, one run folder each under "
+        "`beyond/`): the net buoyancy estimated as a constant disturbance state and fed forward "
+        "(`controller.offset_free: disturbance_model`), and an actuator that between messages "
+        "either holds the last command (`zoh`, the paper), runs its own copy of the model with "
+        "the last transmitted state and gain (`generator`, Lunze and Lehmann 2010) or plays a "
+        "packet of 10 planned commands (`packet`, Quevedo and Nesic); docs/simulation.md. "
+        "Baseline: the paper-form periodic SDRE (Table III's periodic row; for Fig. 7, "
+        "`rov-fig7.yaml` with `controller.trigger=periodic`, `beyond/fig7_periodic/`). J as in "
+        "section 2; settled: the trajectory rows and samples of t in [10, 15), [25, 30), "
+        "[40, 45) (75 samples).\n\n"
+     << "| design | scenario | hold | messages | % fewer than periodic | numbers per message | "
+        "payload | J | J / J_periodic | settled mean abs(z - beta) [mm] | settled transmissions "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n"
+     << "| paper-form periodic SDRE | rov-paper.yaml | zoh | " << periodic.result.messages << " / "
+     << periodic.result.samples << " | 0 | " << periodic.result.message_size << " | "
+     << periodic.result.payload << " | " << Fixed(periodic.result.cost, 2) << " | 1 | "
+     << Fixed(1e3 * b.periodic_settled.mean_abs_error, 2) << " | " << b.periodic_settled.transmitted
+     << " / " << b.periodic_settled.samples << " |\n";
+  for (const paper::BeyondRow& row : b.rows) {
+    const RunResult& x = row.run.result;
+    const bool settled = row.settled.samples > 0;
+    md << "| " << row.run.name << " | " << row.run.scenario.resolved["name"].as<std::string>()
+       << ".yaml | " << row.hold << " | " << x.messages << " / " << x.samples << " | "
+       << Fixed(row.FewerMessagesPercent(), 1) << " | " << x.message_size << " | " << x.payload
+       << " | " << Fixed(x.cost, 2) << " | " << Fixed(row.CostRatio(), 3) << " | "
+       << (settled ? Fixed(1e3 * row.settled.mean_abs_error, 3) : "-") << " | "
+       << (settled ? std::to_string(row.settled.transmitted) + " / " +
+                         std::to_string(row.settled.samples)
+                   : "-")
+       << " |\n";
+  }
+  const paper::BeyondRow& zoh = b.Row(paper::BeyondThePaper::kZoh);
+  const LoopHoldAnalysis& a = b.zoh_bound;
+  md << "\nThe `" << paper::BeyondThePaper::kSettled
+     << "` design weighs the fin rate with R = 0.5 and its J uses that R, so its J / J_periodic "
+        "is not comparable with the others. Zero-order hold: best zoh design "
+     << zoh.run.result.messages << "/" << zoh.run.result.samples << " (rov-offset-free.yaml); the "
+     << "zoh bound (`etsdre hold-bound scenarios/rov-offset-free.yaml --set-point " << a.set_point
+     << "`, status " << ToString(a.status) << ") with the SDRE gain frozen at the "
+     << "trim: " << BoundText(a.frozen)
+     << " (periodic spacing patterns of period <= " << LoopHoldOptions{}.bound.max_period
+     << " samples" << (a.frozen.proven ? ", proven in that class" : "")
+     << "); with the SDRE law at its equilibrium: " << BoundText(a.law_bound)
+     << ".\n\nTargets of issue 12 (target / measured / met?):\n\n";
+  for (std::string_view name : {paper::BeyondThePaper::kGenerator, paper::BeyondThePaper::kPacket,
+                                paper::BeyondThePaper::kSettled}) {
+    const paper::BeyondRow& row = b.Row(name);
+    const double mm = 1e3 * row.settled.mean_abs_error;
+    const double tx = 100.0 * row.settled.transmitted / std::max(row.settled.samples, 1);
+    md << "- " << name << ", settled mean abs(z - beta) < 1 mm and <= 10 % of the settled samples "
+       << "transmit / " << Fixed(mm, 3) << " mm, " << row.settled.transmitted << " of "
+       << row.settled.samples << " (" << Fixed(tx, 1) << " %) / " << Met(mm < 1 && tx <= 10)
+       << "\n";
+  }
+  for (std::string_view name :
+       {paper::BeyondThePaper::kGenerator, paper::BeyondThePaper::kPacket}) {
+    const paper::BeyondRow& row = b.Row(name);
+    const RunResult& x = row.run.result;
+    md << "- " << name << ", >= 80 % fewer messages than the periodic SDRE (<= 45 of 225) at J "
+       << "<= 1.05 J_periodic / " << x.messages << " of " << x.samples << " ("
+       << Fixed(row.FewerMessagesPercent(), 1) << " % fewer, payload " << x.payload
+       << " numbers against " << periodic.result.payload
+       << "), J / J_periodic = " << Fixed(row.CostRatio(), 3) << " / "
+       << Met(row.FewerMessagesPercent() >= 80 && row.CostRatio() <= 1.05) << "\n";
+  }
+  const paper::BeyondRow& f7 = b.Row(paper::BeyondThePaper::kFig7Packet);
+  md << "- Fig. 7, >= " << Fixed(r.paper.fig7_reduction_percent, 2)
+     << " % fewer messages at J <= 1.05 J_periodic / " << f7.run.result.messages << " of "
+     << f7.run.result.samples << " (" << Fixed(f7.FewerMessagesPercent(), 2)
+     << " % fewer), J / J_periodic = " << Fixed(f7.CostRatio(), 3) << " / "
+     << Met(f7.FewerMessagesPercent() >= r.paper.fig7_reduction_percent && f7.CostRatio() <= 1.05)
+     << "\n"
+     << "- The Monte Carlo and speed targets of issue 12 are not part of this section.\n\n";
+  // The unstable modes of the input-held vehicle at the trim.
+  std::ostringstream unstable;
+  for (Eigen::Index i = 0; i < a.trim.open_loop_eigenvalues.size(); ++i)
+    if (a.trim.open_loop_eigenvalues(i).real() > 0)
+      unstable << (unstable.tellp() > 0 ? ", " : "") << "+"
+               << Fixed(a.trim.open_loop_eigenvalues(i).real(), 3);
+  const double trim_fin_deg = a.trim.u.size() ? a.trim.u(0) * 180 / M_PI : NAN;
+  md << "Why: the paper's SDRE does not reject the net buoyancy W - B0 = -7 N, so the periodic "
+        "loop rests "
+     << Fixed(1e3 * b.periodic_settled.mean_abs_error, 1)
+     << " mm from every set-point and the static trigger fires at almost every settled sample. "
+        "Estimating that force as a disturbance state and feeding it forward removes the offset "
+        "(the offset-free designs above settle within a few millimetres). With the offset gone, "
+        "the zero-order hold is still capped: at the trim of depth "
+     << a.set_point << " m (fin " << Fixed(trim_fin_deg, 2)
+     << " deg) the input-held vehicle is unstable (eigenvalues " << unstable.str()
+     << " 1/s), so a held command drifts and no trigger rule can transmit less than the zoh bound "
+        "above. A model-based hold does not hold the command: the actuator follows the plan of "
+        "the model, which reproduces the unstable open loop under the frozen law, so between "
+        "messages the plan and the plant part only by model error and the trigger rarely fires "
+        "(the price is the payload: "
+     << b.Row(paper::BeyondThePaper::kGenerator).run.result.message_size
+     << " numbers per generator message, "
+     << b.Row(paper::BeyondThePaper::kPacket).run.result.message_size << " per packet).\n\n"
+     << "![Beyond the paper: depth](beyond/depth.png)\n\n"
+     << "![Fig. 7, packet hold](beyond/fig7_packet/tracking.png)\n\n";
+}
+
 void DeviationsSection(std::ostream& md, const PaperReproduction& r) {
   md << "## 5. Reading and deviations\n\n"
      << "- **gamma**: printed " << r.paper.gamma
@@ -203,6 +319,7 @@ std::string ReportMarkdown(const PaperReproduction& r, const ReportContext& c) {
   Fig6Section(md, r, c);
   Fig7Section(md, r);
   DeviationsSection(md, r);
+  if (r.beyond.ran()) BeyondSection(md, r);
   return md.str();
 }
 

@@ -25,6 +25,11 @@ class paper_reproduce : public ::testing::Test {
     o.paper_scenario = Shipped("scenarios/rov-paper.yaml");
     o.fig7_scenario = Shipped("scenarios/rov-fig7.yaml");
     o.paper_values = Shipped("benchmarks/paper/paper_values.yaml");
+    o.generator_scenario = Shipped("scenarios/rov-generator.yaml");
+    o.packet_scenario = Shipped("scenarios/rov-packet.yaml");
+    o.generator_settled_scenario = Shipped("scenarios/rov-generator-settled.yaml");
+    o.offset_free_scenario = Shipped("scenarios/rov-offset-free.yaml");
+    o.fig7_packet_scenario = Shipped("scenarios/rov-fig7-packet.yaml");
     o.runs = 2;
     o.seed = 7;
     result_ = new PaperReproduction(ReproducePaper(o, [](const ReproduceProgress& p) {
@@ -125,10 +130,90 @@ TEST_F(paper_reproduce, MonteCarloAndFig7) {
   EXPECT_GT(result_->fig7.result.samples, 0);
   EXPECT_GT(result_->steady.samples, 0);
   EXPECT_LE(result_->steady.transmitted, result_->steady.samples);
-  EXPECT_EQ(stages_["Table III and Fig. 7"], 1);
+  EXPECT_EQ(stages_["Table III, Fig. 7 and beyond the paper"], 1);
   EXPECT_EQ(stages_["gamma finding"], 1);
   EXPECT_EQ(stages_["Fig. 6"], 1);
   EXPECT_GE(stages_["Monte Carlo"], 1);
+}
+
+// "Beyond the paper": the generator design meets issue 12's message and cost target against the
+// paper-form periodic SDRE, whose cost and messages are Table III's periodic row.
+TEST_F(paper_reproduce, BeyondThePaperGeneratorBeatsThePeriodicBaseline) {
+  const BeyondThePaper& b = result_->beyond;
+  ASSERT_TRUE(b.ran());
+  ASSERT_EQ(b.rows.size(), 5u);
+  const RunResult& periodic = result_->table3.Periodic().result;
+  const BeyondRow& g = b.Row(BeyondThePaper::kGenerator);
+  EXPECT_EQ(g.run.folder, "beyond/generator");
+  EXPECT_EQ(g.hold, "generator");
+  EXPECT_EQ(g.cost_periodic, periodic.cost);
+  EXPECT_EQ(g.samples_periodic, 225);
+  EXPECT_LE(g.run.result.messages, 45);
+  EXPECT_LE(g.run.result.cost, 1.05 * periodic.cost);
+  EXPECT_EQ(g.run.result.payload, long(g.run.result.messages) * g.run.result.message_size);
+  EXPECT_NEAR(g.FewerMessagesPercent(), 100.0 * (225 - g.run.result.messages) / 225, 1e-12);
+  // Offset-free: the settled error is far below the paper-form baseline's 6.7 cm offset.
+  EXPECT_EQ(g.settled.samples, 75);
+  EXPECT_LT(g.settled.mean_abs_error, 0.01);
+  EXPECT_GT(b.periodic_settled.mean_abs_error, 0.05);
+  EXPECT_EQ(b.periodic_settled.transmitted, 75);
+  // Fig. 7 is measured against its own periodic baseline, without settled windows.
+  const BeyondRow& f7 = b.Row(BeyondThePaper::kFig7Packet);
+  EXPECT_TRUE(b.fig7_periodic.periodic);
+  EXPECT_EQ(f7.samples_periodic, b.fig7_periodic.result.samples);
+  EXPECT_EQ(f7.settled.samples, 0);
+  EXPECT_EQ(b.Row(BeyondThePaper::kZoh).hold, "zoh");
+  // The zoh bound at the last set-point: a rate in (0, 1] no higher than all-samples.
+  EXPECT_TRUE(b.zoh_bound.ok()) << b.zoh_bound.message;
+  EXPECT_DOUBLE_EQ(b.zoh_bound.set_point, -3.5);
+  ASSERT_TRUE(b.zoh_bound.frozen.found);
+  EXPECT_GT(b.zoh_bound.frozen.best.rate, 0);
+  EXPECT_LE(b.zoh_bound.frozen.best.rate, 1);
+  EXPECT_THROW(b.Row("no such design"), std::out_of_range);
+}
+
+/// A hand-made RunResult: z and ref_z at t = 0, 0.5, ..., 4.5 with z - ref_z = t (so the mean
+/// over a window is the mean of its t), and a sample every 0.5 s transmitting at odd indices.
+RunResult HandMadeRun() {
+  RunResult r;
+  r.columns = {"t", "w", "z", "ref_z"};
+  for (int i = 0; i < 10; ++i) {
+    const double t = 0.5 * i;
+    r.rows.push_back({t, 100.0, -2 + t, -2});
+    r.sample_time.push_back(t);
+    r.transmitted.push_back(i % 2);
+  }
+  return r;
+}
+
+TEST_F(paper_reproduce, SettledMeanErrorAndTransmissionsOverHalfOpenWindows) {
+  const RunResult r = HandMadeRun();
+  // [1, 2): t = 1, 1.5 (error 1, 1.5; samples 2, 3 -> one transmits); [3, 4): t = 3, 3.5.
+  const SettledWindows s = ComputeSettledWindows(r, {{1, 2}, {3, 4}});
+  EXPECT_EQ(s.rows, 4);
+  EXPECT_DOUBLE_EQ(s.mean_abs_error, (1 + 1.5 + 3 + 3.5) / 4);
+  EXPECT_EQ(s.samples, 4);
+  EXPECT_EQ(s.transmitted, 2);
+  // A window with no row: NaN, not 0.
+  const SettledWindows none = ComputeSettledWindows(r, {{10, 11}});
+  EXPECT_TRUE(std::isnan(none.mean_abs_error));
+  EXPECT_EQ(none.samples, 0);
+  // The paper's windows are [10, 15), [25, 30), [40, 45).
+  const auto w = PaperSettledWindows();
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_EQ(w[0], std::make_pair(10.0, 15.0));
+  EXPECT_EQ(w[2], std::make_pair(40.0, 45.0));
+}
+
+TEST_F(paper_reproduce, SettledGridTimeOneRoundingBelowAnEdgeCountsInside) {
+  RunResult r = HandMadeRun();
+  r.rows[2][0] = std::nextafter(1.0, 0.0);  // 1 - ulp: in [1, 2) as a grid time
+  r.sample_time[2] = std::nextafter(1.0, 0.0);
+  r.rows[4][0] = std::nextafter(2.0, 0.0);  // 2 - ulp: outside [1, 2)
+  r.sample_time[4] = std::nextafter(2.0, 0.0);
+  const SettledWindows s = ComputeSettledWindows(r, {{1, 2}});
+  EXPECT_EQ(s.rows, 2);
+  EXPECT_EQ(s.samples, 2);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "reproduce.h"
 
 #include <cmath>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
 
@@ -18,6 +19,10 @@ const char* const kSweepGammas[] = {"5.5", "6", "7", "8", "10", "15", "20", "50"
 constexpr double kMonteCarloSpread = 0.5;
 // Settled windows before each step of the Table III reference.
 constexpr double kSteadyWindows[][2] = {{10, 15}, {25, 30}, {40, 45}};
+// A time t counts in [a, b) when a <= t + slack < b, so that a grid time one rounding below a
+// window edge (i T summed in floating point) falls where it is meant (as
+// scripts/settled_windows.py).
+constexpr double kWindowSlack = 1e-9;
 
 /// BuildLoop, with the scenario named in a numerical failure.
 BuiltLoop BuildNamed(const Scenario& s) {
@@ -77,6 +82,90 @@ std::vector<Job> DesignJobs(const ReproduceOptions& o, const PaperValues& paper)
                   true});
   jobs.push_back({o.fig7_scenario, {}, "Fig. 7", "fig7", 0.35, false});
   return jobs;
+}
+
+/// Whether ReproduceOptions names the "Beyond the paper" scenarios.
+bool HasBeyond(const ReproduceOptions& o) {
+  return !o.generator_scenario.empty() || !o.packet_scenario.empty() ||
+         !o.generator_settled_scenario.empty() || !o.offset_free_scenario.empty() ||
+         !o.fig7_packet_scenario.empty();
+}
+
+/// The "Beyond the paper" designs (BeyondThePaper::rows order), then the Fig. 7 periodic
+/// baseline.
+std::vector<Job> BeyondJobs(const ReproduceOptions& o) {
+  const auto need = [](const std::filesystem::path& p, const char* what) {
+    if (p.empty())
+      throw std::invalid_argument(std::string("ReproduceOptions: ") + what +
+                                  " is empty while other Beyond-the-paper scenarios are set");
+    return p;
+  };
+  return {
+      {need(o.generator_scenario, "generator_scenario"),
+       {},
+       std::string(BeyondThePaper::kGenerator),
+       "beyond/generator"},
+      {need(o.packet_scenario, "packet_scenario"),
+       {},
+       std::string(BeyondThePaper::kPacket),
+       "beyond/packet"},
+      {need(o.generator_settled_scenario, "generator_settled_scenario"),
+       {},
+       std::string(BeyondThePaper::kSettled),
+       "beyond/generator_settled"},
+      {need(o.offset_free_scenario, "offset_free_scenario"),
+       {},
+       std::string(BeyondThePaper::kZoh),
+       "beyond/offset_free_zoh"},
+      {need(o.fig7_packet_scenario, "fig7_packet_scenario"),
+       {},
+       std::string(BeyondThePaper::kFig7Packet),
+       "beyond/fig7_packet"},
+      {o.fig7_scenario,
+       {"controller.trigger=periodic"},
+       "Fig. 7 periodic",
+       "beyond/fig7_periodic",
+       0,
+       true},
+  };
+}
+
+/// The zero-order-hold bound of the offset-free zoh design at its last set-point.
+LoopHoldAnalysis ZohBound(const ReproduceOptions& o) {
+  const Scenario s = LoadScenario(o.offset_free_scenario.string(), {});
+  const BuiltLoop b = BuildNamed(s);
+  const std::vector<int> tracked = b.spec.reference.TrackedStates();
+  if (tracked.size() != 1)
+    throw std::runtime_error(s.source + ": the zoh bound needs exactly one tracked state");
+  const double set_point = b.spec.reference.OutputAt(tracked[0], b.spec.simulation.t_final);
+  try {
+    return AnalyzeLoopHold(b.spec, set_point, {});
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(s.source + ": zoh bound: " + e.what());
+  }
+}
+
+BeyondThePaper CollectBeyond(std::vector<DesignRun> runs, LoopHoldAnalysis bound, const Table3& t) {
+  BeyondThePaper b;
+  b.fig7_periodic = std::move(runs.back());
+  runs.pop_back();
+  b.zoh_bound = std::move(bound);
+  const auto windows = PaperSettledWindows();
+  b.periodic_settled = ComputeSettledWindows(t.Periodic().result, windows);
+  for (DesignRun& d : runs) {
+    BeyondRow row;
+    const bool fig7 = d.name == BeyondThePaper::kFig7Packet;
+    const DesignRun& periodic = fig7 ? b.fig7_periodic : t.Periodic();
+    row.hold = ToString(d.loop.spec.controller.hold);
+    row.cost_periodic = periodic.result.cost;
+    row.samples_periodic = periodic.result.messages;
+    if (!fig7) row.settled = ComputeSettledWindows(d.result, windows);
+    row.run = std::move(d);
+    b.rows.push_back(std::move(row));
+  }
+  return b;
 }
 
 // Equation (8) at X(0) in the paper's own coordinates (25): X = [x; z_d; u] in R^9 with the
@@ -205,6 +294,50 @@ double DesignRun::MaxFinDegrees() const {
   return result.max_abs_input.empty() ? NAN : result.max_abs_input[0] * 180 / M_PI;
 }
 
+std::vector<std::pair<double, double>> PaperSettledWindows() {
+  std::vector<std::pair<double, double>> w;
+  for (const auto& win : kSteadyWindows) w.emplace_back(win[0], win[1]);
+  return w;
+}
+
+SettledWindows ComputeSettledWindows(const RunResult& r,
+                                     const std::vector<std::pair<double, double>>& windows) {
+  // Column pairs (S, ref_S) of the trajectory, as scripts/settled_windows.py pairs them.
+  std::vector<std::pair<size_t, size_t>> pairs;
+  for (size_t j = 0; j < r.columns.size(); ++j) {
+    const std::string& c = r.columns[j];
+    if (c.rfind("ref_", 0) != 0) continue;
+    for (size_t k = 0; k < r.columns.size(); ++k)
+      if (r.columns[k] == c.substr(4)) pairs.emplace_back(k, j);
+  }
+  const auto inside = [&](double t) {
+    for (const auto& [a, b] : windows)
+      if (t >= a && t < b) return true;
+    return false;
+  };
+  SettledWindows s;
+  double sum = 0;
+  for (const std::vector<double>& row : r.rows)
+    if (!row.empty() && inside(row[0] + kWindowSlack))
+      for (const auto& [k, j] : pairs) {
+        sum += std::abs(row[k] - row[j]);
+        ++s.rows;
+      }
+  s.mean_abs_error = s.rows ? sum / s.rows : NAN;
+  for (size_t i = 0; i < r.sample_time.size(); ++i)
+    if (inside(r.sample_time[i] + kWindowSlack)) {
+      ++s.samples;
+      s.transmitted += r.transmitted[i];
+    }
+  return s;
+}
+
+const BeyondRow& BeyondThePaper::Row(std::string_view name) const {
+  for (const BeyondRow& r : rows)
+    if (r.run.name == name) return r;
+  throw std::out_of_range("Beyond the paper has no row '" + std::string(name) + "'");
+}
+
 const DesignRun& Table3::Row(std::string_view name) const {
   for (const DesignRun& r : rows)
     if (r.name == name) return r;
@@ -218,14 +351,30 @@ PaperReproduction ReproducePaper(const ReproduceOptions& o, const ReproduceProgr
   PaperReproduction out;
   out.paper = LoadPaperValues(o.paper_values);
 
-  // Table III and Fig. 7: independent runs, on all cores.
-  const std::vector<Job> jobs = DesignJobs(o, out.paper);
-  std::vector<DesignRun> runs(jobs.size());
-  ParallelFor(static_cast<int>(jobs.size()), o.threads, [&](int i) { runs[i] = Run(jobs[i]); });
+  // Table III, Fig. 7 and "Beyond the paper" with its zoh bound: independent, on all cores.
+  std::vector<Job> jobs = DesignJobs(o, out.paper);
+  const int paper_jobs = static_cast<int>(jobs.size());
+  const bool beyond = HasBeyond(o);
+  if (beyond)
+    for (Job& j : BeyondJobs(o)) jobs.push_back(std::move(j));
+  const int n = static_cast<int>(jobs.size());
+  std::vector<DesignRun> runs(n);
+  LoopHoldAnalysis bound;
+  // The hold analysis first: it is the longest task.
+  ParallelFor(n + (beyond ? 1 : 0), o.threads, [&](int i) {
+    if (beyond && i == 0)
+      bound = ZohBound(o);
+    else
+      runs[i - (beyond ? 1 : 0)] = Run(jobs[i - (beyond ? 1 : 0)]);
+  });
+  std::vector<DesignRun> beyond_runs(std::make_move_iterator(runs.begin() + paper_jobs),
+                                     std::make_move_iterator(runs.end()));
+  runs.resize(paper_jobs);
   out.fig7 = std::move(runs.back());
   runs.pop_back();
   out.table3.rows = std::move(runs);
-  report("Table III and Fig. 7");
+  if (beyond) out.beyond = CollectBeyond(std::move(beyond_runs), std::move(bound), out.table3);
+  report(beyond ? "Table III, Fig. 7 and beyond the paper" : "Table III and Fig. 7");
 
   out.gamma = FindGamma(o, out.paper, out.table3);
   report("gamma finding");

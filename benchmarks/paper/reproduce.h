@@ -17,11 +17,13 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "etsdre/benchmarks/paper/paper_values.h"
 #include "etsdre/synthesis/riccati/game_riccati.h"
 #include "etsdre/synthesis/scenario/scenario.h"
+#include "etsdre/synthesis/simulation/loop_hold_analysis.h"
 #include "etsdre/synthesis/simulation/simulation.h"
 #include "etsdre/verify/montecarlo/monte_carlo.h"
 
@@ -32,9 +34,15 @@ struct ReproduceOptions {
   std::filesystem::path paper_scenario;  ///< scenarios/rov-paper.yaml
   std::filesystem::path fig7_scenario;   ///< scenarios/rov-fig7.yaml
   std::filesystem::path paper_values;    ///< benchmarks/paper/paper_values.yaml
-  int runs = 100;                        ///< Monte Carlo runs for Fig. 6
-  std::uint64_t seed = 2019;             ///< Monte Carlo base seed
-  int threads = 0;                       ///< worker threads (0: all cores)
+  /// "Beyond the paper": the offset-free designs (all empty: the section is not run).
+  std::filesystem::path generator_scenario;          ///< scenarios/rov-generator.yaml
+  std::filesystem::path packet_scenario;             ///< scenarios/rov-packet.yaml
+  std::filesystem::path generator_settled_scenario;  ///< scenarios/rov-generator-settled.yaml
+  std::filesystem::path offset_free_scenario;        ///< scenarios/rov-offset-free.yaml (zoh)
+  std::filesystem::path fig7_packet_scenario;        ///< scenarios/rov-fig7-packet.yaml
+  int runs = 100;                                    ///< Monte Carlo runs for Fig. 6
+  std::uint64_t seed = 2019;                         ///< Monte Carlo base seed
+  int threads = 0;                                   ///< worker threads (0: all cores)
 };
 
 /// Progress of a stage: `done` of `total` steps (total 1 for a stage that is one step).
@@ -109,6 +117,53 @@ struct SteadyWindows {
   int samples = 0;
 };
 
+/// Settled-window figures of one run: the mean |S - ref_S| over the trajectory rows with
+/// a <= t < b (every tracked state S with a column ref_S, all windows together) and the
+/// transmissions at the samples with a <= t < b (scripts/settled_windows.py computes the same
+/// from the files).
+struct SettledWindows {
+  double mean_abs_error = 0;  ///< NaN when no trajectory row falls in a window
+  int rows = 0;               ///< trajectory rows counted (times tracked states)
+  int transmitted = 0;
+  int samples = 0;
+};
+
+/// The settled windows [10, 15), [25, 30), [40, 45) of the paper's step reference.
+std::vector<std::pair<double, double>> PaperSettledWindows();
+/// SettledWindows of `r` over `windows` (needs r.columns "t" first, as RunClosedLoop writes).
+SettledWindows ComputeSettledWindows(const RunResult& r,
+                                     const std::vector<std::pair<double, double>>& windows);
+
+/// One design of "Beyond the paper", against its paper-form periodic baseline.
+struct BeyondRow {
+  DesignRun run;
+  std::string hold;          ///< controller.hold of the scenario (zoh, generator, packet)
+  double cost_periodic = 0;  ///< J of the paper-form periodic SDRE on the same reference
+  int samples_periodic = 0;  ///< its messages (every sample)
+  SettledWindows settled;    ///< empty (samples 0) for a reference without settled windows
+  double CostRatio() const { return run.result.cost / cost_periodic; }
+  /// 100 (1 - messages / periodic messages).
+  double FewerMessagesPercent() const {
+    return 100.0 * (1.0 - double(run.result.messages) / samples_periodic);
+  }
+};
+
+/// Offset-free designs with model-based holds (issue 12), with the zero-order-hold bound.
+struct BeyondThePaper {
+  std::vector<BeyondRow> rows;      ///< generator, packet, generator (settled), zoh, Fig. 7 packet
+  DesignRun fig7_periodic;          ///< rov-fig7.yaml with controller.trigger=periodic
+  SettledWindows periodic_settled;  ///< of Table III's periodic SDRE
+  LoopHoldAnalysis zoh_bound;       ///< the offset-free zoh design at its last set-point
+  bool ran() const { return !rows.empty(); }
+  /// The row named `name`; throws std::out_of_range when there is none.
+  const BeyondRow& Row(std::string_view name) const;
+  static constexpr std::string_view kGenerator = "generator";
+  static constexpr std::string_view kPacket = "packet";
+  static constexpr std::string_view kSettled = "generator, R = 0.5";
+  static constexpr std::string_view kZoh = "offset-free zoh";
+  static constexpr std::string_view kFig7Packet = "Fig. 7, packet";
+};
+
 /// Everything ReproducePaper found, with the paper's numbers beside it.
 struct PaperReproduction {
   PaperValues paper;
@@ -118,6 +173,7 @@ struct PaperReproduction {
   MonteCarloStudy fig6_coupled;  ///< W and B0 drawn with one common factor
   DesignRun fig7;
   SteadyWindows steady;
+  BeyondThePaper beyond;  ///< empty unless ReproduceOptions names its scenarios
 };
 
 /// Runs the whole reproduction. Throws ScenarioError for bad scenario input,
