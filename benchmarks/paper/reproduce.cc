@@ -1,6 +1,7 @@
 #include "reproduce.h"
 
 #include <cmath>
+#include <future>
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
@@ -351,29 +352,26 @@ PaperReproduction ReproducePaper(const ReproduceOptions& o, const ReproduceProgr
   PaperReproduction out;
   out.paper = LoadPaperValues(o.paper_values);
 
-  // Table III, Fig. 7 and "Beyond the paper" with its zoh bound: independent, on all cores.
+  // Table III, Fig. 7 and "Beyond the paper": independent runs, on all cores. The zoh bound
+  // (the longest single task) runs beside this batch and the studies below, on a thread of its
+  // own unless one worker is asked for.
   std::vector<Job> jobs = DesignJobs(o, out.paper);
   const int paper_jobs = static_cast<int>(jobs.size());
   const bool beyond = HasBeyond(o);
-  if (beyond)
+  std::future<LoopHoldAnalysis> bound;
+  if (beyond) {
     for (Job& j : BeyondJobs(o)) jobs.push_back(std::move(j));
-  const int n = static_cast<int>(jobs.size());
-  std::vector<DesignRun> runs(n);
-  LoopHoldAnalysis bound;
-  // The hold analysis first: it is the longest task.
-  ParallelFor(n + (beyond ? 1 : 0), o.threads, [&](int i) {
-    if (beyond && i == 0)
-      bound = ZohBound(o);
-    else
-      runs[i - (beyond ? 1 : 0)] = Run(jobs[i - (beyond ? 1 : 0)]);
-  });
+    bound = std::async(o.threads == 1 ? std::launch::deferred : std::launch::async,
+                       [&o] { return ZohBound(o); });
+  }
+  std::vector<DesignRun> runs(jobs.size());
+  ParallelFor(static_cast<int>(jobs.size()), o.threads, [&](int i) { runs[i] = Run(jobs[i]); });
   std::vector<DesignRun> beyond_runs(std::make_move_iterator(runs.begin() + paper_jobs),
                                      std::make_move_iterator(runs.end()));
   runs.resize(paper_jobs);
   out.fig7 = std::move(runs.back());
   runs.pop_back();
   out.table3.rows = std::move(runs);
-  if (beyond) out.beyond = CollectBeyond(std::move(beyond_runs), std::move(bound), out.table3);
   report(beyond ? "Table III, Fig. 7 and beyond the paper" : "Table III and Fig. 7");
 
   out.gamma = FindGamma(o, out.paper, out.table3);
@@ -393,6 +391,7 @@ PaperReproduction ReproducePaper(const ReproduceOptions& o, const ReproduceProgr
   report("Fig. 6");
 
   out.steady = CountSteadyWindows(out.table3.Base().result);
+  if (beyond) out.beyond = CollectBeyond(std::move(beyond_runs), bound.get(), out.table3);
   return out;
 }
 
