@@ -1,7 +1,8 @@
 // Files of `etsdre reproduce-paper`, written from the typed results of ReproducePaper
-// (benchmarks/paper/reproduce.h): one run folder per design (table3/*, fig7/), the gamma CSVs,
-// table3.csv, the Fig. 6 Monte Carlo folders, Figs. 3-5 and 7 (shipped scripts apps/plots/*.gp) and
-// report.md. Every number comes from the results; nothing here runs a simulation.
+// (benchmarks/paper/reproduce.h): one run folder per design (table3/*, fig7/, beyond/*), the gamma
+// CSVs, table3.csv, the Fig. 6 Monte Carlo folders, Figs. 3-5 and 7 (shipped scripts
+// apps/plots/*.gp) and report.md. Every number comes from the results; nothing here runs a
+// simulation.
 #pragma once
 
 #include <cstdint>

@@ -4,11 +4,15 @@
 // scenarios and returns typed results: the Table III designs (looked up by name), the gamma
 // finding (gamma = 1 is infeasible), the check of (8) in the paper's own coordinates, the Fig. 6
 // Monte Carlo (independent and W/B0-coupled draws) and the Fig. 7 run, with the paper's printed
-// numbers (paper_values.h) beside them. It writes no file and prints nothing: progress goes to a
-// callback; `etsdre reproduce-paper` (apps/cmd_reproduce.cc) writes the files and report.md.
+// numbers (paper_values.h) beside them; and, when ReproduceOptions names them, "Beyond the paper"
+// (BeyondThePaper): the shipped offset-free designs with model-based holds against the
+// paper-form periodic SDRE, with the zero-order-hold bound (loop_hold_analysis.h). It writes no
+// file and prints nothing: progress goes to a callback; `etsdre reproduce-paper`
+// (apps/cmd_reproduce.cc) writes the files and report.md.
 //
 //   const etsdre::paper::PaperReproduction r = etsdre::paper::ReproducePaper(options);
 //   r.table3.Row("sigma = 0.35").result.transmissions;
+//   r.beyond.Row(etsdre::paper::BeyondThePaper::kGenerator).CostRatio();
 #pragma once
 
 #include <cstddef>
