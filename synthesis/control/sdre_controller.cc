@@ -81,8 +81,9 @@ bool ControllerOptions::IsValid(std::string* error) const {
   if (packet_length < 1) return fail("packet_length: expected an integer >= 1");
   // The generator's and the packet's design-model copies carry no integrator states.
   if (hold != HoldKind::kZoh && offset_free == OffsetFree::kIntegral)
-    return fail("hold: generator and packet need offset_free none or disturbance_model (the "
-                "actuator's model copy has no integrator states)");
+    return fail(
+        "hold: generator and packet need offset_free none or disturbance_model (the "
+        "actuator's model copy has no integrator states)");
   if (!(integral_weight > 0) || !std::isfinite(integral_weight))
     return fail("integral_weight: expected a positive finite number");
   std::string sub;

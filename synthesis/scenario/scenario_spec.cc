@@ -730,8 +730,8 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
          on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star &&
          offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain &&
          hold == o.hold && packet_length == o.packet_length && hold_model == o.hold_model &&
-         packet_law == o.packet_law &&
-         integral_weight == o.integral_weight && anti_windup == o.anti_windup;
+         packet_law == o.packet_law && integral_weight == o.integral_weight &&
+         anti_windup == o.anti_windup;
 }
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {

@@ -76,10 +76,10 @@ struct ControllerSpec {
   bool report_gamma_star = false;
   std::string offset_free = "none";         ///< none | disturbance_model | integral
   double disturbance_observer_gain = 0.5;   ///< L in (0, 1] of the estimator
-  std::string hold = "zoh";                ///< zoh | generator | packet
-  int packet_length = 10;                  ///< commands per packet (hold: packet)
-  std::string hold_model = "nonlinear";    ///< nonlinear | frozen_linear
-  std::string packet_law = "resolved";     ///< resolved | frozen_gain
+  std::string hold = "zoh";                 ///< zoh | generator | packet
+  int packet_length = 10;                   ///< commands per packet (hold: packet)
+  std::string hold_model = "nonlinear";     ///< nonlinear | frozen_linear
+  std::string packet_law = "resolved";      ///< resolved | frozen_gain
   double integral_weight = 1.0;             ///< Q_I of the integrators (integral)
   std::string anti_windup = "conditional";  ///< conditional | none (integral)
   bool operator==(const ControllerSpec& o) const;
