@@ -32,8 +32,8 @@ Action RegisterSimulate(CLI::App& app) {
       std::cerr << "etsdre: warning: " << plot_error << "\n";
     std::cout << "simulate: " << s.resolved["name"].as<std::string>() << ": " << r.status << ": "
               << r.message << "\n"
-              << "simulate: hold " << ToString(b.spec.controller.hold) << ": " << r.messages
-              << " messages of " << r.message_size << " numbers, payload " << r.payload
+              << "simulate: hold " << ToString(b.spec.controller.hold) << ": " << r.messages()
+              << " messages of " << r.message_size << " numbers, payload " << r.payload()
               << " numbers\n"
               << "simulate: gamma used " << b.gamma
               << (b.gamma_auto ? " (auto: (1 + margin) gamma*(X0))" : "") << "; outputs in "

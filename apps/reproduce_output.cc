@@ -175,7 +175,7 @@ std::string BeyondCsv(const PaperReproduction& r) {
     const RunResult& x = b.run.result;
     const bool settled = b.settled.samples > 0;
     os << "\"" << b.run.name << "\"," << b.run.folder << "," << b.hold << "," << x.samples << ","
-       << x.messages << "," << x.message_size << "," << x.payload << ","
+       << x.messages() << "," << x.message_size << "," << x.payload() << ","
        << Csv(b.FewerMessagesPercent()) << "," << Csv(x.cost) << "," << Csv(b.cost_periodic) << ","
        << Csv(b.CostRatio()) << "," << (settled ? Csv(b.settled.mean_abs_error) : std::string())
        << "," << (settled ? std::to_string(b.settled.transmitted) : std::string()) << ","

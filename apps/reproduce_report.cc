@@ -189,17 +189,17 @@ void BeyondSection(std::ostream& md, const PaperReproduction& r) {
      << "| design | scenario | hold | messages | % fewer than periodic | numbers per message | "
         "payload | J | J / J_periodic | settled mean abs(z - beta) [mm] | settled transmissions "
         "|\n|---|---|---|---|---|---|---|---|---|---|---|\n"
-     << "| paper-form periodic SDRE | rov-paper.yaml | zoh | " << periodic.result.messages << " / "
-     << periodic.result.samples << " | 0 | " << periodic.result.message_size << " | "
-     << periodic.result.payload << " | " << Fixed(periodic.result.cost, 2) << " | 1 | "
+     << "| paper-form periodic SDRE | rov-paper.yaml | zoh | " << periodic.result.messages()
+     << " / " << periodic.result.samples << " | 0 | " << periodic.result.message_size << " | "
+     << periodic.result.payload() << " | " << Fixed(periodic.result.cost, 2) << " | 1 | "
      << Fixed(1e3 * b.periodic_settled.mean_abs_error, 2) << " | " << b.periodic_settled.transmitted
      << " / " << b.periodic_settled.samples << " |\n";
   for (const paper::BeyondRow& row : b.rows) {
     const RunResult& x = row.run.result;
     const bool settled = row.settled.samples > 0;
     md << "| " << row.run.name << " | " << row.run.scenario.resolved["name"].as<std::string>()
-       << ".yaml | " << row.hold << " | " << x.messages << " / " << x.samples << " | "
-       << Fixed(row.FewerMessagesPercent(), 1) << " | " << x.message_size << " | " << x.payload
+       << ".yaml | " << row.hold << " | " << x.messages() << " / " << x.samples << " | "
+       << Fixed(row.FewerMessagesPercent(), 1) << " | " << x.message_size << " | " << x.payload()
        << " | " << Fixed(x.cost, 2) << " | " << Fixed(row.CostRatio(), 3) << " | "
        << (settled ? Fixed(1e3 * row.settled.mean_abs_error, 3) : "-") << " | "
        << (settled ? std::to_string(row.settled.transmitted) + " / " +
@@ -212,7 +212,8 @@ void BeyondSection(std::ostream& md, const PaperReproduction& r) {
   md << "\nThe `" << paper::BeyondThePaper::kSettled
      << "` design weighs the fin rate with R = 0.5 and its J uses that R, so its J / J_periodic "
         "is not comparable with the others. Zero-order hold: best zoh design "
-     << zoh.run.result.messages << "/" << zoh.run.result.samples << " (rov-offset-free.yaml); the "
+     << zoh.run.result.messages() << "/" << zoh.run.result.samples
+     << " (rov-offset-free.yaml); the "
      << "zoh bound (`etsdre hold-bound scenarios/rov-offset-free.yaml --set-point " << a.set_point
      << "`, status " << ToString(a.status) << ") with the SDRE gain frozen at the "
      << "trim: " << BoundText(a.frozen)
@@ -235,15 +236,15 @@ void BeyondSection(std::ostream& md, const PaperReproduction& r) {
     const paper::BeyondRow& row = b.Row(name);
     const RunResult& x = row.run.result;
     md << "- " << name << ", >= 80 % fewer messages than the periodic SDRE (<= 45 of 225) at J "
-       << "<= 1.05 J_periodic / " << x.messages << " of " << x.samples << " ("
-       << Fixed(row.FewerMessagesPercent(), 1) << " % fewer, payload " << x.payload
-       << " numbers against " << periodic.result.payload
+       << "<= 1.05 J_periodic / " << x.messages() << " of " << x.samples << " ("
+       << Fixed(row.FewerMessagesPercent(), 1) << " % fewer, payload " << x.payload()
+       << " numbers against " << periodic.result.payload()
        << "), J / J_periodic = " << Fixed(row.CostRatio(), 3) << " / "
        << Met(row.FewerMessagesPercent() >= 80 && row.CostRatio() <= 1.05) << "\n";
   }
   const paper::BeyondRow& f7 = b.Row(paper::BeyondThePaper::kFig7Packet);
   md << "- Fig. 7, >= " << Fixed(r.paper.fig7_reduction_percent, 2)
-     << " % fewer messages at J <= 1.05 J_periodic / " << f7.run.result.messages << " of "
+     << " % fewer messages at J <= 1.05 J_periodic / " << f7.run.result.messages() << " of "
      << f7.run.result.samples << " (" << Fixed(f7.FewerMessagesPercent(), 2)
      << " % fewer), J / J_periodic = " << Fixed(f7.CostRatio(), 3) << " / "
      << Met(f7.FewerMessagesPercent() >= r.paper.fig7_reduction_percent && f7.CostRatio() <= 1.05)

@@ -102,9 +102,9 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   // Likewise only with a model-based hold (under zoh: messages = transmissions, payload = m each).
   if (b.spec.controller.hold != HoldKind::kZoh) {
     j["hold"] = ToString(b.spec.controller.hold);
-    j["messages"] = r.messages;
+    j["messages"] = r.messages();
     j["message_size"] = r.message_size;
-    j["payload"] = r.payload;
+    j["payload"] = r.payload();
   }
   j["tracked_at_end"] = r.tracked_at_end;
   j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);

@@ -50,8 +50,8 @@ TEST(hold, PacketOfLengthOneIsTheZeroOrderHold) {
   EXPECT_EQ(zoh.result.transmissions, one.result.transmissions);
   EXPECT_EQ(zoh.result.cost, one.result.cost);  // bit for bit
   EXPECT_EQ(zoh.result.commands, one.result.commands);
-  EXPECT_EQ(zoh.result.payload, zoh.result.messages);  // one number per message
-  EXPECT_EQ(zoh.result.messages, zoh.result.transmissions);
+  EXPECT_EQ(zoh.result.message_size, 1);  // one number (the fin rate) per message
+  EXPECT_EQ(zoh.result.message_log.cols(), zoh.result.transmissions);  // one message each
   // zoh: the command is the last candidate transmitted.
   for (int i = 0, last = 0; i < zoh.result.samples; ++i) {
     if (zoh.result.transmitted[i]) last = i;
@@ -64,8 +64,8 @@ TEST(hold, PacketOfLengthOneIsTheZeroOrderHold) {
 void ExpectActuatorReproducesThePlan(const HeldRun& run) {
   const RunResult& r = run.result;
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
-  ASSERT_EQ(r.message_log.cols(), r.messages);
-  EXPECT_EQ(r.payload, static_cast<long>(r.messages) * r.message_size);
+  ASSERT_EQ(r.message_log.cols(), r.messages());
+  EXPECT_EQ(r.payload(), r.message_log.size());  // the numbers the messages carried
   const LoopSpec& spec = run.loop.spec;
   TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, spec.augment_input, spec.alpha,
                     spec.controller.offset_free != OffsetFree::kNone);
@@ -112,7 +112,7 @@ TEST(hold, PacketPlaysItsCommandsThenHoldsTheLast) {
     }
     EXPECT_EQ(r.commands(0, i), r.message_log(std::min(since, N - 1), k)) << i;
   }
-  EXPECT_LT(r.messages, r.samples);
+  EXPECT_LT(r.messages(), r.samples);
 }
 
 // Plant = design model (the nominal scenario, d_hat = w0 throughout): the generator's model copy
@@ -163,7 +163,7 @@ TEST(hold, GeneratorPlanIsTheFrozenLawAtTheMeasuredState) {
     std::printf(
         "generator (%s): max |plan - frozen law at the measured state| = %.3g (max |c| "
         "%.3g) over %d samples; %d messages\n",
-        model, worst, scale, compared, r.messages);
+        model, worst, scale, compared, r.messages());
   }
 }
 
@@ -199,11 +199,11 @@ TEST(hold, ShippedDesignsMeetTheirTargets) {
   for (const char* file : {"scenarios/rov-generator.yaml", "scenarios/rov-packet.yaml"}) {
     const RunResult r = RunFile(file);
     ASSERT_EQ(r.status, RunStatus::kOk) << file << ": " << r.message;
-    EXPECT_LE(r.messages, 45) << file;
+    EXPECT_LE(r.messages(), 45) << file;
     EXPECT_LE(r.cost, 1.05 * paper.cost) << file;
-    EXPECT_EQ(r.payload, static_cast<long>(r.messages) * r.message_size) << file;
+    EXPECT_EQ(r.payload(), r.message_log.size()) << file;
     std::printf("%s: %d of %d messages, J = %.4g (periodic paper-form %.4g), payload %ld\n", file,
-                r.messages, r.samples, r.cost, paper.cost, r.payload);
+                r.messages(), r.samples, r.cost, paper.cost, r.payload());
   }
   const RunResult fig7p = RunFile("scenarios/rov-fig7.yaml", {"controller.trigger=periodic"});
   const RunResult fig7 = RunFile("scenarios/rov-fig7-packet.yaml");

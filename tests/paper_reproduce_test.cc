@@ -148,10 +148,10 @@ TEST_F(paper_reproduce, BeyondThePaperGeneratorBeatsThePeriodicBaseline) {
   EXPECT_EQ(g.hold, "generator");
   EXPECT_EQ(g.cost_periodic, periodic.cost);
   EXPECT_EQ(g.samples_periodic, 225);
-  EXPECT_LE(g.run.result.messages, 45);
+  EXPECT_LE(g.run.result.messages(), 45);
   EXPECT_LE(g.run.result.cost, 1.05 * periodic.cost);
-  EXPECT_EQ(g.run.result.payload, long(g.run.result.messages) * g.run.result.message_size);
-  EXPECT_NEAR(g.FewerMessagesPercent(), 100.0 * (225 - g.run.result.messages) / 225, 1e-12);
+  EXPECT_EQ(g.run.result.payload(), g.run.result.message_log.size());
+  EXPECT_NEAR(g.FewerMessagesPercent(), 100.0 * (225 - g.run.result.messages()) / 225, 1e-12);
   // Offset-free: the settled error is far below the paper-form baseline's 6.7 cm offset.
   EXPECT_EQ(g.settled.samples, 75);
   EXPECT_LT(g.settled.mean_abs_error, 0.01);

@@ -161,7 +161,7 @@ BeyondThePaper CollectBeyond(std::vector<DesignRun> runs, LoopHoldAnalysis bound
     const DesignRun& periodic = fig7 ? b.fig7_periodic : t.Periodic();
     row.hold = ToString(d.loop.spec.controller.hold);
     row.cost_periodic = periodic.result.cost;
-    row.samples_periodic = periodic.result.messages;
+    row.samples_periodic = periodic.result.messages();
     if (!fig7) row.settled = ComputeSettledWindows(d.result, windows);
     row.run = std::move(d);
     b.rows.push_back(std::move(row));

@@ -148,7 +148,7 @@ struct BeyondRow {
   double CostRatio() const { return run.result.cost / cost_periodic; }
   /// 100 (1 - messages / periodic messages).
   double FewerMessagesPercent() const {
-    return 100.0 * (1.0 - double(run.result.messages) / samples_periodic);
+    return 100.0 * (1.0 - double(run.result.messages()) / samples_periodic);
   }
 };
 

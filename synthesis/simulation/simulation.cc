@@ -515,7 +515,6 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
         hold.Receive(message, u_act);
         actuator.Hold(hold.command(), R);
         ++r.transmissions;
-        r.payload += hold.message_size();
         if (so.record_trajectory) message_log.push_back(message);
         tx = true;
       }
@@ -567,7 +566,6 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
 
   metrics.Finish(y, so.tracking_band, &r);
   recorder.MoveInto(&r);
-  r.messages = r.transmissions;
   r.message_log.resize(hold.message_size(), static_cast<Eigen::Index>(message_log.size()));
   for (size_t k = 0; k < message_log.size(); ++k) r.message_log.col(k) = message_log[k];
   r.reduction_percent = r.samples > 0 ? 100.0 * (1.0 - double(r.transmissions) / r.samples) : 0;

@@ -101,12 +101,13 @@ struct RunResult {
   std::string message;
   int samples = 0;
   int transmissions = 0;
-  /// Messages sent (= transmissions) and the numbers they carried in total: message_size per
-  /// message (the hold's payload, actuator_hold.h: zoh m, generator n + nd + m (na + nd),
-  /// packet m packet_length).
-  int messages = 0;
-  long payload = 0;
+  /// Numbers per message (the hold's payload, actuator_hold.h: zoh m, generator
+  /// n + nd + m (na + nd), packet m packet_length). Every transmission is one message.
   int message_size = 0;
+  /// Messages sent (one per transmission).
+  int messages() const { return transmissions; }
+  /// Numbers the messages carried in total.
+  long payload() const { return static_cast<long>(transmissions) * message_size; }
   double reduction_percent = 0;
   double cost = 0;    ///< J
   double cost_u = 0;  ///< J_u
