@@ -14,6 +14,9 @@ PACKAGES=(
   gnuplot-nox
   libslicot-dev
   libboost-dev
+  python3-dev python3-numpy pybind11-dev python3-pytest python3-scipy python3-matplotlib
+  libginac-dev
+  libopenmpi-dev openmpi-bin
 )
 
 build=1
