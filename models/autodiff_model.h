@@ -151,6 +151,14 @@ concept HasInputNames = requires {
   { F::InputNames() } -> std::convertible_to<std::vector<std::string>>;
 };
 template <typename F>
+concept HasStateUnits = requires {
+  { F::StateUnits() } -> std::convertible_to<std::vector<std::string>>;
+};
+template <typename F>
+concept HasInputUnits = requires {
+  { F::InputUnits() } -> std::convertible_to<std::vector<std::string>>;
+};
+template <typename F>
 concept HasInputBounds = requires(const F& f) {
   { f.InputBounds() } -> std::convertible_to<std::vector<InputBound>>;
 };
@@ -242,6 +250,18 @@ class AutoDiffModel final : public Model {
       for (int i = 0; i < kM; ++i) names.push_back("u" + std::to_string(i + 1));
       return names;
     }
+  }
+  std::vector<std::string> state_units() const override {
+    if constexpr (HasStateUnits<Functor>)
+      return Functor::StateUnits();
+    else
+      return std::vector<std::string>(kN);
+  }
+  std::vector<std::string> input_units() const override {
+    if constexpr (HasInputUnits<Functor>)
+      return Functor::InputUnits();
+    else
+      return std::vector<std::string>(kM);
   }
   std::vector<InputBound> input_bounds() const override {
     if constexpr (HasInputBounds<Functor>)
@@ -366,6 +386,10 @@ class AutoDiffModel final : public Model {
       fail("InputNames() must have kInputs entries");
     if (static_cast<int>(input_bounds().size()) != kM)
       fail("InputBounds() must have kInputs entries");
+    if (static_cast<int>(state_units().size()) != kN)
+      fail("StateUnits() must have kStates entries");
+    if (static_cast<int>(input_units().size()) != kM)
+      fail("InputUnits() must have kInputs entries");
     for (const auto& n : hand_names_)
       if (n == "generic" || std::count(hand_names_.begin(), hand_names_.end(), n) != 1)
         fail("factorization names must be unique and not 'generic' (got '" + n + "')");

@@ -50,6 +50,15 @@ class Model {
   virtual int num_disturbances() const = 0;
   virtual std::vector<std::string> state_names() const = 0;
   virtual std::vector<std::string> input_names() const = 0;
+  /// Units of the states and inputs in SI notation as plots and reports print them ("m",
+  /// "rad/s", "N m"); an empty string is a dimensionless or undeclared quantity. One entry per
+  /// state / input; the defaults declare none.
+  virtual std::vector<std::string> state_units() const {
+    return std::vector<std::string>(num_states());
+  }
+  virtual std::vector<std::string> input_units() const {
+    return std::vector<std::string>(num_inputs());
+  }
   /// One bound per input; unbounded inputs have infinite bounds.
   virtual std::vector<InputBound> input_bounds() const = 0;
 

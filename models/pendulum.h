@@ -24,6 +24,8 @@ class Pendulum {
   static std::string Name() { return "pendulum"; }
   static std::vector<std::string> StateNames() { return {"theta", "omega"}; }
   static std::vector<std::string> InputNames() { return {"torque"}; }
+  static std::vector<std::string> StateUnits() { return {"rad", "rad/s"}; }
+  static std::vector<std::string> InputUnits() { return {"N m"}; }
   /// m = 1 kg, l = 1 m, g = 9.81 m/s^2, b = 0.1 N m s/rad, u_max = 3 N m.
   static ParameterSet DefaultParameters();
   static std::vector<std::string> FactorizationNames() { return {"sinc"}; }

@@ -59,6 +59,8 @@ class Rov {
   static std::string Name() { return "rov"; }
   static std::vector<std::string> StateNames() { return {"w", "q", "z", "theta"}; }
   static std::vector<std::string> InputNames() { return {"fin_angle"}; }
+  static std::vector<std::string> StateUnits() { return {"m/s", "rad/s", "m", "rad"}; }
+  static std::vector<std::string> InputUnits() { return {"rad"}; }
   /// Tables I and II, plus v = 2 m/s. Names: M_qdot, M_wdot, M_qabsq, M_wabsw, M_vq, M_vw,
   /// Z_qdot, Z_wdot, Z_qabsq, Z_wabsw, Z_vq, Z_vw, M_vv, Z_vv, x_G, z_G, x_B, z_B, W, B0, m,
   /// I_yy, v (SI units as in the tables).
