@@ -22,6 +22,14 @@ std::vector<std::pair<std::string, double>> Parameters(const TunePoint& p) {
   return v;
 }
 
+// The offset-free, hold and trigger-rule knobs (pareto.csv's columns after `scenario`).
+std::vector<std::pair<std::string, double>> Knobs(const TunePoint& p) {
+  return {{"disturbance_observer_gain", p.design.observer_gain},
+          {"trigger_floor", p.design.trigger_floor},
+          {"trigger_rate", p.design.trigger_rate},
+          {"packet_length", p.design.packet_length}};
+}
+
 double Reduction(const TunePoint& p) { return 100.0 * (1.0 - p.eval.rate); }
 
 std::string File(const TunePoint& p, bool reference) {
@@ -37,7 +45,12 @@ nlohmann::json PointJson(const TunePoint& p, bool reference) {
   nlohmann::json par;
   for (const auto& [k, v] : Parameters(p)) par[k] = Number(v);
   j["parameters"] = par;
+  for (const auto& [k, v] : Knobs(p)) par[k] = Number(v);
   j["trigger"] = p.design.periodic ? "periodic" : "event";
+  j["hold"] = p.design.hold;
+  j["trigger_rule"] = p.design.trigger_rule;
+  j["message_size"] = p.eval.message_size;
+  j["payload"] = p.eval.payload;
   j["gamma"] = Number(p.eval.gamma);
   j["objective"] = Number(p.eval.objective);
   j["cost"] = Number(p.eval.cost);
@@ -71,14 +84,17 @@ std::string TuneCsv(const TuneResult& r, bool references) {
   const size_t nw = r.references.empty() ? 0 : r.references[0].design.weights.size();
   for (size_t k = 0; k < nw; ++k) os << ",w" << k;
   os << ",gamma,objective,cost,cost_design,mse,transmissions,samples,rate,reduction_percent,"
-        "scenario\n";
+        "scenario,hold,trigger_rule,disturbance_observer_gain,trigger_floor,trigger_rate,"
+        "packet_length,message_size,payload\n";
   for (const TunePoint& p : references ? r.references : r.front) {
     os << p.label;
     for (const auto& [k, v] : Parameters(p)) os << "," << Csv(v);
     os << "," << Csv(p.eval.gamma) << "," << Csv(p.eval.objective) << "," << Csv(p.eval.cost) << ","
        << Csv(p.eval.cost_design) << "," << Csv(p.eval.mse) << "," << p.eval.transmissions << ","
        << p.eval.samples << "," << Csv(p.eval.rate) << "," << Csv(Reduction(p)) << ","
-       << File(p, references) << "\n";
+       << File(p, references) << "," << p.design.hold << "," << p.design.trigger_rule;
+    for (const auto& [k, v] : Knobs(p)) os << "," << Csv(v);
+    os << "," << p.eval.message_size << "," << p.eval.payload << "\n";
   }
   return os.str();
 }

@@ -1,6 +1,8 @@
 // The tune: section: defaults, ranges, and strict errors naming file, key and expectation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/tuning/tune_spec.h"
 
@@ -52,7 +54,43 @@ robust: {plants: 4, spread: 0.3, aggregate: mean}
   EXPECT_EQ(s.robust_aggregate, "mean");
 }
 
+TEST(tuning_spec, HoldRuleAndObserverKnobs) {
+  const TuneSpec s = Parse(R"(
+parameters:
+  hold: [zoh, packet]
+  trigger_rule: mixed
+  disturbance_observer_gain: {min: 0.3, max: 1}
+  trigger_floor: {min: 0, max: 0.01}
+  trigger_rate: {min: 0.1, max: 10}
+  packet_length: {min: 2, max: 20}
+)");
+  EXPECT_EQ(s.holds, (std::vector<std::string>{"zoh", "packet"}));
+  EXPECT_EQ(s.trigger_rules, (std::vector<std::string>{"mixed"}));  // one word fixes it
+  EXPECT_FALSE(s.observer_gain.log);
+  EXPECT_TRUE(s.trigger_rate.log);
+  EXPECT_FALSE(s.packet_length.log);
+  // four ranges and one searched categorical (the single rule is fixed, not searched)
+  EXPECT_EQ(s.Dimension(1), 5);
+  const std::vector<std::string> keys = TuneKeys();
+  for (const char* k : {"tune.parameters.hold", "tune.parameters.trigger_rule",
+                        "tune.parameters.packet_length", "tune.parameters.trigger_floor"})
+    EXPECT_NE(std::find(keys.begin(), keys.end(), k), keys.end()) << k;
+}
+
 TEST(tuning_spec, StrictErrors) {
+  ExpectError("parameters: {hold: [zoh, pulse]}",
+              "key 'tune.parameters.hold[1]': expected zoh | generator | packet or a list of "
+              "them, got 'pulse'");
+  ExpectError("parameters: {hold: [zoh, zoh]}", "key 'tune.parameters.hold[1]': 'zoh' listed");
+  ExpectError("parameters: {trigger_rule: []}",
+              "key 'tune.parameters.trigger_rule': expected static | mixed | dynamic | "
+              "predictive or a non-empty list");
+  ExpectError("parameters: {disturbance_observer_gain: {min: 0.5, max: 1.5}}",
+              "key 'tune.parameters.disturbance_observer_gain.max': expected a gain in (0, 1]");
+  ExpectError("parameters: {packet_length: 0}",
+              "key 'tune.parameters.packet_length': expected an integer >= 1");
+  ExpectError("parameters: {trigger_rate: {min: 0, max: 1}}",
+              "key 'tune.parameters.trigger_rate.min': expected a rate > 0");
   ExpectError("parameters: {sigmaa: 0.3}", "t.yaml: key 'tune.parameters.sigmaa': unknown key");
   ExpectError("parameters: {sigma: {min: 0.1, max: 1.5}}",
               "key 'tune.parameters.sigma.max': expected a number in (0, 1]");

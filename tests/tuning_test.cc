@@ -204,6 +204,101 @@ TEST(tuning, FrontIsNonDominatedThreadIndependentAndReproducible) {
   }
 }
 
+// The categorical and integer knobs: every word of a searched list decodes from its bin and
+// encodes back to it; packet_length decodes to integers; a design's knobs reach the loop.
+TEST(tuning, HoldAndRuleKnobsDecodeEncodeAndReachTheLoop) {
+  const std::string tune =
+      "tune: {parameters: {hold: [zoh, generator, packet], trigger_rule: [static, mixed],"
+      " packet_length: {min: 2, max: 20}, disturbance_observer_gain: {min: 0.3, max: 1}}}\n";
+  const Scenario s = LoadScenarioText(
+      std::string(kRov).replace(std::string(kRov).find("TRIGGER"), 7, "event") + tune,
+      "rov-small.yaml");
+  const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], s.source);
+  const BuiltLoop b = BuildLoop(s);
+  const DesignSpace space(spec, s, b);
+  ASSERT_EQ(space.dimension(), 4);
+  EXPECT_EQ(space.names(), (std::vector<std::string>{"disturbance_observer_gain", "packet_length",
+                                                     "hold", "trigger_rule"}));
+  EXPECT_EQ(DesignSpace::Bin(0.0, 3), 0);
+  EXPECT_EQ(DesignSpace::Bin(1.0, 3), 2);
+  EXPECT_EQ(DesignSpace::Bin(0.5, 3), 1);
+  for (const std::string h : {"zoh", "generator", "packet"})
+    for (const std::string r : {"static", "mixed"})
+      for (double n : {2.0, 7.0, 20.0}) {
+        Design d = space.base();
+        d.hold = h;
+        d.trigger_rule = r;
+        d.packet_length = n;
+        const Design back = space.Decode(space.Encode(d));
+        EXPECT_EQ(back.hold, h);
+        EXPECT_EQ(back.trigger_rule, r);
+        EXPECT_EQ(back.packet_length, n);
+      }
+  for (double z = 0; z <= 1; z += 0.05) {
+    const double n = space.Decode({0.5, z, 0.5, 0.5}).packet_length;
+    EXPECT_EQ(n, std::round(n));
+    EXPECT_GE(n, 2);
+    EXPECT_LE(n, 20);
+  }
+  const Evaluator ev(spec, b);
+  Design d = space.base();
+  d.hold = "packet";
+  d.packet_length = 7;
+  d.trigger_rule = "mixed";
+  d.trigger_floor = 1e-3;
+  LoopSpec L;
+  ASSERT_TRUE(ev.MakeSpec(d, &L));
+  EXPECT_EQ(L.controller.hold, HoldKind::kPacket);
+  EXPECT_EQ(L.controller.packet_length, 7);
+  EXPECT_EQ(L.controller.trigger_rule.rule, TriggerRule::kMixed);
+  EXPECT_EQ(L.controller.trigger_rule.floor, 1e-3);
+  const Evaluation e = ev.EvaluateSpec(L);
+  EXPECT_EQ(e.message_size, 7);  // m = 1 input, 7 commands per packet
+  EXPECT_EQ(e.payload, 7L * e.transmissions);
+  // The written scenario carries the knobs: simulate reruns the same design.
+  const Scenario sd = LoadScenarioText(DesignScenarioYaml(s, ev, d, "k"), "k.yaml");
+  EXPECT_EQ(sd.spec.controller.hold, "packet");
+  EXPECT_EQ(sd.spec.controller.packet_length, 7);
+  EXPECT_EQ(sd.spec.controller.trigger_rule, "mixed");
+  EXPECT_EQ(RunClosedLoop(BuildLoop(sd).spec).transmissions, e.transmissions);
+}
+
+// An offset-free design gets the paper-form periodic SDRE as a second baseline; integral action
+// with a model-based hold is refused before any simulation.
+TEST(tuning, OffsetFreeDesignsAddThePaperFormBaselineAndRefuseIntegralWithAPacket) {
+  std::string base = std::string(kRov).replace(std::string(kRov).find("TRIGGER"), 7, "event");
+  const std::string cut = "on_infeasible: raise_gamma}";
+  const std::string tune =
+      "tune: {parameters: {sigma: {min: 0.2, max: 0.6}}, front: {points: 1},"
+      " search: {explore: 2, local_evaluations: 2, rounds: 1}, reference_sigmas: [0.35]}\n";
+  std::string of = base;
+  of.replace(of.find(cut), cut.size(),
+             "on_infeasible: raise_gamma, offset_free: disturbance_model}");
+  const Scenario s = LoadScenarioText(of + tune, "of.yaml");
+  const TuneResult r = Tune(s, ParseTuneSpec(s.resolved["tune"], s.source));
+  ASSERT_EQ(r.references.size(), 3u);
+  EXPECT_EQ(r.references[2].label, "periodic-paper-form");
+  const Scenario paper = LoadScenarioText(r.references[2].yaml, "p.yaml");
+  EXPECT_EQ(paper.spec.controller.offset_free, "none");
+  EXPECT_EQ(paper.spec.controller.trigger, "periodic");
+  EXPECT_NE(r.references[2].eval.cost, r.references[0].eval.cost);
+  EXPECT_EQ(r.references[2].eval.transmissions, r.references[0].eval.transmissions);
+  // The paper-form scenario gets no extra baseline.
+  const Scenario sp = LoadScenarioText(base + tune, "p.yaml");
+  EXPECT_EQ(Tune(sp, ParseTuneSpec(sp.resolved["tune"], sp.source)).references.size(), 2u);
+  std::string in = base;
+  in.replace(in.find(cut), cut.size(), "on_infeasible: raise_gamma, offset_free: integral}");
+  const Scenario si =
+      LoadScenarioText(in + "tune: {parameters: {hold: [zoh, packet]}}\n", "i.yaml");
+  try {
+    Tune(si, ParseTuneSpec(si.resolved["tune"], si.source));
+    FAIL() << "integral with a packet hold accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("i.yaml: key 'tune.parameters.hold'"), std::string::npos)
+        << e.what();
+  }
+}
+
 // The robust option: a design is scored on the nominal plant and on seeded parameter draws,
 // aggregated by max (worst case) or mean; each plant's own score, computed on its own loop,
 // must be what enters the aggregate.

@@ -61,6 +61,15 @@ const char* ToString(HoldKind h) {
   return "?";
 }
 
+bool ParseHoldKind(const std::string& word, HoldKind* h) {
+  for (HoldKind k : {HoldKind::kZoh, HoldKind::kGenerator, HoldKind::kPacket})
+    if (word == ToString(k)) {
+      *h = k;
+      return true;
+    }
+  return false;
+}
+
 const char* ToString(HoldModel h) {
   return h == HoldModel::kNonlinear ? "nonlinear" : "frozen_linear";
 }

@@ -79,6 +79,8 @@ enum class PacketLaw {
 };
 const char* ToString(TriggerMode m);
 const char* ToString(HoldKind h);
+/// Parses a ToString(HoldKind) word; false when unknown.
+bool ParseHoldKind(const std::string& word, HoldKind* h);
 const char* ToString(HoldModel h);
 const char* ToString(PacketLaw p);
 const char* ToString(InfeasiblePolicy p);

@@ -109,9 +109,7 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
   co.integral_weight = c.integral_weight;
   co.anti_windup = c.anti_windup == "none" ? AntiWindup::kNone : AntiWindup::kConditional;
   co.disturbance_estimator.gain = c.disturbance_observer_gain;
-  co.hold = c.hold == "zoh"         ? HoldKind::kZoh
-            : c.hold == "generator" ? HoldKind::kGenerator
-                                    : HoldKind::kPacket;
+  ParseHoldKind(c.hold, &co.hold);  // the table admits only its words
   co.packet_length = c.packet_length;
   co.hold_model = c.hold_model == "nonlinear" ? HoldModel::kNonlinear : HoldModel::kFrozenLinear;
   co.packet_law = c.packet_law == "frozen_gain" ? PacketLaw::kFrozenGain : PacketLaw::kResolved;

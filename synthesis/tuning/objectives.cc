@@ -45,6 +45,12 @@ Design DesignFromLoop(const BuiltLoop& b, bool need_ratio) {
   d.r = MaxDiagonal(L.R);
   d.sampling_time = L.simulation.sampling_time;
   d.weights = L.sdc_weights;
+  d.observer_gain = L.controller.disturbance_estimator.gain;
+  d.trigger_floor = L.controller.trigger_rule.floor;
+  d.trigger_rate = L.controller.trigger_rule.rate;
+  d.packet_length = L.controller.packet_length;
+  d.hold = ToString(L.controller.hold);
+  d.trigger_rule = ToString(L.controller.trigger_rule.rule);
   if (b.gamma_auto) {
     d.gamma_ratio = 1.0 + L.controller.gamma_margin;
   } else if (need_ratio) {
@@ -61,21 +67,45 @@ DesignSpace::DesignSpace(const TuneSpec& spec, const Scenario& scenario, const B
   base_ = DesignFromLoop(base, spec.gamma_ratio.free || std::isfinite(spec.gamma_ratio.value));
   fnames_ = base.design->factorization_names();
   (void)scenario;
-  const std::pair<const char*, std::pair<const TuneRange*, double Design::*>> all[] = {
-      {"sigma", {&spec_.sigma, &Design::sigma}},
-      {"gamma_ratio", {&spec_.gamma_ratio, &Design::gamma_ratio}},
-      {"alpha", {&spec_.alpha, &Design::alpha}},
-      {"Q", {&spec_.Q, &Design::q}},
-      {"R", {&spec_.R, &Design::r}},
-      {"sampling_time", {&spec_.sampling_time, &Design::sampling_time}}};
-  for (const auto& [name, rf] : all) {
-    const auto [range, field] = rf;
-    if (range->free) {
-      coords_.push_back({range, field});
+  struct Entry {
+    const char* name;
+    const TuneRange* range;
+    double Design::*field;
+    bool integer;
+  };
+  const Entry all[] = {
+      {"sigma", &spec_.sigma, &Design::sigma, false},
+      {"gamma_ratio", &spec_.gamma_ratio, &Design::gamma_ratio, false},
+      {"alpha", &spec_.alpha, &Design::alpha, false},
+      {"Q", &spec_.Q, &Design::q, false},
+      {"R", &spec_.R, &Design::r, false},
+      {"sampling_time", &spec_.sampling_time, &Design::sampling_time, false},
+      {"disturbance_observer_gain", &spec_.observer_gain, &Design::observer_gain, false},
+      {"trigger_floor", &spec_.trigger_floor, &Design::trigger_floor, false},
+      {"trigger_rate", &spec_.trigger_rate, &Design::trigger_rate, false},
+      {"packet_length", &spec_.packet_length, &Design::packet_length, true}};
+  for (const Entry& e : all) {
+    if (e.range->free) {
+      coords_.push_back({e.range, e.field, e.integer});
+      names_.push_back(e.name);
+      base_.*e.field = std::clamp(base_.*e.field, e.range->lower, e.range->upper);
+    } else if (std::isfinite(e.range->value)) {
+      base_.*e.field = e.range->value;
+    }
+    if (e.integer) base_.*e.field = std::round(base_.*e.field);
+  }
+  const std::pair<const char*, Choice> categorical[] = {
+      {"hold", {&spec_.holds, &Design::hold}},
+      {"trigger_rule", {&spec_.trigger_rules, &Design::trigger_rule}}};
+  for (const auto& [name, c] : categorical) {
+    if (c.words->size() > 1) {
+      choices_.push_back(c);
       names_.push_back(name);
-      base_.*field = std::clamp(base_.*field, range->lower, range->upper);
-    } else if (std::isfinite(range->value)) {
-      base_.*field = range->value;
+      // The scenario's own word when listed, else the first listed.
+      if (std::find(c.words->begin(), c.words->end(), base_.*c.field) == c.words->end())
+        base_.*c.field = c.words->front();
+    } else if (c.words->size() == 1) {
+      base_.*c.field = c.words->front();
     }
   }
   if (spec_.free_factorization)
@@ -85,8 +115,14 @@ DesignSpace::DesignSpace(const TuneSpec& spec, const Scenario& scenario, const B
 Design DesignSpace::Decode(const std::vector<double>& z) const {
   Design d = base_;
   size_t i = 0;
-  for (; i < coords_.size(); ++i)
-    d.*(coords_[i].field) = RoundSignificant(FromUnit(*coords_[i].range, z[i]));
+  for (; i < coords_.size(); ++i) {
+    const double v = FromUnit(*coords_[i].range, z[i]);
+    d.*(coords_[i].field) = coords_[i].integer ? std::round(v) : RoundSignificant(v);
+  }
+  for (const Choice& c : choices_) {
+    const int K = static_cast<int>(c.words->size());
+    d.*c.field = (*c.words)[Bin(z[i++], K)];
+  }
   if (spec_.free_factorization && fnames_.size() > 1) {
     // Stick breaking: w_k = t_k (1 - w_1 - ... - w_{k-1}), the last weight takes the rest.
     double rest = 1.0;
@@ -102,6 +138,11 @@ Design DesignSpace::Decode(const std::vector<double>& z) const {
 std::vector<double> DesignSpace::Encode(const Design& d) const {
   std::vector<double> z;
   for (const Coord& c : coords_) z.push_back(ToUnit(*c.range, d.*(c.field)));
+  for (const Choice& c : choices_) {
+    const auto it = std::find(c.words->begin(), c.words->end(), d.*c.field);
+    const int k = it == c.words->end() ? 0 : static_cast<int>(it - c.words->begin());
+    z.push_back((k + 0.5) / static_cast<double>(c.words->size()));
+  }
   if (spec_.free_factorization && fnames_.size() > 1) {
     double rest = 1.0;
     for (size_t k = 0; k + 1 < fnames_.size(); ++k) {
@@ -112,12 +153,8 @@ std::vector<double> DesignSpace::Encode(const Design& d) const {
   return z;
 }
 
-std::vector<std::pair<std::string, double>> DesignSpace::Columns(const Design& d) const {
-  std::vector<std::pair<std::string, double>> c{
-      {"sigma", d.sigma}, {"gamma_ratio", d.gamma_ratio},    {"alpha", d.alpha}, {"Q", d.q},
-      {"R", d.r},         {"sampling_time", d.sampling_time}};
-  for (size_t k = 0; k < fnames_.size(); ++k) c.push_back({"w_" + fnames_[k], d.weights[k]});
-  return c;
+int DesignSpace::Bin(double z, int K) {
+  return std::clamp(static_cast<int>(std::floor(std::clamp(z, 0.0, 1.0) * K)), 0, K - 1);
 }
 
 Evaluator::Evaluator(const TuneSpec& spec, const BuiltLoop& base,
@@ -137,7 +174,7 @@ Evaluator::Evaluator(const TuneSpec& spec, const BuiltLoop& base,
       std::max(1, static_cast<int>(std::ceil(so.t_final / so.sampling_time - 1e-9)));
 }
 
-bool Evaluator::MakeSpec(const Design& d, LoopSpec* out) const {
+bool Evaluator::MakeSpec(const Design& d, LoopSpec* out, std::string* why) const {
   LoopSpec& L = *out;
   L = base_.spec;
   L.controller.sigma = d.sigma;
@@ -149,11 +186,27 @@ bool Evaluator::MakeSpec(const Design& d, LoopSpec* out) const {
   L.simulation.sampling_time = d.sampling_time;
   L.simulation.output_dt = 0;
   L.simulation.record_trajectory = false;
+  ControllerOptions& c = L.controller;
+  c.disturbance_estimator.gain = d.observer_gain;
+  c.trigger_rule.floor = d.trigger_floor;
+  c.trigger_rule.rate = d.trigger_rate;
+  c.packet_length = static_cast<int>(d.packet_length);
+  if (!ParseHoldKind(d.hold, &c.hold) || !ParseTriggerRule(d.trigger_rule, &c.trigger_rule.rule)) {
+    if (why) *why = "unknown hold or trigger rule";
+    return false;
+  }
+  if (std::string err; !c.IsValid(&err)) {
+    if (why) *why = err;
+    return false;
+  }
   if (std::isfinite(d.gamma_ratio)) {
     // As BuildLoop resolves gamma: auto with gamma_margin = ratio - 1.
     L.controller.gamma_margin = d.gamma_ratio - 1.0;
     const double gs = InitialGammaStar(L);
-    if (!std::isfinite(gs)) return false;
+    if (!std::isfinite(gs)) {
+      if (why) *why = "no_admissible_gamma";
+      return false;
+    }
     L.controller.gamma = (1.0 + L.controller.gamma_margin) * gs;
   }
   return true;
@@ -188,6 +241,8 @@ Evaluation Evaluator::Score(const LoopSpec& L, const RunResult& r) const {
   e.mse = r.mse;
   e.transmissions = r.transmissions;
   e.samples = r.samples;
+  e.message_size = r.message_size;
+  e.payload = r.payload();
   e.gamma = L.controller.gamma;
   e.rate = static_cast<double>(r.transmissions) / baseline_samples_;
   const double tf = L.simulation.t_final;
@@ -231,9 +286,10 @@ Evaluation Evaluator::Score(const LoopSpec& L, const RunResult& r) const {
 
 Evaluation Evaluator::Evaluate(const Design& d) const {
   LoopSpec L;
-  if (!MakeSpec(d, &L)) {
+  std::string why;
+  if (!MakeSpec(d, &L, &why)) {
     Evaluation e;
-    e.status = "no_admissible_gamma";
+    e.status = why == "no_admissible_gamma" ? why : "invalid_design: " + why;
     e.violation = 20;
     e.objective = e.cost = 1e6;
     return e;

@@ -37,6 +37,12 @@ struct Design {
   double sampling_time = 0.2;
   std::vector<double> weights;  ///< SDC mixing weights, on the simplex
   bool periodic = false;        ///< trigger: periodic (reference designs only)
+  double observer_gain = 0.5;   ///< disturbance_observer_gain (offset_free: disturbance_model)
+  double trigger_floor = 0;     ///< eps of the mixed and predictive rules
+  double trigger_rate = 1;      ///< lambda of the dynamic rule
+  double packet_length = 10;    ///< commands per packet (hold: packet), an integer
+  std::string hold = "zoh";     ///< zoh | generator | packet
+  std::string trigger_rule = "static";  ///< static | mixed | dynamic | predictive
 };
 
 /// Maps z in [0, 1]^d to a Design: linear or log per range, stick-breaking for the simplex.
@@ -52,17 +58,24 @@ class DesignSpace {
   std::vector<double> Encode(const Design& d) const;
   /// The scenario's own design (its fixed values; free values clamped into their ranges).
   const Design& base() const { return base_; }
-  /// Names of the tuned scalar parameters with their values, in pareto.csv column order.
-  std::vector<std::pair<std::string, double>> Columns(const Design& d) const;
+  /// Bins of a categorical coordinate: index min(K - 1, floor(z K)) of K words; Encode puts a
+  /// word at its bin's centre (k + 1/2) / K.
+  static int Bin(double z, int K);
   const std::vector<std::string>& factorization_names() const { return fnames_; }
 
  private:
   struct Coord {
     const TuneRange* range;
     double Design::*field;
+    bool integer;
+  };
+  struct Choice {
+    const std::vector<std::string>* words;
+    std::string Design::*field;
   };
   TuneSpec spec_;
   std::vector<Coord> coords_;
+  std::vector<Choice> choices_;
   std::vector<std::string> names_, fnames_;
   Design base_;
 };
@@ -78,6 +91,8 @@ struct Evaluation {
   /// tau = mean |eta| / 4 of the run (the Ipopt path's constraint).
   double smooth_rate = 1;
   int transmissions = 0, samples = 0;  ///< nominal plant
+  int message_size = 0;                ///< numbers per message (the hold's payload; nominal plant)
+  long payload = 0;                    ///< numbers transmitted in all (nominal plant)
   int infeasible = 0;                  ///< infeasible SDRE samples (max over plants)
   double violation = 0;                ///< 0 when every constraint holds, grows with the violation
   double gamma = 0;                    ///< gamma used (nominal plant)
@@ -96,8 +111,9 @@ class Evaluator {
   /// Runs a prepared loop: on L.plant, then on each extra plant; aggregates.
   Evaluation EvaluateSpec(LoopSpec L) const;
   /// The loop of a design (gamma resolved like BuildLoop does for gamma: auto).
-  /// Returns false when no admissible gamma exists at X0.
-  bool MakeSpec(const Design& d, LoopSpec* spec) const;
+  /// Returns false when no admissible gamma exists at X0 or the design's controller options
+  /// are inconsistent (then `why`, if given, says which).
+  bool MakeSpec(const Design& d, LoopSpec* spec, std::string* why = nullptr) const;
   /// Scores one run of `spec` (cost with the scenario's weights, constraints).
   Evaluation Score(const LoopSpec& spec, const RunResult& r) const;
   int baseline_samples() const { return baseline_samples_; }

@@ -1,5 +1,6 @@
 #include "etsdre/synthesis/tuning/tune_spec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -55,6 +56,32 @@ class Reader : public StrictYamlMap {
     if (r.log && !(r.lower > 0)) Fail(key + ".min", "expected min > 0 on a log scale");
     m.Finish();
     return r;
+  }
+  // A word or a list of distinct words from `words` (categorical knob). Absent: empty.
+  std::vector<std::string> Words(const std::string& k, const std::vector<std::string>& words) {
+    const YAML::Node n = Get(k);
+    if (!n) return {};
+    const std::string key = Key(k);
+    std::string expect;
+    for (const std::string& w : words) expect += (expect.empty() ? "" : " | ") + w;
+    auto word = [&](const YAML::Node& v, const std::string& at) {
+      const std::string w = v.IsScalar() ? v.as<std::string>() : std::string();
+      if (std::find(words.begin(), words.end(), w) == words.end())
+        Fail(at, "expected " + expect + " or a list of them" +
+                     (v.IsScalar() ? ", got '" + w + "'" : std::string()));
+      return w;
+    };
+    std::vector<std::string> out;
+    if (n.IsScalar()) return {word(n, key)};
+    if (!n.IsSequence() || n.size() == 0)
+      Fail(key, "expected " + expect + " or a non-empty list of them");
+    for (size_t i = 0; i < n.size(); ++i) {
+      const std::string at = key + "[" + std::to_string(i) + "]";
+      const std::string w = word(n[i], at);
+      if (std::find(out.begin(), out.end(), w) != out.end()) Fail(at, "'" + w + "' listed twice");
+      out.push_back(w);
+    }
+    return out;
   }
 };
 
@@ -128,8 +155,9 @@ const std::vector<TuneSection>& TuneSections() {
 
 std::vector<std::string> TuneKeys() {
   std::vector<std::string> keys = {"tune.objective", "tune.reference_sigmas"};
-  for (const char* p :
-       {"sigma", "gamma_ratio", "alpha", "Q", "R", "sampling_time", "factorization"})
+  for (const char* p : {"sigma", "gamma_ratio", "alpha", "Q", "R", "sampling_time", "factorization",
+                        "disturbance_observer_gain", "trigger_floor", "trigger_rate",
+                        "packet_length", "hold", "trigger_rule"})
     keys.push_back(std::string("tune.parameters.") + p);
   for (const TuneSection& sec : TuneSections())
     for (const std::string& k : FieldNames(*sec.fields, "tune." + sec.name + "."))
@@ -145,7 +173,11 @@ YAML::Node TuneSectionsToYaml(const TuneSpec& spec) {
 
 int TuneSpec::Dimension(int num_factorizations) const {
   int d = 0;
-  for (const TuneRange* r : {&sigma, &gamma_ratio, &alpha, &Q, &R, &sampling_time}) d += r->free;
+  for (const TuneRange* r : {&sigma, &gamma_ratio, &alpha, &Q, &R, &sampling_time, &observer_gain,
+                             &trigger_floor, &trigger_rate, &packet_length})
+    d += r->free;
+  d += holds.size() > 1;
+  d += trigger_rules.size() > 1;
   if (free_factorization) d += std::max(0, num_factorizations - 1);
   return d;
 }
@@ -166,6 +198,15 @@ TuneSpec ParseTuneSpec(const YAML::Node& tune, const std::string& source) {
     s.R = p.Range("R", true, "a positive weight", positive);
     s.sampling_time = p.Range("sampling_time", false, "a positive time [s]", positive);
     s.free_factorization = p.Choice("factorization", "fixed", {"free", "fixed"}) == "free";
+    s.observer_gain = p.Range("disturbance_observer_gain", false, "a gain in (0, 1]",
+                              [](double v) { return v > 0 && v <= 1; });
+    s.trigger_floor =
+        p.Range("trigger_floor", false, "a floor >= 0", [](double v) { return v >= 0; });
+    s.trigger_rate = p.Range("trigger_rate", true, "a rate > 0 [1/s]", positive);
+    s.packet_length = p.Range("packet_length", false, "an integer >= 1 (rounded)",
+                              [](double v) { return v >= 1 && v <= 1000; });
+    s.holds = p.Words("hold", {"zoh", "generator", "packet"});
+    s.trigger_rules = p.Words("trigger_rule", {"static", "mixed", "dynamic", "predictive"});
     p.Finish();
   }
   for (const TuneSection& sec : TuneSections()) {

@@ -8,6 +8,11 @@
 //       gamma_ratio: {min: 1.05, max: 20}   # gamma / gamma*(X0), log scale
 //       Q: {min: 1, max: 1000}              # scalar weight, log scale
 //       factorization: free                 # mixing weights on the simplex (or: fixed)
+//       hold: [zoh, generator, packet]      # a list searches, a word fixes (categorical)
+//       trigger_rule: [static, mixed]
+//       disturbance_observer_gain: {min: 0.3, max: 1}
+//       trigger_floor: {min: 0, max: 1}     # mixed / predictive floor eps
+//       packet_length: {min: 2, max: 20}    # rounded to an integer
 //     constraints: {max_infeasible: 0, tracked_at_end: true, input_bound_fraction: 1}
 //     front: {points: 15, min_rate: 0.05, max_rate: 1}
 //     search: {method: nlopt, explore: 384, local: cobyla, local_evaluations: 120, rounds: 2}
@@ -44,7 +49,15 @@ struct TuneSpec {
   TuneRange Q;  ///< scalar multiplier: Qa = (Q / q0) Qa0, q0 = max diag of the scenario's Qa
   TuneRange R;  ///< same for R
   TuneRange sampling_time;
+  TuneRange observer_gain;          ///< controller.disturbance_observer_gain, (0, 1]
+  TuneRange trigger_floor;          ///< controller.trigger_floor eps >= 0 (mixed, predictive)
+  TuneRange trigger_rate;           ///< controller.trigger_rate lambda > 0 (dynamic; log)
+  TuneRange packet_length;          ///< controller.packet_length >= 1, rounded to an integer
   bool free_factorization = false;  ///< search the SDC mixing weights on the simplex
+  /// Categorical knobs: empty keeps the scenario's word, one word fixes it, two or more are
+  /// searched (one unit-interval coordinate split into equal bins, docs/tuning.md).
+  std::vector<std::string> holds;          ///< controller.hold: zoh | generator | packet
+  std::vector<std::string> trigger_rules;  ///< controller.trigger_rule: static | mixed | ...
 
   // ---- constraints ----
   int max_infeasible = 0;             ///< infeasible SDRE samples allowed per run

@@ -169,6 +169,12 @@ std::string DesignScenarioYaml(const Scenario& s, const Evaluator& ev, const Des
       if (d.weights[k] > 0) spec.model.factorization.emplace_back(names[k], d.weights[k]);
   }
   spec.simulation.sampling_time = d.sampling_time;
+  c.disturbance_observer_gain = d.observer_gain;
+  c.trigger_floor = d.trigger_floor;
+  c.trigger_rate = d.trigger_rate;
+  c.packet_length = static_cast<int>(d.packet_length);
+  c.hold = d.hold;
+  c.trigger_rule = d.trigger_rule;
   return ScenarioToYaml(spec);
 }
 
@@ -213,6 +219,13 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   result.threads = threads;
   result.method = spec.method == "ipopt" ? "ipopt (smooth-rate surrogate, FD gradients)"
                                          : "nlopt " + spec.local;
+  if (s.spec.controller.offset_free == "integral")
+    for (const std::string& h : spec.holds)
+      if (h != "zoh")
+        throw ScenarioError(s.source + ": key 'tune.parameters.hold': expected zoh only, got '" +
+                            h +
+                            "': controller.offset_free: integral runs with a zero-order hold "
+                            "(the generator and the packet carry no integrator states)");
   const Evaluator ev(spec, base, opt.plants);
   const DesignSpace space(spec, s, base);
   result.parameter_names = space.names();
@@ -223,33 +236,44 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   ProgressBoard board(opt.progress, planned);
   const std::string name = s.spec.name;
 
-  // ---- reference designs: the periodic baseline and the reference sigmas ----
+  // ---- reference designs: the periodic baseline, the reference sigmas and, for a design
+  // that is not the paper's (offset-free, a model-based hold or another trigger rule), the
+  // paper-form periodic SDRE ----
   {
     board.Phase("references");
-    std::vector<TunePoint> refs(1 + spec.reference_sigmas.size());
+    const ControllerSpec& c0 = s.spec.controller;
+    const bool paper_form =
+        c0.offset_free == "none" && c0.hold == "zoh" && c0.trigger_rule == "static";
+    const int ns = static_cast<int>(spec.reference_sigmas.size());
+    std::vector<TunePoint> refs(1 + ns + (paper_form ? 0 : 1));
     ParallelFor(
         static_cast<int>(refs.size()), threads,
         [&](int i) {
           Design dd = DesignFromLoop(base, false);
           std::string label = "periodic";
-          if (i == 0) {
+          ScenarioSpec rs = Untuned(s, name + "-periodic");
+          if (i == 0 || i == ns + 1) {
             dd.periodic = true;
+            if (i == ns + 1) {
+              label = "periodic-paper-form";
+              rs.name = name + "-periodic-paper-form";
+              rs.controller.offset_free = "none";
+              rs.controller.hold = dd.hold = "zoh";
+              rs.controller.trigger_rule = dd.trigger_rule = "static";
+            }
           } else {
             dd.sigma = spec.reference_sigmas[i - 1];
             dd.periodic = false;
             label = "sigma=" + std::to_string(dd.sigma).substr(0, 4);
+            rs.name = name + "-sigma-" + std::to_string(dd.sigma).substr(0, 4);
           }
           TunePoint& p = refs[i];
           p.label = label;
           p.design = dd;
-          // The scenario with only sigma / trigger changed (etsdre simulate --set reproduces it).
-          ScenarioSpec spec =
-              Untuned(s, name + "-" +
-                             (i == 0 ? std::string("periodic")
-                                     : "sigma-" + std::to_string(dd.sigma).substr(0, 4)));
-          spec.controller.sigma = dd.sigma;
-          spec.controller.trigger = dd.periodic ? "periodic" : "event";
-          p.yaml = ScenarioToYaml(spec);
+          // The scenario with only these keys changed (etsdre simulate --set reproduces it).
+          rs.controller.sigma = dd.sigma;
+          rs.controller.trigger = dd.periodic ? "periodic" : "event";
+          p.yaml = ScenarioToYaml(rs);
           p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
           board.Record(p.eval);
         },
