@@ -54,6 +54,14 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI (optional): the batch layer's engine over ranks x threads (synthesis/common/mpi_engine.h,
+# docs/cluster.md). Without it the batch layer runs on threads, shards and merges.
+find_package(MPI COMPONENTS C)
+option(ETSDRE_MPI "Build the MPI engine of the batch layer (needs MPI)" ${MPI_C_FOUND})
+if(ETSDRE_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "ETSDRE_MPI is ON but CMake found no MPI (install libopenmpi-dev, or -DETSDRE_MPI=OFF)")
+endif()
+message(STATUS "etsdre: MPI engine ${ETSDRE_MPI}")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 

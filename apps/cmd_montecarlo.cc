@@ -3,6 +3,7 @@
 #include <set>
 #include <sstream>
 
+#include "batch_cli.h"
 #include "cli_common.h"
 #include "montecarlo_output.h"
 #include "output_files.h"
@@ -42,8 +43,9 @@ Action RegisterMontecarlo(CLI::App& app) {
   sub->add_option("--set", o->sets, "Override a scenario key")->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder");
   AddForceFlag(sub);
-  return [o]() -> int {
+  return BatchAction(sub, [o]() -> int {
     const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
+    NoteBatchContext(YAML::Dump(s.resolved));
     const BuiltLoop b = BuildLoopOrVerdict(s);
     std::set<std::string> grouped;
     for (const std::string& g : o->groups) {
@@ -69,8 +71,10 @@ Action RegisterMontecarlo(CLI::App& app) {
     const double per_run = RecordBytes(nominal, rows);
     RequireMemory("montecarlo: --runs " + std::to_string(o->mc.runs), o->mc.runs * per_run,
                   std::to_string(o->mc.runs) + " runs x " + FormatBytes(per_run) + " per run");
-    const auto dir = ResolveOutDir(o->out, "montecarlo");
+    const auto dir =
+        WritesOutputs() ? ResolveOutDir(o->out, "montecarlo") : std::filesystem::path();
     const auto runs = RunMonteCarlo(b, o->mc, TerminalProgress("montecarlo"));
+    if (!WritesOutputs()) return kExitOk;
     std::string plot_error;
     const MonteCarloSummary sum =
         WriteMonteCarloOutputs(dir, s, b, nominal, runs, o->mc, &plot_error);
@@ -84,7 +88,7 @@ Action RegisterMontecarlo(CLI::App& app) {
     std::cout << "; mean MSE " << sum.mean_mse << " (nominal " << nominal.mse << "); outputs in "
               << dir.string() << "\n";
     return kExitOk;
-  };
+  });
 }
 
 static const SubcommandRegistration kRegistration{60, &RegisterMontecarlo};

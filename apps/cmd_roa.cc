@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "batch_cli.h"
 #include "cli_common.h"
 #include "output_files.h"
 #include "roa_output.h"
@@ -56,10 +57,11 @@ Action RegisterRoa(CLI::App& app) {
   sub->add_flag("--no-validate", o->no_validate, "Compute c* only (no simulation)");
   sub->add_option("--out", o->out, "Output folder");
   AddForceFlag(sub);
-  return [o]() -> int {
+  return BatchAction(sub, [o]() -> int {
     if (o->threads >= 0) o->sets.push_back("roa.validation.threads=" + std::to_string(o->threads));
     if (o->no_validate) o->sets.push_back("roa.validation.enabled=false");
     const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
+    NoteBatchContext(YAML::Dump(s.resolved));
     RoaProblem p;
     try {
       p = BuildRoaProblem(s);
@@ -70,7 +72,7 @@ Action RegisterRoa(CLI::App& app) {
     } catch (const std::runtime_error& e) {
       throw VerdictError(e.what());
     }
-    const auto dir = ResolveOutDir(o->out, "roa");
+    const auto dir = WritesOutputs() ? ResolveOutDir(o->out, "roa") : std::filesystem::path();
     RoaReport r;
     try {
       const bool tty = isatty(fileno(stderr));
@@ -85,6 +87,7 @@ Action RegisterRoa(CLI::App& app) {
     } catch (const std::runtime_error& e) {
       throw VerdictError(o->scenario + ": " + e.what());
     }
+    if (!WritesOutputs()) return r.level.status == LevelSetStatus::kOk ? kExitOk : kExitVerdict;
     std::string plot_error;
     if (!WriteRoaOutputs(dir, p, r, &plot_error))
       std::cerr << "etsdre: warning: " << plot_error << "\n";
@@ -113,7 +116,7 @@ Action RegisterRoa(CLI::App& app) {
                          "; c* is bounded only by the domain, not by Vdot (roa.json status "
                          "no_crossing): enlarge roa.level_set.domain or its radius");
     return kExitOk;
-  };
+  });
 }
 
 static const SubcommandRegistration kRegistration{50, &RegisterRoa};

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "batch_cli.h"
 #include "cli_common.h"
 #include "etsdre/synthesis/tuning/tuner.h"
 #include "output_files.h"
@@ -45,8 +46,9 @@ Action RegisterTune(CLI::App& app) {
   sub->add_option("--threads", o->threads,
                   "Worker threads (0: all cores; default: tune.search.threads)")
       ->check(IntegerIn(0, kMaxThreads));
-  return [o]() -> int {
+  return BatchAction(sub, [o]() -> int {
     const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
+    NoteBatchContext(YAML::Dump(s.resolved));
     if (!s.resolved["tune"])
       throw InputError(o->scenario +
                        ": key 'tune': is required: expected a mapping naming the "
@@ -65,6 +67,7 @@ Action RegisterTune(CLI::App& app) {
       throw VerdictError(o->scenario + ": " + e.what());
     }
     if (opt.progress) std::fprintf(stderr, "\n");
+    if (!WritesOutputs()) return r.front.empty() ? kExitVerdict : kExitOk;
     const auto dir = ResolveOutDir(o->out, "tune");
     std::string plot_error;
     if (!WriteTuneOutputs(dir, s, spec, r, &plot_error))
@@ -95,7 +98,7 @@ Action RegisterTune(CLI::App& app) {
       return kExitVerdict;
     }
     return kExitOk;
-  };
+  });
 }
 
 static const SubcommandRegistration kRegistration{40, &RegisterTune};

@@ -5,12 +5,14 @@
 #include <iostream>
 #include <vector>
 
+#include "batch_cli.h"
 #include "cli_common.h"
 #include "etsdre/version.h"
 #include "output_files.h"
 
 int main(int argc, char** argv) {
   using namespace etsdre::cli;
+  RecordCommandLine(argc, argv);
   CLI::App app{"etsdre " ETSDRE_VERSION
                " — event-triggered SDRE H-infinity tracking control of nonlinear plants"};
   app.set_version_flag("--version", std::string("etsdre ") + ETSDRE_VERSION);

@@ -7,6 +7,10 @@
 #   tuning     parameter search (NLopt, Ipopt), Pareto fronts
 etsdre_add_module(NAME common DIR synthesis/common
   DEPS etsdre::models Threads::Threads)
+if(ETSDRE_MPI)
+  target_compile_definitions(etsdre_common PRIVATE ETSDRE_HAVE_MPI)
+  target_link_libraries(etsdre_common PRIVATE MPI::MPI_C)
+endif()
 etsdre_add_module(NAME riccati DIR synthesis/riccati
   DEPS Eigen3::Eigen
   PRIVATE_DEPS ${LAPACK_LIBRARIES})

@@ -10,6 +10,7 @@
 #include <random>
 #include <set>
 
+#include "etsdre/synthesis/common/batch.h"
 #include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/tuning/ipopt_search.h"
@@ -27,6 +28,78 @@ struct Sample {
   Evaluation eval;
 };
 using Archive = std::vector<Sample>;
+
+// Batch slots as bytes (batch.h): designs, evaluations, samples and points, doubles exactly.
+void Put(ByteWriter& w, const Design& d) {
+  for (double v : {d.sigma, d.gamma_ratio, d.alpha, d.q, d.r, d.sampling_time}) w.Put(v);
+  w.Put(d.weights);
+  w.Put(d.periodic);
+}
+void Get(ByteReader& r, Design* d) {
+  for (double* v : {&d->sigma, &d->gamma_ratio, &d->alpha, &d->q, &d->r, &d->sampling_time})
+    r.Get(*v);
+  r.Get(d->weights);
+  r.Get(d->periodic);
+}
+void Put(ByteWriter& w, const Evaluation& e) {
+  for (double v :
+       {e.objective, e.cost, e.cost_design, e.mse, e.rate, e.smooth_rate, e.violation, e.gamma})
+    w.Put(v);
+  w.Put(e.transmissions);
+  w.Put(e.samples);
+  w.Put(e.infeasible);
+  w.Put(e.status);
+}
+void Get(ByteReader& r, Evaluation* e) {
+  for (double* v : {&e->objective, &e->cost, &e->cost_design, &e->mse, &e->rate, &e->smooth_rate,
+                    &e->violation, &e->gamma})
+    r.Get(*v);
+  r.Get(e->transmissions);
+  r.Get(e->samples);
+  r.Get(e->infeasible);
+  r.Get(e->status);
+}
+void Put(ByteWriter& w, const Sample& a) {
+  w.Put(a.z);
+  Put(w, a.design);
+  Put(w, a.eval);
+}
+void Get(ByteReader& r, Sample* a) {
+  r.Get(a->z);
+  Get(r, &a->design);
+  Get(r, &a->eval);
+}
+void Put(ByteWriter& w, const TunePoint& p) {
+  w.Put(p.label);
+  Put(w, p.design);
+  Put(w, p.eval);
+  w.Put(p.yaml);
+}
+void Get(ByteReader& r, TunePoint* p) {
+  r.Get(p->label);
+  Get(r, &p->design);
+  Get(r, &p->eval);
+  r.Get(p->yaml);
+}
+
+// A batch over slots[0, n) of the batch layer: run(i) fills slot i; a slot computed elsewhere
+// (another rank, a shard) is recorded on the progress board when it arrives, like a local one.
+template <typename T, typename Board>
+Batch SlotBatch(const std::string& name, std::vector<T>& slots, int threads, Board& board,
+                std::function<void(int)> run) {
+  Batch b;
+  b.name = name;
+  b.size = static_cast<int>(slots.size());
+  b.threads = threads;
+  b.run = std::move(run);
+  b.save = [&slots](int i, ByteWriter& w) { Put(w, slots[i]); };
+  b.load = [&slots, &board](int i, ByteReader& r) {
+    Get(r, &slots[i]);
+    board.Record(slots[i].eval);
+  };
+  b.progress = board.Callback();
+  return b;
+}
 
 // n points of [0, 1]^d, one per stratum in every coordinate, from a seeded 64-bit Mersenne
 // twister (its output sequence is fixed by the standard, so the design is portable).
@@ -227,33 +300,30 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   {
     board.Phase("references");
     std::vector<TunePoint> refs(1 + spec.reference_sigmas.size());
-    ParallelFor(
-        static_cast<int>(refs.size()), threads,
-        [&](int i) {
-          Design dd = DesignFromLoop(base, false);
-          std::string label = "periodic";
-          if (i == 0) {
-            dd.periodic = true;
-          } else {
-            dd.sigma = spec.reference_sigmas[i - 1];
-            dd.periodic = false;
-            label = "sigma=" + std::to_string(dd.sigma).substr(0, 4);
-          }
-          TunePoint& p = refs[i];
-          p.label = label;
-          p.design = dd;
-          // The scenario with only sigma / trigger changed (etsdre simulate --set reproduces it).
-          ScenarioSpec spec =
-              Untuned(s, name + "-" +
-                             (i == 0 ? std::string("periodic")
-                                     : "sigma-" + std::to_string(dd.sigma).substr(0, 4)));
-          spec.controller.sigma = dd.sigma;
-          spec.controller.trigger = dd.periodic ? "periodic" : "event";
-          p.yaml = ScenarioToYaml(spec);
-          p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
-          board.Record(p.eval);
-        },
-        board.Callback());
+    RunBatch(SlotBatch("tune.references", refs, threads, board, [&](int i) {
+      Design dd = DesignFromLoop(base, false);
+      std::string label = "periodic";
+      if (i == 0) {
+        dd.periodic = true;
+      } else {
+        dd.sigma = spec.reference_sigmas[i - 1];
+        dd.periodic = false;
+        label = "sigma=" + std::to_string(dd.sigma).substr(0, 4);
+      }
+      TunePoint& p = refs[i];
+      p.label = label;
+      p.design = dd;
+      // The scenario with only sigma / trigger changed (etsdre simulate --set reproduces it).
+      ScenarioSpec spec =
+          Untuned(s, name + "-" +
+                         (i == 0 ? std::string("periodic")
+                                 : "sigma-" + std::to_string(dd.sigma).substr(0, 4)));
+      spec.controller.sigma = dd.sigma;
+      spec.controller.trigger = dd.periodic ? "periodic" : "event";
+      p.yaml = ScenarioToYaml(spec);
+      p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
+      board.Record(p.eval);
+    }));
     result.references = std::move(refs);
   }
   const double ref_objective = result.references[0].eval.objective;
@@ -265,16 +335,17 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   if (d > 0)
     for (auto& z : LatinHypercube(spec.explore, d, spec.seed)) zs.push_back(std::move(z));
   Archive archive(zs.size());
-  ParallelFor(
-      static_cast<int>(zs.size()), threads,
-      [&](int i) {
-        Sample& a = archive[i];
-        a.z = zs[i];
-        a.design = space.Decode(zs[i]);
-        a.eval = ev.Evaluate(a.design);
-        board.Record(a.eval);
-      },
-      board.Callback());
+  {
+    Batch explore = SlotBatch("tune.explore", archive, threads, board, [&](int i) {
+      Sample& a = archive[i];
+      a.z = zs[i];
+      a.design = space.Decode(zs[i]);
+      a.eval = ev.Evaluate(a.design);
+      board.Record(a.eval);
+    });
+    explore.shardable = true;
+    RunBatch(explore);
+  }
 
   // ---- epsilon-constraint sweeps ----
   // Budgets span the part of [min_rate, max_rate] where the trade-off is: from a little below
@@ -307,25 +378,39 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
       };
     };
     if (spec.method == "nlopt") {
-      ParallelFor(
-          K, threads,
-          [&](int k) {
-            // Multi-start: when the local method converges early, the rest of the subproblem's
-            // evaluations restart it from the next warm start.
-            LocalPolishOptions o;
-            o.method = spec.local;
-            o.budget = budgets[k];
-            o.cost_scale = scale;
-            o.step = step;
-            const auto f = recorder(local[k]);
-            int used = 0;
-            for (int start : StartOrder(archive, budgets[k], scale, 8)) {
-              if (used >= spec.local_evaluations) break;
-              o.max_evaluations = spec.local_evaluations - used;
-              used += std::max(1, NloptPolish(f, archive[start].z, o));
-            }
-          },
-          board.Callback());
+      Batch sweep;
+      sweep.name = "tune.sweep" + std::to_string(round + 1);
+      sweep.size = K;
+      sweep.threads = threads;
+      sweep.progress = board.Callback();
+      sweep.save = [&](int k, ByteWriter& w) {
+        w.Put(static_cast<std::uint64_t>(local[k].size()));
+        for (const Sample& a : local[k]) Put(w, a);
+      };
+      sweep.load = [&](int k, ByteReader& r) {
+        local[k].resize(r.Take<std::uint64_t>());
+        for (Sample& a : local[k]) {
+          Get(r, &a);
+          board.Record(a.eval);
+        }
+      };
+      sweep.run = [&](int k) {
+        // Multi-start: when the local method converges early, the rest of the subproblem's
+        // evaluations restart it from the next warm start.
+        LocalPolishOptions o;
+        o.method = spec.local;
+        o.budget = budgets[k];
+        o.cost_scale = scale;
+        o.step = step;
+        const auto f = recorder(local[k]);
+        int used = 0;
+        for (int start : StartOrder(archive, budgets[k], scale, 8)) {
+          if (used >= spec.local_evaluations) break;
+          o.max_evaluations = spec.local_evaluations - used;
+          used += std::max(1, NloptPolish(f, archive[start].z, o));
+        }
+      };
+      RunBatch(sweep);
     } else {
       for (int k = 0; k < K; ++k) {
         const std::vector<double> z0 = archive[StartOrder(archive, budgets[k], scale, 1)[0]].z;
@@ -334,15 +419,12 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
         p.constraints = 2;
         p.batch = [&, k](const std::vector<std::vector<double>>& batch) {
           std::vector<Sample> out(batch.size());
-          ParallelFor(
-              static_cast<int>(batch.size()), threads,
-              [&](int i) {
-                out[i].z = batch[i];
-                out[i].design = space.Decode(batch[i]);
-                out[i].eval = ev.Evaluate(out[i].design);
-                board.Record(out[i].eval);
-              },
-              board.Callback());
+          RunBatch(SlotBatch("tune.ipopt", out, threads, board, [&](int i) {
+            out[i].z = batch[i];
+            out[i].design = space.Decode(batch[i]);
+            out[i].eval = ev.Evaluate(out[i].design);
+            board.Record(out[i].eval);
+          }));
           std::vector<std::vector<double>> v;
           for (Sample& a : out) {
             const Evaluation& e = a.eval;
@@ -375,16 +457,13 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
     }
   }
   std::vector<TunePoint> cand(chosen.size());
-  ParallelFor(
-      static_cast<int>(cand.size()), threads,
-      [&](int i) {
-        TunePoint& p = cand[i];
-        p.design = archive[chosen[i]].design;
-        p.yaml = DesignScenarioYaml(s, ev, p.design, name + "-pareto");
-        p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
-        board.Record(p.eval);
-      },
-      board.Callback());
+  RunBatch(SlotBatch("tune.front", cand, threads, board, [&](int i) {
+    TunePoint& p = cand[i];
+    p.design = archive[chosen[i]].design;
+    p.yaml = DesignScenarioYaml(s, ev, p.design, name + "-pareto");
+    p.eval = EvaluateScenarioText(p.yaml, ev, opt.plants);
+    board.Record(p.eval);
+  }));
   std::vector<ObjectivePoint> cp;
   std::vector<int> cidx;
   for (int i = 0; i < static_cast<int>(cand.size()); ++i)

@@ -6,7 +6,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "etsdre/synthesis/common/parallel.h"
+#include "etsdre/synthesis/common/batch.h"
 #include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/control/hold_analysis.h"
 
@@ -71,6 +71,84 @@ HoldVerdict CanHold(const Model& plant, const ReferenceExosystem& reference, dou
   return verdict;
 }
 
+namespace {
+
+void PutVector(ByteWriter& w, const Eigen::VectorXd& v) {
+  w.Put(static_cast<std::uint64_t>(v.size()));
+  for (Eigen::Index k = 0; k < v.size(); ++k) w.Put(v(k));
+}
+
+void GetVector(ByteReader& r, Eigen::VectorXd* v) {
+  v->resize(static_cast<Eigen::Index>(r.Take<std::uint64_t>()));
+  for (Eigen::Index k = 0; k < v->size(); ++k) r.Get((*v)(k));
+}
+
+}  // namespace
+
+void SaveRun(const MonteCarloRun& run, ByteWriter& w) {
+  w.Put(run.index);
+  w.Put(run.seed);
+  w.Put(run.parameters.values());
+  w.Put(run.can_hold);
+  PutVector(w, run.trim_input);
+  const RunResult& x = run.result;
+  w.Put(x.status);
+  w.Put(x.message);
+  w.Put(x.samples);
+  w.Put(x.transmissions);
+  w.Put(x.message_size);
+  for (double v : {x.reduction_percent, x.cost, x.cost_u, x.mse, x.t_end, x.gamma_nominal,
+                   x.gamma_max_used, x.gamma_star_max, x.max_tracking_error_window, x.seconds})
+    w.Put(v);
+  w.Put(x.max_abs_input);
+  w.Put(static_cast<std::uint64_t>(x.infeasible.size()));
+  for (const InfeasibleSample& f : x.infeasible) {
+    w.Put(f.t);
+    w.Put(f.status);
+    w.Put(f.action);
+    w.Put(f.gamma);
+  }
+  w.Put(x.tracked_at_end);
+  w.Put(x.columns);
+  w.Put(x.rows);
+  w.Put(x.rhs_evaluations);
+  w.Put(x.integrator_steps);
+}
+
+void LoadRun(ByteReader& r, MonteCarloRun* run) {
+  r.Get(run->index);
+  r.Get(run->seed);
+  std::vector<std::pair<std::string, double>> values;
+  r.Get(values);
+  run->parameters = ParameterSet();
+  for (const auto& [name, v] : values) run->parameters.Set(name, v);
+  r.Get(run->can_hold);
+  GetVector(r, &run->trim_input);
+  RunResult& x = run->result;
+  x = RunResult();
+  r.Get(x.status);
+  r.Get(x.message);
+  r.Get(x.samples);
+  r.Get(x.transmissions);
+  r.Get(x.message_size);
+  for (double* v : {&x.reduction_percent, &x.cost, &x.cost_u, &x.mse, &x.t_end, &x.gamma_nominal,
+                    &x.gamma_max_used, &x.gamma_star_max, &x.max_tracking_error_window, &x.seconds})
+    r.Get(*v);
+  r.Get(x.max_abs_input);
+  x.infeasible.resize(r.Take<std::uint64_t>());
+  for (InfeasibleSample& f : x.infeasible) {
+    r.Get(f.t);
+    r.Get(f.status);
+    r.Get(f.action);
+    r.Get(f.gamma);
+  }
+  r.Get(x.tracked_at_end);
+  r.Get(x.columns);
+  r.Get(x.rows);
+  r.Get(x.rhs_evaluations);
+  r.Get(x.integrator_steps);
+}
+
 std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarloOptions& o,
                                          const std::function<void(int, int)>& progress) {
   std::string err;
@@ -78,29 +156,36 @@ std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarlo
   std::vector<MonteCarloRun> runs(o.runs);
   const Model& nominal = *base.plant;  // draws are around the scenario's plant parameters
   const std::vector<std::string> fixed = nominal.fixed_parameters();
-  ParallelFor(
-      o.runs, o.threads,
-      [&](int i) {
-        MonteCarloRun& run = runs[i];
-        run.index = i;
-        run.seed = SplitMix64(o.seed + static_cast<std::uint64_t>(i));
-        run.parameters =
-            DrawParameters(nominal.parameters(), fixed, o.spread, run.seed, o.common_factor_groups);
-        std::shared_ptr<const Model> plant(nominal.WithParameters(run.parameters));
-        LoopSpec spec = base.spec;
-        spec.plant = plant.get();
-        spec.design = base.design.get();
-        spec.simulation.record_trajectory = o.output_dt > 0;
-        if (o.output_dt > 0) spec.simulation.output_dt = o.output_dt;
-        if (o.check_hold) {
-          const int m = plant->num_inputs();
-          const Eigen::VectorXd u0 = spec.u0.size() == m ? spec.u0 : Eigen::VectorXd::Zero(m);
-          run.can_hold = CanHold(*plant, spec.reference, spec.simulation.t_final, spec.x0, u0,
-                                 spec.disturbance, &run.trim_input);
-        }
-        run.result = RunClosedLoop(spec);
-      },
-      progress);
+  Batch batch;
+  batch.name = "montecarlo.runs";
+  batch.size = o.runs;
+  batch.threads = o.threads;
+  batch.shardable = true;
+  batch.results_everywhere = false;
+  batch.progress = progress;
+  batch.save = [&](int i, ByteWriter& w) { SaveRun(runs[i], w); };
+  batch.load = [&](int i, ByteReader& r) { LoadRun(r, &runs[i]); };
+  batch.run = [&](int i) {
+    MonteCarloRun& run = runs[i];
+    run.index = i;
+    run.seed = SplitMix64(o.seed + static_cast<std::uint64_t>(i));
+    run.parameters =
+        DrawParameters(nominal.parameters(), fixed, o.spread, run.seed, o.common_factor_groups);
+    std::shared_ptr<const Model> plant(nominal.WithParameters(run.parameters));
+    LoopSpec spec = base.spec;
+    spec.plant = plant.get();
+    spec.design = base.design.get();
+    spec.simulation.record_trajectory = o.output_dt > 0;
+    if (o.output_dt > 0) spec.simulation.output_dt = o.output_dt;
+    if (o.check_hold) {
+      const int m = plant->num_inputs();
+      const Eigen::VectorXd u0 = spec.u0.size() == m ? spec.u0 : Eigen::VectorXd::Zero(m);
+      run.can_hold = CanHold(*plant, spec.reference, spec.simulation.t_final, spec.x0, u0,
+                             spec.disturbance, &run.trim_input);
+    }
+    run.result = RunClosedLoop(spec);
+  };
+  RunBatch(batch);
   return runs;
 }
 

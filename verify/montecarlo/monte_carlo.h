@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "etsdre/models/parameter_set.h"
+#include "etsdre/synthesis/common/batch.h"
 #include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/simulation/simulation.h"
@@ -90,7 +91,14 @@ struct MonteCarloSummary {
   double seconds = 0;
 };
 
-/// Runs the Monte Carlo on the scenario's loop (`base` from BuildLoop). `progress(done, total)`
+/// A run as bytes (the batch layer's slot: MPI messages, shard files): everything but the
+/// per-sample records (sample_time ... integrator_states), which the Monte Carlo outputs do not
+/// read; doubles exactly. LoadRun(SaveRun(x)) == x on those fields.
+void SaveRun(const MonteCarloRun& run, ByteWriter& w);
+void LoadRun(ByteReader& r, MonteCarloRun* run);
+
+/// Runs the Monte Carlo on the scenario's loop (`base` from BuildLoop) as one batch
+/// ("montecarlo.runs", shardable) of the current batch engine (batch.h). `progress(done, total)`
 /// is called from the calling thread.
 std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarloOptions& o,
                                          const std::function<void(int, int)>& progress = {});

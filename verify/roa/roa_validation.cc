@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "etsdre/synthesis/common/parallel.h"
+#include "etsdre/synthesis/common/batch.h"
 #include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 #include "etsdre/verify/roa/level_set.h"
@@ -222,8 +222,16 @@ LevelTrial TestLevel(const ConvergenceOracle& oracle, const LyapunovCandidate& V
   t.c = c;
   const std::vector<Eigen::VectorXd> xs = SampleSublevelSet(V, c, count, seed, o.sampling);
   std::vector<char> ok(count, 0);
-  ParallelFor(
-      count, o.threads, [&](int i) { ok[i] = oracle.Run(xs[i]).converged ? 1 : 0; }, progress);
+  Batch b;
+  b.name = "roa.samples";
+  b.size = count;
+  b.threads = o.threads;
+  b.shardable = true;  // the first level a command tests is the one `--shard` slices
+  b.progress = progress;
+  b.run = [&](int i) { ok[i] = oracle.Run(xs[i]).converged ? 1 : 0; };
+  b.save = [&](int i, ByteWriter& w) { w.Put(ok[i]); };
+  b.load = [&](int i, ByteReader& r) { r.Get(ok[i]); };
+  RunBatch(b);
   t.samples = count;
   t.converged = static_cast<int>(std::count(ok.begin(), ok.end(), 1));
   t.failures = count - t.converged;

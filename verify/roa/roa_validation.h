@@ -170,8 +170,10 @@ struct RoaValidationResult {
   double seconds = 0;
 };
 
-/// Runs `count` samples of {V <= c}. States and outcomes are appended when the pointers are
-/// not null. `progress(done, count)` is called from the calling thread.
+/// Runs `count` samples of {V <= c} as one batch ("roa.samples") of the current batch engine
+/// (synthesis/common/batch.h); the first one a command runs is the one `--shard` slices. States and
+/// outcomes are appended when the pointers are not null. `progress(done, count)` is called from the
+/// calling thread.
 LevelTrial TestLevel(const ConvergenceOracle& oracle, const LyapunovCandidate& V, double c,
                      int count, std::uint64_t seed, const RoaValidationOptions& options,
                      std::vector<Eigen::VectorXd>* states = nullptr,

@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# The batch engines give the files of one process (docs/cluster.md): a small Monte Carlo, a small
+# tuning front and an ROA validation, each run (a) as one process, (b) as --shard 1/3..3/3 merged
+# by `etsdre merge`, (c) under `mpirun -np 3` when the build has the MPI engine; every output
+# file is compared byte for byte, except the timing fields: the JSON keys "seconds" (wall-clock
+# time of a phase: roa.json, tune's summary.json) are removed before comparing. Merge refuses a
+# missing or duplicate slice (exit 2, naming it); a run that throws (test hook
+# ETSDRE_TEST_THROW_JOB) is named with its index and its slice's finished runs are kept; a rank
+# that aborts (ETSDRE_TEST_ABORT_JOB) ends the MPI job with a non-zero status, no hang.
+# Usage: batch_engines.sh SRC BUILD ETSDRE
+set -u
+SRC=$1; BUILD=$2; ETSDRE=$3
+PY=/usr/bin/python3
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fail=0; passed=0
+ok() { passed=$((passed+1)); }
+bad() { echo "FAIL $*"; fail=$((fail+1)); }
+
+# same DIR_A DIR_B: every file of A is in B with the same bytes (JSON: "seconds" keys removed).
+same() {
+  local a=$1 b=$2 name=$3
+  if "$PY" - "$a" "$b" <<'EOF'; then ok; else bad "$name: $a and $b differ"; fi
+import json, os, sys
+a, b = sys.argv[1], sys.argv[2]
+def strip(x):
+    if isinstance(x, dict):
+        return {k: strip(v) for k, v in x.items() if k != "seconds"}
+    if isinstance(x, list):
+        return [strip(v) for v in x]
+    return x
+files = []
+for root, _, names in os.walk(a):
+    for n in names:
+        files.append(os.path.relpath(os.path.join(root, n), a))
+bad = 0
+for f in sorted(files):
+    pa, pb = os.path.join(a, f), os.path.join(b, f)
+    if not os.path.exists(pb):
+        print("missing", f); bad += 1; continue
+    da, db = open(pa, "rb").read(), open(pb, "rb").read()
+    if f.endswith(".json"):
+        if strip(json.loads(da)) != strip(json.loads(db)):
+            print("differs", f); bad += 1
+    elif da != db:
+        print("differs", f); bad += 1
+if len(files) < 3:
+    print("too few files", files); bad += 1
+sys.exit(1 if bad else 0)
+EOF
+}
+
+MC=(montecarlo "$SRC/scenarios/rov-paper.yaml" --runs 9 --threads 1 --set simulation.t_final=20)
+TUNE=(tune "$SRC/scenarios/rov-tune.yaml" --threads 1 --set tune.search.explore=12
+      --set tune.search.local_evaluations=4 --set tune.search.rounds=1 --set tune.front.points=2
+      --set tune.front.min_rate=0.3 --set simulation.t_final=10
+      --set "reference=[{state: z, type: steps, initial: -1.5, steps: [{t: 5, by: -1}]}]")
+ROA=(roa "$SRC/scenarios/roa/cubic.yaml" --threads 1 --set roa.validation.samples_at_c_star=30
+     --set roa.validation.samples_per_level=20 --set roa.validation.bisection_steps=2
+     --set roa.validation.final_samples=30)
+
+mpi=0
+if grep -q '^ETSDRE_MPI:BOOL=ON' "$BUILD/CMakeCache.txt" 2>/dev/null && command -v mpirun >/dev/null; then
+  mpi=1
+  MPIRUN=(mpirun --oversubscribe -np 3)
+  if [ "$(id -u)" = 0 ]; then MPIRUN=(mpirun --allow-run-as-root --oversubscribe -np 3); fi
+fi
+
+for job in MC TUNE ROA; do
+  declare -n cmd=$job
+  if ! "$ETSDRE" "${cmd[@]}" --out "$tmp/$job-one" >"$tmp/$job-one.log" 2>&1; then
+    bad "$job one process"; cat "$tmp/$job-one.log"; continue
+  fi
+  ok
+  for i in 1 2 3; do
+    "$ETSDRE" "${cmd[@]}" --shard $i/3 --out "$tmp/$job-s$i" >"$tmp/$job-s$i.log" 2>&1 ||
+      { bad "$job shard $i/3"; cat "$tmp/$job-s$i.log"; }
+  done
+  # Merged from another folder, the slices given out of order.
+  (cd "$tmp" && "$ETSDRE" merge "$job-s3" "$job-s1" "$job-s2" --out "$tmp/$job-merged") \
+    >"$tmp/$job-merge.log" 2>&1 || { bad "$job merge"; cat "$tmp/$job-merge.log"; }
+  same "$tmp/$job-one" "$tmp/$job-merged" "$job shard/merge"
+  if [ $mpi = 1 ]; then
+    timeout 300 "${MPIRUN[@]}" "$ETSDRE" "${cmd[@]}" --out "$tmp/$job-mpi" >"$tmp/$job-mpi.log" 2>&1 ||
+      { bad "$job mpirun -np 3"; cat "$tmp/$job-mpi.log"; }
+    same "$tmp/$job-one" "$tmp/$job-mpi" "$job mpirun -np 3"
+    [ "$(grep -c 'outputs in' "$tmp/$job-mpi.log")" = 1 ] && ok || bad "$job: not one rank printing"
+  fi
+done
+
+# A missing slice and a duplicate slice are bad input naming them.
+"$ETSDRE" merge "$tmp/MC-s1" "$tmp/MC-s3" --out "$tmp/m-missing" >"$tmp/missing.log" 2>&1
+[ $? = 2 ] && grep -q "slice 2/3 is missing (run indices 1, 4, 7" "$tmp/missing.log" && ok ||
+  { bad "missing slice"; cat "$tmp/missing.log"; }
+"$ETSDRE" merge "$tmp/MC-s1" "$tmp/MC-s2" "$tmp/MC-s2" "$tmp/MC-s3" --out "$tmp/m-dup" >"$tmp/dup.log" 2>&1
+[ $? = 2 ] && grep -q "slice 2/3 given twice" "$tmp/dup.log" && ok || { bad "duplicate slice"; cat "$tmp/dup.log"; }
+"$ETSDRE" merge "$tmp/MC-s1" "$tmp/TUNE-s2" "$tmp/MC-s3" --out "$tmp/m-mix" >"$tmp/mix.log" 2>&1
+[ $? = 2 ] && grep -q "differs from" "$tmp/mix.log" && ok || { bad "foreign slice"; cat "$tmp/mix.log"; }
+"$ETSDRE" "${MC[@]}" --shard 4/3 --out "$tmp/bad-shard" >"$tmp/badshard.log" 2>&1
+[ $? = 2 ] && grep -q "expected i/N" "$tmp/badshard.log" && ok || { bad "--shard 4/3"; cat "$tmp/badshard.log"; }
+
+# A run that throws: named with its index; the slice keeps the others and says what failed;
+# merge then names the partial slice.
+ETSDRE_TEST_THROW_JOB=montecarlo.runs:4 "$ETSDRE" "${MC[@]}" --shard 2/3 --out "$tmp/MC-s2-fail" \
+  >"$tmp/throw.log" 2>&1
+st=$?
+[ $st = 3 ] && grep -q "run 4: test hook" "$tmp/throw.log" && ok || { bad "throwing run: exit $st"; cat "$tmp/throw.log"; }
+"$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d['runs']==[1,7] and d['failed'][0]['run']==4 and not d['complete'] else 1)" \
+  "$tmp/MC-s2-fail/shard.json" && ok || bad "partial slice contents"
+"$ETSDRE" merge "$tmp/MC-s1" "$tmp/MC-s2-fail" "$tmp/MC-s3" --out "$tmp/m-partial" >"$tmp/partial.log" 2>&1
+[ $? = 2 ] && grep -q "is partial: runs 4 failed" "$tmp/partial.log" && ok || { bad "partial slice merge"; cat "$tmp/partial.log"; }
+# The same on one process without --shard: the finished runs are kept as slice 1/1.
+ETSDRE_TEST_THROW_JOB=montecarlo.runs:4 "$ETSDRE" "${MC[@]}" --out "$tmp/MC-fail" >"$tmp/throw1.log" 2>&1
+[ $? = 3 ] && grep -q "8 of 9 jobs of montecarlo.runs finished" "$tmp/throw1.log" && [ ! -e "$tmp/MC-fail/runs.csv" ] &&
+  ok || { bad "throwing run, one process"; cat "$tmp/throw1.log"; }
+
+if [ $mpi = 1 ]; then
+  # A run that throws on some rank: every rank ends with exit 3, rank 0 names the run.
+  ETSDRE_TEST_THROW_JOB=montecarlo.runs:5 timeout 120 "${MPIRUN[@]}" "$ETSDRE" "${MC[@]}" \
+    --out "$tmp/MC-mpi-fail" >"$tmp/mpithrow.log" 2>&1
+  st=$?
+  [ $st = 3 ] && grep -q "run 5: test hook" "$tmp/mpithrow.log" && [ -s "$tmp/MC-mpi-fail/shard.json" ] &&
+    ok || { bad "mpi throwing run: exit $st"; cat "$tmp/mpithrow.log"; }
+  # A rank killed by a run that aborts: the job ends (no hang: timeout 120 s) with a non-zero
+  # status and the launcher names the process.
+  ETSDRE_TEST_ABORT_JOB=montecarlo.runs:5 timeout 120 "${MPIRUN[@]}" "$ETSDRE" "${MC[@]}" \
+    --out "$tmp/MC-mpi-abort" >"$tmp/mpiabort.log" 2>&1
+  st=$?
+  [ $st != 0 ] && [ $st != 124 ] && grep -qiE "rank|process" "$tmp/mpiabort.log" &&
+    [ ! -e "$tmp/MC-mpi-abort/runs.csv" ] && ok || { bad "mpi aborting rank: exit $st"; cat "$tmp/mpiabort.log"; }
+else
+  echo "note: built without the MPI engine or no mpirun: the mpirun checks were skipped"
+fi
+
+echo "batch_engines: $passed passed, $fail failed"
+[ $fail = 0 ]
