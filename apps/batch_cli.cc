@@ -288,6 +288,14 @@ Action BatchAction(CLI::App* sub, Action action) {
                   "Run slice i of N of the independent runs (jobs j with j mod N = i - 1) and "
                   "write a partial result (shard.json, shard.bin) for `etsdre merge`")
       ->type_name("I/N");
+  // A batch whose jobs failed is a verdict (exit 3) naming them.
+  action = [action]() -> int {
+    try {
+      return action();
+    } catch (const BatchError& e) {
+      throw VerdictError(e.what());
+    }
+  };
   return [sub, action, shard]() -> int {
     if (g_merge) {
       SetBatchEngine(g_merge);

@@ -9,7 +9,7 @@
 # that aborts (ETSDRE_TEST_ABORT_JOB) ends the MPI job with a non-zero status, no hang.
 # Usage: batch_engines.sh SRC BUILD ETSDRE
 set -u
-SRC=$1; BUILD=$2; ETSDRE=$3
+SRC=$(cd "$1" && pwd); BUILD=$(cd "$2" && pwd); ETSDRE=$(cd "$(dirname "$3")" && pwd)/$(basename "$3")
 PY=/usr/bin/python3
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fail=0; passed=0
@@ -50,10 +50,10 @@ EOF
 }
 
 MC=(montecarlo "$SRC/scenarios/rov-paper.yaml" --runs 9 --threads 1 --set simulation.t_final=20)
-TUNE=(tune "$SRC/scenarios/rov-tune.yaml" --threads 1 --set tune.search.explore=12
-      --set tune.search.local_evaluations=4 --set tune.search.rounds=1 --set tune.front.points=2
-      --set tune.front.min_rate=0.3 --set simulation.t_final=10
-      --set "reference=[{state: z, type: steps, initial: -1.5, steps: [{t: 5, by: -1}]}]")
+TUNE=(tune "$SRC/scenarios/rov-tune.yaml" --threads 1 --set tune.search.explore=16
+      --set tune.search.local_evaluations=6 --set tune.search.rounds=1 --set tune.front.points=3
+      --set tune.front.min_rate=0.3 --set simulation.t_final=20
+      --set "reference=[{state: z, type: steps, initial: -1.5, steps: [{t: 8, by: -1}]}]")
 ROA=(roa "$SRC/scenarios/roa/cubic.yaml" --threads 1 --set roa.validation.samples_at_c_star=30
      --set roa.validation.samples_per_level=20 --set roa.validation.bisection_steps=2
      --set roa.validation.final_samples=30)
