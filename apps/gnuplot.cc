@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -32,6 +34,49 @@ std::string GnuplotQuote(std::string_view text) {
   }
   q += '\'';
   return q;
+}
+
+std::string GnuplotTerminal(int width, int height) {
+  return "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
+         " noenhanced font 'Sans,10'\n";
+}
+
+PlotUnit DisplayUnit(const std::string& unit, bool degrees) {
+  if (degrees && unit == "rad") return {"deg", 180.0 / M_PI};
+  if (degrees && unit == "rad/s") return {"deg/s", 180.0 / M_PI};
+  return {unit, 1.0};
+}
+
+std::string WithUnit(const std::string& name, const std::string& unit) {
+  return unit.empty() ? name : name + " [" + unit + "]";
+}
+
+RobustRange RobustYRange(const std::vector<double>& values, const std::vector<double>& include) {
+  std::vector<double> v;
+  for (double x : values)
+    if (std::isfinite(x)) v.push_back(x);
+  RobustRange r;
+  if (v.empty()) return r;
+  std::sort(v.begin(), v.end());
+  r.min = v.front();
+  r.max = v.back();
+  const auto quantile = [&](double q) {
+    return v[static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+  };
+  double lo = quantile(0.02), hi = quantile(0.98);
+  for (double x : include)
+    if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+  double spread = hi - lo;
+  if (!(spread > 0)) spread = std::max(std::abs(hi), 1.0);
+  r.lo = std::max(r.min, lo - 0.5 * spread);
+  r.hi = std::min(r.max, hi + 0.5 * spread);
+  for (double x : include)
+    if (std::isfinite(x)) r.lo = std::min(r.lo, x), r.hi = std::max(r.hi, x);
+  for (double x : v) {
+    r.above += x > r.hi;
+    r.below += x < r.lo;
+  }
+  return r;
 }
 
 namespace {

@@ -32,6 +32,35 @@ namespace etsdre::cli {
 /// `text` as a gnuplot single-quoted string literal, quotes included.
 std::string GnuplotQuote(std::string_view text);
 
+/// The first lines of every generated plot: `set terminal pngcairo size W,H noenhanced` (enhanced
+/// text off: `_`, `^`, `{`, `@` and backslashes in names, units and titles print as written)
+/// and the font.
+std::string GnuplotTerminal(int width, int height);
+
+/// A quantity as plotted: its unit and the factor from the stored (SI) value. Angles of the ROV
+/// are shown in degrees, as in the paper's figures (rad -> deg, rad/s -> deg/s); everything else
+/// in its stored unit (factor 1).
+struct PlotUnit {
+  std::string unit;
+  double scale = 1;
+};
+PlotUnit DisplayUnit(const std::string& unit, bool degrees);
+
+/// "name [unit]", or "name" when the unit is empty (not quoted).
+std::string WithUnit(const std::string& name, const std::string& unit);
+
+/// A y range that one spike does not squash: [lo, hi] around the 2 %..98 % quantiles of the
+/// finite values (widened by half their spread, and to hold `include`), or the full range when
+/// nothing lies outside it. clipped() when some value lies outside [lo, hi] (above / below
+/// count them): the plot then draws them at the edge it clips them to, marked.
+struct RobustRange {
+  double lo = 0, hi = 0;
+  double min = 0, max = 0;  ///< of the finite values
+  int above = 0, below = 0;
+  bool clipped() const { return above + below > 0; }
+};
+RobustRange RobustYRange(const std::vector<double>& values, const std::vector<double>& include);
+
 /// A script given to RunGnuplot sets its output with `set output outfile`.
 /// Writes dir/<name>.gp (setting `outfile` to '<name>.png' when run by hand) and runs
 /// `gnuplot -e "outfile = '<name>.png.partial'" <name>.gp` in dir, then renames the plot to

@@ -1,5 +1,6 @@
 #include "run_output.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -161,6 +162,110 @@ int Column(const RunResult& r, const std::string& name) {
   return -1;
 }
 
+/// One plotted trajectory column: its 1-based column, name and unit as shown.
+struct Channel {
+  int column = -1;
+  std::string name;
+  PlotUnit unit;
+  /// gnuplot's `using` expression of the column in display units.
+  std::string Using() const {
+    return "($" + std::to_string(column) + (unit.scale == 1 ? "" : "*" + Csv(unit.scale)) + ")";
+  }
+};
+
+/// `name [unit]` as a quoted, noenhanced gnuplot string.
+std::string Label(const std::string& name, const PlotUnit& u) {
+  return GnuplotQuote(WithUnit(name, u.unit)) + " noenhanced";
+}
+
+/// A multiplot of one panel per channel: height grows with the panels.
+std::string PanelHead(size_t panels, const std::string& title) {
+  const int h = std::max(500, 200 * static_cast<int>(panels));
+  return GnuplotTerminal(900, h) +
+         "set datafile separator ','\nset key outside right top\nset grid\nset output outfile\n" +
+         (panels > 1 ? "set multiplot layout " + std::to_string(panels) + ",1 title " +
+                           GnuplotQuote(title) + " noenhanced\nset lmargin 12\nset rmargin 28\n"
+                     : "set title " + GnuplotQuote(title) + " noenhanced\nset lmargin 12\n");
+}
+
+std::string PanelTail(size_t panels) { return panels > 1 ? "unset multiplot\n" : ""; }
+
+/// v with 4 significant digits, for notes on a plot.
+std::string Short(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+/// eta.png: eta at the samples, the transmissions, the rule's threshold, clipped spikes marked.
+std::string EtaScript(const BuiltLoop& b, const RunResult& r) {
+  const ControllerOptions& c = b.spec.controller;
+  const bool periodic = c.trigger == TriggerMode::kPeriodic;
+  const TriggerRuleOptions& rule = c.trigger_rule;
+  // The threshold eta is compared with, and its values at the samples (for the y range).
+  std::string threshold, note;
+  std::vector<double> include = {0.0};
+  if (periodic) {
+    note = "periodic: every sample transmits";
+  } else if (rule.rule == TriggerRule::kStatic) {
+    threshold = "0 with lines dt 2 lw 2 lc rgb 'black' title 'threshold: transmit when eta >= 0'";
+  } else if (rule.rule == TriggerRule::kMixed) {
+    const std::string eps = Csv(rule.floor), a2 = Csv(2 * b.spec.alpha);
+    threshold =
+        eps + "*exp(-" + a2 + "*x) with lines dt 2 lw 2 lc rgb 'black' title " +
+        GnuplotQuote("threshold eps exp(-2 alpha t), eps = " + eps + ": transmit when eta >= it");
+    include.push_back(rule.floor);
+  } else if (rule.rule == TriggerRule::kDynamic) {
+    // samples.csv: t, eta, transmitted, candidates, gamma*, d_hat, integrals, decrease, nu, ...
+    const int nu_col = 3 + static_cast<int>(r.candidates.rows()) + 1 +
+                       static_cast<int>(r.disturbance_estimates.rows()) +
+                       static_cast<int>(r.integrator_states.rows()) + 2;
+    threshold =
+        "'samples.csv' using 1:($" + std::to_string(nu_col) + "/" + Csv(rule.theta) +
+        ") skip 1 with steps dt 2 lw 2 lc rgb 'black' title " +
+        GnuplotQuote("threshold nu/theta, theta = " + Csv(rule.theta) + ": transmit when eta > it");
+    for (const TriggerRecord& t : r.trigger_records) include.push_back(t.nu / rule.theta);
+  } else {
+    note = "predictive rule: decides on V of the held plan (samples.csv trigger_v_*), not on eta";
+  }
+  const RobustRange y = RobustYRange(r.eta, include);
+  std::ostringstream gp;
+  gp << GnuplotTerminal(900, 540)
+     << "set datafile separator ','\nset key below horizontal\nset grid\nset xlabel 't [s]'\n"
+     << "set output outfile\nset ylabel 'eta'\n";
+  std::string value = "$2";
+  std::vector<std::string> parts;
+  if (y.clipped()) {
+    const double m = 0.06 * (y.hi - y.lo);
+    const std::string lo = Csv(y.lo), hi = Csv(y.hi);
+    gp << "set yrange [" << Csv(y.below ? y.lo - m : y.lo) << ":" << Csv(y.above ? y.hi + m : y.hi)
+       << "]\n";
+    value = "($2 > " + hi + " ? " + hi + " : $2 < " + lo + " ? " + lo + " : $2)";
+    std::string clip = "y range clipped at the 2-98 % quantiles:";
+    if (y.above) clip += " " + std::to_string(y.above) + " above (max " + Short(y.max) + ")";
+    if (y.below) clip += " " + std::to_string(y.below) + " below (min " + Short(y.min) + ")";
+    note += (note.empty() ? "" : "; ") + clip;
+    if (y.above)
+      parts.push_back("'' using 1:($2 > " + hi + " ? " + hi +
+                      " : 1/0) skip 1 with points pt 9 ps 1.6 lc rgb 'black' title " +
+                      GnuplotQuote("clipped above (" + std::to_string(y.above) + ")"));
+    if (y.below)
+      parts.push_back("'' using 1:($2 < " + lo + " ? " + lo +
+                      " : 1/0) skip 1 with points pt 11 ps 1.6 lc rgb 'black' title " +
+                      GnuplotQuote("clipped below (" + std::to_string(y.below) + ")"));
+  }
+  // The note (text of this file only: numbers and words) as the title's second line.
+  gp << "set title 'trigger condition eta (11) at the samples; transmissions marked'"
+     << (note.empty() ? "" : " . \"\\n\" . " + GnuplotQuote(note)) << "\n";
+  gp << "plot 'samples.csv' using 1:" << value
+     << " skip 1 with linespoints pt 7 ps 0.4 title 'eta', '' using 1:($3 > 0 ? " << value
+     << " : 1/0) skip 1 with points pt 6 ps 1.2 lc rgb 'red' title 'transmitted'";
+  for (const std::string& part : parts) gp << ", " << part;
+  if (!threshold.empty()) gp << ", " << threshold;
+  gp << "\n";
+  return gp.str();
+}
+
 }  // namespace
 
 bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const BuiltLoop& b,
@@ -170,62 +275,111 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
   WriteFileAtomic(dir / "samples.csv", SamplesCsv(r));
   bool ok = true;
   if (!r.rows.empty()) {
-    const Model& m = *b.design;
-    const bool rov = m.name() == "rov";
-    const std::string head =
-        "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\n"
-        "set datafile separator ','\nset key outside right top\nset grid\n"
-        "set xlabel 't [s]'\n";
-    // Tracked states and their references.
-    std::ostringstream track;
-    track << head << "set output outfile\n";
-    track << "set title "
-          << GnuplotQuote(s.resolved["name"].as<std::string>() + ": tracked states and reference")
-          << " noenhanced\n";
-    if (rov) track << "set ylabel 'depth z [m]'\n";
-    std::string plots;
-    for (size_t i = 0; i < r.columns.size(); ++i) {
-      const std::string& c = r.columns[i];
-      if (c.rfind("ref_", 0) == 0) {
-        const std::string st = c.substr(4);
-        const int sc = Column(r, st) > 0 ? Column(r, st) : Column(r, "actuator_" + st);
-        if (sc > 0)
-          plots += std::string(plots.empty() ? "plot " : ", ") +
-                   "'trajectory.csv' using 1:" + std::to_string(sc) +
-                   " skip 1 with lines lw 2 title " + GnuplotQuote(st) +
-                   " noenhanced, '' using 1:" + std::to_string(i + 1) +
-                   " skip 1 with lines dt 2 lw 2 title " + GnuplotQuote(st + " reference") +
-                   " noenhanced";
+    const Model& m = *b.plant;
+    const bool deg = b.design->name() == "rov";  // the paper's figures: angles in degrees
+    const std::string name = s.resolved["name"].as<std::string>();
+    // The plant's states (and, for a state without one, the actuator position) by name.
+    std::vector<Channel> states;
+    const std::vector<std::string> sn = m.state_names(), su = m.state_units();
+    for (size_t k = 0; k < sn.size(); ++k)
+      if (Column(r, sn[k]) > 0)
+        states.push_back({Column(r, sn[k]), sn[k], DisplayUnit(k < su.size() ? su[k] : "", deg)});
+    // Tracked states (or actuator positions) and their references.
+    const std::vector<std::string> in_names = m.input_names(), in_units = m.input_units();
+    auto find_channel = [&](const std::string& st) {
+      for (const Channel& c : states)
+        if (c.name == st) return c;
+      for (size_t k = 0; k < in_names.size(); ++k)
+        if (st == in_names[k] && Column(r, "actuator_" + st) > 0)
+          return Channel{Column(r, "actuator_" + st), st,
+                         DisplayUnit(k < in_units.size() ? in_units[k] : "", deg)};
+      return Channel{};
+    };
+    std::vector<std::pair<Channel, int>> tracked;  // channel, reference column
+    for (size_t i = 0; i < r.columns.size(); ++i)
+      if (r.columns[i].rfind("ref_", 0) == 0) {
+        const Channel c = find_channel(r.columns[i].substr(4));
+        if (c.column > 0) tracked.push_back({c, static_cast<int>(i) + 1});
       }
-    }
-    if (plots_wanted.tracking && !plots.empty()) {
+    const std::string head = GnuplotTerminal(900, 500) +
+                             "set datafile separator ','\nset key outside right top\nset grid\n"
+                             "set xlabel 't [s]'\n";
+    if (plots_wanted.tracking && !tracked.empty()) {
+      std::ostringstream track;
+      track << head << "set output outfile\nset title "
+            << GnuplotQuote(name + ": tracked states and reference") << " noenhanced\n";
+      if (deg && tracked.size() == 1 && tracked[0].first.name == "z")
+        track << "set ylabel 'depth z [m]'\n";
+      else if (tracked.size() == 1)
+        track << "set ylabel " << Label(tracked[0].first.name, tracked[0].first.unit) << "\n";
+      std::string plots;
+      for (const auto& [c, ref] : tracked) {
+        Channel rc = c;
+        rc.column = ref;
+        plots += std::string(plots.empty() ? "plot " : ", ") +
+                 "'trajectory.csv' using 1:" + c.Using() + " skip 1 with lines lw 2 title " +
+                 Label(c.name, c.unit) + ", '' using 1:" + rc.Using() +
+                 " skip 1 with lines dt 2 lw 2 title " + GnuplotQuote(c.name + " reference") +
+                 " noenhanced";
+      }
       track << plots << "\n";
       ok = RunGnuplot(dir, "tracking", track.str(), plot_error) && ok;
     }
-    // Applied inputs (degrees for the ROV's fin).
-    std::ostringstream in;
-    in << head << "set output outfile\nset title 'applied input'\n";
-    in << (rov ? "set ylabel 'fin angle [deg]'\n" : "set ylabel 'input'\n");
-    std::string ip;
-    for (size_t i = 0; i < r.columns.size(); ++i)
-      if (r.columns[i].rfind("applied_", 0) == 0)
-        ip += std::string(ip.empty() ? "plot " : ", ") + "'trajectory.csv' using 1:($" +
-              std::to_string(i + 1) + (rov ? "*180/pi" : "") + ") skip 1 with lines lw 2 title " +
-              GnuplotQuote(r.columns[i].substr(8)) + " noenhanced";
-    if (!ip.empty()) {
-      in << ip << "\n";
+    // Every plant state, one panel each, its reference where it has one.
+    if (!states.empty()) {
+      std::ostringstream st;
+      st << PanelHead(states.size(), name + ": plant states");
+      for (size_t k = 0; k < states.size(); ++k) {
+        const Channel& c = states[k];
+        st << "set ylabel " << Label(c.name, c.unit) << "\n"
+           << (k + 1 == states.size() ? "set xlabel 't [s]'\n" : "unset xlabel\n")
+           << "plot 'trajectory.csv' using 1:" << c.Using() << " skip 1 with lines lw 2 title "
+           << GnuplotQuote(c.name) << " noenhanced";
+        for (const auto& [tc, ref] : tracked)
+          if (tc.name == c.name) {
+            Channel rc = c;
+            rc.column = ref;
+            st << ", '' using 1:" << rc.Using() << " skip 1 with lines dt 2 lw 2 lc rgb 'black' "
+               << "title 'reference'";
+          }
+        st << "\n";
+      }
+      st << PanelTail(states.size());
+      ok = RunGnuplot(dir, "states", st.str(), plot_error) && ok;
+    }
+    // Applied inputs, one panel each, with their bounds dashed.
+    const std::vector<InputBound> bounds = m.input_bounds();
+    std::vector<std::pair<Channel, InputBound>> inputs;
+    for (size_t k = 0; k < in_names.size(); ++k)
+      if (Column(r, "applied_" + in_names[k]) > 0)
+        inputs.push_back({{Column(r, "applied_" + in_names[k]), in_names[k],
+                           DisplayUnit(k < in_units.size() ? in_units[k] : "", deg)},
+                          k < bounds.size() ? bounds[k] : InputBound{}});
+    if (!inputs.empty()) {
+      std::ostringstream in;
+      in << PanelHead(inputs.size(), "applied input");
+      for (size_t k = 0; k < inputs.size(); ++k) {
+        const auto& [c, bd] = inputs[k];
+        in << "set ylabel " << Label(c.name, c.unit) << "\nset xlabel 't [s]'\n"
+           << "plot 'trajectory.csv' using 1:" << c.Using() << " skip 1 with lines lw 2 title "
+           << GnuplotQuote(c.name) << " noenhanced";
+        const double lo = bd.lower * c.unit.scale, hi = bd.upper * c.unit.scale;
+        const std::string u = c.unit.unit.empty() ? "" : " " + c.unit.unit;
+        if (std::isfinite(lo) && std::isfinite(hi) && lo == -hi)
+          in << ", " << Csv(hi) << " with lines dt 2 lw 1.5 lc rgb 'black' title "
+             << GnuplotQuote("bound +-" + Csv(hi) + u) << " noenhanced, " << Csv(lo)
+             << " with lines dt 2 lw 1.5 lc rgb 'black' notitle";
+        else
+          for (const auto& [v, what] : {std::pair{lo, "lower"}, std::pair{hi, "upper"}})
+            if (std::isfinite(v))
+              in << ", " << Csv(v) << " with lines dt 2 lw 1.5 lc rgb 'black' title "
+                 << GnuplotQuote(std::string(what) + " bound " + Csv(v) + u) << " noenhanced";
+        in << "\n";
+      }
+      in << PanelTail(inputs.size());
       ok = RunGnuplot(dir, "input", in.str(), plot_error) && ok;
     }
-    // eta at the samples with the transmission instants.
-    std::ostringstream eta;
-    eta << head
-        << "set output outfile\nset title 'trigger condition eta (11) at the samples; "
-           "transmissions marked'\n"
-        << "set ylabel 'eta'\nset style fill solid\n"
-        << "plot 'samples.csv' using 1:2 skip 1 with linespoints pt 7 ps 0.4 title 'eta', "
-        << "'' using 1:($3 > 0 ? $2 : 1/0) skip 1 with points pt 6 ps 1.2 lc rgb 'red' title "
-           "'transmitted'\n";
-    ok = RunGnuplot(dir, "eta", eta.str(), plot_error) && ok;
+    ok = RunGnuplot(dir, "eta", EtaScript(b, r), plot_error) && ok;
   }
   nlohmann::json j = SummaryJson(s, b, r);
   if (!ok && plot_error) j["plot_error"] = *plot_error;
