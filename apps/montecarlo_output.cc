@@ -1,5 +1,7 @@
 #include "montecarlo_output.h"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "cli_common.h"
@@ -68,29 +70,64 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
           nom << Csv(row[0]) << " " << Csv(row[state_col]) << "\n";
       WriteFileAtomic(dir / "nominal.dat", nom.str());
       const bool rov = b.design->name() == "rov";
+      std::string unit;
+      const std::vector<std::string> names = b.plant->state_names(), units = b.plant->state_units();
+      for (size_t k = 0; k < names.size() && k < units.size(); ++k)
+        if (names[k] == cols[state_col]) unit = units[k];
+      // The y range of the reference, the nominal and the tracked runs (widened by half their
+      // spread): runs that leave it are clipped by the frame, and the title says how many.
+      double lo = INFINITY, hi = -INFINITY;
+      auto extend = [&](const RunResult& x, int col) {
+        for (const auto& row : x.rows)
+          if (std::isfinite(row[col])) lo = std::min(lo, row[col]), hi = std::max(hi, row[col]);
+      };
+      extend(runs.front().result, ref_col);
+      if (nominal.columns == cols) extend(nominal, state_col);
+      for (const MonteCarloRun& r : runs)
+        if (r.result.status == RunStatus::kOk && r.result.tracked_at_end)
+          extend(r.result, state_col);
+      const double spread = std::max(hi - lo, 1e-9 + 1e-3 * std::max(std::abs(lo), std::abs(hi)));
+      lo -= 0.5 * spread;
+      hi += 0.5 * spread;
+      int outside = 0;
+      for (const MonteCarloRun& r : runs) {
+        bool out = false;
+        for (const auto& row : r.result.rows)
+          out = out || row[state_col] < lo || row[state_col] > hi;
+        outside += out;
+      }
       std::ostringstream gp;
-      gp << "set terminal pngcairo size 900,500 enhanced font 'Sans,10'\nset output outfile\n"
+      gp << GnuplotTerminal(900, 540) << "set output outfile\n"
          << "set grid\nset key outside right top\nset xlabel 't [s]'\nset ylabel "
-         << GnuplotQuote(rov ? "depth z [m]" : cols[state_col]) << " noenhanced\n"
+         << GnuplotQuote(rov && cols[state_col] == "z" ? "depth z [m]"
+                                                       : WithUnit(cols[state_col], unit))
+         << " noenhanced\n"
          << "set title "
          << GnuplotQuote(std::to_string(n_tracked) + " of " + std::to_string(runs.size()) +
                          " plants tracked, parameters uniform in [" + Csv(1 - o.spread) + " p, " +
-                         Csv(1 + o.spread) + " p] (seed " + std::to_string(o.seed) + ")")
-         << " noenhanced\nplot ";
-      // The failed runs first (underneath), then the tracked ones, the reference and the nominal.
+                         Csv(1 + o.spread) + " p] (seed " + std::to_string(o.seed) + ")");
+      const bool clip = outside > 0 && std::isfinite(lo) && std::isfinite(hi);
+      if (clip)
+        gp << " . \"\\n\" . '" << outside
+           << " runs leave the range of the reference and the tracked runs (clipped)'";
+      gp << " noenhanced\n";
+      if (clip) gp << "set yrange [" << Csv(lo) << ":" << Csv(hi) << "]\n";
+      gp << "plot ";
+      // The failed runs first (underneath), then the tracked ones, the reference and the nominal
+      // run on top.
       if (n_failed > 0)
         gp << "for [i=0:" << n_failed - 1
-           << "] 'overlay_failed.dat' index i using 1:2 with lines lc rgb '#A0D04030' "
+           << "] 'overlay_failed.dat' index i using 1:2 with lines lw 1 lc rgb '#60D62728' "
               "title (i == 0 ? 'did not track ("
            << n_failed << ")' : ''), ";
       if (n_tracked > 0)
         gp << "for [i=0:" << n_tracked - 1
-           << "] 'overlay_tracked.dat' index i using 1:2 with lines lc rgb '#B02060A0' "
+           << "] 'overlay_tracked.dat' index i using 1:2 with lines lw 1.5 lc rgb '#401F77B4' "
               "title (i == 0 ? 'tracked ("
            << n_tracked << ")' : ''), ";
       gp << "'reference.dat' using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'reference'";
       if (!nominal.rows.empty() && nominal.columns == cols)
-        gp << ", 'nominal.dat' using 1:2 with lines lw 2 lc rgb '#E08000' title 'nominal plant'";
+        gp << ", 'nominal.dat' using 1:2 with lines lw 2.5 lc rgb '#E08000' title 'nominal plant'";
       gp << "\n";
       plotted = RunGnuplot(dir, "montecarlo", gp.str(), plot_error);
     }

@@ -134,9 +134,12 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
       1 + 6 + static_cast<int>(nw) + 2;  // label, 6 parameters, weights, gamma, objective
   const int c_red = c_obj + 7;
   std::ostringstream gp;
-  const std::string ylabel = spec.objective == "mse" ? "MSE [m^2]" : "cost J (scenario Q, R)";
-  gp << "set terminal pngcairo size 900,600 enhanced font 'Sans,10'\nset output outfile\n"
-     << "set datafile separator ','\nset key left center\nset grid\n"
+  const std::string ylabel = spec.objective == "mse" ? "MSE [m²]" : "cost J (scenario Q, R)";
+  // The legend below the axes (it covers no data); every front point labelled with its number
+  // (pareto-NN: points/pareto-NN.yaml), every reference with its label.
+  gp << GnuplotTerminal(900, 640) << "set output outfile\n"
+     << "set datafile separator ','\nset key outside top center horizontal\nset grid\nset offsets graph "
+        "0.05, graph 0.05, graph 0.08, graph 0.05\n"
      << "set title "
      << GnuplotQuote("Pareto front: " + s.resolved["name"].as<std::string>() + " (" +
                      std::to_string(r.front.size()) + " designs, " + std::to_string(r.evaluations) +
@@ -144,13 +147,15 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
      << " noenhanced\n"
      << "set xlabel 'transmission reduction vs periodic [%]'\nset ylabel '" << ylabel << "'\n"
      << "plot 'pareto.csv' every ::1 using " << c_red << ":" << c_obj
-     << " with linespoints pt 7 lc rgb '#1f77b4' title 'tuned front', "
+     << " with linespoints pt 7 lc rgb '#1f77b4' title 'tuned front (NN: points/pareto-NN.yaml)', "
+     << "'pareto.csv' every ::1 using " << c_red << ":" << c_obj
+     << ":(strcol(1)[8:]) with labels offset 1.2,0.9 tc rgb '#1f77b4' notitle, "
      << "'references.csv' every ::1::1 using " << c_red << ":" << c_obj
      << " with points pt 5 ps 1.8 lc rgb '#000000' title 'periodic SDRE baseline', "
      << "'references.csv' every ::2 using " << c_red << ":" << c_obj
      << " with points pt 9 ps 1.8 lc rgb '#d62728' title 'paper Table III sigmas (simulated "
         "here)', "
-     << "'references.csv' every ::2 using " << c_red << ":" << c_obj
+     << "'references.csv' every ::1 using " << c_red << ":" << c_obj
      << ":1 with labels offset 0,1.2 notitle\n";
   return RunGnuplot(dir, "pareto", gp.str(), plot_error);
 }
