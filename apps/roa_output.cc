@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -37,10 +38,96 @@ const LevelTrial* CStarTrial(const RoaValidationResult& v) {
   return nullptr;
 }
 
+/// v with 6 significant digits, for legends.
+std::string Short(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 std::string Slug(const std::string& s) {
   std::string o;
   for (char c : s) o += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   return o;
+}
+
+/// The 1-D case: roa_v_<x>.png, V(x) over the domain with the levels c*, certified c and
+/// validated c, the intervals {V <= c} they bound on the x axis, the samples at their V and the
+/// true region's ends.
+bool WriteRoaLinePlot(const std::filesystem::path& dir, const RoaProblem& p, const RoaReport& r,
+                      double lo, double hi, std::string* plot_error) {
+  const LyapunovCandidate& V = *p.V;
+  const std::string tag = Slug(p.names[0]);
+  std::ostringstream vc;
+  vc << p.names[0] << ",V\n";
+  for (int k = 0; k <= 400; ++k) {
+    Eigen::VectorXd x(1);
+    x[0] = lo + (hi - lo) * k / 400;
+    vc << Csv(x[0]) << "," << Csv(V.Value(x)) << "\n";
+  }
+  WriteFileAtomic(dir / ("v_" + tag + ".csv"), vc.str());
+  const RoaCertificate& C = r.certificate;
+  struct Level {
+    double c;
+    std::string what, colour;
+    int row;  // where on the axis its interval is drawn, below the curve
+  };
+  std::vector<Level> levels;
+  if (std::isfinite(r.level.c_star) && r.level.c_star > 0)
+    levels.push_back({r.level.c_star, "c* (optimized)", "black", 1});
+  if (C.ran && C.certified_c > 0 && std::isfinite(C.certified_c))
+    levels.push_back({C.certified_c, "c certified (interval arithmetic)", "#006400", 2});
+  if (r.validated_ran && r.validation.c_validated > 0)
+    levels.push_back({r.validation.c_validated, "c validated (sampled)", "#1f77b4", 3});
+  double vmax = 0;
+  for (int k = 0; k <= 400; ++k) {
+    Eigen::VectorXd x(1);
+    x[0] = lo + (hi - lo) * k / 400;
+    if (std::isfinite(V.Value(x))) vmax = std::max(vmax, V.Value(x));
+  }
+  std::ostringstream gp;
+  gp << GnuplotTerminal(900, 560) << "set output outfile\nset datafile separator ','\n"
+     << "set datafile missing 'nan'\nset key below maxcols 2\nset grid\n"
+     << "set title " << GnuplotQuote(V.kind() + " V on the domain; bars: the intervals {V <= c}")
+     << " noenhanced\nset xlabel " << GnuplotQuote(p.names[0]) << " noenhanced\n"
+     << "set ylabel 'V'\nset xrange [" << Csv(lo) << ":" << Csv(hi) << "]\n";
+  const double bar = 0.04 * std::max(vmax, 1e-12);
+  gp << "set yrange [" << Csv(-bar * (levels.size() + 1.5)) << ":" << Csv(1.05 * vmax) << "]\n";
+  std::vector<std::string> parts = {"'v_" + tag +
+                                    ".csv' skip 1 using 1:2 with lines lw 2 lc rgb '#9467bd' "
+                                    "title 'V'"};
+  for (const Level& L : levels) {
+    Eigen::VectorXd d(1);
+    d[0] = 1;
+    const double right = LevelRadius(V, d, L.c, 10 * std::max(std::abs(lo), std::abs(hi)));
+    d[0] = -1;
+    const double left = -LevelRadius(V, d, L.c, 10 * std::max(std::abs(lo), std::abs(hi)));
+    const std::string y = Csv(-bar * L.row);
+    parts.push_back(Csv(L.c) + " with lines dt 2 lw 1.5 lc rgb '" + L.colour + "' title " +
+                    GnuplotQuote("V = " + L.what + " = " + Short(L.c)));
+    if (std::isfinite(left) && std::isfinite(right))
+      gp << "set arrow from " << Csv(left) << "," << y << " to " << Csv(right) << "," << y
+         << " nohead lw 4 lc rgb '" << L.colour << "'\n";
+  }
+  const RoaValidationResult& v = r.validation;
+  if (!v.final_states.empty() || !v.failures.empty()) {
+    parts.push_back(
+        "'samples.csv' skip 1 using 1:($3 > 0 ? $2 : 1/0) with points pt 7 ps 0.4 lc rgb "
+        "'#2ca02c' title 'sampled, converged'");
+    parts.push_back(
+        "'samples.csv' skip 1 using 1:($3 > 0 ? 1/0 : $2) with points pt 7 ps 0.6 lc rgb "
+        "'#d62728' title 'sampled, failed'");
+  }
+  if (r.boundary.computed)
+    for (const auto& x : r.boundary.points)
+      gp << "set arrow from " << Csv(x[0]) << ", graph 0 to " << Csv(x[0])
+         << ", graph 1 nohead lw 2 dt 3 lc rgb '#ff7f0e'\n";
+  if (r.boundary.computed)
+    parts.push_back("NaN with lines lw 2 dt 3 lc rgb '#ff7f0e' title 'true region ends'");
+  gp << "plot ";
+  for (size_t i = 0; i < parts.size(); ++i) gp << (i ? ", \\\n     " : "") << parts[i];
+  gp << "\n";
+  return RunGnuplot(dir, "roa_v_" + tag, gp.str(), plot_error);
 }
 
 }  // namespace
@@ -252,11 +339,54 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
 
   bool ok = true;
   const bool have_c = std::isfinite(r.level.c_star) && r.level.c_star > 0;
+  const LevelSetOptions& ls = p.spec.level_set;
+  // The domain box D of the level-set search, per coordinate.
+  auto domain = [&](int i, bool upper) {
+    const std::vector<double>& d = upper ? ls.domain_upper : ls.domain_lower;
+    return static_cast<size_t>(i) < d.size() ? d[i] : (upper ? 1 : -1) * ls.default_domain_radius;
+  };
   double rmax = 0;
-  for (size_t i = 0; i < p.spec.level_set.domain_upper.size(); ++i)
-    rmax = std::max({rmax, p.spec.level_set.domain_upper[i], -p.spec.level_set.domain_lower[i]});
-  if (rmax == 0) rmax = p.spec.level_set.default_domain_radius;
+  for (int i = 0; i < n; ++i) rmax = std::max({rmax, domain(i, true), -domain(i, false)});
   rmax *= 10;
+  const RoaCertificate& C = r.certificate;
+  const bool certified = C.ran && C.certified_c > 0 && std::isfinite(C.certified_c);
+  const bool validated = r.validated_ran && v.c_validated > 0;
+  // The levels drawn: c*, the certified and the validated c, and (for a candidate cheap to
+  // evaluate) every other level the sampling tried, passed or rejected.
+  struct Drawn {
+    double c;
+    std::string title, style;
+  };
+  std::vector<Drawn> levels;
+  if (have_c)
+    levels.push_back(
+        {r.level.c_star, "V = c* (optimized, continuous time)", "lw 2 lc rgb 'black'"});
+  if (certified)
+    levels.push_back(
+        {C.certified_c, "V = c certified (interval arithmetic)", "lw 2.5 dt 4 lc rgb '#006400'"});
+  if (validated)
+    levels.push_back({v.c_validated, "V = c validated (sampled)", "lw 2 dt 2 lc rgb '#1f77b4'"});
+  bool tried_passed = false, tried_rejected = false;
+  if (r.validated_ran && V.exact_derivatives()) {
+    std::vector<std::pair<double, bool>> tried;
+    for (const LevelTrial& t : v.levels) {
+      bool seen = false;
+      for (const Drawn& d : levels) seen = seen || d.c == t.c;
+      for (const auto& [c, passed] : tried) seen = seen || c == t.c;
+      if (!seen && t.c > 0 && std::isfinite(t.c)) tried.push_back({t.c, t.passed()});
+    }
+    for (const auto& [c, passed] : tried) {
+      const bool first = passed ? !tried_passed : !tried_rejected;
+      (passed ? tried_passed : tried_rejected) = true;
+      levels.push_back(
+          {c, first ? (passed ? "levels sampled, no failure" : "levels sampled, rejected") : "",
+           passed ? "lw 1 lc rgb '#A0A0A0'" : "lw 1 dt 3 lc rgb '#E07070'"});
+    }
+  }
+  const auto level_part = [](const std::string& file, int index, const Drawn& d) {
+    return "'" + file + "' index " + std::to_string(index) + " using 1:2 with lines " + d.style +
+           " " + (d.title.empty() ? "notitle" : "title " + GnuplotQuote(d.title));
+  };
   const Eigen::MatrixXd* P = V.quadratic_form();
   for (const auto& [a, b] : p.spec.slices) {
     const std::string tag = Slug(p.names[a]) + "_" + Slug(p.names[b]);
@@ -271,37 +401,62 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
       Sab << S(a, a), S(a, b), S(b, a), S(b, b);
       M = Sab.inverse();
     }
-    for (int k = 0; k <= 360; ++k) {
+    auto direction = [&](int k) {
       const double phi = 2 * M_PI * k / 360;
       Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
       d[a] = std::cos(phi);
       d[b] = std::sin(phi);
-      auto radius = [&](double c) {
-        return c > 0 && std::isfinite(c) ? LevelRadius(V, d, c, rmax) : NAN;
-      };
-      const double r1 = have_c ? radius(r.level.c_star) : NAN;
-      const double r2 = r.validated_ran ? radius(v.c_validated) : NAN;
-      const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
+      return d;
+    };
+    auto radius = [&](const Eigen::VectorXd& d, double c) {
+      return c > 0 && std::isfinite(c) ? LevelRadius(V, d, c, rmax) : NAN;
+    };
+    for (int k = 0; k <= 360; ++k) {
+      const Eigen::VectorXd d = direction(k);
+      const double r1 = have_c ? radius(d, r.level.c_star) : NAN;
+      const double r2 = r.validated_ran ? radius(d, v.c_validated) : NAN;
+      const Eigen::Vector2d u(d[a], d[b]);
       const double r3 =
           P && r.validated_ran && v.c_validated > 0 ? std::sqrt(v.c_validated / u.dot(M * u)) : NAN;
       cc << k << "," << Csv(r1 * d[a]) << "," << Csv(r1 * d[b]) << "," << Csv(r2 * d[a]) << ","
          << Csv(r2 * d[b]) << "," << Csv(r3 * u[0]) << "," << Csv(r3 * u[1]) << "\n";
     }
     WriteFileAtomic(dir / ("slice_" + tag + ".csv"), cc.str());
+    // levels_<tag>.dat: one block (gnuplot index) per drawn level, in the order of `levels`.
+    std::ostringstream lc;
+    for (const Drawn& L : levels) {
+      lc << "# V = " << Csv(L.c) << "\n";
+      for (int k = 0; k <= 360; ++k) {
+        const Eigen::VectorXd d = direction(k);
+        const double rr = radius(d, L.c);
+        lc << Csv(rr * d[a]) << "," << Csv(rr * d[b]) << "\n";
+      }
+      lc << "\n\n";
+    }
+    const std::string level_file = "levels_" + tag + ".dat";
+    WriteFileAtomic(dir / level_file, lc.str());
     const int ca = a + 1, cb = b + 1;  // gnuplot columns in samples.csv
     const int cconv = n + 2;
     std::ostringstream gp;
-    gp << "set terminal pngcairo size 800,700 enhanced font 'Sans,10'\n"
-       << "set output outfile\nset datafile separator ','\n"
-       << "set datafile missing 'nan'\nset key outside bottom center horizontal\n"
+    gp << GnuplotTerminal(800, 760) << "set output outfile\nset datafile separator ','\n"
+       << "set datafile missing 'nan'\nset key outside bottom center horizontal maxcols 2\n"
        << "set title "
        << GnuplotQuote(p.V->kind() + " V, slice (" + p.names[a] + ", " + p.names[b] + ")" +
                        (n > 2 ? ", other coordinates 0; samples projected" : ""))
        << " noenhanced\n"
        << "set xlabel " << GnuplotQuote(p.names[a]) << " noenhanced\nset ylabel "
        << GnuplotQuote(p.names[b]) << " noenhanced\n"
-       << "set size ratio -1\nplot ";
+       << "set size ratio -1\nset offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n"
+       << "$domain << EOD\n"
+       << Csv(domain(a, false)) << "," << Csv(domain(b, false)) << "\n"
+       << Csv(domain(a, true)) << "," << Csv(domain(b, false)) << "\n"
+       << Csv(domain(a, true)) << "," << Csv(domain(b, true)) << "\n"
+       << Csv(domain(a, false)) << "," << Csv(domain(b, true)) << "\n"
+       << Csv(domain(a, false)) << "," << Csv(domain(b, false)) << "\nEOD\nplot ";
     std::vector<std::string> parts;
+    parts.push_back(
+        "$domain using 1:2 with lines lw 1.5 dt 5 lc rgb '#7F7F7F' title 'domain D of the "
+        "search'");
     if (!v.final_states.empty() || !v.failures.empty()) {
       parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" +
                       std::to_string(cconv) + " > 0 ? $" + std::to_string(cb) +
@@ -310,27 +465,22 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
                       std::to_string(cconv) + " > 0 ? 1/0 : $" + std::to_string(cb) +
                       ") with points pt 7 ps 0.5 lc rgb '#d62728' title 'failed'");
     }
-    if (have_c)
+    // The tried levels underneath, then c_validated, the certified c and c* on top.
+    for (int i = static_cast<int>(levels.size()) - 1; i >= 0; --i)
+      parts.push_back(level_part(level_file, i, levels[i]));
+    if (validated && P && n > 2)
       parts.push_back("'slice_" + tag +
-                      ".csv' skip 1 using 2:3 with lines lw 2 lc rgb 'black' title 'V = c* "
-                      "(proven, continuous time)'");
-    if (r.validated_ran && v.c_validated > 0) {
-      parts.push_back("'slice_" + tag +
-                      ".csv' skip 1 using 4:5 with lines lw 2 dt 2 lc rgb '#1f77b4' title 'V = c "
-                      "validated (sampled)'");
-      if (P && n > 2)
-        parts.push_back("'slice_" + tag +
-                        ".csv' skip 1 using 6:7 with lines lw 1 dt 3 lc rgb '#1f77b4' title "
-                        "'projection of {V <= c validated}'");
-    }
+                      ".csv' skip 1 using 6:7 with lines lw 1 dt 3 lc rgb '#1f77b4' title "
+                      "'projection of {V <= c validated}'");
     if (r.boundary.computed && n == 2)
       parts.push_back("'true_boundary.csv' skip 1 using " + std::to_string(ca) + ":" +
                       std::to_string(cb) +
                       " with lines lw 2 lc rgb '#ff7f0e' title 'true region boundary'");
     for (size_t i = 0; i < parts.size(); ++i) gp << (i ? ", \\\n     " : "") << parts[i];
     gp << "\n";
-    if (!parts.empty()) ok = RunGnuplot(dir, "roa_slice_" + tag, gp.str(), plot_error) && ok;
+    ok = RunGnuplot(dir, "roa_slice_" + tag, gp.str(), plot_error) && ok;
   }
+  if (n == 1) ok = WriteRoaLinePlot(dir, p, r, domain(0, false), domain(0, true), plot_error) && ok;
   return ok;
 }
 
