@@ -233,7 +233,7 @@ std::string EtaScript(const BuiltLoop& b, const RunResult& r) {
   gp << GnuplotTerminal(900, 540)
      << "set datafile separator ','\nset key below horizontal\nset grid\nset xlabel 't [s]'\n"
      << "set output outfile\nset ylabel 'eta'\n";
-  std::string value = "$2";
+  std::string value = "($2)";
   std::vector<std::string> parts;
   if (y.clipped()) {
     const double m = 0.06 * (y.hi - y.lo);

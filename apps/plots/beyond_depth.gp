@@ -5,7 +5,7 @@
 #   DESIGN_CSV        trajectory.csv of the design (rov-generator), PERIODIC_CSV of the baseline
 #   *_SAMPLES         samples.csv of the two runs (column 1 t, column 3 transmitted)
 #   Z_COLUMN          1-based column of the depth z, REF_COLUMN of its reference ref_z
-set terminal pngcairo size 900,540 enhanced font 'Sans,10'
+set terminal pngcairo size 900,540 noenhanced font 'Sans,10'
 set datafile separator ','
 set grid
 set key outside right top

@@ -3,7 +3,7 @@
 #   OUTPUT        the PNG to write
 #   *_CSV         trajectory.csv of the sigma = 1, sigma = 0.35 and periodic runs
 #   Z_COLUMN      1-based column of the depth z, REF_COLUMN of its reference ref_z
-set terminal pngcairo size 900,500 enhanced font 'Sans,10'
+set terminal pngcairo size 900,500 noenhanced font 'Sans,10'
 set datafile separator ','
 set grid
 set key outside right top

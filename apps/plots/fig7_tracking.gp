@@ -5,7 +5,7 @@
 #   TRAJECTORY_CSV  trajectory.csv of the Fig. 7 run
 #   TITLE         plot title (printed as written: noenhanced)
 #   Z_COLUMN      1-based column of the depth z, REF_COLUMN of its reference ref_z
-set terminal pngcairo size 900,500 enhanced font 'Sans,10'
+set terminal pngcairo size 900,500 noenhanced font 'Sans,10'
 set datafile separator ','
 set key outside right top
 set grid
