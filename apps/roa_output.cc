@@ -454,9 +454,6 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
        << Csv(domain(a, false)) << "," << Csv(domain(b, true)) << "\n"
        << Csv(domain(a, false)) << "," << Csv(domain(b, false)) << "\nEOD\nplot ";
     std::vector<std::string> parts;
-    parts.push_back(
-        "$domain using 1:2 with lines lw 1.5 dt 5 lc rgb '#7F7F7F' title 'domain D of the "
-        "search'");
     if (!v.final_states.empty() || !v.failures.empty()) {
       parts.push_back("'samples.csv' skip 1 using " + std::to_string(ca) + ":($" +
                       std::to_string(cconv) + " > 0 ? $" + std::to_string(cb) +
@@ -465,6 +462,10 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
                       std::to_string(cconv) + " > 0 ? 1/0 : $" + std::to_string(cb) +
                       ") with points pt 7 ps 0.5 lc rgb '#d62728' title 'failed'");
     }
+    // The domain box over the samples.
+    parts.push_back(
+        "$domain using 1:2 with lines lw 1.5 dt 5 lc rgb '#7F7F7F' title 'domain D of the "
+        "search'");
     // The tried levels underneath, then c_validated, the certified c and c* on top.
     for (int i = static_cast<int>(levels.size()) - 1; i >= 0; --i)
       parts.push_back(level_part(level_file, i, levels[i]));

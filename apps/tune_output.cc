@@ -138,7 +138,8 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
   // The legend below the axes (it covers no data); every front point labelled with its number
   // (pareto-NN: points/pareto-NN.yaml), every reference with its label.
   gp << GnuplotTerminal(900, 640) << "set output outfile\n"
-     << "set datafile separator ','\nset key outside top center horizontal\nset grid\nset offsets graph "
+     << "set datafile separator ','\nset key outside top center horizontal\nset grid\nset offsets "
+        "graph "
         "0.05, graph 0.05, graph 0.08, graph 0.05\n"
      << "set title "
      << GnuplotQuote("Pareto front: " + s.resolved["name"].as<std::string>() + " (" +
