@@ -278,7 +278,7 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
     const Model& m = *b.plant;
     const bool deg = b.design->name() == "rov";  // the paper's figures: angles in degrees
     const std::string name = s.resolved["name"].as<std::string>();
-    // The plant's states (and, for a state without one, the actuator position) by name.
+    // The plant's states by name, in the units shown.
     std::vector<Channel> states;
     const std::vector<std::string> sn = m.state_names(), su = m.state_units();
     for (size_t k = 0; k < sn.size(); ++k)

@@ -17,6 +17,9 @@ struct MassSpringDamper {
   static std::string Name() { return "mass_spring_damper"; }
   static std::vector<std::string> StateNames() { return {"x", "xdot"}; }
   static std::vector<std::string> InputNames() { return {"force"}; }
+  // Optional: the units the plots and reports print ("" = none).
+  static std::vector<std::string> StateUnits() { return {"m", "m/s"}; }
+  static std::vector<std::string> InputUnits() { return {"N"}; }
   static etsdre::ParameterSet DefaultParameters() {
     return {{"m", 1.0}, {"k", 2.0}, {"k3", 0.5}, {"c", 0.4}, {"u_max", 5.0}};
   }

@@ -56,6 +56,10 @@ for exe in "$3" "$PREFIX/bin/etsdre"; do
   grep -q '"status": "ok"' "$TMP/msd-run/summary.json" || fail "plugin scenario run not ok"
   grep -q '"tracked_at_end": true' "$TMP/msd-run/summary.json" || fail "plugin scenario did not track"
   head -1 "$TMP/msd-run/trajectory.csv" | grep -q "^t,x,xdot,actuator_force,ref_x" || fail "plugin trajectory columns"
+  # Every state of the plugin plotted with the units it declares, the input with its bounds.
+  [ -s "$TMP/msd-run/states.png" ] || fail "no states.png for the plugin"
+  grep -qF "set ylabel 'xdot [m/s]' noenhanced" "$TMP/msd-run/states.gp" || fail "plugin state unit not on states.png"
+  grep -qF "title 'bound +-5 N'" "$TMP/msd-run/input.gp" || fail "plugin input bound not drawn"
 done
 rc=0
 "$PREFIX/bin/etsdre" simulate "$TMP/msd.yaml" --set model.parameters.k4=1 --out "$TMP/x" >"$TMP/bad.log" 2>&1 || rc=$?
