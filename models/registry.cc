@@ -58,6 +58,8 @@ class PluginModel final : public Model {
   int num_disturbances() const override { return inner_->num_disturbances(); }
   std::vector<std::string> state_names() const override { return inner_->state_names(); }
   std::vector<std::string> input_names() const override { return inner_->input_names(); }
+  std::vector<std::string> state_units() const override { return inner_->state_units(); }
+  std::vector<std::string> input_units() const override { return inner_->input_units(); }
   std::vector<InputBound> input_bounds() const override { return inner_->input_bounds(); }
   const ParameterSet& parameters() const override { return inner_->parameters(); }
   std::vector<std::string> fixed_parameters() const override { return inner_->fixed_parameters(); }

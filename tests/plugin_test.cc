@@ -75,6 +75,9 @@ TEST(plugin, UserModelLoadsAndIsAValidModel) {
     EXPECT_EQ(model->num_inputs(), 1);
     EXPECT_EQ(model->factorization_names(), (std::vector<std::string>{"stiffness", "generic"}));
     EXPECT_EQ(model->input_bounds()[0].upper, 5.0);
+    // The optional units reach the caller through the loaded model.
+    EXPECT_EQ(model->state_units(), (std::vector<std::string>{"m", "m/s"}));
+    EXPECT_EQ(model->input_units(), (std::vector<std::string>{"N"}));
     // F(x) x = f(x) for both factorizations, and the drift is the cubic spring's.
     std::mt19937_64 rng(8);
     std::uniform_real_distribution<double> u(-2, 2);
