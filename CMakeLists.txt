@@ -56,6 +56,8 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# GiNaC (with CLN): parses and differentiates the formulas of expression models.
+pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
 
 # Public headers are included as <etsdre/<module>/<file>.h>. In the build tree this
 # prefix is a directory of symbolic links to the source folders; installed, it is a copy.

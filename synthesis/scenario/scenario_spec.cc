@@ -152,29 +152,268 @@ NamedValues ReadFactorization(StrictYamlMap& mr, const Model& design) {
   return w;
 }
 
+// ---- expression models (model.f): formulas as YAML scalars
+
+std::string ReadFormula(StrictYamlMap& m, const YAML::Node& n, const std::string& key) {
+  if (!n.IsScalar()) m.Fail(key, "expected a formula (a string such as 'v' or '-k*sin(x) - c*v')");
+  return n.as<std::string>();
+}
+
+std::vector<std::string> ReadFormulaList(StrictYamlMap& m, const std::string& k) {
+  std::vector<std::string> v;
+  if (!m.Has(k)) return v;
+  const YAML::Node n = m.Get(k);
+  if (!n.IsSequence()) m.FailAt(k, "expected a list of formulas");
+  for (size_t i = 0; i < n.size(); ++i)
+    v.push_back(ReadFormula(m, n[i], m.Key(k) + "[" + std::to_string(i) + "]"));
+  return v;
+}
+
+// A list of rows of formulas; a list of formulas is one column (b1 of a single input).
+FormulaMatrix ReadFormulaMatrix(StrictYamlMap& m, const YAML::Node& n, const std::string& key) {
+  FormulaMatrix rows;
+  if (!n.IsSequence()) m.Fail(key, "expected a matrix of formulas (a list of rows)");
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string ki = key + "[" + std::to_string(i) + "]";
+    if (n[i].IsScalar()) {
+      rows.push_back({ReadFormula(m, n[i], ki)});
+      continue;
+    }
+    if (!n[i].IsSequence()) m.Fail(ki, "expected a row (a list of formulas)");
+    std::vector<std::string> row;
+    for (size_t j = 0; j < n[i].size(); ++j)
+      row.push_back(ReadFormula(m, n[i][j], ki + "[" + std::to_string(j) + "]"));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+YAML::Node FormulaMatrixNode(const FormulaMatrix& rows) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const auto& row : rows) {
+    YAML::Node r(YAML::NodeType::Sequence);
+    for (const auto& f : row) r.push_back(f);
+    r.SetStyle(YAML::EmitterStyle::Flow);
+    n.push_back(r);
+  }
+  return n;
+}
+
+// states / inputs / disturbances: each a name or {name, unit} (inputs also lower, upper).
+std::vector<ExpressionVariable> ReadVariables(StrictYamlMap& m, const std::string& k, bool bounds) {
+  std::vector<ExpressionVariable> vars;
+  if (!m.Has(k)) return vars;
+  const YAML::Node n = m.Get(k);
+  if (!n.IsSequence()) m.FailAt(k, "expected a list of names or {name, unit} mappings");
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string ki = m.Key(k) + "[" + std::to_string(i) + "]";
+    ExpressionVariable v;
+    if (n[i].IsScalar()) {
+      v.name = n[i].as<std::string>();
+    } else {
+      StrictYamlMap vr(n[i], ki, m.source());
+      if (!vr.Has("name")) vr.Fail(ki + ".name", "is required: expected a name");
+      v.name = vr.String("name", "");
+      v.unit = vr.String("unit", "");
+      if (bounds) {
+        const auto any = [](double x) { return !std::isnan(x); };
+        v.lower = vr.Number("lower", v.lower, any, "a number or -inf");
+        v.upper = vr.Number("upper", v.upper, any, "a number or inf");
+      }
+      vr.Finish();
+    }
+    vars.push_back(v);
+  }
+  return vars;
+}
+
+YAML::Node VariablesNode(const std::vector<ExpressionVariable>& vars) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const ExpressionVariable& v : vars) {
+    YAML::Node e;
+    e["name"] = v.name;
+    if (!v.unit.empty()) e["unit"] = v.unit;
+    if (std::isfinite(v.lower)) e["lower"] = v.lower;
+    if (std::isfinite(v.upper)) e["upper"] = v.upper;
+    e.SetStyle(YAML::EmitterStyle::Flow);
+    n.push_back(e);
+  }
+  return n;
+}
+
+// An expression key: only with model.f; written only for expression models.
+template <class T>
+Field<ModelSpec, ModelContext> ExpressionKey(
+    const std::string& name, const std::string& doc, T ExpressionModelSpec::*member,
+    std::function<T(StrictYamlMap&, const std::string&)> read,
+    std::function<YAML::Node(const T&)> write) {
+  return WrittenIf(Custom<ModelSpec, ModelContext>(
+                       name, doc,
+                       [name, member, read](StrictYamlMap& m, ModelSpec& s, ModelContext&) {
+                         if (!s.is_expression()) {
+                           if (m.Has(name))
+                             m.FailAt(name,
+                                      "applies to expression models only (give the formulas f)");
+                           return;
+                         }
+                         s.expression.*member = read(m, name);
+                       },
+                       [name, member, write](const ModelSpec& s, YAML::Node& o) {
+                         o[name] = write(s.expression.*member);
+                       }),
+                   [](const ModelSpec& s) { return s.is_expression(); });
+}
+
+YAML::Node StringList(const std::vector<std::string>& v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const auto& x : v) n.push_back(x);
+  return n;
+}
+
+std::shared_ptr<const Model> MakeExpressionModel(StrictYamlMap& m, ModelSpec& s) {
+  ExpressionModelSpec& e = s.expression;
+  e.name = s.name;
+  e.parameters.clear();
+  const YAML::Node params = m.Get("parameters");
+  if (params && !params.IsMap()) m.FailAt("parameters", "expected a mapping name: number");
+  if (params)
+    for (const auto& kv : params) {
+      const std::string k = kv.first.as<std::string>();
+      e.parameters.emplace_back(
+          k, m.ParseNumber(kv.second, m.Key("parameters." + k), "a finite number"));
+    }
+  try {
+    return std::make_shared<const ExpressionModel>(CompileExpressions(e), ParameterSet());
+  } catch (const ExpressionModelError& error) {
+    m.FailAt(error.key(), error.what());
+  }
+}
+
 const FieldTable<ModelSpec, ModelContext>& ModelFields() {
   using S = ModelSpec;
   using C = ModelContext;
+  using E = ExpressionModelSpec;
   auto non_empty = [](std::string S::*p) { return [p](const S& s) { return !(s.*p).empty(); }; };
+  auto list = [](StrictYamlMap& m, const std::string& k) { return ReadFormulaList(m, k); };
+  auto matrix = [](StrictYamlMap& m, const std::string& k) {
+    return m.Has(k) ? ReadFormulaMatrix(m, m.Get(k), m.Key(k)) : FormulaMatrix();
+  };
+  auto variables = [](bool bounds) {
+    return [bounds](StrictYamlMap& m, const std::string& k) { return ReadVariables(m, k, bounds); };
+  };
   static const FieldTable<S, C> t = {
-      WrittenIf(StringField<S, C>("name", &S::name, "built-in model"), non_empty(&S::name)),
+      WrittenIf(StringField<S, C>("name", &S::name,
+                                  "built-in model (or the name of an expression model)"),
+                non_empty(&S::name)),
       WrittenIf(Custom<S, C>(
                     "plugin", "path of a model plugin, relative to the scenario file",
                     [](StrictYamlMap& m, S& s, C&) {
                       s.plugin = m.String("plugin", "");
+                      if (m.Has("f")) {
+                        if (!s.plugin.empty())
+                          m.Fail("model.plugin", "an expression model (model.f) takes no plugin");
+                        s.expression.f = {""};  // marks the section; read by the key f
+                        if (s.name.empty()) s.name = "expression";
+                        return;
+                      }
                       if (s.name.empty() == s.plugin.empty())
                         m.Fail("model", "expected exactly one of 'name' (built-in: " +
                                             JoinNames(BuiltinModelNames()) +
-                                            ") or 'plugin' (path to a model plugin)");
+                                            "), 'plugin' (path to a model plugin) or 'f' "
+                                            "(formulas of an expression model)");
                     },
                     [](const S& s, YAML::Node& o) { o["plugin"] = s.plugin; }),
                 non_empty(&S::plugin)),
+      ExpressionKey<std::vector<ExpressionVariable>>(
+          "states", "expression model: states, each a name or {name, unit}", &E::states,
+          variables(false), VariablesNode),
+      ExpressionKey<std::vector<ExpressionVariable>>(
+          "inputs", "expression model: inputs, each a name or {name, unit, lower, upper}",
+          &E::inputs, variables(true), VariablesNode),
+      ExpressionKey<std::vector<ExpressionVariable>>(
+          "disturbances", "expression model: disturbance channels, each a name or {name, unit}",
+          &E::disturbances, variables(false), VariablesNode),
+      ExpressionKey<std::vector<std::pair<std::string, std::string>>>(
+          "definitions", "expression model: named sub-formulas {name: formula}, in order",
+          &E::definitions,
+          [](StrictYamlMap& m, const std::string& k) {
+            std::vector<std::pair<std::string, std::string>> d;
+            if (!m.Has(k)) return d;
+            const YAML::Node n = m.Get(k);
+            if (!n.IsMap()) m.FailAt(k, "expected a mapping name: formula");
+            for (const auto& kv : n) {
+              const std::string name = kv.first.as<std::string>();
+              d.emplace_back(name, ReadFormula(m, kv.second, m.Key(k + "." + name)));
+            }
+            return d;
+          },
+          [](const std::vector<std::pair<std::string, std::string>>& d) {
+            YAML::Node n(YAML::NodeType::Map);
+            for (const auto& [k, v] : d) n[k] = v;
+            return n;
+          }),
+      ExpressionKey<std::vector<std::string>>(
+          "f", "expression model: f(x), one formula per state", &E::f,
+          [list](StrictYamlMap& m, const std::string& k) {
+            std::vector<std::string> f = list(m, k);
+            if (f.empty()) m.FailAt(k, "expected a list of formulas, one per state");
+            return f;
+          },
+          StringList),
+      ExpressionKey<FormulaMatrix>("b1", "expression model: b1(x), n rows of m formulas", &E::b1,
+                                   matrix, FormulaMatrixNode),
+      ExpressionKey<FormulaMatrix>("b2", "expression model: b2(x), n rows of q formulas", &E::b2,
+                                   matrix, FormulaMatrixNode),
+      ExpressionKey<std::vector<std::string>>(
+          "w0", "expression model: constant disturbance w0 (parameters only), q formulas", &E::w0,
+          list, StringList),
+      ExpressionKey<std::vector<std::pair<std::string, FormulaMatrix>>>(
+          "sdc", "expression model: SDC matrices {name: n x n formulas} with F(x) x = f - b2 w0",
+          &E::sdc,
+          [](StrictYamlMap& m, const std::string& k) {
+            std::vector<std::pair<std::string, FormulaMatrix>> d;
+            if (!m.Has(k)) return d;
+            const YAML::Node n = m.Get(k);
+            if (!n.IsMap()) m.FailAt(k, "expected a mapping name: matrix of formulas");
+            for (const auto& kv : n) {
+              const std::string name = kv.first.as<std::string>();
+              d.emplace_back(name, ReadFormulaMatrix(m, kv.second, m.Key(k + "." + name)));
+            }
+            return d;
+          },
+          [](const std::vector<std::pair<std::string, FormulaMatrix>>& d) {
+            YAML::Node n(YAML::NodeType::Map);
+            for (const auto& [k, v] : d) n[k] = FormulaMatrixNode(v);
+            return n;
+          }),
+      ExpressionKey<std::vector<std::string>>(
+          "fixed_parameters",
+          "expression model: parameters the Monte Carlo keeps at their nominal values",
+          &E::fixed_parameters,
+          [](StrictYamlMap& m, const std::string& k) {
+            std::vector<std::string> v;
+            if (!m.Has(k)) return v;
+            const YAML::Node n = m.Get(k);
+            if (!n.IsSequence()) m.FailAt(k, "expected a list of parameter names");
+            for (size_t i = 0; i < n.size(); ++i) {
+              if (!n[i].IsScalar())
+                m.Fail(m.Key(k) + "[" + std::to_string(i) + "]", "expected a parameter name");
+              v.push_back(n[i].as<std::string>());
+            }
+            return v;
+          },
+          StringList),
       Custom<S, C>(
-          "parameters", "overrides of the design model's parameters",
+          "parameters",
+          "overrides of the design model's parameters (an expression model: its parameters)",
           [](StrictYamlMap& m, S& s, C& c) {
-            const YAML::Node params = m.Get("parameters");
-            auto base = MakeModel(s.name, s.plugin, c.base_dir, c.source);
-            c.design = WithParams(base, params, "model.parameters", c.source);
+            if (s.is_expression()) {
+              c.design = MakeExpressionModel(m, s);
+            } else {
+              const YAML::Node params = m.Get("parameters");
+              auto base = MakeModel(s.name, s.plugin, c.base_dir, c.source);
+              c.design = WithParams(base, params, "model.parameters", c.source);
+            }
             s.parameters = c.design->parameters().values();
           },
           [](const S& s, YAML::Node& o) { o["parameters"] = MapNode(s.parameters); }),
@@ -508,7 +747,9 @@ YAML::Node* KeptSection(ScenarioSpec& s, const std::string& k) {
 std::shared_ptr<const Model> ResolveModel(StrictYamlMap& top, ScenarioSpec& spec,
                                           const std::string& base_dir) {
   if (!top.Has("model"))
-    top.Fail("model", "is required: expected {name: <built-in>} or {plugin: <path>}");
+    top.Fail("model",
+             "is required: expected {name: <built-in>}, {plugin: <path>} or the formulas of an "
+             "expression model {states, f, ...}");
   StrictYamlMap mr(top.Get("model"), "model", top.source());
   ModelContext ctx{top.source(), base_dir, nullptr};
   ReadFields(ModelFields(), mr, spec.model, ctx);

@@ -18,16 +18,21 @@
 #include <utility>
 #include <vector>
 
+#include "etsdre/models/expression_model.h"
+
 namespace etsdre {
 
 /// name -> value pairs in the model's order (parameters, factorization weights).
 using NamedValues = std::vector<std::pair<std::string, double>>;
 
 struct ModelSpec {
-  std::string name;           ///< built-in model (or empty)
+  std::string name;           ///< built-in model, or the name of an expression model (or empty)
   std::string plugin;         ///< plugin path as written, relative to the scenario's folder
   NamedValues parameters;     ///< every design parameter, defaults filled
   NamedValues factorization;  ///< SDC weights (normalized to sum 1 when read)
+  /// The formulas of an expression model (model.f given); f is empty otherwise.
+  ExpressionModelSpec expression;
+  bool is_expression() const { return !expression.f.empty(); }
   bool operator==(const ModelSpec&) const = default;
 };
 

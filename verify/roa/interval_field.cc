@@ -4,6 +4,7 @@
 
 #include "etsdre/models/autodiff_model.h"
 #include "etsdre/models/cubic_1d.h"
+#include "etsdre/models/expression_model.h"
 #include "etsdre/models/pendulum.h"
 #include "etsdre/models/roa_benchmarks.h"
 #include "etsdre/models/rov.h"
@@ -26,9 +27,78 @@ std::unique_ptr<IntervalField> TryFunctors(const Model& model) {
   return r;
 }
 
+// The tape math of rigorous intervals: Boost's outward-rounded operations and the enclosures of
+// interval.h. Functions without a rigorous enclosure here are refused before any evaluation.
+struct IntervalTapeMath {
+  static Interval Sqrt(const Interval& x) { return boost::numeric::sqrt(x); }
+  static Interval Sin(const Interval& x) { return IntervalSin(x); }
+  static Interval Cos(const Interval& x) { return IntervalCos(x); }
+  static Interval Exp(const Interval& x) { return IntervalExp(x); }
+  static Interval Abs(const Interval& x) { return boost::numeric::abs(x); }
+  static Interval Sign(const Interval& x) {
+    if (x.lower() > 0) return Interval(1.0);
+    if (x.upper() < 0) return Interval(-1.0);
+    if (x.lower() == 0 && x.upper() == 0) return Interval(0.0);
+    return Interval(x.lower() < 0 ? -1.0 : 0.0, x.upper() > 0 ? 1.0 : 0.0);
+  }
+  static Interval PowI(const Interval& x, int n) {
+    if (n > 0) return boost::numeric::pow(x, n);
+    return Interval(1.0) / boost::numeric::pow(x, -n);
+  }
+  [[noreturn]] static Interval Unsupported() {
+    throw std::logic_error("interval tape: a function without an interval enclosure");
+  }
+  static Interval Tan(const Interval&) { Unsupported(); }
+  static Interval Log(const Interval&) { Unsupported(); }
+  static Interval Tanh(const Interval&) { Unsupported(); }
+  static Interval Atan(const Interval&) { Unsupported(); }
+  static Interval Sinc(const Interval&) { Unsupported(); }
+  static Interval CosM1OverX(const Interval&) { Unsupported(); }
+};
+
+// The first operation of f or df/dx without a rigorous interval enclosure, or "".
+std::string WithoutEnclosure(const ExpressionModel& m) {
+  for (const Tape* t : {&m.program().f, &m.program().jf})
+    for (TapeOp op : {TapeOp::kTan, TapeOp::kLog, TapeOp::kTanh, TapeOp::kAtan, TapeOp::kSinc,
+                      TapeOp::kCosM1OverX})
+      if (t->Uses(op)) return TapeOpName(op);
+  return "";
+}
+
+// The drift of an expression model over boxes: its f and df/dx tapes run on intervals.
+class ExpressionIntervalField final : public IntervalField {
+ public:
+  explicit ExpressionIntervalField(const ExpressionModel& m) : m_(m) {}
+  int dim() const override { return m_.num_states(); }
+  void Enclose(const Box& x, Interval* g, Interval* J) const override {
+    thread_local std::vector<Interval> work;
+    if (work.size() < static_cast<size_t>(m_.program().max_slots))
+      work.resize(m_.program().max_slots);
+    m_.EvaluateDrift<Interval, IntervalTapeMath>(x.data(), g, J, work.data());
+  }
+
+ private:
+  const ExpressionModel& m_;
+};
+
+std::unique_ptr<IntervalField> ExpressionField(const Model& model, std::string* why) {
+  const auto* e = dynamic_cast<const ExpressionModel*>(&model);
+  if (!e) return nullptr;
+  const std::string missing = WithoutEnclosure(*e);
+  if (!missing.empty()) {
+    if (why)
+      *why = "expression model '" + model.name() + "' uses " + missing +
+             ", which has no rigorous interval enclosure (the certificate supports + - * / ^ "
+             "sqrt sin cos exp abs sign)";
+    return nullptr;
+  }
+  return std::make_unique<ExpressionIntervalField>(*e);
+}
+
 }  // namespace
 
 std::unique_ptr<IntervalField> MakeModelIntervalField(const Model& model) {
+  if (auto r = ExpressionField(model, nullptr)) return r;
   return TryFunctors<Rov, Pendulum, VanDerPol, VanDerPolReversed, Cubic1d, PowerTwoMachine, Parrilo,
                      Hachicho3>(model);
 }
@@ -42,6 +112,7 @@ std::unique_ptr<IntervalField> MakeIntervalField(const VectorField& field, std::
         "the region is sampled)";
     return nullptr;
   }
+  if (dynamic_cast<const ExpressionModel*>(&mf->model())) return ExpressionField(mf->model(), why);
   auto r = MakeModelIntervalField(mf->model());
   if (!r)
     *why = "model '" + mf->model().name() +
