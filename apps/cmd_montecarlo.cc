@@ -1,7 +1,5 @@
 // `etsdre montecarlo SCENARIO.yaml --runs N --spread S --seed K --out DIR`: robustness runs.
 #include <iostream>
-#include <set>
-#include <sstream>
 
 #include "cli_common.h"
 #include "montecarlo_output.h"
@@ -45,30 +43,9 @@ Action RegisterMontecarlo(CLI::App& app) {
   return [o]() -> int {
     const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     const BuiltLoop b = BuildLoopOrVerdict(s);
-    std::set<std::string> grouped;
-    for (const std::string& g : o->groups) {
-      std::vector<std::string> names;
-      std::stringstream ss(g);
-      for (std::string p; std::getline(ss, p, ',');) {
-        if (!b.plant->parameters().Has(p))
-          throw InputError("--common-factor '" + g + "': '" + p +
-                           "' is not a parameter of model '" + b.plant->name() + "'");
-        if (!grouped.insert(p).second)
-          throw InputError("--common-factor '" + g + "': parameter '" + p +
-                           "' is already in a group (expected each parameter in at most one)");
-        names.push_back(p);
-      }
-      if (names.empty() || g.back() == ',')
-        throw InputError("--common-factor '" + g +
-                         "': expected parameter names separated by commas");
-      o->mc.common_factor_groups.push_back(names);
-    }
+    o->mc.common_factor_groups = CommonFactorGroups(*b.plant, o->groups);
     const RunResult nominal = RunClosedLoop(b.spec);
-    // Each run keeps its per-sample records and its trajectory rows (every mc.output_dt s).
-    const double rows = b.spec.simulation.t_final / o->mc.output_dt + 1;
-    const double per_run = RecordBytes(nominal, rows);
-    RequireMemory("montecarlo: --runs " + std::to_string(o->mc.runs), o->mc.runs * per_run,
-                  std::to_string(o->mc.runs) + " runs x " + FormatBytes(per_run) + " per run");
+    RequireMonteCarloMemory(b, nominal, o->mc);
     const auto dir = ResolveOutDir(o->out, "montecarlo");
     const auto runs = RunMonteCarlo(b, o->mc, TerminalProgress("montecarlo"));
     std::string plot_error;

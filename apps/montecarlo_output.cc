@@ -1,5 +1,6 @@
 #include "montecarlo_output.h"
 
+#include <set>
 #include <sstream>
 
 #include "cli_common.h"
@@ -7,6 +8,70 @@
 #include "run_output.h"
 
 namespace etsdre::cli {
+
+std::vector<std::vector<std::string>> CommonFactorGroups(const Model& plant,
+                                                         const std::vector<std::string>& groups) {
+  std::vector<std::vector<std::string>> out;
+  std::set<std::string> grouped;
+  for (const std::string& g : groups) {
+    std::vector<std::string> names;
+    std::stringstream ss(g);
+    for (std::string p; std::getline(ss, p, ',');) {
+      if (!plant.parameters().Has(p))
+        throw InputError("--common-factor '" + g + "': '" + p + "' is not a parameter of model '" +
+                         plant.name() + "'");
+      if (!grouped.insert(p).second)
+        throw InputError("--common-factor '" + g + "': parameter '" + p +
+                         "' is already in a group (expected each parameter in at most one)");
+      names.push_back(p);
+    }
+    if (names.empty() || g.back() == ',')
+      throw InputError("--common-factor '" + g + "': expected parameter names separated by commas");
+    out.push_back(names);
+  }
+  return out;
+}
+
+void RequireMonteCarloMemory(const BuiltLoop& b, const RunResult& nominal,
+                             const MonteCarloOptions& o) {
+  // Each run keeps its per-sample records and its trajectory rows (every o.output_dt s).
+  const double rows = b.spec.simulation.t_final / o.output_dt + 1;
+  const double per_run = RecordBytes(nominal, rows);
+  RequireMemory("montecarlo: --runs " + std::to_string(o.runs), o.runs * per_run,
+                std::to_string(o.runs) + " runs x " + FormatBytes(per_run) + " per run");
+}
+
+nlohmann::json MonteCarloSummaryJson(const Scenario& s, const BuiltLoop& b,
+                                     const RunResult& nominal, const MonteCarloSummary& sum,
+                                     const MonteCarloOptions& o) {
+  nlohmann::json j;
+  j["runs"] = sum.runs;
+  j["ok"] = sum.ok;
+  j["tracked"] = sum.tracked;
+  j["with_infeasible"] = sum.with_infeasible;
+  j["can_hold"] = sum.can_hold;
+  j["can_hold_tracked"] = sum.can_hold_tracked;
+  j["cannot_hold"] = sum.cannot_hold;
+  j["cannot_hold_tracked"] = sum.cannot_hold_tracked;
+  j["hold_unknown"] = sum.hold_unknown;
+  j["can_hold_rule"] =
+      "a trim (plant at rest with the tracked states at each set-point of the reference) found by "
+      "Newton with every input inside its bounds: for the ROV the heave and pitch force balance "
+      "with the fin at most at its limit";
+  j["mean_mse"] = Number(sum.mean_mse);
+  j["nominal_mse"] = Number(nominal.mse);
+  j["nominal_status"] = ToString(nominal.status);
+  j["mean_reduction_percent"] = Number(sum.mean_reduction_percent);
+  j["mean_cost"] = Number(sum.mean_cost);
+  j["spread"] = o.spread;
+  j["seed"] = o.seed;
+  j["gamma_used"] = Number(b.gamma);
+  j["fixed_parameters"] = b.plant->fixed_parameters();
+  j["common_factor_groups"] = o.common_factor_groups;
+  j["status"] = "ok";
+  j["scenario"] = YamlToJson(s.resolved);
+  return j;
+}
 
 MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const Scenario& s,
                                          const BuiltLoop& b, const RunResult& nominal,
@@ -95,33 +160,8 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
       plotted = RunGnuplot(dir, "montecarlo", gp.str(), plot_error);
     }
   }
-  nlohmann::json j;
-  j["runs"] = sum.runs;
-  j["ok"] = sum.ok;
-  j["tracked"] = sum.tracked;
-  j["with_infeasible"] = sum.with_infeasible;
-  j["can_hold"] = sum.can_hold;
-  j["can_hold_tracked"] = sum.can_hold_tracked;
-  j["cannot_hold"] = sum.cannot_hold;
-  j["cannot_hold_tracked"] = sum.cannot_hold_tracked;
-  j["hold_unknown"] = sum.hold_unknown;
-  j["can_hold_rule"] =
-      "a trim (plant at rest with the tracked states at each set-point of the reference) found by "
-      "Newton with every input inside its bounds: for the ROV the heave and pitch force balance "
-      "with the fin at most at its limit";
-  j["mean_mse"] = Number(sum.mean_mse);
-  j["nominal_mse"] = Number(nominal.mse);
-  j["nominal_status"] = ToString(nominal.status);
-  j["mean_reduction_percent"] = Number(sum.mean_reduction_percent);
-  j["mean_cost"] = Number(sum.mean_cost);
-  j["spread"] = o.spread;
-  j["seed"] = o.seed;
-  j["gamma_used"] = Number(b.gamma);
-  j["fixed_parameters"] = b.plant->fixed_parameters();
-  j["common_factor_groups"] = o.common_factor_groups;
+  nlohmann::json j = MonteCarloSummaryJson(s, b, nominal, sum, o);
   j["plot"] = plotted ? "montecarlo.png" : "";
-  j["status"] = "ok";
-  j["scenario"] = YamlToJson(s.resolved);
   WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
   return sum;
 }
