@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the build tree into a temporary prefix, builds tests/consumer (an outside project
 # doing find_package(etsdre) and linking etsdre::models and etsdre::synthesis) against it, and
-# runs it on the installed ROV parameter file.
+# runs it on the installed ROV parameter file; then the installed CLI, and the installed Python
+# package (when built) with PYTHONPATH=<prefix>/<ETSDRE_PYTHON_INSTALL_DIR>.
 # Usage: bash install_consumer.sh SRC_DIR BUILD_DIR ETSDRE_EXE
 set -euo pipefail
 SRC=$(cd "$1" && pwd)
@@ -47,4 +48,26 @@ for f in report.md table3/table3.csv fig3_depth.png fig4_fin.png fig5_eta.png fi
   [ -s "$TMP/paper/$f" ] || fail "installed reproduce-paper did not write $f"
 done
 ! grep -q "warning" "$TMP/paper.log" || { cat "$TMP/paper.log"; fail "installed reproduce-paper warned"; }
+# The Python package (ETSDRE_PYTHON=ON): importable from the prefix's site-packages with the
+# interpreter CMake found, resolving the installed libraries, and giving the installed CLI's run.
+if grep -q '^ETSDRE_PYTHON:BOOL=ON' "$BUILD/CMakeCache.txt"; then
+  PY=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
+  PYDIR=$(sed -n 's/^ETSDRE_PYTHON_INSTALL_DIR:[A-Z]*=//p' "$BUILD/CMakeCache.txt")
+  [ -f "$PREFIX/$PYDIR/etsdre/__init__.py" ] || fail "Python package not installed in $PREFIX/$PYDIR"
+  MOD=$(find "$PREFIX/$PYDIR/etsdre" -name '_etsdre*.so' | head -n1)
+  [ -n "$MOD" ] || fail "_etsdre module not installed"
+  ldd "$MOD" >"$TMP/ldd_py.txt"
+  grep -qF "libetsdre_models.so => $PREFIX/" "$TMP/ldd_py.txt" || { cat "$TMP/ldd_py.txt"; fail "the Python module does not resolve libetsdre_models from the prefix"; }
+  "$PREFIX/bin/etsdre" simulate "$PREFIX/share/etsdre/scenarios/rov-paper.yaml" --out "$TMP/sim" >"$TMP/sim.log" 2>&1 \
+    || { cat "$TMP/sim.log"; fail "installed etsdre simulate"; }
+  (cd "$TMP" && PYTHONPATH="$PREFIX/$PYDIR" "$PY" - "$PREFIX" "$TMP/sim/summary.json" <<'PY') || fail "installed Python package"
+import json, sys
+import etsdre
+prefix, summary = sys.argv[1], json.load(open(sys.argv[2]))
+assert etsdre.__file__.startswith(prefix), etsdre.__file__
+r = etsdre.simulate(prefix + "/share/etsdre/scenarios/rov-paper.yaml")
+assert r.transmissions == summary["transmissions"] and r.cost == summary["cost"], (r, summary)
+print("install_consumer: python: etsdre", etsdre.__version__, "from", etsdre.__file__, r)
+PY
+fi
 echo "install_consumer: OK"
