@@ -290,3 +290,18 @@ def test_tune_matches_cli(tmp_path):
     assert r.front_scenarios[0] == (tmp_path / cli["front"][0]["scenario"]).read_text()
     with pytest.raises(etsdre.InputError, match="key 'tune'"):
         etsdre.tune(ROV)
+
+
+def test_example_fig3(tmp_path):
+    """examples/python/fig3_depth.py runs, writes its PNG and prints the runs it plotted."""
+    pytest.importorskip("matplotlib")
+    import sys
+
+    out = tmp_path / "fig3.png"
+    env = dict(os.environ, MPLBACKEND="Agg", MPLCONFIGDIR=str(tmp_path))
+    p = subprocess.run([sys.executable, SRC / "examples" / "python" / "fig3_depth.py", out],
+                       capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert out.stat().st_size > 10000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = etsdre.simulate(ROV, {"controller.sigma": 1})
+    assert f"sigma = 1: {r.transmissions:3d} of {r.summary['samples']} samples" in p.stdout
