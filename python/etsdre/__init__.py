@@ -169,6 +169,9 @@ class MonteCarloResult(_Summary):
         self.summary = d["summary"]
         self.runs = dict(d["runs"])
         self.runs["tracked"] = np.asarray(self.runs["tracked"]) != 0
+        for k in ("run", "transmissions", "infeasible_samples"):
+            self.runs[k] = np.asarray(self.runs[k]).astype(np.int64)
+        self.runs["seed"] = np.array(self.runs["seed"], dtype=np.uint64)
         self.trajectories = [np.asarray(x) for x in d["trajectories"]]
         self.columns = list(d["columns"])
         self.nominal = Run(d["nominal"])
@@ -217,6 +220,8 @@ def _matrix(who, key, value, n=None, square=False, column=False):
     """A float matrix from an array-like: a scalar s is s I (square=True, n given), a 1-D
     array of length n is a column when column=True."""
     try:
+        if np.iscomplexobj(np.asarray(value)):
+            raise TypeError("complex entries")
         a = np.array(value, dtype=float)
     except (TypeError, ValueError) as e:
         raise InputError(f"{who}: key '{key}': expected a matrix of numbers ({e})") from None

@@ -148,6 +148,10 @@ def test_care_input_errors():
         etsdre.care(A, B1, B2, np.eye(3), R, gamma=-1)
     with pytest.raises(etsdre.InputError, match="key 'A'"):
         etsdre.care(np.ones((3, 2)), B1, B2, np.eye(3), R)
+    with pytest.raises(etsdre.InputError, match="key 'B1': expected a matrix of numbers"):
+        etsdre.care(A, B1 * 1j, B2, np.eye(3), R)
+    with pytest.raises(etsdre.InputError, match="key 'A'"):
+        etsdre.care(np.full((3, 3), np.nan), B1, B2, np.eye(3), R)
     # A tolerance reaches the solver: a residual bound below round-off refuses the solution.
     r = etsdre.care(A, B1, B2, np.eye(3), R, gamma=np.inf, tolerances={"max_residual_rel": 1e-30})
     assert r.status == "residual_too_large"
