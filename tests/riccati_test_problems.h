@@ -62,6 +62,28 @@ inline GameRiccatiProblem RandomProblem(int n, int m, int q, std::uint64_t seed)
   return p;
 }
 
+/// RandomProblem(n, m, 0, seed) with a known mode block `hidden` (h x h) that B1 does not reach:
+/// A = V [A0 0; 0 hidden] V^T, B1 = V [B0; 0] with V a random orthogonal matrix, so that
+/// (A, B1) has exactly the eigenvalues of `hidden` as uncontrollable modes (A0, B0 from
+/// RandomProblem(n - h, m, ...) are controllable with probability one).
+inline GameRiccatiProblem HiddenModeProblem(int n, int m, const Eigen::MatrixXd& hidden,
+                                            std::uint64_t seed) {
+  const int h = static_cast<int>(hidden.rows());
+  GameRiccatiProblem p = RandomProblem(n - h, m, 0, seed);
+  std::mt19937_64 rng(seed + 1);
+  const Eigen::MatrixXd V =
+      Eigen::HouseholderQR<Eigen::MatrixXd>(Uniform(n, n, rng)).householderQ();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n), B = Eigen::MatrixXd::Zero(n, m);
+  A.topLeftCorner(n - h, n - h) = p.A;
+  A.bottomRightCorner(h, h) = hidden;
+  B.topRows(n - h) = p.B1;
+  p.A = V * A * V.transpose();
+  p.B1 = V * B;
+  p.B2.resize(n, 0);
+  p.Q = SpdMatrix(n, rng);
+  return p;
+}
+
 /// ||A^T P + P A - P G P + Q||_F / (||Q|| + ||A^T P + P A|| + ||P G P||), written out
 /// independently of the library.
 inline double IndependentResidual(const GameRiccatiProblem& p, const Eigen::MatrixXd& P) {

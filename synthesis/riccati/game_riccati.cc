@@ -329,7 +329,10 @@ void SolveBySchur(const GameRiccatiProblem& p, const Eigen::MatrixXd& G,
     }
   }
   internal::ApplyVerdict(m, HasDisturbanceTerm(p), o, s);
-  if (s->status == RiccatiStatus::kIllConditioned) DiagnoseStabilizability(p, o, s);
+  // A candidate rejected for numerical reasons (not stabilizing, residual too large) is often an
+  // uncontrollable mode on or near the imaginary axis: the PBH test names it.
+  if (s->status == RiccatiStatus::kIllConditioned || s->status == RiccatiStatus::kResidualTooLarge)
+    DiagnoseStabilizability(p, o, s);
 }
 
 }  // namespace

@@ -4,8 +4,21 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
+#include <cstddef>
 #include <cstdio>
 #include <limits>
+#include <vector>
+
+extern "C" {
+void dgees_(const char* jobvs, const char* sort, int (*select)(const double*, const double*),
+            const int* n, double* a, const int* lda, int* sdim, double* wr, double* wi, double* vs,
+            const int* ldvs, double* work, const int* lwork, int* bwork, int* info, std::size_t,
+            std::size_t);
+void dtrsen_(const char* job, const char* compq, const int* select, const int* n, double* t,
+             const int* ldt, double* q, const int* ldq, double* wr, double* wi, int* m, double* s,
+             double* sep, double* work, const int* lwork, int* iwork, const int* liwork, int* info,
+             std::size_t, std::size_t);
+}
 
 namespace etsdre::internal {
 
@@ -390,26 +403,143 @@ template class WarmRiccatiIterationT<7>;
 template class WarmRiccatiIterationT<8>;
 static_assert(kMaxFixedSize == 8, "instantiate WarmRiccatiIterationT for every fixed size");
 
-bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tol,
-                            std::complex<double>* mode) {
-  const Eigen::Index n = A.rows();
-  if (n == 0) return false;
-  Eigen::EigenSolver<Eigen::MatrixXd> es(A, /*computeEigenvectors=*/false);
-  if (es.info() != Eigen::Success) return false;
+namespace {
+
+using Complex = std::complex<double>;
+
+/// Eliminates the columns of B from [T B] (T upper triangular, n x n, B n x m, both overwritten)
+/// by unitary column rotations: afterwards T is upper triangular with T T^* = (T B)(T B)^*, so
+/// T has the singular values of [T B] (the n x (n + m) matrix). O(m n^2).
+void AbsorbColumns(Eigen::MatrixXcd& T, Eigen::MatrixXcd& B) {
+  const Eigen::Index n = T.rows();
+  for (Eigen::Index k = 0; k < B.cols(); ++k)
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      // [a b] G = [r 0] with G = [conj(a) -b; conj(b) a] / r, on rows 0..i (T(:, i) and B(:, k)
+      // are zero below row i).
+      const Complex a = T(i, i), b = B(i, k);
+      if (b == Complex(0)) continue;
+      const double r = std::hypot(std::abs(a), std::abs(b));
+      const Complex ca = std::conj(a) / r, cb = std::conj(b) / r, sa = a / r, sb = b / r;
+      for (Eigen::Index l = 0; l <= i; ++l) {
+        const Complex t = T(l, i), u = B(l, k);
+        T(l, i) = t * ca + u * cb;
+        B(l, k) = u * sa - t * sb;
+      }
+      B(i, k) = 0;
+    }
+}
+
+/// sigma_min of the upper triangular U, decided against `threshold`: min |U(i, i)| when that is
+/// <= threshold (sigma_min <= |lambda_min| <= min |U(i, i)|), otherwise three steps of inverse
+/// iteration on U U^* from a LINPACK-style start (the estimate ||x|| / ||U^-1 x|| is an upper
+/// bound of sigma_min that decreases monotonically); an estimate within a factor 100 of the
+/// threshold is replaced by the exact value (SVD). O(n^2) a step.
+double SmallestSingularValue(const Eigen::MatrixXcd& U, double threshold) {
+  const Eigen::Index n = U.rows();
+  const double min_diagonal = U.diagonal().cwiseAbs().minCoeff();
+  if (!(min_diagonal > threshold)) return min_diagonal;
+  // Start: solve U y = x with |x_i| = 1, the phase of x_i chosen to grow |y_i| (LINPACK).
+  Eigen::VectorXcd y(n);
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    Complex s = 0;
+    for (Eigen::Index l = i + 1; l < n; ++l) s += U(i, l) * y(l);
+    const Complex x = std::abs(s) > 0 ? -s / std::abs(s) : Complex(1);
+    y(i) = (x - s) / U(i, i);
+  }
+  double estimate = std::sqrt(double(n)) / y.norm();
+  const auto triangular = U.triangularView<Eigen::Upper>();
+  // Each step multiplies the weight of a singular direction by sigma_i^-2: three steps bring an
+  // estimate that is not within a factor 100 of a sigma_min <= threshold (then the exact value
+  // is taken below) only from a start orthogonal to that direction to 1e-12 and beyond.
+  for (int it = 0; it < 3 && std::isfinite(estimate) && estimate > threshold; ++it) {
+    Eigen::VectorXcd x = y / y.norm();
+    triangular.adjoint().solveInPlace(x);  // x = U^-* y
+    x /= x.norm();
+    y = x;
+    triangular.solveInPlace(y);  // y = U^-1 x
+    estimate = std::min(estimate, 1.0 / y.norm());
+  }
+  if (!std::isfinite(estimate) || estimate == 0) return 0.0;  // ||U^-1|| overflows
+  if (estimate > threshold && estimate <= 100 * threshold)
+    return Eigen::JacobiSVD<Eigen::MatrixXcd>(U).singularValues()(n - 1);
+  return estimate;
+}
+
+}  // namespace
+
+std::vector<PbhMode> PbhAtUnstableEigenvalues(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                              double tol, bool stop_at_first) {
+  std::vector<PbhMode> modes;
+  const int n = static_cast<int>(A.rows());
+  if (n == 0) return modes;
+  // Real Schur form A = V S V^T (LAPACK dgees, no ordering).
+  Eigen::MatrixXd S = A, V(n, n);
+  Eigen::VectorXd wr(n), wi(n);
+  int sdim = 0, info = 0, lwork = -1;
+  double query = 0;
+  dgees_("V", "N", nullptr, &n, S.data(), &n, &sdim, wr.data(), wi.data(), V.data(), &n, &query,
+         &lwork, nullptr, &info, 1, 1);
+  lwork = std::max(static_cast<int>(query), 3 * n);
+  std::vector<double> work(lwork);
+  dgees_("V", "N", nullptr, &n, S.data(), &n, &sdim, wr.data(), wi.data(), V.data(), &n,
+         work.data(), &lwork, nullptr, &info, 1, 1);
+  if (info != 0) return modes;
+  const double re_min = -tol * std::max(1.0, A.norm());
+  // Stable eigenvalues first (LAPACK dtrsen): S = [S11 S12; 0 S22] with S22 holding those with
+  // Re >= re_min. A left eigenvector of S for an eigenvalue of S22 is [0; z2] (S11 has not that
+  // eigenvalue), so the PBH test at these eigenvalues runs on (S22, V2^T B), k x k. When the
+  // reordering fails (eigenvalues too close to separate) S is still a Schur form: k = n.
+  std::vector<int> stable(n);
+  for (int i = 0; i < n; ++i) stable[i] = wr(i) < re_min ? 1 : 0;
+  int n0 = 0, liwork = 1, iwork = 0;
+  double cond_s = 0, sep = 0;
+  dtrsen_("N", "V", stable.data(), &n, S.data(), &n, V.data(), &n, wr.data(), wi.data(), &n0,
+          &cond_s, &sep, work.data(), &lwork, &iwork, &liwork, &info, 1, 1);
+  if (info != 0) n0 = 0;
+  const int k = n - n0;
+  // Complex Schur form T = Z^* S22 Z (Z: a unitary 2 x 2 rotation per 2 x 2 block, its first
+  // column the block's eigenvector for the eigenvalue with Im > 0), B~ = Z^* V2^T B.
+  Eigen::MatrixXcd T = S.bottomRightCorner(k, k).cast<Complex>();
+  Eigen::MatrixXcd Bt = (V.rightCols(k).transpose() * B).cast<Complex>();
+  for (int i = 0; i + 1 < k; ++i) {
+    if (T(i + 1, i) == Complex(0)) continue;
+    const Complex lambda(wr(n0 + i), std::abs(wi(n0 + i)));
+    Eigen::Vector2cd v(T(i, i + 1), lambda - T(i, i));
+    v.normalize();
+    Eigen::Matrix2cd Z;
+    Z << v(0), -std::conj(v(1)), v(1), std::conj(v(0));
+    T.middleCols(i, 2) = T.middleCols(i, 2) * Z;
+    T.middleRows(i, 2) = Z.adjoint() * T.middleRows(i, 2);
+    Bt.middleRows(i, 2) = Z.adjoint() * Bt.middleRows(i, 2);
+    T(i + 1, i) = 0;
+    ++i;
+  }
   Eigen::MatrixXd AB(n, n + B.cols());
   AB << A, B;
-  const double scale = std::max(1.0, AB.norm());
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const std::complex<double> lambda = es.eigenvalues()(i);
-    if (lambda.real() < -tol * std::max(1.0, A.norm())) continue;
-    Eigen::MatrixXcd M = AB.cast<std::complex<double>>();
-    M.leftCols(n).diagonal().array() -= lambda;
-    const Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
-    if (svd.singularValues()(n - 1) <= tol * scale) {
-      *mode = lambda;
+  const double threshold = tol * std::max(1.0, AB.norm());
+  // sigma_min([A - lambda I, B]) = sigma_min([T - lambda I, B~]) (unitary invariance), the same
+  // for conj(lambda): only Im >= 0 is tested.
+  for (int j = 0; j < k; ++j) {
+    const Complex lambda = T(j, j);
+    if (lambda.real() < re_min || lambda.imag() < 0) continue;
+    Eigen::MatrixXcd U = T.triangularView<Eigen::Upper>();
+    U.diagonal().array() -= lambda;
+    Eigen::MatrixXcd W = Bt;
+    AbsorbColumns(U, W);
+    const double sigma = SmallestSingularValue(U, threshold);
+    modes.push_back({lambda, sigma, sigma <= threshold});
+    if (stop_at_first && modes.back().uncontrollable) break;
+  }
+  return modes;
+}
+
+bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tol,
+                            std::complex<double>* mode) {
+  for (const PbhMode& m : PbhAtUnstableEigenvalues(A, B, tol, /*stop_at_first=*/true))
+    if (m.uncontrollable) {
+      *mode = m.lambda;
       return true;
     }
-  }
   return false;
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "etsdre/synthesis/riccati/game_riccati.h"
 #include "etsdre/synthesis/riccati/internal/dense_kernels.h"
@@ -306,8 +307,25 @@ using WarmRiccatiIteration = WarmRiccatiIterationT<Eigen::Dynamic>;
 /// The largest size with compile-time kernels (WarmRiccatiIterationT, TrackingRiccatiSolver).
 constexpr int kMaxFixedSize = 8;
 
-/// PBH test: an eigenvalue of A with Re >= -tol max(1, ||A||) for which [A - lambda I, B] loses
-/// rank (sigma_min <= tol max(1, ||[A B]||_F)). Allocates; failure diagnosis only.
+/// One eigenvalue lambda of A tested by PBH: sigma_min([A - lambda I, B]) and the verdict
+/// sigma_min <= tol max(1, ||[A B]||_F).
+struct PbhMode {
+  std::complex<double> lambda;
+  double sigma_min = 0;
+  bool uncontrollable = false;
+};
+
+/// PBH test at the eigenvalues of A with Re >= -tol max(1, ||A||_F) and Im >= 0 (a conjugate
+/// pair has one sigma_min), from one real Schur form of A (LAPACK dgees) made complex upper
+/// triangular T = W^* A W: per eigenvalue, [T - lambda I, W^* B] is reduced to an n x n
+/// triangular matrix with the same singular values by O(m n^2) rotations and sigma_min is found
+/// by inverse iteration (O(n^2) a step; exact SVD only within a factor 100 of the threshold).
+/// O(n^3) in all, instead of an SVD of the n x (n + m) matrix per eigenvalue. Stops at the
+/// first uncontrollable mode when stop_at_first. Allocates; failure diagnosis only.
+std::vector<PbhMode> PbhAtUnstableEigenvalues(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                              double tol, bool stop_at_first);
+
+/// The first mode of PbhAtUnstableEigenvalues found uncontrollable: (A, B) is not stabilizable.
 bool FindUnstabilizableMode(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double tol,
                             std::complex<double>* mode);
 
