@@ -6,6 +6,7 @@
 #include <string>
 
 #include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/riccati/gamma_star.h"
 
 namespace etsdre::cli {
 
@@ -17,9 +18,14 @@ inline constexpr int kMaxCareStates = 1000;
 struct CareInput {
   GameRiccatiProblem problem;
   Eigen::MatrixXd P0;
+  /// Key "tolerances" (docs/riccati.md, "Input of etsdre care"); the library defaults otherwise.
+  GameRiccatiOptions options;
+  /// Key "gamma_star": the search of `etsdre care --gamma-star`.
+  GammaStarOptions gamma_star;
 };
 
-/// Parses and validates the JSON text of `file`: keys A, B1, B2, Q, R, gamma, P0.
+/// Parses and validates the JSON text of `file`: keys A, B1, B2, Q, R (matrices, Q and R also a
+/// number s for s I), gamma, P0, tolerances, gamma_star.
 /// @throws InputError "<file>: key '<k>': <expectation>" (exit 2).
 CareInput ParseCareInput(const std::string& text, const std::string& file);
 

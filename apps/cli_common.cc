@@ -166,6 +166,7 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& text)
 
 #include <cstdio>
 #include <cstdlib>
+#include <mutex>
 
 #include "etsdre/version.h"
 
@@ -186,13 +187,107 @@ std::filesystem::path FindDataFile(const std::string& relative) {
                    "' (set ETSDRE_DATA_DIR to the folder holding scenarios/)");
 }
 
-std::function<void(int, int)> TerminalProgress(const std::string& label) {
-  if (!isatty(fileno(stderr))) return {};
-  return [label](int done, int total) {
-    std::fprintf(stderr, "\r%s: %d/%d", label.c_str(), done, total);
-    if (done >= total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  };
+struct ProgressReporter::State {
+  std::mutex mutex;
+  std::chrono::steady_clock::time_point phase_start = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_print{};
+  std::string phase, pending;  // pending: a plain line held back by the rate limit
+  bool printed_any = false, line_open = false;
+};
+
+ProgressReporter::ProgressReporter(std::string label, bool requested)
+    : mode_(isatty(fileno(stderr)) ? Mode::kTerminal
+            : requested            ? Mode::kPlain
+                                   : Mode::kOff),
+      label_(std::move(label)),
+      state_(std::make_unique<State>()) {}
+
+ProgressReporter::~ProgressReporter() { Finish(); }
+
+namespace {
+std::string Duration(double s) {
+  char buf[32];
+  if (s < 60)
+    std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%d min %02d s", int(s / 60), int(s) % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%d h %02d min", int(s / 3600), int(s / 60) % 60);
+  return buf;
+}
+}  // namespace
+
+void ProgressReporter::Update(const std::string& phase, long done, long total,
+                              const std::string& best) {
+  if (mode_ == Mode::kOff) return;
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  State& st = *state_;
+  const auto now = std::chrono::steady_clock::now();
+  const bool new_phase = phase != st.phase;
+  if (new_phase) {
+    if (mode_ == Mode::kPlain && !st.pending.empty())
+      std::fprintf(stderr, "%s\n", st.pending.c_str());
+    if (mode_ == Mode::kTerminal && st.line_open) std::fprintf(stderr, "\n");
+    st.pending.clear();
+    st.line_open = false;
+    st.phase = phase;
+    st.phase_start = now;
+  }
+  std::string line = label_ + ": " + phase;
+  if (total > 0) line += " " + std::to_string(done) + "/" + std::to_string(total);
+  if (!best.empty()) line += ", " + best;
+  const double elapsed = std::chrono::duration<double>(now - st.phase_start).count();
+  if (total > 0 && done > 0 && done < total)
+    line += ", ETA " + Duration(elapsed * double(total - done) / double(done));
+  const bool last = total > 0 && done >= total;
+  if (mode_ == Mode::kTerminal) {
+    std::fprintf(stderr, "\r%s\033[K", line.c_str());
+    st.line_open = true;
+    if (last) {
+      std::fprintf(stderr, "\n");
+      st.line_open = false;
+    }
+  } else if (last || !st.printed_any ||
+             std::chrono::duration<double>(now - st.last_print).count() >= 1.0) {
+    std::fprintf(stderr, "%s\n", line.c_str());
+    st.pending.clear();
+    st.last_print = now;
+    st.printed_any = true;
+  } else {
+    st.pending = line;
+  }
+  std::fflush(stderr);
+}
+
+void ProgressReporter::Note(const std::string& text) {
+  if (mode_ == Mode::kOff) return;
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  if (state_->line_open) std::fprintf(stderr, "\n");
+  state_->line_open = false;
+  std::fprintf(stderr, "%s: %s\n", label_.c_str(), text.c_str());
+  std::fflush(stderr);
+}
+
+void ProgressReporter::Finish() {
+  if (mode_ == Mode::kOff) return;
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  if (!state_->pending.empty()) std::fprintf(stderr, "%s\n", state_->pending.c_str());
+  if (state_->line_open) std::fprintf(stderr, "\n");
+  state_->pending.clear();
+  state_->line_open = false;
+  std::fflush(stderr);
+}
+
+void AddProgressFlag(CLI::App* sub, bool* flag) {
+  sub->add_flag("--progress", *flag,
+                "Report progress on stderr (phase, done/total, best so far, ETA) also when "
+                "stderr is a pipe or a file: one line per update, at most one a second plus the "
+                "last (on a terminal a rewritten line is the default)");
+}
+
+std::function<void(int, int)> CountProgress(ProgressReporter* reporter, const std::string& phase) {
+  if (!reporter->enabled()) return {};
+  return [reporter, phase](int done, int total) { reporter->Update(phase, done, total); };
 }
 
 }  // namespace etsdre::cli

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -79,8 +80,39 @@ namespace etsdre::cli {
 /// which holds plots/).
 std::filesystem::path FindDataFile(const std::string& relative);
 
-/// A progress reporter for long batches: rewrites one line on a terminal (stderr), prints
-/// nothing when stderr is not a terminal.
-std::function<void(int, int)> TerminalProgress(const std::string& label);
+/// Progress of a long command on stderr: "<label>: <phase> <done>/<total>[, <best>][, ETA <t>]".
+/// On a terminal one line rewritten in place (always, as without --progress); with --progress
+/// (`requested`) and stderr a pipe or a file, one plain line per update at most once a second,
+/// plus the last update of each phase, no carriage returns; otherwise silent. Thread-safe. The
+/// ETA extrapolates the phase's elapsed time linearly in done / total.
+class ProgressReporter {
+ public:
+  ProgressReporter(std::string label, bool requested);
+  ~ProgressReporter();
+  ProgressReporter(const ProgressReporter&) = delete;
+  ProgressReporter& operator=(const ProgressReporter&) = delete;
+  /// Whether anything is printed at all.
+  bool enabled() const { return mode_ != Mode::kOff; }
+  /// total <= 0: unknown (no count, no ETA). `best`: the best value so far ("" for none).
+  void Update(const std::string& phase, long done, long total, const std::string& best = "");
+  /// A line printed at once (when enabled), e.g. "c* = 7.11 (level set)".
+  void Note(const std::string& text);
+  /// Ends a rewritten line (and prints a pending plain line).
+  void Finish();
+
+ private:
+  enum class Mode { kOff, kTerminal, kPlain };
+  struct State;
+  Mode mode_;
+  std::string label_;
+  std::unique_ptr<State> state_;
+};
+
+/// `--progress` on a subcommand (`flag` is set when given).
+void AddProgressFlag(CLI::App* sub, bool* flag);
+
+/// (done, total) callback of a ProgressReporter for `phase`; empty when nothing is printed. The
+/// reporter must outlive the callback.
+std::function<void(int, int)> CountProgress(ProgressReporter* reporter, const std::string& phase);
 
 }  // namespace etsdre::cli

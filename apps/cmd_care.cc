@@ -1,28 +1,34 @@
 // `etsdre care FILE.json`: solves one game Riccati equation (synthesis/riccati/game_riccati.h) and
-// prints the result as one JSON object (docs/interfaces.md, "etsdre care").
-//   input:  {"A": [[...]], "B1": [[...]], "B2": [[...]], "Q": [[...]], "R": [[...]], "gamma": g}
-//           (B2, gamma optional; "P0" optional with --method newton)
+// prints the result as one JSON object or an aligned table (docs/interfaces.md, "etsdre care";
+// the input schema: docs/riccati.md, "Input of etsdre care").
+//   input:  {"A": [[...]], "B1": [[...]], "B2": [[...]], "Q": [[...]] or q, "R": [[...]] or r,
+//            "gamma": g, "P0": [[...]], "tolerances": {...}, "gamma_star": {...}}
 //   output: status, message, P, K, residual_rel, closed_loop_eigs, min_eig_P, method, seconds,
-//           iterations, fell_back.
+//           iterations, fell_back; with --gamma-star: gamma_star, gamma_lower, found, ...
 // Exit 0 when ok, 2 on bad input (the message names the file and the key), 3 when there is no
 // admissible solution (the JSON is printed first, the reason goes to stderr).
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "care_input.h"
 #include "cli_common.h"
 #include "etsdre/synthesis/riccati/game_riccati.h"
+#include "etsdre/synthesis/riccati/gamma_star.h"
 #include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/scenario/strict_yaml.h"
 
@@ -67,6 +73,95 @@ Eigen::MatrixXd ReadMatrix(const json& doc, const std::string& key, const std::s
   return M;
 }
 
+/// A matrix, or a number s for s I (size x size).
+Eigen::MatrixXd ReadWeight(const json& doc, const std::string& key, Eigen::Index size,
+                           const std::string& file) {
+  const json& j = doc.at(key);
+  if (!j.is_number()) return ReadMatrix(doc, key, file);
+  const double v = j.get<double>();
+  if (!std::isfinite(v))
+    throw InputError(file + ": key '" + key + "': expected a finite number or a matrix");
+  return v * Eigen::MatrixXd::Identity(size, size);
+}
+
+/// The keys of an optional object `section` (e.g. "tolerances"): each a number within a range.
+struct NumberKey {
+  const char* key;
+  double lo, hi;  ///< lo <= x <= hi, open ends when the flags say so
+  bool lo_open, hi_open, integer;
+  double* target_double;
+  int* target_int;
+};
+
+std::string RangeText(const NumberKey& k) {
+  std::ostringstream os;
+  os << (k.integer ? "an integer" : "a number");
+  if (std::isfinite(k.hi) && k.lo > -INFINITY)
+    os << " in " << (k.lo_open ? "(" : "[") << k.lo << ", " << k.hi << (k.hi_open ? ")" : "]");
+  else if (k.lo > -INFINITY)
+    os << (k.lo_open ? " > " : " >= ") << k.lo;
+  return os.str();
+}
+
+void ReadNumberKeys(const json& doc, const std::string& section, const std::vector<NumberKey>& keys,
+                    const std::string& file) {
+  if (!doc.contains(section)) return;
+  const json& obj = doc[section];
+  if (!obj.is_object())
+    throw InputError(file + ": key '" + section + "': expected an object, got a " + TypeName(obj));
+  for (const auto& item : obj.items()) {
+    const std::string where = file + ": key '" + section + "." + item.key() + "': ";
+    const NumberKey* k = nullptr;
+    for (const NumberKey& c : keys)
+      if (item.key() == c.key) k = &c;
+    if (!k) {
+      std::string names;
+      for (const NumberKey& c : keys) names += std::string(names.empty() ? "" : ", ") + c.key;
+      throw InputError(file + ": unknown key '" + section + "." + item.key() + "' (expected " +
+                       names + ")");
+    }
+    const json& v = item.value();
+    const double x = v.is_number() ? v.get<double>() : NAN;
+    const bool in_range = std::isfinite(x) && (k->lo_open ? x > k->lo : x >= k->lo) &&
+                          (k->hi_open ? x < k->hi : x <= k->hi) &&
+                          (!k->integer || x == std::floor(x));
+    if (!in_range) throw InputError(where + "expected " + RangeText(*k) + ", got " + v.dump());
+    if (k->integer)
+      *k->target_int = static_cast<int>(x);
+    else
+      *k->target_double = x;
+  }
+}
+
+void ReadOptions(const json& doc, CareInput* c, const std::string& file) {
+  GameRiccatiOptions& o = c->options;
+  const double inf = INFINITY;
+  ReadNumberKeys(
+      doc, "tolerances",
+      {{"max_residual_rel", 0, inf, true, false, false, &o.max_residual_rel, nullptr},
+       {"symmetry_tolerance", 0, inf, false, false, false, &o.symmetry_tolerance, nullptr},
+       {"hurwitz_tolerance", 0, inf, false, false, false, &o.hurwitz_tolerance, nullptr},
+       {"psd_tolerance", 0, inf, false, false, false, &o.psd_tolerance, nullptr},
+       {"imaginary_axis_tolerance", 0, inf, false, false, false, &o.imaginary_axis_tolerance,
+        nullptr},
+       {"min_rcond_u11", 0, 1, false, true, false, &o.min_rcond_u11, nullptr},
+       {"stabilizability_tolerance", 0, inf, true, false, false, &o.stabilizability_tolerance,
+        nullptr},
+       {"newton_step_tolerance", 0, inf, true, false, false, &o.newton_step_tolerance, nullptr},
+       {"max_newton_iterations", 1, 10000, false, false, true, nullptr, &o.max_newton_iterations}},
+      file);
+  GammaStarOptions& g = c->gamma_star;
+  ReadNumberKeys(doc, "gamma_star",
+                 {{"relative_tolerance", 0, 1, true, false, false, &g.relative_tolerance, nullptr},
+                  {"gamma_min", 0, inf, true, true, false, &g.gamma_min, nullptr},
+                  {"gamma_max", 0, inf, true, true, false, &g.gamma_max, nullptr},
+                  {"max_iterations", 2, 10000, false, false, true, nullptr, &g.max_iterations}},
+                 file);
+  if (!(g.gamma_max > g.gamma_min))
+    throw InputError(file + ": key 'gamma_star.gamma_max': expected a number > gamma_min = " +
+                     std::to_string(g.gamma_min) + ", got " + std::to_string(g.gamma_max));
+}
+
 json MatrixToJson(const Eigen::MatrixXd& M) {
   if (M.size() == 0) return nullptr;
   json rows = json::array();
@@ -90,19 +185,20 @@ CareInput ParseCareInput(const std::string& text, const std::string& file) {
     throw InputError(file + ": malformed JSON: " + e.what());
   }
   if (!doc.is_object()) throw InputError(file + ": expected a JSON object with keys A, B1, Q, R");
-  static const std::set<std::string> known = {"A", "B1", "B2", "Q", "R", "gamma", "P0"};
+  static const std::set<std::string> known = {"A",     "B1", "B2",         "Q",         "R",
+                                              "gamma", "P0", "tolerances", "gamma_star"};
   for (const auto& item : doc.items())
     if (!known.count(item.key()))
       throw InputError(file + ": unknown key '" + item.key() +
-                       "' (expected A, B1, B2, Q, R, gamma, P0)");
+                       "' (expected A, B1, B2, Q, R, gamma, P0, tolerances, gamma_star)");
   for (const char* key : {"A", "B1", "Q", "R"})
     if (!doc.contains(key)) throw InputError(file + ": key '" + key + "': missing (required)");
   CareInput c;
   GameRiccatiProblem& p = c.problem;
   p.A = ReadMatrix(doc, "A", file);
   p.B1 = ReadMatrix(doc, "B1", file);
-  p.Q = ReadMatrix(doc, "Q", file);
-  p.R = ReadMatrix(doc, "R", file);
+  p.Q = ReadWeight(doc, "Q", p.A.rows(), file);
+  p.R = ReadWeight(doc, "R", p.B1.cols(), file);
   p.B2.resize(p.A.rows(), 0);
   if (doc.contains("B2") && !(doc["B2"].is_array() && doc["B2"].empty()))
     p.B2 = ReadMatrix(doc, "B2", file);
@@ -118,8 +214,9 @@ CareInput ParseCareInput(const std::string& text, const std::string& file) {
     throw InputError(file + ": key 'A': expected at most " + std::to_string(kMaxCareStates) +
                      " states, got " + std::to_string(p.A.rows()) + " (the Hamiltonian's Schur " +
                      "form costs about 200 n^3 flops and 128 n^2 bytes)");
+  ReadOptions(doc, &c, file);
   std::string error;
-  if (!ValidateGameRiccatiProblem(p, {}, &error)) throw InputError(file + ": " + error);
+  if (!ValidateGameRiccatiProblem(p, c.options, &error)) throw InputError(file + ": " + error);
   return c;
 }
 
@@ -135,45 +232,147 @@ CareInput ReadCareInput(const std::string& file) {
   return ParseCareInput(text, file);
 }
 
-int RunCare(const std::string& file, const std::string& method) {
-  const CareInput in = ReadCareInput(file);
+struct CareOptions {
+  std::string file, method = "schur", format = "json";
+  bool gamma_star = false, progress = false;
+};
+
+std::string Fixed(double x, const char* fmt = "%.6g") {
+  if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, x);
+  return buf;
+}
+
+/// A matrix as aligned rows ("  name (r x c):" then one row a line).
+void PrintMatrix(std::ostream& os, const std::string& name, const Eigen::MatrixXd& M) {
+  os << name << " (" << M.rows() << " x " << M.cols() << "):\n";
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    os << " ";
+    for (Eigen::Index k = 0; k < M.cols(); ++k) os << " " << std::setw(13) << Fixed(M(i, k));
+    os << "\n";
+  }
+}
+
+void WriteOut(const std::string& text) {
+  std::cout << text << std::flush;
+  if (!std::cout)
+    throw InputError(std::string("cannot write the result to stdout: ") + std::strerror(errno));
+}
+
+int RunCare(const CareOptions& co) {
+  const CareInput in = ReadCareInput(co.file);
   const GameRiccatiProblem& p = in.problem;
-  const GameRiccatiOptions options;
+  const GameRiccatiOptions& options = in.options;
   Eigen::MatrixXd P;
   GameRiccatiSummary s;
-  if (method == "newton") {
+  if (co.method == "newton") {
     const Eigen::MatrixXd P0 = in.P0.size() ? in.P0 : Eigen::MatrixXd::Zero(p.A.rows(), p.A.cols());
     s = SolveGameRiccatiNewton(p, P0, options, &P);
   } else {
     s = SolveGameRiccati(p, options, &P);
   }
-  if (s.status == RiccatiStatus::kInvalidInput) throw InputError(file + ": " + s.message);
+  if (s.status == RiccatiStatus::kInvalidInput) throw InputError(co.file + ": " + s.message);
 
-  json out;
-  out["status"] = ToString(s.status);
-  out["message"] = s.message;
-  out["P"] = MatrixToJson(P);
-  out["K"] = nullptr;
-  out["closed_loop_eigs"] = json::array();
+  Eigen::MatrixXd K;
+  Eigen::VectorXcd eig;
   if (P.size() > 0) {
-    out["K"] = MatrixToJson(p.R.llt().solve(p.B1.transpose() * P));
-    const Eigen::MatrixXd Acl = p.A - GameRiccatiG(p) * P;
-    const Eigen::VectorXcd eig = Eigen::EigenSolver<Eigen::MatrixXd>(Acl, false).eigenvalues();
-    for (Eigen::Index i = 0; i < eig.size(); ++i)
-      out["closed_loop_eigs"].push_back({eig(i).real(), eig(i).imag()});
+    K = p.R.llt().solve(p.B1.transpose() * P);
+    eig = Eigen::EigenSolver<Eigen::MatrixXd>(p.A - GameRiccatiG(p) * P, false).eigenvalues();
   }
-  out["residual_rel"] = Number(s.residual_rel);
-  out["min_eig_P"] = Number(s.min_eig_P);
-  out["max_real_closed_loop"] = Number(s.max_real_closed_loop);
-  out["method"] = ToString(s.method);
-  out["fell_back"] = s.fell_back;
-  out["iterations"] = s.iterations;
-  out["seconds"] = s.seconds;
-  std::cout << out.dump() << std::endl;
-  if (!std::cout)
-    throw InputError(std::string("cannot write the result to stdout: ") + std::strerror(errno));
+  std::ostringstream text;
+  if (co.format == "table") {
+    text << "status                " << ToString(s.status) << "\n"
+         << "message               " << s.message << "\n"
+         << "method                " << ToString(s.method) << (s.fell_back ? " (fell back)" : "")
+         << "\n"
+         << "gamma                 " << Fixed(p.gamma) << "\n"
+         << "residual_rel          " << Fixed(s.residual_rel, "%.3e") << "\n"
+         << "min_eig_P             " << Fixed(s.min_eig_P, "%.6e") << "\n"
+         << "max_real_closed_loop  " << Fixed(s.max_real_closed_loop, "%.6e") << "\n"
+         << "iterations            " << s.iterations << "\n"
+         << "seconds               " << Fixed(s.seconds, "%.3e") << "\n";
+    if (P.size() > 0) {
+      PrintMatrix(text, "P", P);
+      PrintMatrix(text, "K = R^-1 B1^T P", K);
+      text << "closed-loop eigenvalues of A - G P (" << eig.size() << "):\n";
+      for (Eigen::Index i = 0; i < eig.size(); ++i)
+        text << "  " << std::setw(13) << Fixed(eig(i).real()) << " "
+             << (eig(i).imag() < 0 ? '-' : '+') << " " << std::setw(12) << std::left
+             << Fixed(std::abs(eig(i).imag())) << std::right << "i\n";
+    }
+  } else {
+    json out;
+    out["status"] = ToString(s.status);
+    out["message"] = s.message;
+    out["P"] = MatrixToJson(P);
+    out["K"] = nullptr;
+    out["closed_loop_eigs"] = json::array();
+    if (P.size() > 0) {
+      out["K"] = MatrixToJson(K);
+      for (Eigen::Index i = 0; i < eig.size(); ++i)
+        out["closed_loop_eigs"].push_back({eig(i).real(), eig(i).imag()});
+    }
+    out["residual_rel"] = Number(s.residual_rel);
+    out["min_eig_P"] = Number(s.min_eig_P);
+    out["max_real_closed_loop"] = Number(s.max_real_closed_loop);
+    out["method"] = ToString(s.method);
+    out["fell_back"] = s.fell_back;
+    out["iterations"] = s.iterations;
+    out["seconds"] = s.seconds;
+    text << out.dump() << "\n";
+  }
+  WriteOut(text.str());
   if (!s.ok())
-    throw VerdictError(file + ": no admissible solution: " + ToString(s.status) + ": " + s.message);
+    throw VerdictError(co.file + ": no admissible solution: " + ToString(s.status) + ": " +
+                       s.message);
+  return kExitOk;
+}
+
+/// `--gamma-star`: the bisection of gamma_star.h on the file's problem (its gamma ignored).
+int RunGammaStar(const CareOptions& co) {
+  const CareInput in = ReadCareInput(co.file);
+  const GammaStarOptions& go = in.gamma_star;
+  ProgressReporter progress("care --gamma-star", co.progress);
+  const auto t0 = std::chrono::steady_clock::now();
+  bool bisecting = false;  // the bracket is known: solves + remaining is the total
+  const GammaStarResult r = FindGammaStar(
+      in.problem, go, in.options, 0, [&](int solves, double lo, double hi, int remaining) {
+        char best[96];
+        std::snprintf(best, sizeof best, "gamma* in (%.6g, %.6g]", lo, hi);
+        bisecting = bisecting || remaining > 0;
+        progress.Update(bisecting ? "bisection solves" : "range solves", solves,
+                        bisecting ? solves + remaining : 0, best);
+      });
+  progress.Finish();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::ostringstream text;
+  if (co.format == "table") {
+    text << "found                 " << (r.found ? "true" : "false") << "\n"
+         << "gamma_star            " << Fixed(r.gamma_star, "%.9g") << "\n"
+         << "bracket               (" << Fixed(r.gamma_lower, "%.9g") << ", "
+         << Fixed(r.gamma_star, "%.9g") << "]\n"
+         << "relative_tolerance    " << Fixed(go.relative_tolerance, "%.3g") << "\n"
+         << "search_range          [" << Fixed(go.gamma_min) << ", " << Fixed(go.gamma_max) << "]\n"
+         << "solves                " << r.solves << "\n"
+         << "seconds               " << Fixed(seconds, "%.3e") << "\n"
+         << "message               " << r.message << "\n";
+  } else {
+    json out;
+    out["found"] = r.found;
+    out["gamma_star"] = Number(r.gamma_star);
+    out["gamma_lower"] = Number(r.gamma_lower);
+    out["relative_tolerance"] = go.relative_tolerance;
+    out["gamma_min"] = go.gamma_min;
+    out["gamma_max"] = go.gamma_max;
+    out["solves"] = r.solves;
+    out["seconds"] = seconds;
+    out["message"] = r.message;
+    text << out.dump() << "\n";
+  }
+  WriteOut(text.str());
+  if (!r.found) throw VerdictError(co.file + ": no gamma*: " + r.message);
   return kExitOk;
 }
 
@@ -183,17 +382,24 @@ Action RegisterCare(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "care",
       "Solve one game Riccati equation A'P + PA - P(B1 R^-1 B1' - gamma^-2 B2 B2')P + Q = 0 "
-      "and print the result as JSON");
-  auto file = std::make_shared<std::string>();
-  auto method = std::make_shared<std::string>("schur");
-  sub->add_option("FILE", *file,
-                  "JSON input with keys A, B1, B2 (optional), Q, R, gamma (optional)")
+      "(or search gamma*) and print the result as JSON or a table");
+  auto o = std::make_shared<CareOptions>();
+  sub->add_option("FILE", o->file,
+                  "JSON input: A, B1, B2 (optional), Q, R (matrices; Q and R also a number s for "
+                  "s I), gamma, P0, tolerances, gamma_star (optional; docs/riccati.md)")
       ->required();
-  sub->add_option("--method", *method,
+  sub->add_option("--method", o->method,
                   "schur (robust, default) or newton (Newton-Kleinman from key P0, default 0, with "
                   "Schur fallback)")
       ->check(CLI::IsMember({"schur", "newton"}));
-  return [file, method]() { return RunCare(*file, *method); };
+  sub->add_flag("--gamma-star", o->gamma_star,
+                "Search gamma*, the smallest gamma with an admissible solution (bisection in "
+                "log gamma, key gamma_star sets its tolerance and range), instead of solving at "
+                "gamma");
+  sub->add_option("--format", o->format, "json (one object, default) or table (aligned text)")
+      ->check(CLI::IsMember({"json", "table"}));
+  AddProgressFlag(sub, &o->progress);
+  return [o]() { return o->gamma_star ? RunGammaStar(*o) : RunCare(*o); };
 }
 
 static const SubcommandRegistration kRegistration{10, &RegisterCare};

@@ -20,6 +20,7 @@ Action RegisterMontecarlo(CLI::App& app) {
     std::string scenario, out;
     std::vector<std::string> sets, groups;
     MonteCarloOptions mc;
+    bool progress = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("scenario", o->scenario, "Scenario YAML file")->required();
@@ -42,6 +43,7 @@ Action RegisterMontecarlo(CLI::App& app) {
   sub->add_option("--set", o->sets, "Override a scenario key")->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder");
   AddForceFlag(sub);
+  AddProgressFlag(sub, &o->progress);
   return [o]() -> int {
     const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     const BuiltLoop b = BuildLoopOrVerdict(s);
@@ -70,7 +72,9 @@ Action RegisterMontecarlo(CLI::App& app) {
     RequireMemory("montecarlo: --runs " + std::to_string(o->mc.runs), o->mc.runs * per_run,
                   std::to_string(o->mc.runs) + " runs x " + FormatBytes(per_run) + " per run");
     const auto dir = ResolveOutDir(o->out, "montecarlo");
-    const auto runs = RunMonteCarlo(b, o->mc, TerminalProgress("montecarlo"));
+    ProgressReporter progress("montecarlo", o->progress);
+    const auto runs = RunMonteCarlo(b, o->mc, CountProgress(&progress, "runs"));
+    progress.Finish();
     std::string plot_error;
     const MonteCarloSummary sum =
         WriteMonteCarloOutputs(dir, s, b, nominal, runs, o->mc, &plot_error);

@@ -35,11 +35,12 @@ std::string Elapsed(std::chrono::steady_clock::time_point start) {
   return os.str();
 }
 
-/// Stage messages on stderr; Monte Carlo progress as a terminal line.
-paper::ReproduceProgressFn Progress(std::chrono::steady_clock::time_point start) {
-  return [start](const paper::ReproduceProgress& p) {
+/// Stage messages on stderr; Monte Carlo progress through `reporter`.
+paper::ReproduceProgressFn Progress(std::chrono::steady_clock::time_point start,
+                                    ProgressReporter* reporter) {
+  return [start, reporter](const paper::ReproduceProgress& p) {
     if (p.stage.rfind("Monte Carlo", 0) == 0) {
-      if (const auto line = TerminalProgress("reproduce-paper: " + p.stage)) line(p.done, p.total);
+      reporter->Update(p.stage, p.done, p.total);
     } else {
       std::cerr << "reproduce-paper: " << p.stage << " done" << Elapsed(start) << "\n";
     }
@@ -69,10 +70,12 @@ Action RegisterReproduce(CLI::App& app) {
   struct Opts {
     std::string out;
     paper::ReproduceOptions run;
+    bool progress = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/reproduce-paper-<time>/)");
   AddForceFlag(sub);
+  AddProgressFlag(sub, &o->progress);
   sub->add_option("--runs", o->run.runs, "Monte Carlo runs for Fig. 6")
       ->check(IntegerIn(1, kMaxRuns))
       ->capture_default_str();
@@ -95,7 +98,9 @@ Action RegisterReproduce(CLI::App& app) {
     run.offset_free_scenario = FindDataFile("scenarios/rov-offset-free.yaml");
     run.fig7_packet_scenario = FindDataFile("scenarios/rov-fig7-packet.yaml");
     std::cerr << "reproduce-paper: writing into " << dir.string() << "\n";
-    const paper::PaperReproduction r = Reproduce(run, Progress(start));
+    ProgressReporter progress("reproduce-paper", o->progress);
+    const paper::PaperReproduction r = Reproduce(run, Progress(start, &progress));
+    progress.Finish();
     for (const std::string& w : WriteReproduceFiles(dir, r, run.threads))
       std::cerr << "etsdre: warning: " << w << "\n";
     const ReportContext context{

@@ -2,8 +2,6 @@
 // Ipopt + NLopt for the continuous-time field, certified by interval branch-and-bound where the
 // field has an interval extension) and its validation by simulation of the real
 // (sampled-data, event-triggered) loop. Writes roa.json, samples.csv and slice plots.
-#include <unistd.h>
-
 #include <cstdio>
 #include <iostream>
 
@@ -16,12 +14,13 @@
 namespace etsdre::cli {
 namespace {
 
-// "roa certificate: c = ..., N boxes" on one rewritten line of a terminal (nothing when piped).
-CertificateProgress CertificateTerminalProgress() {
-  if (!isatty(fileno(stderr))) return {};
-  return [](double c, long boxes) {
-    std::fprintf(stderr, "\rroa certificate: c = %.6g, %ld boxes   ", c, boxes);
-    std::fflush(stderr);
+// "roa: certificate, c = ..., N boxes" (the level attempted and the boxes so far).
+CertificateProgress CertificateProgressLine(ProgressReporter* reporter) {
+  if (!reporter->enabled()) return {};
+  return [reporter](double c, long boxes) {
+    char text[96];
+    std::snprintf(text, sizeof text, "c = %.6g, %ld boxes", c, boxes);
+    reporter->Update("certificate", 0, 0, text);
   };
 }
 
@@ -45,6 +44,7 @@ Action RegisterRoa(CLI::App& app) {
     std::vector<std::string> sets;
     int threads = -1;
     bool no_validate = false;
+    bool progress = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("scenario", o->scenario, "Scenario YAML file (an `roa:` section is optional)")
@@ -56,6 +56,7 @@ Action RegisterRoa(CLI::App& app) {
   sub->add_flag("--no-validate", o->no_validate, "Compute c* only (no simulation)");
   sub->add_option("--out", o->out, "Output folder");
   AddForceFlag(sub);
+  AddProgressFlag(sub, &o->progress);
   return [o]() -> int {
     if (o->threads >= 0) o->sets.push_back("roa.validation.threads=" + std::to_string(o->threads));
     if (o->no_validate) o->sets.push_back("roa.validation.enabled=false");
@@ -73,13 +74,24 @@ Action RegisterRoa(CLI::App& app) {
     const auto dir = ResolveOutDir(o->out, "roa");
     RoaReport r;
     try {
-      const bool tty = isatty(fileno(stderr));
-      r = RunRoa(p, TerminalProgress("roa validation"), CertificateTerminalProgress(),
+      ProgressReporter progress("roa", o->progress);
+      progress.Update("level set", 0, 0);
+      std::string best;  // c* once the level set is known
+      std::function<void(int, int)> validation;
+      if (progress.enabled())
+        validation = [&](int done, int total) {
+          progress.Update("validation runs", done, total, best);
+        };
+      r = RunRoa(p, validation, CertificateProgressLine(&progress),
                  [&](const LevelSetResult& level) {
                    PrintLevel(p, level);
                    std::cout.flush();
+                   char text[64];
+                   std::snprintf(text, sizeof text, "c* = %.9g", level.c_star);
+                   best = text;
+                   progress.Note(std::string("level set: ") + text);
                  });
-      if (tty && r.certificate.ran) std::fprintf(stderr, "\n");
+      progress.Finish();
     } catch (const std::invalid_argument& e) {
       throw InputError(o->scenario + ": " + e.what());
     } catch (const std::runtime_error& e) {

@@ -1,8 +1,6 @@
 // `etsdre tune SCENARIO.yaml [--set key=value]... --out DIR`: searches the controller
 // parameters named in the scenario's `tune:` section and writes the Pareto front
 // (transmission rate against cost), docs/tuning.md.
-#include <unistd.h>
-
 #include <cstdio>
 #include <iostream>
 
@@ -15,12 +13,15 @@
 namespace etsdre::cli {
 namespace {
 
-std::function<void(const TuneProgress&)> TuneTerminalProgress() {
-  if (!isatty(fileno(stderr))) return {};
-  return [](const TuneProgress& p) {
-    std::fprintf(stderr, "\rtune: %-12s evaluations %ld/%ld  best %.6g  front %d   ",
-                 p.phase.c_str(), p.evaluations, p.planned, p.best_objective, p.front_size);
-    std::fflush(stderr);
+/// Tune's progress: evaluations of the phase's plan, the front size and the best cost so far.
+std::function<void(const TuneProgress&)> TuneProgressLine(ProgressReporter* reporter,
+                                                          const std::string& objective) {
+  if (!reporter->enabled()) return {};
+  return [reporter, objective](const TuneProgress& p) {
+    char best[96];
+    std::snprintf(best, sizeof best, "front %d, best %s %.6g", p.front_size, objective.c_str(),
+                  p.best_objective);
+    reporter->Update(p.phase + " evaluations", p.evaluations, p.planned, best);
   };
 }
 
@@ -35,6 +36,7 @@ Action RegisterTune(CLI::App& app) {
     std::string scenario, out;
     std::vector<std::string> sets;
     int threads = -1;
+    bool progress = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("scenario", o->scenario, "Scenario YAML file with a tune: section")->required();
@@ -42,6 +44,7 @@ Action RegisterTune(CLI::App& app) {
       ->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder (default ./etsdre-out/tune-<timestamp>/)");
   AddForceFlag(sub);
+  AddProgressFlag(sub, &o->progress);
   sub->add_option("--threads", o->threads,
                   "Worker threads (0: all cores; default: tune.search.threads)")
       ->check(IntegerIn(0, kMaxThreads));
@@ -55,7 +58,8 @@ Action RegisterTune(CLI::App& app) {
     TuneOptions opt;
     opt.threads = o->threads;
     if (spec.robust_plants > 0) opt.plants = RobustPlants(BuildLoop(s), spec);
-    opt.progress = TuneTerminalProgress();
+    ProgressReporter progress("tune", o->progress);
+    opt.progress = TuneProgressLine(&progress, spec.objective);
     TuneResult r;
     try {
       r = Tune(s, spec, opt);
@@ -64,7 +68,7 @@ Action RegisterTune(CLI::App& app) {
     } catch (const std::runtime_error& e) {
       throw VerdictError(o->scenario + ": " + e.what());
     }
-    if (opt.progress) std::fprintf(stderr, "\n");
+    progress.Finish();
     const auto dir = ResolveOutDir(o->out, "tune");
     std::string plot_error;
     if (!WriteTuneOutputs(dir, s, spec, r, &plot_error))

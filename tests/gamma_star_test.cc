@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "riccati_test_problems.h"
 
@@ -48,6 +49,35 @@ TEST(gamma_star, ScalarClosedForm) {
   p.gamma = 1.5;  // |b2| sqrt(r) / |b1| = 2 > 1.5 > gamma* = 2 / sqrt(2) = 1.414
   Eigen::MatrixXd P;
   EXPECT_TRUE(SolveGameRiccati(p, {}, &P).ok());
+}
+
+// The bracket (gamma_lower, gamma_star] holds the closed-form gamma* and is as narrow as the
+// tolerance; the progress callback sees every solve once, in order, and its "remaining" count
+// reaches 0 at the last one and never undercounts: solves + remaining never exceeds the total.
+TEST(gamma_star, BracketAndProgress) {
+  GammaStarOptions go;
+  go.relative_tolerance = 1e-6;
+  for (const double hint : {0.0, 3.0}) {
+    SCOPED_TRACE(hint);
+    const double expected = ScalarGammaStar(1, 1, 2, 1, 1);  // 2
+    std::vector<int> solves, remaining;
+    const GammaStarResult g = FindGammaStar(testing::ScalarProblem(1, 1, 2, 1, 1), go, {}, hint,
+                                            [&](int s, double lo, double hi, int left) {
+                                              EXPECT_LT(lo, hi);
+                                              solves.push_back(s);
+                                              remaining.push_back(left);
+                                            });
+    ASSERT_TRUE(g.found) << g.message;
+    EXPECT_LT(g.gamma_lower, expected);
+    EXPECT_GE(g.gamma_star, expected * (1 - 1e-12));
+    EXPECT_LE(g.gamma_star / g.gamma_lower, 1 + go.relative_tolerance);
+    ASSERT_FALSE(solves.empty());
+    EXPECT_EQ(solves.back(), g.solves);
+    EXPECT_EQ(remaining.back(), 0);
+    for (size_t i = 1; i < solves.size(); ++i) EXPECT_GE(solves[i], solves[i - 1]);
+    for (size_t i = 0; i < solves.size(); ++i)
+      if (remaining[i] > 0) EXPECT_GE(g.solves, solves[i] + remaining[i] - 1);
+  }
 }
 
 TEST(gamma_star, HintGivesTheSameValueWithFewerSolves) {

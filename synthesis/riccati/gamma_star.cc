@@ -23,15 +23,28 @@ bool GammaStarOptions::IsValid(std::string* error) const {
 }
 
 GammaStarResult FindSmallestAdmissibleGamma(const std::function<bool(double)>& admissible,
-                                            const GammaStarOptions& go, double hint) {
+                                            const GammaStarOptions& go, double hint,
+                                            const GammaStarProgress& progress) {
   GammaStarResult r;
   if (!go.IsValid(&r.message)) return r;
+  double lo = go.gamma_min, hi = go.gamma_max;
+  bool bracketed = false;
+  const auto report = [&]() {
+    if (!progress) return;
+    // Bisection halves log(hi / lo) down to log(1 + tol).
+    const double steps = std::log2(std::log(hi / lo) / std::log1p(go.relative_tolerance));
+    const int remaining = bracketed && steps > 0 ? static_cast<int>(std::ceil(steps)) : 0;
+    progress(r.solves, lo, hi, std::max(0, std::min(remaining, go.max_iterations - r.solves)));
+  };
   const auto test = [&](double g) {
     ++r.solves;
-    return admissible(g);
+    const bool ok = admissible(g);
+    if (!bracketed) report();
+    return ok;
   };
   const auto at_min = [&]() {
     r.found = true;
+    r.gamma_lower = 0;
     r.gamma_star = go.gamma_min;
     r.message = Format("admissible down to gamma_min = %g", go.gamma_min);
     return r;
@@ -40,7 +53,6 @@ GammaStarResult FindSmallestAdmissibleGamma(const std::function<bool(double)>& a
     r.message = Format("no admissible gamma <= gamma_max = %g", go.gamma_max);
     return r;
   };
-  double lo = go.gamma_min, hi = go.gamma_max;
   if (hint > 0 && std::isfinite(hint)) {
     // Bracket around the hint with steps growing as f, f^2, f^4, ...
     const double h = std::clamp(hint, go.gamma_min, go.gamma_max);
@@ -74,19 +86,24 @@ GammaStarResult FindSmallestAdmissibleGamma(const std::function<bool(double)>& a
     if (!test(hi)) return none();
     if (test(lo)) return at_min();
   }
+  bracketed = true;
+  report();
   while (hi / lo > 1.0 + go.relative_tolerance && r.solves < go.max_iterations) {
     const double mid = std::sqrt(lo * hi);
     (test(mid) ? hi : lo) = mid;
+    report();
   }
   r.found = true;
   r.gamma_star = hi;
+  r.gamma_lower = lo;
   r.message = Format("gamma* in (%.9g, %.9g] after %d solves%s", lo, hi, r.solves,
                      hi / lo > 1.0 + go.relative_tolerance ? " (max_iterations reached)" : "");
   return r;
 }
 
 GammaStarResult FindGammaStar(const GameRiccatiProblem& p, const GammaStarOptions& go,
-                              const GameRiccatiOptions& o, double hint) {
+                              const GameRiccatiOptions& o, double hint,
+                              const GammaStarProgress& progress) {
   GameRiccatiProblem trial = p;
   Eigen::MatrixXd P;
   GameRiccatiSummary last;
@@ -100,12 +117,14 @@ GammaStarResult FindGammaStar(const GameRiccatiProblem& p, const GammaStarOption
     r.solves = 1;
     r.found = admissible(INFINITY);
     r.gamma_star = r.found ? 0.0 : NAN;
+    r.gamma_lower = r.found ? 0.0 : NAN;
+    if (progress) progress(1, 0, r.found ? 0.0 : INFINITY, 0);
     r.message = r.found
                     ? "no B2 term: every gamma > 0 is admissible"
                     : std::string("the LQR equation has no admissible solution: ") + last.message;
     return r;
   }
-  GammaStarResult r = FindSmallestAdmissibleGamma(admissible, go, hint);
+  GammaStarResult r = FindSmallestAdmissibleGamma(admissible, go, hint, progress);
   if (!r.found && r.solves > 0 && last.status == RiccatiStatus::kInvalidInput)
     r.message = last.message;
   return r;

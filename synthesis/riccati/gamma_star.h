@@ -34,19 +34,29 @@ struct GammaStarOptions {
 struct GammaStarResult {
   bool found = false;
   double gamma_star = std::numeric_limits<double>::quiet_NaN();
+  /// The bracket's inadmissible end when found by bisection: gamma* in (gamma_lower, gamma_star]
+  /// with gamma_star / gamma_lower <= 1 + relative_tolerance (unless max_iterations ran out);
+  /// 0 when admissible down to gamma_min or without a B2 term.
+  double gamma_lower = std::numeric_limits<double>::quiet_NaN();
   /// Riccati solves spent.
   int solves = 0;
   std::string message;
 };
 
+/// Called after every trial: solves so far, the search range or bracket (lo, hi] and the solves
+/// the bisection still needs to reach the tolerance from it (0 before the bracket is known).
+using GammaStarProgress = std::function<void(int solves, double lo, double hi, int remaining)>;
+
 /// Smallest admissible gamma of a monotone predicate (admissible(gamma) true for gamma >= gamma*).
 GammaStarResult FindSmallestAdmissibleGamma(const std::function<bool(double)>& admissible,
-                                            const GammaStarOptions& go, double hint = 0);
+                                            const GammaStarOptions& go, double hint = 0,
+                                            const GammaStarProgress& progress = {});
 
 /// gamma* of the full problem (p.gamma is ignored), each trial solved by the Schur path.
 /// Without a B2 term: found with gamma_star = 0 if the LQR equation is solvable.
 GammaStarResult FindGammaStar(const GameRiccatiProblem& p, const GammaStarOptions& go,
-                              const GameRiccatiOptions& o, double hint = 0);
+                              const GameRiccatiOptions& o, double hint = 0,
+                              const GammaStarProgress& progress = {});
 
 /// gamma* of the tracking form (tracking_riccati.h): admissible = the structured solve succeeds
 /// (Aa - G11 P11 Hurwitz, full P >= 0; compute_p22 is forced on). Trials are warm-started from

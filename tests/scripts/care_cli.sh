@@ -119,6 +119,86 @@ for name in malformed dims nan missing no_file; do
   [ -s "$tmp/$name.out" ] && fail "$name: bad input must not print a result"
 done
 
+# The documented example (docs/examples/care-rov.json: scalar R, tolerance and gamma_star keys):
+# residual recomputed with numpy, K = R^-1 B1^T P with R = r I, the closed loop stable.
+example=$src/docs/examples/care-rov.json
+run example 0 "" "$example"
+/usr/bin/python3 - "$tmp/example.out" "$example" <<'EOF' || fail "example: residual check failed"
+import json, sys
+import numpy as np
+out, inp = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+A, B1, B2, Q = (np.array(inp[k], float) for k in ("A", "B1", "B2", "Q"))
+R = inp["R"] * np.eye(B1.shape[1])
+P = np.array(out["P"])
+G = B1 @ np.linalg.solve(R, B1.T) - B2 @ B2.T / inp["gamma"] ** 2
+lin, quad = A.T @ P + P @ A, P @ G @ P
+rel = np.linalg.norm(lin - quad + Q) / (np.linalg.norm(Q) + np.linalg.norm(lin) + np.linalg.norm(quad))
+assert out["status"] == "ok" and rel < 1e-10, (out["status"], rel)
+assert np.allclose(np.array(out["K"]), np.linalg.solve(R, B1.T @ P), rtol=1e-12, atol=1e-12)
+assert max(np.linalg.eigvals(A - G @ P).real) < 0
+EOF
+run example_table 0 "" --format table "$example"
+for word in "status                ok" "P (5 x 5):" "K = R^-1 B1^T P (1 x 5):" \
+  "closed-loop eigenvalues of A - G P (5):" "residual_rel"; do
+  grep -qF -- "$word" "$tmp/example_table.out" || fail "example_table: lacks '$word'"
+done
+# --gamma-star: the bracket (gamma_lower, gamma_star] is within the tolerance; gamma_star is
+# admissible and gamma_lower is not (checked by two plain solves).
+run gstar 0 "" --gamma-star "$example"
+/usr/bin/python3 - "$tmp/gstar.out" "$example" "$tmp" <<'EOF' || fail "gstar: JSON check failed"
+import json, sys
+out, inp = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert out["found"], out
+lo, hi, tol = out["gamma_lower"], out["gamma_star"], out["relative_tolerance"]
+assert tol == inp["gamma_star"]["relative_tolerance"]
+assert 0 < lo < hi <= lo * (1 + tol) * (1 + 1e-12), out
+for name, g in (("above", hi), ("below", lo)):
+    inp["gamma"] = g
+    json.dump(inp, open(sys.argv[3] + "/gstar_" + name + ".json", "w"))
+EOF
+run gstar_above 0 "" "$tmp/gstar_above.json"
+run gstar_below 3 "no admissible solution" "$tmp/gstar_below.json"
+run gstar_table 0 "" --gamma-star --format table "$example"
+grep -qE '^bracket +\(' "$tmp/gstar_table.out" || fail "gstar_table: no bracket line"
+run gstar_none 3 "no gamma*" --gamma-star "$data/not_stabilizable.json"
+# Piped progress: plain lines (no carriage return), the last count equal to its total.
+run gstar_progress 0 "" --gamma-star --progress "$example"
+grep -q $'\r' "$tmp/gstar_progress.err" && fail "gstar_progress: carriage return in a pipe"
+grep -qE '^care --gamma-star: bisection solves ([0-9]+)/\1, ' "$tmp/gstar_progress.err" ||
+  fail "gstar_progress: no final count: $(cat "$tmp/gstar_progress.err")"
+run quiet 0 "" "$example"
+[ -s "$tmp/quiet.err" ] && fail "care printed on stderr without --progress"
+# Bad tolerance and weight values name the key and the expectation (exit 2).
+bad() {  # bad NAME PYTHON_EDIT_OF_d EXPECTED_MESSAGE
+  /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); $2; json.dump(d, open(sys.argv[2], 'w'))" \
+    "$example" "$tmp/$1.json"
+  run "$1" 2 "$3" "$tmp/$1.json"
+}
+bad tol_neg "d['tolerances']['max_residual_rel'] = -1" \
+  "key 'tolerances.max_residual_rel': expected a number > 0, got -1"
+bad tol_str "d['tolerances']['psd_tolerance'] = 'small'" \
+  "key 'tolerances.psd_tolerance': expected a number >= 0, got \"small\""
+bad tol_unknown "d['tolerances']['tolerance'] = 1" "unknown key 'tolerances.tolerance'"
+bad tol_int "d['tolerances']['max_newton_iterations'] = 2.5" \
+  "key 'tolerances.max_newton_iterations': expected an integer in [1, 10000], got 2.5"
+bad rcond "d['tolerances']['min_rcond_u11'] = 1" \
+  "key 'tolerances.min_rcond_u11': expected a number in [0, 1)"
+bad gs_range "d['gamma_star']['gamma_max'] = 1e-4" \
+  "key 'gamma_star.gamma_max': expected a number > gamma_min"
+bad gs_obj "d['gamma_star'] = 3" "key 'gamma_star': expected an object"
+bad r_scalar_neg "d['R'] = -2" "key 'R': expected a positive definite matrix"
+bad q_string "d['Q'] = 'I'" "key 'Q': expected a matrix as a list of rows, got a string"
+
+# 200 states (generated): a solvable pair and one with an uncontrollable unstable mode.
+if /usr/bin/python3 "$src/tests/data/care/generate_n200.py" "$tmp"; then
+  run n200_ok 0 "" "$tmp/n200_ok.json"
+  grep -qF '"status":"ok"' "$tmp/n200_ok.out" || fail "n200_ok: status is not ok"
+  run n200_bad 3 "(A, B1) is not stabilizable: the mode lambda = 0.7" \
+    "$tmp/n200_not_stabilizable.json"
+else
+  fail "generate_n200.py failed"
+fi
+
 if [ "$failures" -ne 0 ]; then
   echo "$failures failure(s)"
   exit 1
