@@ -192,6 +192,7 @@ struct ProgressReporter::State {
   std::chrono::steady_clock::time_point phase_start = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_print{};
   std::string phase, pending;  // pending: a plain line held back by the rate limit
+  long last_done = 0;          // a count that restarts begins a new batch of the phase
   bool printed_any = false, line_open = false;
 };
 
@@ -223,7 +224,8 @@ void ProgressReporter::Update(const std::string& phase, long done, long total,
   const std::lock_guard<std::mutex> lock(state_->mutex);
   State& st = *state_;
   const auto now = std::chrono::steady_clock::now();
-  const bool new_phase = phase != st.phase;
+  const bool new_phase = phase != st.phase || done < st.last_done;
+  st.last_done = done;
   if (new_phase) {
     if (mode_ == Mode::kPlain && !st.pending.empty())
       std::fprintf(stderr, "%s\n", st.pending.c_str());
