@@ -19,6 +19,7 @@ Action RegisterMontecarlo(CLI::App& app) {
     std::string scenario, out;
     std::vector<std::string> sets, groups;
     MonteCarloOptions mc;
+    bool progress = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("scenario", o->scenario, "Scenario YAML file")->required();
@@ -41,6 +42,7 @@ Action RegisterMontecarlo(CLI::App& app) {
   sub->add_option("--set", o->sets, "Override a scenario key")->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder");
   AddForceFlag(sub);
+  AddProgressFlag(sub, &o->progress);
   return BatchAction(sub, [o]() -> int {
     const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     NoteBatchContext(YAML::Dump(s.resolved));
@@ -50,7 +52,9 @@ Action RegisterMontecarlo(CLI::App& app) {
     RequireMonteCarloMemory(b, nominal, o->mc);
     const auto dir =
         WritesOutputs() ? ResolveOutDir(o->out, "montecarlo") : std::filesystem::path();
-    const auto runs = RunMonteCarlo(b, o->mc, TerminalProgress("montecarlo"));
+    ProgressReporter progress("montecarlo", o->progress);
+    const auto runs = RunMonteCarlo(b, o->mc, CountProgress(&progress, "runs"));
+    progress.Finish();
     if (!WritesOutputs()) return kExitOk;
     std::string plot_error;
     const MonteCarloSummary sum =
