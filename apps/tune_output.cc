@@ -149,6 +149,11 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
   const int c_obj =
       1 + 6 + static_cast<int>(nw) + 2;  // label, 6 parameters, weights, gamma, objective
   const int c_red = c_obj + 7;
+  // references.csv rows: 1 periodic, 2.. the reference sigmas, then (for a design that is not
+  // the paper's) periodic-paper-form.
+  const bool paper_form =
+      !r.references.empty() && r.references.back().label == "periodic-paper-form";
+  const int last_sigma = static_cast<int>(r.references.size()) - (paper_form ? 1 : 0);
   std::ostringstream gp;
   const std::string ylabel = spec.objective == "mse" ? "MSE [m²]" : "cost J (scenario Q, R)";
   // The legend below the axes (it covers no data); every front point labelled with its number
@@ -169,10 +174,14 @@ bool WriteTuneOutputs(const std::filesystem::path& dir, const Scenario& s, const
      << ":(strcol(1)[8:]) with labels offset 1.2,0.9 tc rgb '#1f77b4' notitle, "
      << "'references.csv' every ::1::1 using " << c_red << ":" << c_obj
      << " with points pt 5 ps 1.8 lc rgb '#000000' title 'periodic SDRE baseline', "
-     << "'references.csv' every ::2 using " << c_red << ":" << c_obj
+     << "'references.csv' every ::2::" << last_sigma << " using " << c_red << ":" << c_obj
      << " with points pt 9 ps 1.8 lc rgb '#d62728' title 'paper Table III sigmas (simulated "
-        "here)', "
-     << "'references.csv' every ::1 using " << c_red << ":" << c_obj
+        "here)', ";
+  if (paper_form)  // the last reference row: the paper's periodic SDRE beside this design's
+    gp << "'references.csv' every ::" << last_sigma + 1 << "::" << last_sigma + 1 << " using "
+       << c_red << ":" << c_obj
+       << " with points pt 4 ps 1.8 lw 2 lc rgb '#000000' title 'paper-form periodic SDRE', ";
+  gp << "'references.csv' every ::1 using " << c_red << ":" << c_obj
      << ":1 with labels offset 0,1.2 notitle\n";
   return RunGnuplot(dir, "pareto", gp.str(), plot_error);
 }
