@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "etsdre/synthesis/riccati/game_riccati.h"
@@ -23,6 +24,12 @@ struct CareInput {
   /// Key "gamma_star": the search of `etsdre care --gamma-star`.
   GammaStarOptions gamma_star;
 };
+
+/// Reads the optional object doc["tolerances"] into `options` (keys of GameRiccatiOptions by
+/// name: docs/riccati.md, "Input of etsdre care"; the Python package's care and gamma_star take
+/// the same keys). @throws InputError "<file>: key 'tolerances.<k>': expected ..." (exit 2).
+void ReadCareTolerances(const nlohmann::json& doc, GameRiccatiOptions* options,
+                        const std::string& file);
 
 /// Parses and validates the JSON text of `file`: keys A, B1, B2, Q, R (matrices, Q and R also a
 /// number s for s I), gamma, P0, tolerances, gamma_star.

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "care_input.h"
 #include "cli_common.h"
 #include "etsdre/synthesis/riccati/game_riccati.h"
 #include "etsdre/synthesis/riccati/gamma_star.h"
@@ -50,50 +51,14 @@ py::object Json(const nlohmann::json& j) {
 
 // ---- care and gamma* ----
 
-/// The tolerances a caller may set, by the name of the GameRiccatiOptions member.
-const std::map<std::string, double GameRiccatiOptions::*>& RealOptions() {
-  static const std::map<std::string, double GameRiccatiOptions::*> m = {
-      {"max_residual_rel", &RiccatiCheckOptions::max_residual_rel},
-      {"symmetry_tolerance", &RiccatiCheckOptions::symmetry_tolerance},
-      {"hurwitz_tolerance", &RiccatiCheckOptions::hurwitz_tolerance},
-      {"psd_tolerance", &RiccatiCheckOptions::psd_tolerance},
-      {"imaginary_axis_tolerance", &SchurRiccatiOptions::imaginary_axis_tolerance},
-      {"min_rcond_u11", &SchurRiccatiOptions::min_rcond_u11},
-      {"stabilizability_tolerance", &SchurRiccatiOptions::stabilizability_tolerance},
-      {"newton_step_tolerance", &NewtonRiccatiOptions::newton_step_tolerance},
-  };
-  return m;
-}
-const std::map<std::string, int GameRiccatiOptions::*>& IntegerOptions() {
-  static const std::map<std::string, int GameRiccatiOptions::*> m = {
-      {"max_newton_iterations", &NewtonRiccatiOptions::max_newton_iterations},
-      {"schur_refinement_steps", &SchurRiccatiOptions::schur_refinement_steps},
-      {"max_balancing_sweeps", &SchurRiccatiOptions::max_balancing_sweeps},
-  };
-  return m;
-}
-
-std::string Known() {
-  std::string k;
-  for (const auto& [name, member] : RealOptions()) k += (k.empty() ? "" : ", ") + name;
-  for (const auto& [name, member] : IntegerOptions()) k += ", " + name;
-  return k;
-}
-
+/// The solver settings `tolerances` names: the keys and checks of `etsdre care`'s "tolerances"
+/// object (care_input.h), with `who` in place of the file name.
 GameRiccatiOptions Options(const std::string& who, const std::map<std::string, double>& tol) {
+  nlohmann::json doc;
+  doc["tolerances"] = nlohmann::json::object();
+  for (const auto& [key, value] : tol) doc["tolerances"][key] = value;
   GameRiccatiOptions o;
-  for (const auto& [key, value] : tol) {
-    if (auto r = RealOptions().find(key); r != RealOptions().end()) {
-      o.*(r->second) = value;
-    } else if (auto i = IntegerOptions().find(key); i != IntegerOptions().end()) {
-      if (!(std::isfinite(value) && value == std::floor(value) && std::abs(value) < 1e9))
-        throw InputError(who + ": tolerances: key '" + key + "': expected an integer, got " +
-                         std::to_string(value));
-      o.*(i->second) = static_cast<int>(value);
-    } else {
-      throw InputError(who + ": tolerances: unknown key '" + key + "' (expected " + Known() + ")");
-    }
-  }
+  cli::ReadCareTolerances(doc, &o, who);
   std::string error;
   if (!o.IsValid(&error)) throw InputError(who + ": tolerances: " + error);
   return o;

@@ -142,7 +142,7 @@ def test_care_input_errors():
     with pytest.raises(etsdre.InputError, match="care: key 'Q': expected a symmetric matrix") as e:
         etsdre.care(A, B1, B2, Q, R)
     assert e.value.exit_code == 2 and isinstance(e.value, etsdre.Error)
-    with pytest.raises(etsdre.InputError, match="unknown key 'max_residual'"):
+    with pytest.raises(etsdre.InputError, match="unknown key 'tolerances.max_residual'"):
         etsdre.care(A, B1, B2, np.eye(3), R, tolerances={"max_residual": 1e-3})
     with pytest.raises(etsdre.InputError, match="key 'gamma'"):
         etsdre.care(A, B1, B2, np.eye(3), R, gamma=-1)
