@@ -50,7 +50,7 @@ nlohmann::json PointJson(const TunePoint& p, bool reference) {
   j["hold"] = p.design.hold;
   j["trigger_rule"] = p.design.trigger_rule;
   j["message_size"] = p.eval.message_size;
-  j["payload"] = p.eval.payload;
+  j["payload"] = p.eval.payload();
   j["gamma"] = Number(p.eval.gamma);
   j["objective"] = Number(p.eval.objective);
   j["cost"] = Number(p.eval.cost);
@@ -94,7 +94,7 @@ std::string TuneCsv(const TuneResult& r, bool references) {
        << p.eval.samples << "," << Csv(p.eval.rate) << "," << Csv(Reduction(p)) << ","
        << File(p, references) << "," << p.design.hold << "," << p.design.trigger_rule;
     for (const auto& [k, v] : Knobs(p)) os << "," << Csv(v);
-    os << "," << p.eval.message_size << "," << p.eval.payload << "\n";
+    os << "," << p.eval.message_size << "," << p.eval.payload() << "\n";
   }
   return os.str();
 }

@@ -254,7 +254,7 @@ TEST(tuning, HoldAndRuleKnobsDecodeEncodeAndReachTheLoop) {
   EXPECT_EQ(L.controller.trigger_rule.floor, 1e-3);
   const Evaluation e = ev.EvaluateSpec(L);
   EXPECT_EQ(e.message_size, 7);  // m = 1 input, 7 commands per packet
-  EXPECT_EQ(e.payload, 7L * e.transmissions);
+  EXPECT_EQ(e.payload(), 7L * e.transmissions);
   // The written scenario carries the knobs: simulate reruns the same design.
   const Scenario sd = LoadScenarioText(DesignScenarioYaml(s, ev, d, "k"), "k.yaml");
   EXPECT_EQ(sd.spec.controller.hold, "packet");

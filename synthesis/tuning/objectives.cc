@@ -242,7 +242,6 @@ Evaluation Evaluator::Score(const LoopSpec& L, const RunResult& r) const {
   e.transmissions = r.transmissions;
   e.samples = r.samples;
   e.message_size = r.message_size;
-  e.payload = r.payload();
   e.gamma = L.controller.gamma;
   e.rate = static_cast<double>(r.transmissions) / baseline_samples_;
   const double tf = L.simulation.t_final;

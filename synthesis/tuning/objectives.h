@@ -92,12 +92,13 @@ struct Evaluation {
   double smooth_rate = 1;
   int transmissions = 0, samples = 0;  ///< nominal plant
   int message_size = 0;                ///< numbers per message (the hold's payload; nominal plant)
-  long payload = 0;                    ///< numbers transmitted in all (nominal plant)
   int infeasible = 0;                  ///< infeasible SDRE samples (max over plants)
   double violation = 0;                ///< 0 when every constraint holds, grows with the violation
   double gamma = 0;                    ///< gamma used (nominal plant)
   std::string status = "ok";           ///< nominal plant's run status, or why the design failed
   bool feasible() const { return violation == 0; }
+  /// Numbers transmitted in all (nominal plant), as RunResult::payload().
+  long payload() const { return static_cast<long>(transmissions) * message_size; }
 };
 
 /// Simulates designs. Thread-safe: Evaluate only reads shared state.

@@ -56,7 +56,6 @@ void Put(ByteWriter& w, const Evaluation& e) {
   w.Put(e.samples);
   w.Put(e.infeasible);
   w.Put(e.message_size);
-  w.Put(e.payload);
   w.Put(e.status);
 }
 void Get(ByteReader& r, Evaluation* e) {
@@ -67,7 +66,6 @@ void Get(ByteReader& r, Evaluation* e) {
   r.Get(e->samples);
   r.Get(e->infeasible);
   r.Get(e->message_size);
-  r.Get(e->payload);
   r.Get(e->status);
 }
 void Put(ByteWriter& w, const Sample& a) {
@@ -315,7 +313,10 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   result.parameter_names = space.names();
   const int d = space.dimension();
   const int K = spec.points;
-  const long planned = 1 + spec.reference_sigmas.size() + spec.explore + 1 +
+  const ControllerSpec& c0 = s.spec.controller;
+  const bool paper_form =
+      c0.offset_free == "none" && c0.hold == "zoh" && c0.trigger_rule == "static";
+  const long planned = 1 + spec.reference_sigmas.size() + (paper_form ? 0 : 1) + spec.explore + 1 +
                        static_cast<long>(spec.rounds) * K * spec.local_evaluations + K;
   ProgressBoard board(opt.progress, planned);
   const std::string name = s.spec.name;
@@ -325,9 +326,6 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opt)
   // paper-form periodic SDRE ----
   {
     board.Phase("references");
-    const ControllerSpec& c0 = s.spec.controller;
-    const bool paper_form =
-        c0.offset_free == "none" && c0.hold == "zoh" && c0.trigger_rule == "static";
     const int ns = static_cast<int>(spec.reference_sigmas.size());
     std::vector<TunePoint> refs(1 + ns + (paper_form ? 0 : 1));
     RunBatch(SlotBatch("tune.references", refs, threads, board, [&](int i) {
