@@ -59,7 +59,7 @@ Action RegisterTune(CLI::App& app) {
     const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], o->scenario);
     TuneOptions opt;
     opt.threads = o->threads;
-    if (spec.robust_plants > 0) opt.plants = RobustPlants(BuildLoop(s), spec);
+    if (spec.robust_plants > 0) opt.plants = RobustPlants(BuildLoop(s), spec, o->scenario);
     ProgressReporter progress("tune", o->progress);
     opt.progress = TuneProgressLine(&progress, spec.objective);
     TuneResult r;

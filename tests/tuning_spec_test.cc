@@ -52,6 +52,21 @@ robust: {plants: 4, spread: 0.3, aggregate: mean}
   EXPECT_EQ(s.seed, 9u);
   EXPECT_EQ(s.robust_plants, 4);
   EXPECT_EQ(s.robust_aggregate, "mean");
+  EXPECT_TRUE(s.robust_common_factor.empty());
+}
+
+// tune.robust.common_factor: groups as lists of names or as montecarlo's "A,B" strings, and back
+// through the key tables (the tuned scenario's tune: section) unchanged.
+TEST(tuning_spec, RobustCommonFactorGroups) {
+  const TuneSpec s = Parse("robust: {plants: 3, common_factor: [[W, B0], \"m,I_yy\"]}");
+  const std::vector<std::vector<std::string>> want = {{"W", "B0"}, {"m", "I_yy"}};
+  EXPECT_EQ(s.robust_common_factor, want);
+  const YAML::Node y = TuneSectionsToYaml(s);
+  EXPECT_EQ(Parse(YAML::Dump(y)).robust_common_factor, want);
+  ExpectError("robust: {common_factor: W}", "key 'tune.robust.common_factor': expected a list");
+  ExpectError("robust: {common_factor: [[W, B0], [B0]]}",
+              "key 'tune.robust.common_factor[1]': parameter 'B0' is already in a group");
+  ExpectError("robust: {common_factor: [\"W,\"]}", "key 'tune.robust.common_factor[0]'");
 }
 
 TEST(tuning_spec, HoldRuleAndObserverKnobs) {

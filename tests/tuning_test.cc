@@ -334,5 +334,40 @@ TEST(tuning, RobustAggregateOverPlantDraws) {
   EXPECT_NEAR(mean.cost, mean_cost, 1e-12 * mean_cost);
 }
 
+// tune.robust.common_factor: W and B0 drawn with one factor keep the nominal ratio W / B0 in
+// every draw (independent draws do not), the other parameters are Monte Carlo's draws, and a
+// name that is not the model's is an error naming the key.
+TEST(tuning, RobustCommonFactorKeepsTheRatio) {
+  const BuiltLoop b = BuildLoop(Rov("event", ""));
+  const ParameterSet& nom = b.plant->parameters();
+  const double ratio = nom.Get("W") / nom.Get("B0");
+  TuneSpec spec;
+  spec.robust_plants = 4;
+  spec.robust_seed = 11;
+  const auto independent = RobustPlants(b, spec);
+  spec.robust_common_factor = {{"W", "B0"}};
+  const auto coupled = RobustPlants(b, spec);
+  ASSERT_EQ(coupled.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    const ParameterSet& p = coupled[i]->parameters();
+    EXPECT_NEAR(p.Get("W") / p.Get("B0"), ratio, 1e-14 * ratio);
+    EXPECT_GT(
+        std::abs(independent[i]->parameters().Get("W") / independent[i]->parameters().Get("B0") -
+                 ratio),
+        1e-6);
+    EXPECT_EQ(p.Get("W"), independent[i]->parameters().Get("W"));  // the group's lead draw
+    EXPECT_EQ(p.Get("m"), independent[i]->parameters().Get("m"));
+  }
+  spec.robust_common_factor = {{"W", "hull"}};
+  try {
+    RobustPlants(b, spec, "f.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("f.yaml: key 'tune.robust.common_factor': 'hull'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace etsdre

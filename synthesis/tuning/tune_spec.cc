@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <sstream>
 
 #include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/scenario/spec_fields.h"
@@ -107,6 +108,45 @@ Field<TuneSpec> Seed(std::string name, Member<TuneSpec, std::uint64_t> get, std:
 
 const auto kRate = [](double v) { return v > 0 && v <= 1; };
 
+// tune.robust.common_factor: a list of groups, each a list of distinct parameter names or one
+// comma-separated string ("W,B0", as montecarlo's --common-factor). Whether the names are the
+// model's is checked by RobustPlants, which knows the model.
+std::vector<std::vector<std::string>> CommonFactorGroups(
+    StrictYamlMap& m, const std::string& k, const std::vector<std::vector<std::string>>& def) {
+  const YAML::Node n = m.Get(k);
+  if (!n) return def;
+  const std::string key = m.Key(k);
+  const std::string expect = "expected a list of groups, each a list of parameter names or \"A,B\"";
+  if (!n.IsSequence()) m.Fail(key, expect);
+  std::vector<std::vector<std::string>> out;
+  std::vector<std::string> seen;
+  for (size_t i = 0; i < n.size(); ++i) {
+    const std::string at = key + "[" + std::to_string(i) + "]";
+    std::vector<std::string> names;
+    if (n[i].IsScalar()) {
+      const std::string text = n[i].as<std::string>();
+      std::stringstream ss(text);
+      for (std::string p; std::getline(ss, p, ',');) names.push_back(p);
+      if (!text.empty() && text.back() == ',') names.emplace_back();
+    } else if (n[i].IsSequence()) {
+      for (size_t j = 0; j < n[i].size(); ++j)
+        names.push_back(n[i][j].IsScalar() ? n[i][j].as<std::string>() : std::string());
+    } else {
+      m.Fail(at, expect);
+    }
+    if (names.empty()) m.Fail(at, "expected at least one parameter name");
+    for (const std::string& p : names) {
+      if (p.empty() || p.find_first_of(" \t") != std::string::npos)
+        m.Fail(at, "expected parameter names, got '" + p + "'");
+      if (std::find(seen.begin(), seen.end(), p) != seen.end())
+        m.Fail(at, "parameter '" + p + "' is already in a group (expected each in at most one)");
+      seen.push_back(p);
+    }
+    out.push_back(names);
+  }
+  return out;
+}
+
 struct TuneSection {
   std::string name;
   const FieldTable<TuneSpec>* fields;
@@ -145,6 +185,9 @@ const std::vector<TuneSection>& TuneSections() {
           "a relative spread in [0, 1)", "relative parameter spread"),
       Seed("seed", &S::robust_seed, "draw seed"),
       ChoiceField<S>("aggregate", &S::robust_aggregate, {"max", "mean"}, "max | mean"),
+      ValueField<S, std::vector<std::vector<std::string>>>(
+          "common_factor", &S::robust_common_factor, CommonFactorGroups,
+          "groups of parameters drawn with one factor"),
   };
   static const std::vector<TuneSection> sections = {
       {"constraints", &constraints}, {"front", &front}, {"search", &search}, {"robust", &robust}};

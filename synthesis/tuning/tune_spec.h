@@ -83,6 +83,9 @@ struct TuneSpec {
   double robust_spread = 0.5;
   std::uint64_t robust_seed = 7;
   std::string robust_aggregate = "max";  ///< max | mean over the plants
+  /// Parameters drawn with one common factor (Monte Carlo's --common-factor): each group a list
+  /// of parameter names of the model, each name in at most one group. Empty: all independent.
+  std::vector<std::vector<std::string>> robust_common_factor;
 
   // ---- reference designs drawn with the front ----
   std::vector<double> reference_sigmas{1.0, 0.9, 0.5, 0.35};  ///< paper Table III

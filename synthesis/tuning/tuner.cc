@@ -261,13 +261,19 @@ std::string DesignScenarioYaml(const Scenario& s, const Evaluator& ev, const Des
 }
 
 std::vector<std::shared_ptr<const Model>> RobustPlants(const BuiltLoop& nominal,
-                                                       const TuneSpec& spec) {
+                                                       const TuneSpec& spec,
+                                                       const std::string& source) {
   std::vector<std::shared_ptr<const Model>> plants;
   const Model& plant = *nominal.plant;
+  for (const auto& group : spec.robust_common_factor)
+    for (const std::string& p : group)
+      if (!plant.parameters().Has(p))
+        throw ScenarioError(source + ": key 'tune.robust.common_factor': '" + p +
+                            "' is not a parameter of model '" + plant.name() + "'");
   for (int i = 0; i < spec.robust_plants; ++i)
-    plants.emplace_back(
-        plant.WithParameters(DrawParameters(plant.parameters(), plant.fixed_parameters(),
-                                            spec.robust_spread, SplitMix64(spec.robust_seed + i))));
+    plants.emplace_back(plant.WithParameters(
+        DrawParameters(plant.parameters(), plant.fixed_parameters(), spec.robust_spread,
+                       SplitMix64(spec.robust_seed + i), spec.robust_common_factor)));
   return plants;
 }
 

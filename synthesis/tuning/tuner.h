@@ -69,9 +69,12 @@ TuneResult Tune(const Scenario& s, const TuneSpec& spec, const TuneOptions& opti
 
 /// The robust plants of `spec`: the nominal plant's parameters drawn spec.robust_plants times
 /// with spread spec.robust_spread (Monte Carlo's draw, seeds SplitMix64(robust_seed + i)); the
-/// nominal plant itself is not included.
+/// nominal plant itself is not included. The groups of spec.robust_common_factor share one
+/// factor per draw. @throws ScenarioError "<source>: key 'tune.robust.common_factor': ..." for a
+/// name that is not a parameter of the plant.
 std::vector<std::shared_ptr<const Model>> RobustPlants(const BuiltLoop& nominal,
-                                                       const TuneSpec& spec);
+                                                       const TuneSpec& spec,
+                                                       const std::string& source = "<tune>");
 
 /// The scenario text of a design: the resolved scenario with the tuned keys overridden.
 std::string DesignScenarioYaml(const Scenario& s, const Evaluator& ev, const Design& d,
