@@ -183,5 +183,44 @@ TEST(monte_carlo, NoPlantTheInputsCannotHoldTracks) {
     if (r.can_hold == HoldVerdict::kCannotHold) EXPECT_FALSE(r.result.tracked_at_end) << r.index;
 }
 
+// scenarios/rov-robust.yaml, the design for the uncertain plant: coupled draws (W, B0 one factor,
+// seed 1, +-50 %, run i as `etsdre montecarlo --seed 1 --common-factor W,B0` draws it) that
+// rov-offset-free.yaml does not track and rov-robust.yaml does. Run 6 is the slower pitch axis
+// of docs/simulation.md (I_yy +38 %, M_qdot +34 %; offset-free: max |z - beta| 0.17 m over the
+// last 5 s, robust: 0.010 m), run 131 the lighter one (I_yy -45 %, M_vv -39 %, Z_wabsw -37 %:
+// 2.4 m against 0.009 m), run 188 the weaker fins (M_vv -49 %, Z_vv -45 %; 0.60 m against
+// 0.032 m).
+TEST(monte_carlo, RobustDesignTracksDrawsTheOffsetFreeDesignMisses) {
+  const BuiltLoop offset_free =
+      BuildLoop(LoadScenario(SourcePath("scenarios/rov-offset-free.yaml")));
+  const BuiltLoop robust = BuildLoop(LoadScenario(SourcePath("scenarios/rov-robust.yaml")));
+  const Model& nominal = *robust.plant;
+  struct Draw {
+    int run;
+    double I_yy, M_vv;  // the draw's values, to 1e-3 relative (the test's record of the plant)
+  };
+  for (const Draw& d :
+       {Draw{6, 4.7551, -3.3747}, Draw{131, 1.8867, -3.7259}, Draw{188, 4.1140, -3.1659}}) {
+    const ParameterSet p =
+        DrawParameters(nominal.parameters(), nominal.fixed_parameters(), 0.5,
+                       SplitMix64(1 + static_cast<std::uint64_t>(d.run)), {{"W", "B0"}});
+    EXPECT_NEAR(p.Get("I_yy"), d.I_yy, 1e-3 * std::abs(d.I_yy)) << d.run;
+    EXPECT_NEAR(p.Get("M_vv"), d.M_vv, 1e-3 * std::abs(d.M_vv)) << d.run;
+    EXPECT_NEAR(p.Get("W") / p.Get("B0"),
+                nominal.parameters().Get("W") / nominal.parameters().Get("B0"), 1e-12);
+    const std::shared_ptr<const Model> plant(nominal.WithParameters(p));
+    for (const BuiltLoop* b : {&offset_free, &robust}) {
+      LoopSpec spec = b->spec;
+      spec.plant = plant.get();
+      spec.simulation.record_trajectory = true;  // as the CLI's Monte Carlo (rows every 0.1 s)
+      spec.simulation.output_dt = 0.1;
+      const RunResult r = RunClosedLoop(spec);
+      ASSERT_EQ(r.status, RunStatus::kOk) << d.run;
+      EXPECT_EQ(r.tracked_at_end, b == &robust)
+          << "run " << d.run << (b == &robust ? " robust" : " offset-free");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace etsdre
