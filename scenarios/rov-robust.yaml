@@ -4,8 +4,8 @@
 # paper's T = 0.2 s and event trigger. Against rov-offset-free.yaml: pitch-rate weight 60 in Q
 # (damps the pitch loop that, on a vehicle with more fin effectiveness or less pitch inertia,
 # forms a limit cycle at T = 0.2 s), gamma_margin 0.7, one-step estimator gain 1, and sigma = 1
-# (the trigger holds the fin rate longer, fewer transmissions). The knobs were chosen on the
-# coupled draws of seeds 1001 and 2001, not on the seed-1 test draws (docs/simulation.md,
+# (the trigger holds the fin rate longer). The knobs were chosen on the coupled draws of seeds
+# 1001 and 2001, not on the seed-1 test draws (docs/simulation.md,
 # "Robustness to plant uncertainty", gives the counts and the commands).
 # Run:  etsdre simulate scenarios/rov-robust.yaml --out out/rov-robust
 #       etsdre montecarlo scenarios/rov-robust.yaml --runs 200 --spread 0.5 --seed 1 --common-factor W,B0 --out out/rov-robust-mc

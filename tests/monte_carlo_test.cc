@@ -183,17 +183,18 @@ TEST(monte_carlo, NoPlantTheInputsCannotHoldTracks) {
     if (r.can_hold == HoldVerdict::kCannotHold) EXPECT_FALSE(r.result.tracked_at_end) << r.index;
 }
 
-// scenarios/rov-robust.yaml, the design for the uncertain plant: coupled draws (W, B0 one factor,
-// seed 1, +-50 %, run i as `etsdre montecarlo --seed 1 --common-factor W,B0` draws it) that
-// rov-offset-free.yaml does not track and rov-robust.yaml does. Run 6 is the slower pitch axis
-// of docs/simulation.md (I_yy +38 %, M_qdot +34 %; offset-free: max |z - beta| 0.17 m over the
-// last 5 s, robust: 0.010 m), run 131 the lighter one (I_yy -45 %, M_vv -39 %, Z_wabsw -37 %:
-// 2.4 m against 0.009 m), run 188 the weaker fins (M_vv -49 %, Z_vv -45 %; 0.60 m against
-// 0.032 m).
+// scenarios/rov-robust.yaml and rov-robust-packet.yaml, the designs for the uncertain plant
+// (zero-order hold and packets): coupled draws (W, B0 one factor, seed 1, +-50 %, run i as
+// `etsdre montecarlo --seed 1 --common-factor W,B0` draws it) that rov-offset-free.yaml does not
+// track and both robust designs do. Run 6 is the slower pitch axis of docs/simulation.md (I_yy
+// +38 %, M_qdot +34 %; offset-free: max |z - beta| 0.17 m over the last 5 s, rov-robust: 0.010 m),
+// run 131 the lighter one (I_yy -45 %, M_vv -39 %, Z_wabsw -37 %: 2.4 m against 0.009 m), run 188
+// the weaker fins (M_vv -49 %, Z_vv -45 %: 0.60 m against 0.032 m).
 TEST(monte_carlo, RobustDesignTracksDrawsTheOffsetFreeDesignMisses) {
   const BuiltLoop offset_free =
       BuildLoop(LoadScenario(SourcePath("scenarios/rov-offset-free.yaml")));
   const BuiltLoop robust = BuildLoop(LoadScenario(SourcePath("scenarios/rov-robust.yaml")));
+  const BuiltLoop packet = BuildLoop(LoadScenario(SourcePath("scenarios/rov-robust-packet.yaml")));
   const Model& nominal = *robust.plant;
   struct Draw {
     int run;
@@ -209,15 +210,15 @@ TEST(monte_carlo, RobustDesignTracksDrawsTheOffsetFreeDesignMisses) {
     EXPECT_NEAR(p.Get("W") / p.Get("B0"),
                 nominal.parameters().Get("W") / nominal.parameters().Get("B0"), 1e-12);
     const std::shared_ptr<const Model> plant(nominal.WithParameters(p));
-    for (const BuiltLoop* b : {&offset_free, &robust}) {
+    for (const BuiltLoop* b : {&offset_free, &robust, &packet}) {
       LoopSpec spec = b->spec;
       spec.plant = plant.get();
       spec.simulation.record_trajectory = true;  // as the CLI's Monte Carlo (rows every 0.1 s)
       spec.simulation.output_dt = 0.1;
       const RunResult r = RunClosedLoop(spec);
       ASSERT_EQ(r.status, RunStatus::kOk) << d.run;
-      EXPECT_EQ(r.tracked_at_end, b == &robust)
-          << "run " << d.run << (b == &robust ? " robust" : " offset-free");
+      EXPECT_EQ(r.tracked_at_end, b != &offset_free)
+          << "run " << d.run << (b == &offset_free ? " offset-free" : " robust");
     }
   }
 }
