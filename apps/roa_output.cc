@@ -302,6 +302,24 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
   j["certified_area"] = Number(r.certified_area);
   j["optimized_area"] = Number(r.optimized_area);
   j["coverage"] = Number(r.certified_area / r.boundary_area);
+  // Three and more coordinates (autonomous): the three fields above are n-volumes, and the true
+  // region's is a sampled estimate with its binomial standard error.
+  if (p.field->dim() >= 3 && !p.loop) {
+    const int n = p.field->dim(), N = VolumeGridCells(n);
+    j["measure"] = "volume in " + std::to_string(n) +
+                   " dimensions: certified_area, optimized_area and true_boundary.area are "
+                   "volumes (the first two by a grid count of " +
+                   std::to_string(N) + "^" + std::to_string(n) + " cells of the domain box)";
+    const SampledVolume& t = r.true_region_sampled;
+    if (t.samples > 0) {
+      j["true_boundary"]["standard_error"] = Number(t.standard_error);
+      j["true_boundary"]["samples"] = t.samples;
+      j["true_boundary"]["samples_converged"] = t.converged;
+      j["true_boundary"]["seed"] = t.seed;
+      j["coverage_standard_error"] =
+          Number(r.certified_area / r.boundary_area * t.standard_error / t.volume);
+    }
+  }
   j["roa"] = YamlToJson(RoaSpecToYaml(p.spec, p.names));
   j["scenario"] = YamlToJson(p.scenario.resolved);
   j["seconds"] = Number(r.seconds);
@@ -356,6 +374,8 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
   struct Drawn {
     double c;
     std::string title, style;
+    /// A level of another candidate, x^T P x (the fit's seed), instead of V's.
+    const Eigen::MatrixXd* quadratic = nullptr;
   };
   std::vector<Drawn> levels;
   if (have_c)
@@ -366,12 +386,23 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
         {C.certified_c, "V = c certified (interval arithmetic)", "lw 2.5 dt 4 lc rgb '#006400'"});
   if (validated)
     levels.push_back({v.c_validated, "V = c validated (sampled)", "lw 2 dt 2 lc rgb '#1f77b4'"});
+  // The fitted V's seed: the Lyapunov-equation quadratic V0 at its own c0* and the training
+  // region {V0 <= region_factor c0*} its states were drawn from.
+  if (p.fit && p.fit_seed_P.rows() == n && p.fit_seed_c_star > 0 &&
+      std::isfinite(p.fit_seed_c_star)) {
+    levels.push_back({p.fit_seed_c_star,
+                      "seed V0 (Lyapunov eq.) = its c0* = " + Short(p.fit_seed_c_star),
+                      "lw 1.5 dt 2 lc rgb '#9467bd'", &p.fit_seed_P});
+    levels.push_back({p.spec.fit_region_factor * p.fit_seed_c_star,
+                      "fit training region V0 = " + Short(p.spec.fit_region_factor) + " c0*",
+                      "lw 1 dt 3 lc rgb '#9467bd'", &p.fit_seed_P});
+  }
   bool tried_passed = false, tried_rejected = false;
   if (r.validated_ran && V.exact_derivatives()) {
     std::vector<std::pair<double, bool>> tried;
     for (const LevelTrial& t : v.levels) {
       bool seen = false;
-      for (const Drawn& d : levels) seen = seen || d.c == t.c;
+      for (const Drawn& d : levels) seen = seen || (d.c == t.c && !d.quadratic);
       for (const auto& [c, passed] : tried) seen = seen || c == t.c;
       if (!seen && t.c > 0 && std::isfinite(t.c)) tried.push_back({t.c, t.passed()});
     }
@@ -388,6 +419,12 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
            " " + (d.title.empty() ? "notitle" : "title " + GnuplotQuote(d.title));
   };
   const Eigen::MatrixXd* P = V.quadratic_form();
+  // Units of the coordinates: the model's, for an autonomous model (loops: e mixes units).
+  const std::vector<std::string> units =
+      !p.loop && p.model ? p.model->state_units() : std::vector<std::string>();
+  const auto unit = [&](int i) {
+    return static_cast<size_t>(i) < units.size() ? units[i] : std::string();
+  };
   for (const auto& [a, b] : p.spec.slices) {
     const std::string tag = Slug(p.names[a]) + "_" + Slug(p.names[b]);
     // Curves: V = c* and V = c_validated in the plane of a and b (other coordinates 0), and for a
@@ -428,7 +465,7 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
       lc << "# V = " << Csv(L.c) << "\n";
       for (int k = 0; k <= 360; ++k) {
         const Eigen::VectorXd d = direction(k);
-        const double rr = radius(d, L.c);
+        const double rr = L.quadratic ? std::sqrt(L.c / d.dot(*L.quadratic * d)) : radius(d, L.c);
         lc << Csv(rr * d[a]) << "," << Csv(rr * d[b]) << "\n";
       }
       lc << "\n\n";
@@ -444,8 +481,8 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
        << GnuplotQuote(p.V->kind() + " V, slice (" + p.names[a] + ", " + p.names[b] + ")" +
                        (n > 2 ? ", other coordinates 0; samples projected" : ""))
        << " noenhanced\n"
-       << "set xlabel " << GnuplotQuote(p.names[a]) << " noenhanced\nset ylabel "
-       << GnuplotQuote(p.names[b]) << " noenhanced\n"
+       << "set xlabel " << GnuplotQuote(WithUnit(p.names[a], unit(a))) << " noenhanced\nset ylabel "
+       << GnuplotQuote(WithUnit(p.names[b], unit(b))) << " noenhanced\n"
        << "set size ratio -1\nset offsets graph 0.04, graph 0.04, graph 0.04, graph 0.04\n"
        << "$domain << EOD\n"
        << Csv(domain(a, false)) << "," << Csv(domain(b, false)) << "\n"

@@ -197,6 +197,56 @@ std::string Short(double v) {
   return buf;
 }
 
+/// The lower panel of eta.png under the predictive rule: what it decides on at each sample, V_h
+/// (V_e at t_i + T under the held plan) against its threshold
+///   V_e,i + sigma (V_c - V_e,i) + eps T e^{-2 alpha t_i}
+/// (event_trigger.h; T the rule's horizon or the spacing of the last two samples), on a log
+/// axis; a sample transmits when V_h is above it (or nothing was predicted: the first sample).
+/// The values (samples.csv trigger_v, trigger_v_held, trigger_v_candidate) are in a datablock.
+std::string PredictivePanel(const BuiltLoop& b, const RunResult& r) {
+  const ControllerOptions& c = b.spec.controller;
+  const TriggerRuleOptions& rule = c.trigger_rule;
+  std::ostringstream data;
+  int rows = 0;
+  for (size_t i = 0; i < r.trigger_records.size() && i < r.sample_time.size(); ++i) {
+    const TriggerRecord& t = r.trigger_records[i];
+    const double ti = r.sample_time[i];
+    const double horizon = rule.sampling_time > 0 ? rule.sampling_time
+                           : i > 0                ? ti - r.sample_time[i - 1]
+                                                  : 0.0;
+    const double bound = t.v + c.sigma * (t.v_candidate - t.v) +
+                         rule.floor * horizon * std::exp(-2.0 * b.spec.alpha * ti);
+    // Log axis: only positive, finite predictions are drawn.
+    if (!(t.v_held > 0) || !(bound > 0) || !std::isfinite(t.v_held) || !std::isfinite(bound))
+      continue;
+    data << Csv(ti) << "," << Csv(t.v_held) << "," << Csv(bound) << "," << int(r.transmitted[i])
+         << "\n";
+    ++rows;
+  }
+  std::ostringstream gp;
+  gp << "set title "
+     << GnuplotQuote(
+            "predictive rule: transmit when V_h > V_e,i + sigma (V_c - "
+            "V_e,i) + eps T exp(-2 alpha t_i), sigma = " +
+            Csv(c.sigma) + ", eps = " + Csv(rule.floor))
+     << "\nset autoscale y\nset ylabel 'V_e at t_i + T (log)'\nset logscale y\n"
+     << "set format y '%.0e'\n";
+  if (rows == 0) {
+    gp << "set label 1 'no sample with a positive prediction' at graph 0.5, 0.5 center\n"
+       << "plot [" << Csv(r.sample_time.empty() ? 0 : r.sample_time.front()) << ":"
+       << Csv(r.sample_time.empty() ? 1 : r.sample_time.back()) << "] [1:10] NaN notitle\n";
+    return gp.str();
+  }
+  gp << "$predicted << EOD\n"
+     << data.str() << "EOD\n"
+     << "plot $predicted using 1:2 with linespoints pt 7 ps 0.4 lc rgb '#1f77b4' title "
+        "'V_h: the held plan', "
+        "$predicted using 1:3 with steps dt 2 lw 2 lc rgb 'black' title 'threshold', "
+        "$predicted using 1:($4 > 0 ? $2 : 1/0) with points pt 6 ps 1.2 lc rgb 'red' title "
+        "'transmitted'\n";
+  return gp.str();
+}
+
 /// eta.png: eta at the samples, the transmissions, the rule's threshold, clipped spikes marked.
 std::string EtaScript(const BuiltLoop& b, const RunResult& r) {
   const ControllerOptions& c = b.spec.controller;
@@ -226,13 +276,15 @@ std::string EtaScript(const BuiltLoop& b, const RunResult& r) {
         GnuplotQuote("threshold nu/theta, theta = " + Csv(rule.theta) + ": transmit when eta > it");
     for (const TriggerRecord& t : r.trigger_records) include.push_back(t.nu / rule.theta);
   } else {
-    note = "predictive rule: decides on V of the held plan (samples.csv trigger_v_*), not on eta";
+    note = "predictive: decided on V (lower panel)";
   }
+  const bool predictive = !periodic && rule.rule == TriggerRule::kPredictive;
   const RobustRange y = RobustYRange(r.eta, include);
   std::ostringstream gp;
-  gp << GnuplotTerminal(900, 540)
+  gp << GnuplotTerminal(900, predictive ? 860 : 540)
      << "set datafile separator ','\nset key below horizontal\nset grid\nset xlabel 't [s]'\n"
      << "set output outfile\nset ylabel 'eta'\n";
+  if (predictive) gp << "set multiplot layout 2,1\nset lmargin 12\n";
   std::string value = "($2)";
   std::vector<std::string> parts;
   if (y.clipped()) {
@@ -263,6 +315,7 @@ std::string EtaScript(const BuiltLoop& b, const RunResult& r) {
   for (const std::string& part : parts) gp << ", " << part;
   if (!threshold.empty()) gp << ", " << threshold;
   gp << "\n";
+  if (predictive) gp << PredictivePanel(b, r) << "unset multiplot\n";
   return gp.str();
 }
 
@@ -362,7 +415,8 @@ bool WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
         const auto& [c, bd] = inputs[k];
         in << "set ylabel " << Label(c.name, c.unit) << "\nset xlabel 't [s]'\n"
            << "plot 'trajectory.csv' using 1:" << c.Using() << " skip 1 with lines lw 2 title "
-           << GnuplotQuote(c.name) << " noenhanced";
+           << GnuplotQuote(bd.bounded() ? c.name : c.name + " (the model declares no bounds)")
+           << " noenhanced";
         const double lo = bd.lower * c.unit.scale, hi = bd.upper * c.unit.scale;
         const std::string u = c.unit.unit.empty() ? "" : " " + c.unit.unit;
         if (std::isfinite(lo) && std::isfinite(hi) && lo == -hi)

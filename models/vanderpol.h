@@ -3,6 +3,8 @@
 // "vanderpol":          x1' = x2,   x2' = mu (1 - x1^2) x2 - x1 + u + w   (u unbounded)
 //   factorizations "standard": F = [0, 1; -1, mu (1 - x1^2)]
 //                  "split":    F = [0, 1; -1 - mu x1 x2, mu]
+// Both are written in dimensionless time and states: their units are "1" (SI's unit of a
+// dimensionless quantity), as plots print them.
 // "vanderpol_reversed": x1' = -x2,  x2' = x1 - mu (1 - x1^2) x2   (autonomous: no inputs, no
 //   disturbances; mu = 1 is the classic region-of-attraction benchmark, whose origin is stable
 //   and whose region of attraction is bounded by the reversed limit cycle)
@@ -23,7 +25,9 @@ class VanDerPol {
 
   static std::string Name() { return "vanderpol"; }
   static std::vector<std::string> StateNames() { return {"x1", "x2"}; }
+  static std::vector<std::string> StateUnits() { return {"1", "1"}; }
   static std::vector<std::string> InputNames() { return {"u"}; }
+  static std::vector<std::string> InputUnits() { return {"1"}; }
   static ParameterSet DefaultParameters() { return {{"mu", 1.0}}; }
   static std::vector<std::string> FactorizationNames() { return {"standard", "split"}; }
 
@@ -67,6 +71,7 @@ class VanDerPolReversed {
 
   static std::string Name() { return "vanderpol_reversed"; }
   static std::vector<std::string> StateNames() { return {"x1", "x2"}; }
+  static std::vector<std::string> StateUnits() { return {"1", "1"}; }
   static ParameterSet DefaultParameters() { return {{"mu", 1.0}}; }
   static std::vector<std::string> FactorizationNames() { return {"standard", "split"}; }
 

@@ -379,45 +379,59 @@ def simulate(scenario, overrides=None, *, check=True, source=None, base_dir=None
     return r
 
 
+def _progress(who, progress):
+    if progress is not None and not callable(progress):
+        raise InputError(f"{who}: progress: expected a callable progress(phase, done, total) or "
+                         f"None, got {type(progress).__name__}")
+    return progress
+
+
 def montecarlo(scenario, overrides=None, *, runs=100, spread=0.5, seed=1, threads=0,
-               common_factor=(), source=None, base_dir=None):
+               common_factor=(), source=None, base_dir=None, progress=None):
     """Robustness runs, as ``etsdre montecarlo``: the design keeps the nominal parameters, each
     plant draws every parameter uniformly in [(1 - spread) p, (1 + spread) p]; run i uses seed
     SplitMix64(seed + i). common_factor: groups drawn with one factor, e.g. [["W", "B0"]] or
-    ["W,B0"]. threads 0: all cores. Returns a MonteCarloResult."""
+    ["W,B0"]. threads 0: all cores. progress: progress(phase, done, total) (docs/python.md,
+    "Progress"). Returns a MonteCarloResult."""
+    progress = _progress("montecarlo", progress)
     groups = [g if isinstance(g, str) else ",".join(g) for g in common_factor]
     if not 0 <= _int("montecarlo", "seed", seed) < 2**64:
         raise InputError(f"montecarlo: seed: expected an integer in [0, 18446744073709551615], got {seed}")
     return MonteCarloResult(_etsdre.montecarlo(
         *_scenario(scenario, overrides, source, base_dir), _int("montecarlo", "runs", runs),
         _real("montecarlo", "spread", spread), int(seed), _int("montecarlo", "threads", threads),
-        groups))
+        groups, progress))
 
 
-def tune(scenario, overrides=None, *, threads=None, check=True, source=None, base_dir=None):
+def tune(scenario, overrides=None, *, threads=None, check=True, source=None, base_dir=None,
+         progress=None):
     """The search of the scenario's tune: section, as ``etsdre tune`` (docs/tuning.md).
-    threads None: tune.search.threads; 0: all cores. Returns a TuneResult; check=True raises
-    NumericalError when no design met the constraints (the CLI's exit 3)."""
+    threads None: tune.search.threads; 0: all cores. progress: progress(phase, done, total).
+    Returns a TuneResult; check=True raises NumericalError when no design met the constraints
+    (the CLI's exit 3)."""
     t = -1 if threads is None else _int("tune", "threads", threads)
-    r = TuneResult(_etsdre.tune(*_scenario(scenario, overrides, source, base_dir), t))
+    progress = _progress("tune", progress)
+    r = TuneResult(_etsdre.tune(*_scenario(scenario, overrides, source, base_dir), t, progress))
     if check and not r.front_scenarios:
         raise NumericalError("tune: no design met the constraints", r)
     return r
 
 
 def roa(scenario, overrides=None, *, threads=None, validate=True, check=True, source=None,
-        base_dir=None):
+        base_dir=None, progress=None):
     """Region of attraction, as ``etsdre roa`` (docs/roa.md): c* of the level-set search, the
     interval certificate and (validate=True) the sampled validation of the real loop.
-    threads: worker threads of the validation (roa.validation.threads). Returns a RoaResult;
-    check=True raises NumericalError when no level set was found (the CLI's exit 3)."""
+    threads: worker threads of the validation (roa.validation.threads). progress:
+    progress(phase, done, total). Returns a RoaResult; check=True raises NumericalError when no
+    level set was found (the CLI's exit 3)."""
+    progress = _progress("roa", progress)
     sets = _overrides(overrides)
     if threads is not None:
         sets.append(f"roa.validation.threads={_int('roa', 'threads', threads)}")
     if not validate:
         sets.append("roa.validation.enabled=false")
     kind, value, src, _, base = _scenario(scenario, None, source, base_dir)
-    r = RoaResult(_etsdre.roa(kind, value, src, sets, base))
+    r = RoaResult(_etsdre.roa(kind, value, src, sets, base, progress))
     status = r.summary["status"]
     if check and status in ("failed", "no_crossing"):
         where = value if kind == "file" else src

@@ -3,7 +3,8 @@
 // contract. etsdre/__init__.py wraps these into result objects (docs/python.md).
 //
 // Every function releases the GIL while the toolkit computes (its batch layer runs threads of its
-// own) and touches no Python object meanwhile. Errors: cli::InputError, ScenarioError and every
+// own) and touches no Python object meanwhile, except a `progress` callable, which is called
+// with the GIL taken (class Progress). Errors: cli::InputError, ScenarioError and every
 // std::invalid_argument become etsdre.InputError (the CLI's exit 2), cli::VerdictError becomes
 // etsdre.NumericalError (exit 3), with the CLI's message. The summaries are the JSON the CLI
 // writes (SummaryJson, MonteCarloSummaryJson, TuneJson, RoaJson), parsed by Python's json module.
@@ -15,8 +16,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
+#include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -169,6 +173,54 @@ py::dict GammaStar(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B1, const Ei
   return d;
 }
 
+// ---- progress ----
+
+/// A Python callable progress(phase, done, total) fed from the toolkit's threads (total 0:
+/// unknown). Calls are serialized, at most one every `kInterval` per phase plus the first of a
+/// phase and its last (done == total); each takes the GIL. When the callable raises, it is not
+/// called again, the computation runs to its end (it cannot be interrupted from a worker
+/// thread) and Rethrow() raises the exception in the caller's thread.
+class Progress {
+ public:
+  explicit Progress(py::object fn) : fn_(std::move(fn)) {}
+  bool active() const { return !fn_.is_none(); }
+  void operator()(const std::string& phase, long done, long total) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (error_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const bool due = phase != phase_ || (total > 0 && done >= total) || now - last_ >= kInterval;
+    if (!due) return;
+    phase_ = phase;
+    last_ = now;
+    py::gil_scoped_acquire gil;
+    try {
+      fn_(phase, done, total);
+    } catch (py::error_already_set& e) {
+      error_ = std::make_unique<py::error_already_set>(std::move(e));
+    }
+  }
+  std::function<void(int, int)> Counts(const std::string& phase) {
+    if (!active()) return {};
+    return [this, phase](int done, int total) { (*this)(phase, done, total); };
+  }
+  /// With the GIL held, after the computation.
+  void Rethrow() {
+    if (error_) {
+      py::error_already_set e = std::move(*error_);
+      error_.reset();
+      throw e;
+    }
+  }
+
+ private:
+  static constexpr std::chrono::milliseconds kInterval{200};
+  py::object fn_;
+  std::mutex mutex_;
+  std::string phase_;
+  std::chrono::steady_clock::time_point last_{};
+  std::unique_ptr<py::error_already_set> error_;
+};
+
 // ---- scenarios ----
 
 /// Runs f() with the GIL released (f touches no Python object) and returns its value.
@@ -238,7 +290,8 @@ py::dict Simulate(const std::string& kind, const std::string& value, const std::
 py::dict MonteCarlo(const std::string& kind, const std::string& value, const std::string& source,
                     const std::vector<std::string>& sets, const std::string& base_dir, int runs,
                     double spread, std::uint64_t seed, int threads,
-                    const std::vector<std::string>& common_factor) {
+                    const std::vector<std::string>& common_factor, py::object progress_fn) {
+  Progress progress(std::move(progress_fn));
   MonteCarloOptions mc;
   mc.runs = runs;
   mc.spread = spread;
@@ -266,10 +319,11 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
     mc.common_factor_groups = cli::CommonFactorGroups(*b.plant, common_factor);
     const RunResult nominal = RunClosedLoop(b.spec);
     cli::RequireMonteCarloMemory(b, nominal, mc);
-    std::vector<MonteCarloRun> runs = RunMonteCarlo(b, mc);
+    std::vector<MonteCarloRun> runs = RunMonteCarlo(b, mc, progress.Counts("runs"));
     nlohmann::json summary = cli::MonteCarloSummaryJson(s, b, nominal, Summarize(runs), mc);
     return Out{nominal, std::move(runs), std::move(summary), b.plant->num_inputs()};
   });
+  progress.Rethrow();
   const std::vector<MonteCarloRun>& all = o.runs;
   py::dict d;
   d["summary"] = Json(o.summary);
@@ -322,7 +376,9 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
 }
 
 py::dict Tune(const std::string& kind, const std::string& value, const std::string& source,
-              const std::vector<std::string>& sets, const std::string& base_dir, int threads) {
+              const std::vector<std::string>& sets, const std::string& base_dir, int threads,
+              py::object progress_fn) {
+  Progress progress(std::move(progress_fn));
   if (threads < -1 || threads > cli::kMaxThreads)
     throw InputError("tune: threads: expected an integer in [0, " +
                      std::to_string(cli::kMaxThreads) + "], got " + std::to_string(threads));
@@ -340,6 +396,10 @@ py::dict Tune(const std::string& kind, const std::string& value, const std::stri
     const TuneSpec spec = ParseTuneSpec(s.resolved["tune"], s.source);
     TuneOptions opt;
     opt.threads = threads;
+    if (progress.active())
+      opt.progress = [&progress](const TuneProgress& t) {
+        progress(t.phase + " evaluations", t.evaluations, t.planned);
+      };
     TuneResult r;
     try {
       if (spec.robust_plants > 0) opt.plants = RobustPlants(BuildLoop(s), spec);
@@ -352,6 +412,7 @@ py::dict Tune(const std::string& kind, const std::string& value, const std::stri
     nlohmann::json summary = cli::TuneJson(s, spec, r);
     return Out{std::move(r), std::move(summary)};
   });
+  progress.Rethrow();
   py::dict d;
   d["summary"] = Json(o.summary);
   py::list yaml;
@@ -361,7 +422,9 @@ py::dict Tune(const std::string& kind, const std::string& value, const std::stri
 }
 
 py::dict Roa(const std::string& kind, const std::string& value, const std::string& source,
-             const std::vector<std::string>& sets, const std::string& base_dir) {
+             const std::vector<std::string>& sets, const std::string& base_dir,
+             py::object progress_fn) {
+  Progress progress(std::move(progress_fn));
   struct Out {
     std::vector<std::string> names;
     RoaReport report;
@@ -382,7 +445,14 @@ py::dict Roa(const std::string& kind, const std::string& value, const std::strin
       throw VerdictError(e.what());
     }
     try {
-      r = RunRoa(p);
+      CertificateProgress certificate;
+      std::function<void(const LevelSetResult&)> on_level;
+      if (progress.active()) {
+        progress("level set", 0, 1);
+        on_level = [&progress](const LevelSetResult&) { progress("level set", 1, 1); };
+        certificate = [&progress](double, long boxes) { progress("certificate", boxes, 0); };
+      }
+      r = RunRoa(p, progress.Counts("validation runs"), certificate, on_level);
     } catch (const std::invalid_argument& e) {
       throw InputError(s.source + ": " + e.what());
     } catch (const std::runtime_error& e) {
@@ -391,6 +461,7 @@ py::dict Roa(const std::string& kind, const std::string& value, const std::strin
     nlohmann::json summary = cli::RoaJson(p, r);
     return Out{p.names, std::move(r), std::move(summary)};
   });
+  progress.Rethrow();
   const RoaReport& r = o.report;
   const auto rows = [](const std::vector<Eigen::VectorXd>& v, Eigen::Index n) {
     Eigen::MatrixXd M(v.size(), n);
@@ -441,7 +512,8 @@ PYBIND11_MODULE(_etsdre, m) {
         "gamma_min"_a, "gamma_max"_a, "max_iterations"_a, "hint"_a, "tolerances"_a);
   m.def("simulate", &Simulate, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a);
   m.def("montecarlo", &MonteCarlo, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a,
-        "runs"_a, "spread"_a, "seed"_a, "threads"_a, "common_factor"_a);
-  m.def("tune", &Tune, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a, "threads"_a);
-  m.def("roa", &Roa, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a);
+        "runs"_a, "spread"_a, "seed"_a, "threads"_a, "common_factor"_a, "progress"_a);
+  m.def("tune", &Tune, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a, "threads"_a,
+        "progress"_a);
+  m.def("roa", &Roa, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a, "progress"_a);
 }

@@ -309,3 +309,51 @@ def test_example_fig3(tmp_path):
     assert out.stat().st_size > 10000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     r = etsdre.simulate(ROV, {"controller.sigma": 1})
     assert f"sigma = 1: {r.transmissions:3d} of {r.summary['samples']} samples" in p.stdout
+
+
+def test_progress_is_called_and_its_exception_propagates():
+    cubic = SRC / "scenarios" / "roa" / "cubic.yaml"
+    small = {"roa.validation.samples_at_c_star": 50, "roa.validation.samples_per_level": 50,
+             "roa.validation.final_samples": 50}
+    calls = []
+    r = etsdre.roa(cubic, small, threads=2, progress=lambda *a: calls.append(a))
+    assert r.status == "ok"
+    phases = [c[0] for c in calls]
+    assert phases[0] == "level set" and "certificate" in phases and "validation runs" in phases
+    assert all(isinstance(p, str) and isinstance(d, int) and isinstance(t, int)
+               for p, d, t in calls)
+    runs = [(d, t) for p, d, t in calls if p == "validation runs"]
+    assert runs[-1][0] == runs[-1][1] > 0  # the last update of a phase is always delivered
+    # Rate bound: at most one update per 0.2 s per phase beyond its first and last.
+    assert len(calls) < 60, len(calls)
+    mc = []
+    etsdre.montecarlo(ROV, {"simulation.t_final": 5}, runs=3, threads=2,
+                      progress=lambda *a: mc.append(a))
+    assert mc and mc[-1] == ("runs", 3, 3)
+    assert all(b[1] >= a[1] for a, b in zip(mc, mc[1:]))
+
+    class Stop(Exception):
+        pass
+
+    def stop(phase, done, total):
+        raise Stop(f"stopped at {phase} {done}/{total}")
+
+    with pytest.raises(Stop, match="stopped at runs"):
+        etsdre.montecarlo(ROV, {"simulation.t_final": 5}, runs=2, threads=2, progress=stop)
+    with pytest.raises(Stop, match="stopped at level set 0/1"):
+        etsdre.roa(cubic, small, validate=False, progress=stop)
+    with pytest.raises(etsdre.InputError, match="progress: expected a callable"):
+        etsdre.roa(cubic, small, progress=3)
+    # The interpreter is usable afterwards (no error left set, GIL released).
+    assert etsdre.roa(cubic, small, validate=False).status == "ok"
+
+
+def test_tune_progress():
+    tune = SRC / "scenarios" / "rov-tune.yaml"
+    small = {"tune.search.explore": 8, "tune.search.local_evaluations": 4,
+             "tune.search.rounds": 1, "tune.front.points": 2, "tune.front.min_rate": 0.3,
+             "simulation.t_final": 10}
+    calls = []
+    etsdre.tune(tune, small, threads=2, check=False, progress=lambda *a: calls.append(a))
+    assert calls and all(p.endswith(" evaluations") for p, _, _ in calls)
+    assert all(0 <= d for _, d, t in calls)

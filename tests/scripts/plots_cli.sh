@@ -73,7 +73,28 @@ run mixed -- "$ETSDRE" simulate "$SRC/scenarios/rov-paper.yaml" --set simulation
 has "mixed threshold" "$tmp/mix/eta.gp" "0.5*exp(-0.0002*x) with lines dt 2"
 run periodic -- "$ETSDRE" simulate "$SRC/scenarios/rov-paper.yaml" --set simulation.t_final=4 \
   --set controller.trigger=periodic --out "$tmp/per"
-png rules "$tmp/dyn/eta.png" "$tmp/mix/eta.png" "$tmp/per/eta.png"
+run predictive -- "$ETSDRE" simulate "$SRC/scenarios/rov-paper.yaml" --set simulation.t_final=4 \
+  --set controller.trigger_rule=predictive --out "$tmp/pred"
+has "predictive panel" "$tmp/pred/eta.gp" "set multiplot layout 2,1"
+has "predictive data" "$tmp/pred/eta.gp" '$predicted using 1:3 with steps dt 2 lw 2'
+has "predictive title" "$tmp/pred/eta.gp" "transmit when V_h > V_e,i + sigma (V_c - V_e,i) + eps T exp(-2 alpha t_i), sigma = 0.35"
+# The datablock's threshold is V_e,i + sigma (V_c - V_e,i) (eps = 0) of samples.csv, and a row
+# transmits exactly where V_h exceeds it.
+/usr/bin/python3 - "$tmp/pred/samples.csv" "$tmp/pred/eta.gp" <<'PY' && passed=$((passed+1)) || { echo "FAIL predictive threshold"; fail=$((fail+1)); }
+import csv, sys
+rows = {float(r["t"]): r for r in csv.DictReader(open(sys.argv[1]))}
+gp = open(sys.argv[2]).read()
+block = gp.split("$predicted << EOD\n")[1].split("EOD")[0].split()
+assert len(block) > 10, len(block)
+for line in block:
+    t, vh, bound, tx = line.split(",")
+    r = rows[float(t)]
+    v, vc = float(r["trigger_v"]), float(r["trigger_v_candidate"])
+    assert abs(float(bound) - (v + 0.35 * (vc - v))) <= 1e-9 * abs(float(bound)), line
+    assert float(vh) == float(r["trigger_v_held"]), line
+    assert int(tx) == int(r["transmitted"]) == (float(vh) > float(bound)), line
+PY
+png rules "$tmp/dyn/eta.png" "$tmp/mix/eta.png" "$tmp/per/eta.png" "$tmp/pred/eta.png"
 has "periodic note" "$tmp/per/eta.gp" "periodic: every sample transmits"
 
 # The pendulum: SI units, an input bound in N m.
@@ -102,8 +123,16 @@ has "vdp domain" "$tmp/vdp/roa_slice_x1_x2.gp" "-4,-4"
 has "vdp domain" "$tmp/vdp/roa_slice_x1_x2.gp" "title 'domain D of the search'"
 has "vdp levels" "$tmp/vdp/roa_slice_x1_x2.gp" "title 'levels sampled, rejected'"
 has "vdp certified" "$tmp/vdp/roa_slice_x1_x2.gp" "title 'V = c certified (interval arithmetic)'"
+has "vdp units" "$tmp/vdp/roa_slice_x1_x2.gp" "set xlabel 'x1 [1]' noenhanced"
 blocks=$(grep -c '^# V = ' "$tmp/vdp/levels_x1_x2.dat")
 [ "$blocks" -ge 5 ] && passed=$((passed+1)) || { echo "FAIL vdp: $blocks level curves"; fail=$((fail+1)); }
+
+# A fitted V: its seed quadratic's levels (c0* and the training region) drawn with it.
+run fitted -- "$ETSDRE" roa "$SRC/scenarios/roa/vanderpol-reversed-fitted.yaml" --no-validate \
+  --out "$tmp/fit"
+png fitted "$tmp/fit/roa_slice_x1_x2.png"
+has "fitted seed" "$tmp/fit/roa_slice_x1_x2.gp" "title 'seed V0 (Lyapunov eq.) = its c0* = 2.30448'"
+has "fitted training" "$tmp/fit/roa_slice_x1_x2.gp" "title 'fit training region V0 = 1.5 c0*'"
 
 echo "plots_cli: $passed passed, $fail failed"
 exit "$fail"

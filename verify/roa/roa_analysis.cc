@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include "etsdre/synthesis/common/parallel.h"
+#include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
@@ -107,6 +109,7 @@ RoaProblem BuildRoaProblem(const Scenario& s) {
     const FitData data = SimulateFitData(*p.field, train, p.spec.fit_data);
     const FitData held_data = SimulateFitData(*p.field, held, p.spec.fit_data);
     const Eigen::MatrixXd P0 = *p.V->quadratic_form();
+    p.fit_seed_P = P0;
     p.fit = FitLyapunov(*p.field, data, P0, p.spec.fit);
     if (!p.fit->V) throw std::runtime_error(s.source + ": fit: " + p.fit->message);
     p.fit_train = CheckFit(*p.fit->V, *p.field, data.decrease_states, p.spec.fit.decrease_rate);
@@ -225,6 +228,128 @@ double GridRegionArea(const RoaProblem& p, int N, const std::vector<double>& lo,
 
 }  // namespace
 
+SampledVolume SampleRegionVolume(const ConvergenceOracle& oracle, const std::vector<double>& lo,
+                                 const std::vector<double>& hi, int samples, std::uint64_t seed,
+                                 int threads) {
+  SampledVolume s;
+  s.seed = seed;
+  if (samples <= 0) return s;
+  const size_t n = lo.size();
+  std::vector<char> ok(samples, 0);
+  ParallelFor(samples, threads, [&](int i) {
+    std::mt19937_64 rng(SplitMix64(seed + static_cast<std::uint64_t>(i)));
+    Eigen::VectorXd x(n);
+    for (size_t k = 0; k < n; ++k) x[k] = std::uniform_real_distribution<double>(lo[k], hi[k])(rng);
+    ok[i] = oracle.Run(x).converged;
+  });
+  double box = 1;
+  for (size_t k = 0; k < n; ++k) box *= hi[k] - lo[k];
+  for (char c : ok) s.converged += c;
+  s.samples = samples;
+  const double f = static_cast<double>(s.converged) / samples;
+  s.volume = box * f;
+  s.standard_error = box * std::sqrt(f * (1 - f) / samples);
+  return s;
+}
+
+namespace {
+
+/// The grid count of SublevelComponentVolume on one box, with the component's index range per
+/// axis (first > last when empty).
+struct GridCount {
+  double volume = 0;
+  std::vector<int> first, last;
+  bool empty() const { return volume == 0; }
+};
+
+GridCount CountComponent(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
+                         const std::vector<double>& hi, int N) {
+  const int n = static_cast<int>(lo.size());
+  GridCount g;
+  g.first.assign(n, N);
+  g.last.assign(n, -1);
+  std::vector<double> h(n);
+  std::vector<long> stride(n);
+  long cells = 1;
+  double cell_volume = 1;
+  for (int k = 0; k < n; ++k) {
+    h[k] = (hi[k] - lo[k]) / N;
+    cell_volume *= h[k];
+    stride[k] = cells;
+    cells *= N;
+  }
+  Eigen::VectorXd x(n);
+  auto inside = [&](long index) {
+    for (int k = 0; k < n; ++k) x[k] = lo[k] + ((index / stride[k]) % N + 0.5) * h[k];
+    return V.Value(x) < c;
+  };
+  long origin = 0;
+  for (int k = 0; k < n; ++k)
+    origin += std::clamp(static_cast<int>(-lo[k] / h[k]), 0, N - 1) * stride[k];
+  if (!inside(origin)) return g;
+  std::vector<char> seen(cells, 0);
+  std::vector<long> stack = {origin};
+  seen[origin] = 1;
+  long count = 0;
+  while (!stack.empty()) {
+    const long i = stack.back();
+    stack.pop_back();
+    ++count;
+    for (int k = 0; k < n; ++k) {
+      const int coordinate = static_cast<int>((i / stride[k]) % N);
+      g.first[k] = std::min(g.first[k], coordinate);
+      g.last[k] = std::max(g.last[k], coordinate);
+      for (const int step : {-1, 1}) {
+        if (coordinate + step < 0 || coordinate + step >= N) continue;
+        const long j = i + step * stride[k];
+        if (seen[j]) continue;
+        seen[j] = 1;
+        if (inside(j)) stack.push_back(j);
+      }
+    }
+  }
+  g.volume = count * cell_volume;
+  return g;
+}
+
+}  // namespace
+
+double SublevelComponentVolume(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
+                               const std::vector<double>& hi, int cells_per_axis) {
+  const int n = static_cast<int>(lo.size()), N = cells_per_axis;
+  GridCount g = CountComponent(V, c, lo, hi, N);
+  // A set much smaller than the box gets few cells: recount on its bounding box (one cell of
+  // margin) while that is smaller, and only while the recounted component stays off the faces of
+  // that box inside the domain (touching one, the margin missed part of the set).
+  std::vector<double> a = lo, b = hi;
+  for (int round = 0; round < 3 && !g.empty(); ++round) {
+    std::vector<double> a2(n), b2(n);
+    bool smaller = false;
+    for (int k = 0; k < n; ++k) {
+      const double h = (b[k] - a[k]) / N;
+      a2[k] = std::max(lo[k], a[k] + (g.first[k] - 1) * h);
+      b2[k] = std::min(hi[k], a[k] + (g.last[k] + 2) * h);
+      smaller = smaller || b2[k] - a2[k] < 0.75 * (b[k] - a[k]);
+    }
+    if (!smaller) break;
+    const GridCount f = CountComponent(V, c, a2, b2, N);
+    bool touches = f.empty();
+    for (int k = 0; k < n && !touches; ++k)
+      touches = (f.first[k] == 0 && a2[k] > lo[k]) || (f.last[k] == N - 1 && b2[k] < hi[k]);
+    if (touches) break;
+    g = f;
+    a = a2;
+    b = b2;
+  }
+  return g.volume;
+}
+
+int VolumeGridCells(int n) {
+  int N = 1;
+  while (std::pow(N + 1.0, n) <= 2097152.0) ++N;
+  return N;
+}
+
 RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
                               const CertificateProgress& progress) {
   RoaCertificate c;
@@ -290,6 +415,27 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
       const auto& q = r.boundary.points;
       for (size_t k = 0; k + 1 < q.size(); ++k) a += q[k][0] * q[k + 1][1] - q[k + 1][0] * q[k][1];
       r.boundary_area = 0.5 * std::abs(a);
+    }
+  }
+  if (p.field->dim() >= 3 && !p.loop) {
+    const int n = p.field->dim();
+    std::vector<double> lo, hi;
+    DomainBox(p.spec.level_set, n, &lo, &hi);
+    const int N = VolumeGridCells(n);
+    if (std::isfinite(r.level.c_star))
+      r.optimized_area = SublevelComponentVolume(*p.V, r.level.c_star, lo, hi, N);
+    if (r.certificate.ran && r.certificate.certified_c > 0)
+      r.certified_area = SublevelComponentVolume(*p.V, r.certificate.certified_c, lo, hi, N);
+    if (p.spec.true_region_samples > 0) {
+      r.true_region_sampled =
+          SampleRegionVolume(*p.oracle, lo, hi, p.spec.true_region_samples, p.spec.true_region_seed,
+                             p.spec.validation.threads);
+      r.boundary_area = r.true_region_sampled.volume;
+      r.boundary.method = std::to_string(p.spec.true_region_samples) +
+                          " initial states drawn uniformly in the domain box (seed " +
+                          std::to_string(p.spec.true_region_seed) +
+                          "), each simulated: volume of those that converge, with its binomial "
+                          "standard error";
     }
   }
   r.seconds = Seconds(t0);

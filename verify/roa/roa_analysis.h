@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -48,6 +49,9 @@ struct RoaProblem {
   FitCheck fit_train, fit_held_out;
   /// c* of the Lyapunov-equation candidate that seeded the fit's training region.
   double fit_seed_c_star = 0;
+  /// P0 of that seed candidate V0 = x^T P0 x (the quadratic the fit starts from; empty without
+  /// a fit).
+  Eigen::MatrixXd fit_seed_P;
   std::vector<std::string> names;
   /// Loop case: the equilibrium e_eq (unshifted error coordinates) and the reference xi_d.
   Eigen::VectorXd equilibrium, design_reference;
@@ -65,6 +69,30 @@ struct RegionBoundary {
   std::vector<Eigen::VectorXd> points;
 };
 
+/// A region's volume estimated by uniform samples in a box: volume = box volume x converged /
+/// samples, standard_error = box volume x sqrt(p (1 - p) / samples) (binomial, p the converged
+/// fraction; 0 when every or no sample converged). NaN / 0 when not sampled.
+struct SampledVolume {
+  double volume = std::numeric_limits<double>::quiet_NaN();
+  double standard_error = std::numeric_limits<double>::quiet_NaN();
+  int samples = 0, converged = 0;
+  std::uint64_t seed = 0;
+};
+
+/// The volume of {x in [lo, hi] : oracle.Run(x) converges} from `samples` initial states drawn
+/// uniformly in the box, sample i from std::mt19937_64(SplitMix64(seed + i)) (the same result
+/// on any number of threads).
+SampledVolume SampleRegionVolume(const ConvergenceOracle& oracle, const std::vector<double>& lo,
+                                 const std::vector<double>& hi, int samples, std::uint64_t seed,
+                                 int threads);
+
+/// The volume (any dimension n >= 1) of the connected component of the origin's cell of
+/// {V < c} within the box [lo, hi], counted on a grid of `cells_per_axis`^n cell centres, then
+/// recounted on the component's bounding box (one cell of margin, up to three times while it
+/// shrinks by a quarter or more), so that a set much smaller than the box still gets many cells.
+double SublevelComponentVolume(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
+                               const std::vector<double>& hi, int cells_per_axis);
+
 struct RoaReport {
   LevelSetResult level;
   bool validated_ran = false;
@@ -78,12 +106,20 @@ struct RoaReport {
   double certified_area = std::numeric_limits<double>::quiet_NaN();
   double optimized_area = std::numeric_limits<double>::quiet_NaN();
   double boundary_area = std::numeric_limits<double>::quiet_NaN();
+  /// Autonomous fields of n >= 3 coordinates: the three fields above hold n-volumes
+  /// (certified_area and optimized_area by SublevelComponentVolume on a VolumeGridCells(n)^n
+  /// grid, boundary_area by SampleRegionVolume with roa.true_region_samples, when > 0); the
+  /// sampled estimate with its standard error here.
+  SampledVolume true_region_sampled;
   double seconds = 0;
 };
 
 /// Runs the level search, the certificate and (when enabled) the validation. Never throws for
 /// numerical outcomes. `progress(done, total)` for the batches of runs, `certificate_progress`
 /// (c, boxes) for the certificate's level attempts, `on_level` once c* is known.
+/// Cells per axis of the n-D grid count (n >= 3): the largest N with N^n <= 2^21 (128 in 3-D).
+int VolumeGridCells(int n);
+
 RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress = {},
                  const CertificateProgress& certificate_progress = {},
                  const std::function<void(const LevelSetResult&)>& on_level = {});

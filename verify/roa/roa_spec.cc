@@ -184,9 +184,15 @@ const FieldTable<RoaSpec>& ValidationFields() {
 }  // namespace
 
 std::vector<std::string> RoaKeys() {
-  std::vector<std::string> keys = {
-      "roa.candidate",       "roa.Q", "roa.P", "roa.terms", "roa.reference_time", "roa.slices",
-      "roa.true_region_grid"};
+  std::vector<std::string> keys = {"roa.candidate",
+                                   "roa.Q",
+                                   "roa.P",
+                                   "roa.terms",
+                                   "roa.reference_time",
+                                   "roa.slices",
+                                   "roa.true_region_grid",
+                                   "roa.true_region_samples",
+                                   "roa.true_region_seed"};
   for (const auto& [prefix, table] :
        {std::pair{"roa.fit.", &FitFields()}, std::pair{"roa.level_set.", &LevelSetFields()},
         std::pair{"roa.certificate.", &CertificateFields()},
@@ -288,10 +294,15 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   r.fit_data.converge_radius = r.autonomous.converge_radius;
 
   r.reference_time = top.Number("reference_time", 0.0, kNonNegative, "a time >= 0 [s]");
-  const double grid = top.Number(
-      "true_region_grid", 0.0, [](double v) { return v >= 0 && v <= 2000 && v == std::floor(v); },
-      "an integer in [0, 2000]");
-  r.true_region_grid = static_cast<int>(grid);
+  const auto integer_in = [](double hi) {
+    return [hi](double v) { return v >= 0 && v <= hi && v == std::floor(v); };
+  };
+  r.true_region_grid = static_cast<int>(
+      top.Number("true_region_grid", 0.0, integer_in(2000), "an integer in [0, 2000]"));
+  r.true_region_samples = static_cast<int>(
+      top.Number("true_region_samples", 0.0, integer_in(1e7), "an integer in [0, 10000000]"));
+  r.true_region_seed = static_cast<std::uint64_t>(top.Number(
+      "true_region_seed", 1.0, integer_in(9007199254740992.0), "an integer in [0, 2^53]"));
   const YAML::Node sl = top.Get("slices");
   if (sl) {
     if (!sl.IsSequence()) top.FailAt("slices", "expected a list of coordinate pairs");
@@ -337,6 +348,10 @@ YAML::Node RoaSpecToYaml(const RoaSpec& r, const std::vector<std::string>& names
   y["validation"] = FieldsToYaml(ValidationFields(), r);
   y["reference_time"] = r.reference_time;
   if (r.true_region_grid > 0) y["true_region_grid"] = r.true_region_grid;
+  if (r.true_region_samples > 0) {
+    y["true_region_samples"] = r.true_region_samples;
+    y["true_region_seed"] = r.true_region_seed;
+  }
   for (const auto& [a, b] : r.slices) {
     YAML::Node p(YAML::NodeType::Sequence);
     p.push_back(names[a]);

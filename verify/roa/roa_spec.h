@@ -53,6 +53,11 @@ struct RoaSpec {
   /// 2-D autonomous fields without a limit-cycle boundary: the true region within the domain by
   /// a grid of N x N simulated initial states (0: not computed).
   int true_region_grid = 0;
+  /// Fields of three and more coordinates (autonomous): the true region's volume within the
+  /// domain by N uniform initial states in the box, each simulated to convergence (0: not
+  /// computed), drawn from SplitMix64(true_region_seed + i).
+  int true_region_samples = 0;
+  std::uint64_t true_region_seed = 1;
   std::vector<std::pair<int, int>> slices;
 };
 
