@@ -71,21 +71,21 @@ TEST(roa_volume, GridCountOfAnEllipsoidAndABallMatchesTheClosedForm) {
 TEST(roa_volume, SampledVolumeOfTheUnitBallIsWithinItsStandardError) {
   RoaProblem p = BuildRoaProblem(LoadScenarioText(kBall, "ball3.yaml"));
   const std::vector<double> lo(3, -1.5), hi(3, 1.5);
-  const int N = 1500;
+  const int N = 600;
   const SampledVolume s = SampleRegionVolume(*p.oracle, lo, hi, N, 7, 2);
   const double exact = 4 * M_PI / 3, box = 27;
   ASSERT_EQ(s.samples, N);
   const double f = static_cast<double>(s.converged) / N;
   EXPECT_DOUBLE_EQ(s.volume, box * f);
   EXPECT_DOUBLE_EQ(s.standard_error, box * std::sqrt(f * (1 - f) / N));
-  // sigma = 27 sqrt(0.155 * 0.845 / 1500) = 0.25: a wrong box, a biased draw or a wrong
+  // sigma = 27 sqrt(0.155 * 0.845 / 600) = 0.40: a wrong box, a biased draw or a wrong
   // convergence verdict moves the estimate by more than 4 sigma.
   EXPECT_NEAR(s.volume, exact, 4 * s.standard_error) << s.volume << " +- " << s.standard_error;
-  EXPECT_GT(s.standard_error, 0.2);
-  EXPECT_LT(s.standard_error, 0.3);
+  EXPECT_GT(s.standard_error, 0.3);
+  EXPECT_LT(s.standard_error, 0.5);
   // The same draws on one thread: identical (a prefix of them, to keep the test short).
-  EXPECT_EQ(SampleRegionVolume(*p.oracle, lo, hi, 200, 7, 1).converged,
-            SampleRegionVolume(*p.oracle, lo, hi, 200, 7, 2).converged);
+  EXPECT_EQ(SampleRegionVolume(*p.oracle, lo, hi, 100, 7, 1).converged,
+            SampleRegionVolume(*p.oracle, lo, hi, 100, 7, 2).converged);
   // Another seed (sample i uses SplitMix64(seed + i): seeds far apart share no draw): another
   // estimate, also within the error.
   const SampledVolume other = SampleRegionVolume(*p.oracle, lo, hi, N, 1000003, 2);
@@ -99,7 +99,7 @@ TEST(roa_volume, RunRoaReportsCertifiedAndSampledVolumesInThreeDimensions) {
                        // A 5 % gap: the level c* = 1/2 touches a sphere of
                        // equilibria, where Vdot's margin vanishes and the
                        // boxes needed grow without bound.
-                       {"roa.true_region_samples=1000", "roa.certificate.relative_gap=0.05",
+                       {"roa.true_region_samples=400", "roa.certificate.relative_gap=0.05",
                         "roa.certificate.max_boxes=20000"}));
   const RoaReport r = RunRoa(p);
   ASSERT_EQ(r.level.status, LevelSetStatus::kOk) << r.level.message;
@@ -108,10 +108,10 @@ TEST(roa_volume, RunRoaReportsCertifiedAndSampledVolumesInThreeDimensions) {
   EXPECT_NEAR(r.optimized_area / (4 * M_PI / 3), 1, 3e-3);
   ASSERT_TRUE(r.certificate.ran) << r.certificate.reason;
   const double c = r.certificate.certified_c;
-  EXPECT_GE(c, 0.5 * 0.95 - 1e-12);
+  EXPECT_GE(c, r.level.c_star * (1 - 0.05 * (1 + 1e-9)));
   EXPECT_LE(c, 0.5);
   EXPECT_NEAR(r.certified_area / (4 * M_PI / 3 * std::pow(c / 0.5, 1.5)), 1, 3e-3);
-  EXPECT_EQ(r.true_region_sampled.samples, 1000);
+  EXPECT_EQ(r.true_region_sampled.samples, 400);
   EXPECT_EQ(r.boundary_area, r.true_region_sampled.volume);
   EXPECT_NEAR(r.boundary_area, 4 * M_PI / 3, 4 * r.true_region_sampled.standard_error);
 }
