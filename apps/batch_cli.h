@@ -32,6 +32,10 @@ bool WritesOutputs();
 /// @throws InputError in merge when the context differs from the slices'.
 void NoteBatchContext(const std::string& text);
 
+/// For a command that will reach no shardable batch with these inputs: under --shard, --indices
+/// or --missing-of, @throws InputError "--shard: <why>: nothing to slice" before any work.
+void RefuseSlicing(const std::string& why);
+
 /// `etsdre merge DIR... --out OUT [--force]`: checks the slices (each of 1..N once, complete,
 /// from one command and context) and runs the command again from the folder it ran in, with
 /// the shardable batch read from them. Returns the command's exit status.

@@ -107,6 +107,13 @@ void RequireMemory(const std::string& what, double bytes, const std::string& est
 }
 
 std::filesystem::path ResolveOutDir(const std::string& out, const std::string& sub) {
+  // The folder is checked once per process: a second call (the batch journal resolves it before
+  // the command writes its files) returns the first one's folder.
+  static std::filesystem::path resolved;
+  if (!resolved.empty() &&
+      (out.empty() || std::filesystem::absolute(out).lexically_normal() ==
+                          std::filesystem::absolute(resolved).lexically_normal()))
+    return resolved;
   std::filesystem::path dir;
   if (!out.empty()) {
     dir = out;
@@ -133,6 +140,7 @@ std::filesystem::path ResolveOutDir(const std::string& out, const std::string& s
   if (ec)
     throw InputError("--out: cannot create directory '" + dir.string() + "': " + ec.message());
   SetOutputFolder(dir);
+  resolved = dir;
   return dir;
 }
 

@@ -63,7 +63,8 @@ std::string FormatBytes(double bytes);
 /// when bytes > kMaxMemoryBytes, before anything is allocated.
 void RequireMemory(const std::string& what, double bytes, const std::string& estimate);
 
-/// `--out DIR`, or ./etsdre-out/<sub>-<timestamp>/ when empty. Creates the folder.
+/// `--out DIR`, or ./etsdre-out/<sub>-<timestamp>/ when empty. Creates the folder. Checked once
+/// per process: a later call with the same `out` (or none) returns the first call's folder.
 std::filesystem::path ResolveOutDir(const std::string& out, const std::string& sub);
 
 /// Writes `text` to `path` atomically (temporary file + rename), so that no partial file is

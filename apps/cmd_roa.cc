@@ -73,6 +73,7 @@ Action RegisterRoa(CLI::App& app) {
     } catch (const std::runtime_error& e) {
       throw VerdictError(e.what());
     }
+    if (!p.spec.validate) RefuseSlicing("roa.validation.enabled is false (or --no-validate)");
     const auto dir = WritesOutputs() ? ResolveOutDir(o->out, "roa") : std::filesystem::path();
     RoaReport r;
     try {

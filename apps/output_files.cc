@@ -11,6 +11,8 @@
 #include <mutex>
 #include <set>
 
+#include "etsdre/synthesis/common/batch.h"
+
 namespace etsdre::cli {
 namespace {
 
@@ -23,32 +25,45 @@ std::atomic<bool> g_used[kSlots];
 std::atomic<pid_t> g_child{0};
 std::mutex g_slot_mutex;  // registration only (never taken by the handler)
 
-void WriteStderr(const char* s) {
-  const ssize_t n = ::write(2, s, std::strlen(s));
-  (void)n;
-}
+std::atomic<SignalHook> g_signal_hook{nullptr};
+char g_label[64] = "";  // "rank 1: " under MPI
 
-extern "C" void OnInterrupt(int sig) {
+// Stops the gnuplot child and removes the registered .partial files; returns how many.
+int RemovePartials() {
   const pid_t child = g_child.load();
   if (child > 0) ::kill(child, SIGTERM);
   int removed = 0;
   for (int i = 0; i < kSlots; ++i)
     if (g_used[i].load() && ::unlink(g_paths[i]) == 0) ++removed;
-  char digits[16];
-  int k = 0;
-  do {
-    digits[k++] = static_cast<char>('0' + removed % 10);
-    removed /= 10;
-  } while (removed > 0 && k < 15);
-  char msg[96] = "etsdre: interrupted by ";
-  std::strcat(msg, sig == SIGINT ? "SIGINT" : "SIGTERM");
-  std::strcat(msg, ": removed ");
-  size_t len = std::strlen(msg);
-  while (k > 0) msg[len++] = digits[--k];
-  msg[len] = '\0';
-  std::strcat(msg, " partial file(s)\n");
-  WriteStderr(msg);
+  return removed;
+}
+
+extern "C" void OnInterrupt(int sig) {
+  if (const SignalHook hook = g_signal_hook.load()) hook(sig);
+  SignalText msg;
+  msg.Add("etsdre: ").Add(g_label).Add("interrupted by ").Add(SignalName(sig)).Add(": removed ");
+  msg.Add(static_cast<long>(RemovePartials())).Add(" partial file(s)\n");
+  msg.Write(2);
   ::_exit(128 + sig);
+}
+
+// A crash (an abort, a bad access): names the job the thread was running, lets the hook keep
+// what finished, removes the partial files, then ends the process by the same signal.
+extern "C" void OnCrash(int sig) {
+  SignalText msg;
+  msg.Add("etsdre: ").Add(g_label).Add(SignalName(sig));
+  const char* batch = "";
+  const int job = CurrentJob(&batch);
+  if (job >= 0) msg.Add(" while running job ").Add(static_cast<long>(job)).Add(" of ").Add(batch);
+  msg.Add(": the process ends\n");
+  msg.Write(2);
+  if (const SignalHook hook = g_signal_hook.exchange(nullptr)) hook(sig);
+  RemovePartials();
+  struct sigaction sa {};
+  sa.sa_handler = SIG_DFL;
+  sigemptyset(&sa.sa_mask);
+  sigaction(sig, &sa, nullptr);
+  ::raise(sig);
 }
 
 bool g_force = false;
@@ -67,6 +82,80 @@ void InstallInterruptHandlers() {
   sigaddset(&sa.sa_mask, SIGTERM);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // Installed before MPI_Init, so OpenMPI keeps them (it replaces no handler already there).
+  struct sigaction crash {};
+  crash.sa_handler = OnCrash;
+  sigemptyset(&crash.sa_mask);
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) sigaction(sig, &crash, nullptr);
+}
+
+void SetSignalHook(SignalHook hook) { g_signal_hook.store(hook); }
+
+void SetProcessLabel(const std::string& label) {
+  std::snprintf(g_label, sizeof g_label, "%s: ", label.c_str());
+}
+
+const char* SignalName(int sig) {
+  switch (sig) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGABRT:
+      return "SIGABRT";
+    case SIGSEGV:
+      return "SIGSEGV";
+    case SIGBUS:
+      return "SIGBUS";
+    case SIGFPE:
+      return "SIGFPE";
+    case SIGILL:
+      return "SIGILL";
+    default:
+      return "a signal";
+  }
+}
+
+SignalText& SignalText::Add(const char* s) {
+  for (; *s; ++s) {
+    if (len_ == sizeof buf_) {
+      if (fd_ < 0) break;
+      Flush();
+    }
+    buf_[len_++] = *s;
+  }
+  return *this;
+}
+
+SignalText& SignalText::Add(long v) {
+  char digits[24];
+  int k = 0;
+  const bool negative = v < 0;
+  unsigned long u = negative ? 0UL - static_cast<unsigned long>(v) : static_cast<unsigned long>(v);
+  do {
+    digits[k++] = static_cast<char>('0' + u % 10);
+    u /= 10;
+  } while (u > 0);
+  if (negative) digits[k++] = '-';
+  char text[24];
+  int n = 0;
+  while (k > 0) text[n++] = digits[--k];
+  text[n] = '\0';
+  return Add(text);
+}
+
+void SignalText::Flush() {
+  for (size_t at = 0; at < len_;) {
+    const ssize_t n = ::write(fd_, buf_ + at, len_ - at);
+    if (n <= 0) break;
+    at += static_cast<size_t>(n);
+  }
+  len_ = 0;
+}
+
+void SignalText::Write(int fd) {
+  fd_ = fd;
+  Flush();
 }
 
 PartialFile::PartialFile(const std::filesystem::path& path) {

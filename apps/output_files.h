@@ -22,6 +22,36 @@ namespace etsdre::cli {
 /// "etsdre: interrupted by SIGTERM: removed N partial file(s)" and exits 128 + signal.
 void InstallInterruptHandlers();
 
+/// They and the crash handlers (SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL: they print
+/// "etsdre: [rank R: ]SIGABRT while running job I of BATCH", remove the partial files and end the
+/// process by the same signal) call the hook first (async-signal-safe code only), so the batch
+/// journal can keep the jobs that finished.
+using SignalHook = void (*)(int sig);
+void SetSignalHook(SignalHook hook);
+/// "rank 1" under MPI: the signal messages start with it.
+void SetProcessLabel(const std::string& label);
+/// "SIGTERM", "SIGABRT", ... (async-signal-safe).
+const char* SignalName(int sig);
+
+/// Text built without allocating, for signal handlers: appended to a fixed buffer and written
+/// with write(2). With a file descriptor set (SignalText(fd)) a full buffer is written out, so
+/// the text may be of any length.
+class SignalText {
+ public:
+  SignalText() = default;
+  explicit SignalText(int fd) : fd_(fd) {}
+  SignalText& Add(const char* s);
+  SignalText& Add(long v);
+  /// Writes what is buffered to `fd` (and keeps writing there).
+  void Write(int fd);
+
+ private:
+  void Flush();
+  int fd_ = -1;
+  size_t len_ = 0;
+  char buf_[4096];
+};
+
 /// Registers `path` (a .partial file) for removal on SIGINT / SIGTERM while in scope.
 class PartialFile {
  public:

@@ -1,9 +1,11 @@
 #include "etsdre/synthesis/common/batch.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <mutex>
 #include <numeric>
+#include <thread>
 
 #include "etsdre/synthesis/common/parallel.h"
 
@@ -32,7 +34,53 @@ bool HookMatches(const char* var, const std::string& batch, int index) {
   return s.substr(0, colon) == batch && s.substr(colon + 1) == std::to_string(index);
 }
 
+BatchJournal* g_journal = nullptr;
+const Batch* g_journal_batch = nullptr;  // the batch the journal keeps (between Begin and End)
+thread_local const char* t_job_batch = nullptr;
+thread_local int t_job_index = -1;
+
 }  // namespace
+
+void SetBatchJournal(BatchJournal* journal) { g_journal = journal; }
+
+JournalScope::JournalScope(const Batch& b)
+    : b_(b), j_(b.shardable && g_journal && !g_journal_batch ? g_journal : nullptr) {
+  if (!j_) return;
+  j_->Begin(b);
+  g_journal_batch = &b;
+}
+
+JournalScope::~JournalScope() {
+  if (j_) Complete(true);
+}
+
+void JournalScope::Finished(int i) const {
+  if (j_) j_->Finished(b_, i);
+}
+
+void JournalScope::Assigned(int i, int rank) const {
+  if (j_) j_->Assigned(i, rank);
+}
+
+void JournalScope::Complete(bool keep) {
+  if (!j_) return;
+  BatchJournal* j = j_;
+  j_ = nullptr;
+  g_journal_batch = nullptr;
+  j->End(b_, keep);
+}
+
+int CurrentJob(const char** batch) {
+  if (t_job_index >= 0 && batch) *batch = t_job_batch;
+  return t_job_index;
+}
+
+CurrentJobScope::CurrentJobScope(const std::string& batch, int i) {
+  t_job_batch = batch.c_str();
+  t_job_index = i;
+}
+
+CurrentJobScope::~CurrentJobScope() { t_job_index = -1; }
 
 BatchError::BatchError(const std::string& b, std::vector<JobFailure> f)
     : std::runtime_error(FailureText(b, f)), batch(b), failures(std::move(f)) {}
@@ -51,12 +99,15 @@ void ReportBatchFailure(const Batch& b, const std::vector<int>& finished, const 
 
 void TestFaultHook(const std::string& batch, int index) {
   if (HookMatches("ETSDRE_TEST_ABORT_JOB", batch, index)) std::abort();
+  if (HookMatches("ETSDRE_TEST_STALL_JOB", batch, index))
+    for (;;) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (HookMatches("ETSDRE_TEST_THROW_JOB", batch, index))
     throw std::runtime_error("test hook ETSDRE_TEST_THROW_JOB");
 }
 
 std::vector<JobFailure> RunJobs(const Batch& b, const std::vector<int>& indices, int threads,
-                                const std::function<void(int, int)>& progress) {
+                                const std::function<void(int, int)>& progress,
+                                const JournalScope* journal) {
   std::vector<JobFailure> failures;
   std::mutex m;
   ParallelFor(
@@ -64,8 +115,10 @@ std::vector<JobFailure> RunJobs(const Batch& b, const std::vector<int>& indices,
       [&](int k) {
         const int i = indices[k];
         try {
+          const CurrentJobScope current(b.name, i);
           TestFaultHook(b.name, i);
           b.run(i);
+          if (journal) journal->Finished(i);
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(m);
           failures.push_back({i, e.what(), std::current_exception()});
@@ -84,8 +137,12 @@ void LocalBatchEngine::Run(const Batch& b) {
   if (b.size <= 0) return;
   std::vector<int> all(b.size);
   std::iota(all.begin(), all.end(), 0);
-  std::vector<JobFailure> f = RunJobs(b, all, b.threads, b.progress);
-  if (f.empty()) return;
+  JournalScope journal(b);
+  std::vector<JobFailure> f = RunJobs(b, all, b.threads, b.progress, &journal);
+  if (f.empty()) {
+    journal.Complete(false);
+    return;
+  }
   std::vector<int> finished;
   size_t k = 0;
   for (int i = 0; i < b.size; ++i)

@@ -18,7 +18,9 @@
 // with ETSDRE_MPI), and the shard / merge engines of the command line (apps/batch_cli.h).
 // Faults: every job runs even when others throw; after the batch the engine throws BatchError
 // naming the failed job indices (the slots of the others are filled), after calling the failure
-// hook (SetBatchFailureHook) with the finished jobs, so they can be kept.
+// hook (SetBatchFailureHook) with the finished jobs, so they can be kept. While a shardable batch
+// runs, the process that writes the outputs hands each finished job to the journal
+// (SetBatchJournal), so a process that is killed part-way leaves them too.
 #pragma once
 
 #include <cstdint>
@@ -184,13 +186,65 @@ using BatchFailureHook =
 void SetBatchFailureHook(BatchFailureHook hook);
 void ReportBatchFailure(const Batch& b, const std::vector<int>& finished, const BatchError& e);
 
+/// Keeps the finished jobs of a shardable batch while it runs, on the process that writes the
+/// outputs (apps: OUT/shard.json and shard.bin, batch_cli.h), so that a process or rank killed
+/// part-way leaves them usable. The engines call it; Finished may come from any thread.
+class BatchJournal {
+ public:
+  virtual ~BatchJournal() = default;
+  virtual void Begin(const Batch& b) = 0;
+  /// Slot i is filled on this process.
+  virtual void Finished(const Batch& b, int i) = 0;
+  /// Job i was handed to MPI rank `rank` (the MPI engine's rank 0).
+  virtual void Assigned(int i, int rank) = 0;
+  /// The batch ended; `keep`: its jobs did not all finish (the failure hook wrote the partial
+  /// result) or a slice follows, so the journal's files stay; otherwise they are removed.
+  virtual void End(const Batch& b, bool keep) = 0;
+};
+/// The journal (not owned; nullptr: none). Set it before any batch starts, from one thread.
+void SetBatchJournal(BatchJournal* journal);
+
+/// The engines' side of the journal: Begin on construction when `b` is shardable and a journal
+/// is set, End(keep = true) on destruction unless Complete() ended it first.
+class JournalScope {
+ public:
+  explicit JournalScope(const Batch& b);
+  ~JournalScope();
+  JournalScope(const JournalScope&) = delete;
+  JournalScope& operator=(const JournalScope&) = delete;
+  void Finished(int i) const;
+  void Assigned(int i, int rank) const;
+  /// End(keep).
+  void Complete(bool keep);
+
+ private:
+  const Batch& b_;
+  BatchJournal* j_;
+};
+
+/// The batch and job index the calling thread is running (RunJobs and the engines set it), for
+/// a crash handler: async-signal-safe. Returns -1 (and leaves *batch) when it runs none.
+int CurrentJob(const char** batch);
+/// Marks the calling thread as running job i of `batch` while in scope.
+class CurrentJobScope {
+ public:
+  CurrentJobScope(const std::string& batch, int i);
+  ~CurrentJobScope();
+  CurrentJobScope(const CurrentJobScope&) = delete;
+  CurrentJobScope& operator=(const CurrentJobScope&) = delete;
+};
+
 /// Runs jobs `indices` of `b` on `threads` workers, each job's exception caught: returns the
-/// failures in index order. The building block of every engine.
+/// failures in index order; each finished job is reported to `journal` when given. The building
+/// block of every engine.
 std::vector<JobFailure> RunJobs(const Batch& b, const std::vector<int>& indices, int threads,
-                                const std::function<void(int, int)>& progress = {});
+                                const std::function<void(int, int)>& progress = {},
+                                const JournalScope* journal = nullptr);
 
 /// Test hook (docs/interfaces.md): ETSDRE_TEST_THROW_JOB="BATCH:I" makes job I of batch BATCH
-/// throw, ETSDRE_TEST_ABORT_JOB="BATCH:I" makes the process running it abort (a killed rank).
+/// throw, ETSDRE_TEST_ABORT_JOB="BATCH:I" makes the process running it abort (a killed rank),
+/// ETSDRE_TEST_STALL_JOB="BATCH:I" makes it never end (a job still running when the process is
+/// stopped, e.g. by a scheduler's time limit).
 /// Called by RunJobs before each job.
 void TestFaultHook(const std::string& batch, int index);
 

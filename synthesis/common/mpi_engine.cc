@@ -136,6 +136,7 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
   const int threads = b.threads > 0 ? b.threads : DefaultThreadCount();
   std::atomic<int> next{0}, finished{0};
   std::vector<char> done(n, 0);
+  JournalScope journal(b);
   std::vector<JobFailure> failures;
   std::mutex failure_mutex;
   auto fail = [&](int i, const std::string& m) {
@@ -149,9 +150,11 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
     pool.emplace_back([&] {
       for (int i; (i = next.fetch_add(1)) < n;) {
         try {
+          const CurrentJobScope current(b.name, i);
           TestFaultHook(b.name, i);
           b.run(i);
           done[i] = 1;
+          journal.Finished(i);
         } catch (const std::exception& e) {
           fail(i, e.what());
         } catch (...) {
@@ -197,6 +200,7 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
         ByteReader slot(payload, b.name + ": job " + std::to_string(i));
         b.load(i, slot);
         done[i] = 1;
+        journal.Finished(i);
       }
       finished.fetch_add(1);
     }
@@ -208,6 +212,7 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
     if (begin < n) {
       reply[0] = begin;
       reply[1] = std::min(n, begin + chunk);
+      for (int i = reply[0]; i < reply[1]; ++i) journal.Assigned(i, st.MPI_SOURCE);
       ++chunks_;
     } else {
       --active;
@@ -224,6 +229,7 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
   std::sort(failures.begin(), failures.end(),
             [](const JobFailure& x, const JobFailure& y) { return x.index < y.index; });
   Finish(b, std::move(failures), done);
+  journal.Complete(false);
 }
 
 void MpiBatchEngine::RunWorker(const Batch& b) {

@@ -4,9 +4,12 @@
 # by `etsdre merge`, (c) under `mpirun -np 3` when the build has the MPI engine; every output
 # file is compared byte for byte, except the timing fields: the JSON keys "seconds" (wall-clock
 # time of a phase: roa.json, tune's summary.json) are removed before comparing. Merge refuses a
-# missing or duplicate slice (exit 2, naming it); a run that throws (test hook
-# ETSDRE_TEST_THROW_JOB) is named with its index and its slice's finished runs are kept; a rank
-# that aborts (ETSDRE_TEST_ABORT_JOB) ends the MPI job with a non-zero status, no hang.
+# missing or duplicate slice (exit 2, naming it). Faults keep the finished runs as a partial
+# result (shard.json complete: false, the missing runs listed), which merged with a rerun of the
+# missing runs (--indices, --missing-of) gives the files of one process: a run that throws (test
+# hook ETSDRE_TEST_THROW_JOB), a process stopped by SIGTERM mid-batch (ETSDRE_TEST_STALL_JOB), a
+# rank that aborts under mpirun (ETSDRE_TEST_ABORT_JOB: the job ends non-zero, no hang, the dying
+# rank names itself and its run). Also: mpirun -np 2 --threads 2, and merge under mpirun.
 # Usage: batch_engines.sh SRC BUILD ETSDRE
 set -u
 SRC=$(cd "$1" && pwd); BUILD=$(cd "$2" && pwd); ETSDRE=$(cd "$(dirname "$3")" && pwd)/$(basename "$3")
@@ -49,7 +52,18 @@ sys.exit(1 if bad else 0)
 EOF
 }
 
-MC=(montecarlo "$SRC/scenarios/rov-paper.yaml" --runs 9 --threads 1 --set simulation.t_final=20)
+# resume DIR NAME: the Monte Carlo's jobs that the partial result DIR lacks, rerun with
+# --missing-of and merged with it, give the files of one process.
+resume() {
+  "$ETSDRE" "${MC[@]}" --missing-of "$1" --out "$1-rest" >"$1-rest.log" 2>&1 ||
+    { bad "$2: --missing-of"; cat "$1-rest.log"; }
+  "$ETSDRE" merge "$1" "$1-rest" --out "$1-merged" >"$1-merged.log" 2>&1 ||
+    { bad "$2: merge"; cat "$1-merged.log"; }
+  same "$tmp/MC-one" "$1-merged" "$2 + --missing-of rerun"
+}
+
+MC_BASE=(montecarlo "$SRC/scenarios/rov-paper.yaml" --runs 9 --set simulation.t_final=20)
+MC=("${MC_BASE[@]}" --threads 1)
 TUNE=(tune "$SRC/scenarios/rov-tune.yaml" --threads 1 --set tune.search.explore=16
       --set tune.search.local_evaluations=6 --set tune.search.rounds=1 --set tune.front.points=3
       --set tune.front.min_rate=0.3 --set simulation.t_final=20
@@ -61,8 +75,9 @@ ROA=(roa "$SRC/scenarios/roa/cubic.yaml" --threads 1 --set roa.validation.sample
 mpi=0
 if grep -q '^ETSDRE_MPI:BOOL=ON' "$BUILD/CMakeCache.txt" 2>/dev/null && command -v mpirun >/dev/null; then
   mpi=1
-  MPIRUN=(mpirun --oversubscribe -np 3)
-  if [ "$(id -u)" = 0 ]; then MPIRUN=(mpirun --allow-run-as-root --oversubscribe -np 3); fi
+  MPI_BASE=(mpirun --oversubscribe)
+  if [ "$(id -u)" = 0 ]; then MPI_BASE=(mpirun --allow-run-as-root --oversubscribe); fi
+  MPIRUN=("${MPI_BASE[@]}" -np 3)
 fi
 
 for job in MC TUNE ROA; do
@@ -95,6 +110,9 @@ done
 [ $? = 2 ] && grep -q "slice 2/3 given twice" "$tmp/dup.log" && ok || { bad "duplicate slice"; cat "$tmp/dup.log"; }
 "$ETSDRE" merge "$tmp/MC-s1" "$tmp/TUNE-s2" "$tmp/MC-s3" --out "$tmp/m-mix" >"$tmp/mix.log" 2>&1
 [ $? = 2 ] && grep -q "differs from" "$tmp/mix.log" && ok || { bad "foreign slice"; cat "$tmp/mix.log"; }
+"$ETSDRE" "${ROA[@]}" --no-validate --shard 1/2 --out "$tmp/roa-noval" >"$tmp/noval.log" 2>&1
+[ $? = 2 ] && grep -q "nothing to slice" "$tmp/noval.log" && [ ! -e "$tmp/roa-noval/roa.json" ] && ok ||
+  { bad "roa --no-validate --shard"; cat "$tmp/noval.log"; }
 "$ETSDRE" "${MC[@]}" --shard 4/3 --out "$tmp/bad-shard" >"$tmp/badshard.log" 2>&1
 [ $? = 2 ] && grep -q "expected i/N" "$tmp/badshard.log" && ok || { bad "--shard 4/3"; cat "$tmp/badshard.log"; }
 
@@ -107,13 +125,48 @@ st=$?
 "$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if d['runs']==[1,7] and d['failed'][0]['run']==4 and not d['complete'] else 1)" \
   "$tmp/MC-s2-fail/shard.json" && ok || bad "partial slice contents"
 "$ETSDRE" merge "$tmp/MC-s1" "$tmp/MC-s2-fail" "$tmp/MC-s3" --out "$tmp/m-partial" >"$tmp/partial.log" 2>&1
-[ $? = 2 ] && grep -q "is partial: runs 4 failed" "$tmp/partial.log" && ok || { bad "partial slice merge"; cat "$tmp/partial.log"; }
-# The same on one process without --shard: the finished runs are kept as slice 1/1.
+[ $? = 2 ] && grep -q "1 job(s) of montecarlo.runs in none of the folders: 4; partial: .*MC-s2-fail (jobs failed)" \
+  "$tmp/partial.log" && ok || { bad "partial slice merge"; cat "$tmp/partial.log"; }
+# The failed run rerun alone (--indices) completes the slices: the files of one process.
+"$ETSDRE" "${MC[@]}" --indices 4 --out "$tmp/MC-run4" >"$tmp/run4.log" 2>&1 || { bad "--indices 4"; cat "$tmp/run4.log"; }
+"$ETSDRE" merge "$tmp/MC-s1" "$tmp/MC-s2-fail" "$tmp/MC-s3" "$tmp/MC-run4" --out "$tmp/MC-merged4" \
+  >"$tmp/merge4.log" 2>&1 || { bad "merge with --indices 4"; cat "$tmp/merge4.log"; }
+same "$tmp/MC-one" "$tmp/MC-merged4" "MC partial slice + --indices rerun"
+"$ETSDRE" merge "$tmp/MC-s1" "$tmp/MC-s2" "$tmp/MC-s3" "$tmp/MC-run4" --out "$tmp/m-twice" >"$tmp/twice.log" 2>&1
+[ $? = 2 ] && grep -q "job 4 of montecarlo.runs is in both" "$tmp/twice.log" && ok || { bad "job given twice"; cat "$tmp/twice.log"; }
+"$ETSDRE" "${MC[@]}" --indices 9 --out "$tmp/MC-run9" >"$tmp/run9.log" 2>&1
+[ $? = 2 ] && grep -q "job 9 is not a job of montecarlo.runs (0..8)" "$tmp/run9.log" && ok || { bad "--indices 9"; cat "$tmp/run9.log"; }
+# The same on one process without --shard: the finished runs are kept as slice 1/1, the run
+# ends with no complete-looking file; --missing-of reruns what it lacks, merge completes it.
 ETSDRE_TEST_THROW_JOB=montecarlo.runs:4 "$ETSDRE" "${MC[@]}" --out "$tmp/MC-fail" >"$tmp/throw1.log" 2>&1
 [ $? = 3 ] && grep -q "8 of 9 jobs of montecarlo.runs finished" "$tmp/throw1.log" && [ ! -e "$tmp/MC-fail/runs.csv" ] &&
   ok || { bad "throwing run, one process"; cat "$tmp/throw1.log"; }
+resume "$tmp/MC-fail" "MC partial run"
+[ ! -e "$tmp/MC-one/shard.json" ] && [ ! -e "$tmp/MC-one/shard.bin" ] && ok || bad "a complete run left its journal"
+# A process stopped by SIGTERM in the middle of the runs (a scheduler's time limit; test hook
+# ETSDRE_TEST_STALL_JOB: run 5 never ends): the finished runs are kept (state "interrupted by
+# SIGTERM"), the rerun of the missing ones merged with them gives the files of one process.
+ETSDRE_TEST_STALL_JOB=montecarlo.runs:5 "$ETSDRE" "${MC[@]}" --out "$tmp/MC-term" >"$tmp/term.log" 2>&1 &
+pid=$!
+for _ in $(seq 600); do [ -e "$tmp/MC-term/shard.json" ] && break; sleep 0.1; done
+sleep 1; kill -TERM $pid; wait $pid
+st=$?
+[ $st = 143 ] && grep -qE "SIGTERM: [0-5] of 9 jobs finished, kept in .*MC-term/shard.json \(partial\); missing runs .*5 6 7 8;" "$tmp/term.log" &&
+  grep -q '"state": "interrupted by SIGTERM"' "$tmp/MC-term/shard.json" && [ ! -e "$tmp/MC-term/runs.csv" ] &&
+  ok || { bad "SIGTERM during the runs: exit $st"; cat "$tmp/term.log"; }
+resume "$tmp/MC-term" "MC stopped by SIGTERM"
 
 if [ $mpi = 1 ]; then
+  # 2 ranks x 2 threads: the files of one process.
+  timeout 300 "${MPI_BASE[@]}" -np 2 "$ETSDRE" "${MC_BASE[@]}" --threads 2 --out "$tmp/MC-mpi2x2" \
+    >"$tmp/MC-mpi2x2.log" 2>&1 || { bad "MC mpirun -np 2 --threads 2"; cat "$tmp/MC-mpi2x2.log"; }
+  same "$tmp/MC-one" "$tmp/MC-mpi2x2" "MC mpirun -np 2 --threads 2"
+  # merge under mpirun: every rank reads the slices, the tuner's later batches (sweeps, front)
+  # run over the ranks, rank 0 writes the files.
+  timeout 300 "${MPI_BASE[@]}" -np 2 "$ETSDRE" merge "$tmp/TUNE-s2" "$tmp/TUNE-s1" "$tmp/TUNE-s3" \
+    --out "$tmp/TUNE-mpimerged" >"$tmp/TUNE-mpimerge.log" 2>&1 || { bad "TUNE merge under mpirun"; cat "$tmp/TUNE-mpimerge.log"; }
+  same "$tmp/TUNE-one" "$tmp/TUNE-mpimerged" "TUNE merge under mpirun -np 2"
+  [ "$(grep -c 'outputs in' "$tmp/TUNE-mpimerge.log")" = 1 ] && ok || bad "TUNE merge under mpirun: not one rank printing"
   # A run that throws on some rank: every rank ends with exit 3, rank 0 names the run.
   ETSDRE_TEST_THROW_JOB=montecarlo.runs:5 timeout 120 "${MPIRUN[@]}" "$ETSDRE" "${MC[@]}" \
     --out "$tmp/MC-mpi-fail" >"$tmp/mpithrow.log" 2>&1
@@ -121,12 +174,18 @@ if [ $mpi = 1 ]; then
   [ $st = 3 ] && grep -q "run 5: test hook" "$tmp/mpithrow.log" && [ -s "$tmp/MC-mpi-fail/shard.json" ] &&
     ok || { bad "mpi throwing run: exit $st"; cat "$tmp/mpithrow.log"; }
   # A rank killed by a run that aborts: the job ends (no hang: timeout 120 s) with a non-zero
-  # status and the launcher names the process.
+  # status; the dying rank names itself and the run; rank 0 keeps the finished runs as a partial
+  # result (complete: false, run 5 missing) and no complete-looking file; the missing runs rerun
+  # with --missing-of and merged give the files of one process.
   ETSDRE_TEST_ABORT_JOB=montecarlo.runs:5 timeout 120 "${MPIRUN[@]}" "$ETSDRE" "${MC[@]}" \
     --out "$tmp/MC-mpi-abort" >"$tmp/mpiabort.log" 2>&1
   st=$?
-  [ $st != 0 ] && [ $st != 124 ] && grep -qiE "rank|process" "$tmp/mpiabort.log" &&
+  [ $st != 0 ] && [ $st != 124 ] &&
+    grep -qE "rank [0-9]: SIGABRT while running job 5 of montecarlo.runs" "$tmp/mpiabort.log" &&
     [ ! -e "$tmp/MC-mpi-abort/runs.csv" ] && ok || { bad "mpi aborting rank: exit $st"; cat "$tmp/mpiabort.log"; }
+  "$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if not d['complete'] and 5 in d['missing'] and sorted(d['runs']+d['missing'])==list(range(9)) else 1)" \
+    "$tmp/MC-mpi-abort/shard.json" && ok || { bad "mpi aborting rank: partial manifest"; cat "$tmp/MC-mpi-abort/shard.json"; }
+  resume "$tmp/MC-mpi-abort" "MC killed rank"
 else
   echo "note: built without the MPI engine or no mpirun: the mpirun checks were skipped"
 fi
