@@ -68,9 +68,10 @@ TUNE=(tune "$SRC/scenarios/rov-tune.yaml" --threads 1 --set tune.search.explore=
       --set tune.search.local_evaluations=6 --set tune.search.rounds=1 --set tune.front.points=3
       --set tune.front.min_rate=0.3 --set simulation.t_final=20
       --set "reference=[{state: z, type: steps, initial: -1.5, steps: [{t: 8, by: -1}]}]")
-ROA=(roa "$SRC/scenarios/roa/cubic.yaml" --threads 1 --set roa.validation.samples_at_c_star=30
-     --set roa.validation.samples_per_level=20 --set roa.validation.bisection_steps=2
-     --set roa.validation.final_samples=30)
+ROA_BASE=(roa "$SRC/scenarios/roa/cubic.yaml" --set roa.validation.samples_at_c_star=30
+          --set roa.validation.samples_per_level=20 --set roa.validation.bisection_steps=2
+          --set roa.validation.final_samples=30)
+ROA=("${ROA_BASE[@]}" --threads 1)
 
 mpi=0
 if grep -q '^ETSDRE_MPI:BOOL=ON' "$BUILD/CMakeCache.txt" 2>/dev/null && command -v mpirun >/dev/null; then
@@ -161,6 +162,13 @@ if [ $mpi = 1 ]; then
   timeout 300 "${MPI_BASE[@]}" -np 2 "$ETSDRE" "${MC_BASE[@]}" --threads 2 --out "$tmp/MC-mpi2x2" \
     >"$tmp/MC-mpi2x2.log" 2>&1 || { bad "MC mpirun -np 2 --threads 2"; cat "$tmp/MC-mpi2x2.log"; }
   same "$tmp/MC-one" "$tmp/MC-mpi2x2" "MC mpirun -np 2 --threads 2"
+  # The ROA's certificate roots and validation samples on 2 ranks x 2 threads (roa.json records
+  # the thread option, so the reference is one process with --threads 2).
+  "$ETSDRE" "${ROA_BASE[@]}" --threads 2 --out "$tmp/ROA-one2" >"$tmp/ROA-one2.log" 2>&1 ||
+    { bad "ROA --threads 2"; cat "$tmp/ROA-one2.log"; }
+  timeout 300 "${MPI_BASE[@]}" -np 2 "$ETSDRE" "${ROA_BASE[@]}" --threads 2 --out "$tmp/ROA-mpi2x2" \
+    >"$tmp/ROA-mpi2x2.log" 2>&1 || { bad "ROA mpirun -np 2 --threads 2"; cat "$tmp/ROA-mpi2x2.log"; }
+  same "$tmp/ROA-one2" "$tmp/ROA-mpi2x2" "ROA mpirun -np 2 --threads 2"
   # merge under mpirun: every rank reads the slices, the tuner's later batches (sweeps, front)
   # run over the ranks, rank 0 writes the files.
   timeout 300 "${MPI_BASE[@]}" -np 2 "$ETSDRE" merge "$tmp/TUNE-s2" "$tmp/TUNE-s1" "$tmp/TUNE-s3" \

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "etsdre/synthesis/common/batch.h"
 #include "etsdre/synthesis/common/parallel.h"
 
 namespace etsdre {
@@ -333,61 +334,82 @@ LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, do
   std::vector<CertificateVerdict> root_verdict(R, CertificateVerdict::kCertified);
   std::vector<std::string> root_reason(R);
   std::vector<std::vector<double>> root_cex(R);
-  ParallelFor(
-      R, o.threads,
-      [&](int k) {
-        Workspace w(n);
-        std::vector<std::pair<Box, int>> stack = {roots[k]};
-        Box lo, hi;
-        std::vector<double> cex;
-        std::string reason;
-        // Refuted and inconsistent stop the later roots; inconclusive (budget, depth) only
-        // records, so that a refutation elsewhere still shows.
-        auto fail = [&](CertificateVerdict v, std::string why) {
-          if (root_verdict[k] != CertificateVerdict::kCertified &&
-              v == CertificateVerdict::kInconclusive)
-            return;
-          root_verdict[k] = v;
-          root_reason[k] = std::move(why);
-          if (v == CertificateVerdict::kInconclusive) return;
-          int prev = first_fail.load();
-          while (k < prev && !first_fail.compare_exchange_weak(prev, k)) {
+  // The roots are a batch (batch.h): on MPI ranks x threads, each root's result moved as bytes.
+  Batch batch;
+  batch.name = "roa.certificate";
+  batch.size = R;
+  batch.threads = o.threads;
+  // A root's result, written and read field by field in the same order.
+  auto fields = [&](int k, auto&& io) {
+    io(root_boxes[k]);
+    io(root_depth[k]);
+    io(root_verdict[k]);
+    io(root_reason[k]);
+    io(root_cex[k]);
+  };
+  batch.save = [&](int k, ByteWriter& out) { fields(k, [&](auto& v) { out.Put(v); }); };
+  batch.load = [&](int k, ByteReader& in) {
+    fields(k, [&](auto& v) { in.Get(v); });
+    // A root that failed on another process stops the later roots here too.
+    if (root_verdict[k] == CertificateVerdict::kRefuted ||
+        root_verdict[k] == CertificateVerdict::kInconsistent) {
+      int prev = first_fail.load();
+      while (k < prev && !first_fail.compare_exchange_weak(prev, k)) {
+      }
+    }
+  };
+  if (progress) batch.progress = [&](int, int) { progress(c, boxes.load()); };
+  batch.run = [&](int k) {
+    Workspace w(n);
+    std::vector<std::pair<Box, int>> stack = {roots[k]};
+    Box lo, hi;
+    std::vector<double> cex;
+    std::string reason;
+    // Refuted and inconsistent stop the later roots; inconclusive (budget, depth) only
+    // records, so that a refutation elsewhere still shows.
+    auto fail = [&](CertificateVerdict v, std::string why) {
+      if (root_verdict[k] != CertificateVerdict::kCertified &&
+          v == CertificateVerdict::kInconclusive)
+        return;
+      root_verdict[k] = v;
+      root_reason[k] = std::move(why);
+      if (v == CertificateVerdict::kInconclusive) return;
+      int prev = first_fail.load();
+      while (k < prev && !first_fail.compare_exchange_weak(prev, k)) {
+      }
+    };
+    while (!stack.empty() && first_fail.load(std::memory_order_relaxed) > k) {
+      auto [X, d] = std::move(stack.back());
+      stack.pop_back();
+      if (++root_boxes[k] > o.max_boxes)
+        return fail(CertificateVerdict::kInconclusive,
+                    "box budget of " + std::to_string(o.max_boxes) + " per root exhausted");
+      boxes.fetch_add(1, std::memory_order_relaxed);
+      root_depth[k] = std::max(root_depth[k], d);
+      int j = 0;
+      switch (ProcessBox(p, X, w, &j, &cex, &reason)) {
+        case BoxOutcome::kDone:
+          break;
+        case BoxOutcome::kRefuted:
+          root_cex[k] = cex;
+          return fail(CertificateVerdict::kRefuted, reason + " at x = " + Format(cex));
+        case BoxOutcome::kInconsistent:
+          return fail(CertificateVerdict::kInconsistent,
+                      reason + " on a box around " + Format(Midpoint(X)));
+        case BoxOutcome::kSplit:
+          if (d >= o.max_depth) {
+            fail(CertificateVerdict::kInconclusive, "depth " + std::to_string(o.max_depth) +
+                                                        " reached near x = " + Format(Midpoint(X)));
+            break;
           }
-        };
-        while (!stack.empty() && first_fail.load(std::memory_order_relaxed) > k) {
-          auto [X, d] = std::move(stack.back());
-          stack.pop_back();
-          if (++root_boxes[k] > o.max_boxes)
-            return fail(CertificateVerdict::kInconclusive,
-                        "box budget of " + std::to_string(o.max_boxes) + " per root exhausted");
-          boxes.fetch_add(1, std::memory_order_relaxed);
-          root_depth[k] = std::max(root_depth[k], d);
-          int j = 0;
-          switch (ProcessBox(p, X, w, &j, &cex, &reason)) {
-            case BoxOutcome::kDone:
-              break;
-            case BoxOutcome::kRefuted:
-              root_cex[k] = cex;
-              return fail(CertificateVerdict::kRefuted, reason + " at x = " + Format(cex));
-            case BoxOutcome::kInconsistent:
-              return fail(CertificateVerdict::kInconsistent,
-                          reason + " on a box around " + Format(Midpoint(X)));
-            case BoxOutcome::kSplit:
-              if (d >= o.max_depth) {
-                fail(CertificateVerdict::kInconclusive,
-                     "depth " + std::to_string(o.max_depth) +
-                         " reached near x = " + Format(Midpoint(X)));
-                break;
-              }
-              Bisect(X, j, &lo, &hi);
-              stack.push_back({hi, d + 1});
-              stack.push_back({lo, d + 1});
-              break;
-          }
-        }
-      },
-      progress ? std::function<void(int, int)>([&](int, int) { progress(c, boxes.load()); })
-               : std::function<void(int, int)>());
+          Bisect(X, j, &lo, &hi);
+          stack.push_back({hi, d + 1});
+          stack.push_back({lo, d + 1});
+          break;
+      }
+    }
+  };
+  RunBatch(batch);
   const int kf = first_fail.load();
   CertificateVerdict verdict = CertificateVerdict::kCertified;
   int shown = kf;
