@@ -17,6 +17,15 @@ option(BUILD_SHARED_LIBS "Build shared libraries (needed for model plugins)" ON)
 set(ETSDRE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target (empty: none)")
 # libFuzzer harnesses under tests/fuzz (clang only; implies coverage instrumentation everywhere).
 option(ETSDRE_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
+# Precompiled headers (cmake/EtsdrePch.cmake): on by default, off under a compiler launcher such
+# as ccache, which does not cache a file compiled with a precompiled header.
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(ETSDRE_PCH_DEFAULT OFF)
+else()
+  set(ETSDRE_PCH_DEFAULT ON)
+endif()
+option(ETSDRE_PCH "Precompiled headers for the libraries, the command line and the tests"
+  ${ETSDRE_PCH_DEFAULT})
 if(ETSDRE_SANITIZE)
   add_compile_options(-fsanitize=${ETSDRE_SANITIZE} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
@@ -79,6 +88,10 @@ endforeach()
 configure_file(cmake/version.h.in ${ETSDRE_BUILD_INCLUDE}/etsdre/version.h @ONLY)
 
 set(ETSDRE_WARNINGS -Wall -Wextra -Wno-unused-parameter)
+if(ETSDRE_PCH)
+  list(APPEND ETSDRE_WARNINGS -Winvalid-pch)  # a precompiled header the compiler cannot use
+endif()
+include(cmake/EtsdrePch.cmake)
 include(cmake/EtsdreHelpers.cmake)
 include(cmake/EtsdrePlugin.cmake)
 

@@ -15,4 +15,8 @@ target_link_libraries(etsdre_cli_outputs PUBLIC etsdre::paper etsdre::verify ets
 add_executable(etsdre ${app_srcs})
 target_compile_options(etsdre PRIVATE ${ETSDRE_WARNINGS})
 target_link_libraries(etsdre PRIVATE etsdre_cli_outputs)
+# One precompiled header each (a static library's -fPIC and an executable's -fPIE differ).
+foreach(t etsdre_cli_outputs etsdre)
+  etsdre_precompile(${t} <CLI/CLI.hpp> <nlohmann/json.hpp> <yaml-cpp/yaml.h>)
+endforeach()
 install(TARGETS etsdre RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

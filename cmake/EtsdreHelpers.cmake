@@ -25,6 +25,7 @@ function(etsdre_add_module)
   target_compile_options(etsdre_${M_NAME} PRIVATE ${ETSDRE_WARNINGS})
   target_compile_features(etsdre_${M_NAME} PUBLIC cxx_std_20)
   target_link_libraries(etsdre_${M_NAME} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+  etsdre_precompile_module(etsdre_${M_NAME})
   install(TARGETS etsdre_${M_NAME} EXPORT etsdreTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -6,17 +6,21 @@ add_library(etsdre_test_utilities STATIC test_utilities.cc)
 target_link_libraries(etsdre_test_utilities PUBLIC etsdre::models Eigen3::Eigen)
 target_include_directories(etsdre_test_utilities PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-if(ETSDRE_SANITIZE)
-  # These two replace malloc, calloc, realloc and operator new to count heap allocations; a
-  # sanitizer's allocator intercepts the same symbols (ASan aborts at start-up, and the counts
-  # would be the sanitizer's). They prove "no allocation" only in a plain build.
-  list(FILTER test_srcs EXCLUDE REGEX "(riccati_alloc|model_no_alloc)_test\\.cc$")
-  message(STATUS "etsdre: ETSDRE_SANITIZE=${ETSDRE_SANITIZE}: riccati_alloc_test and "
-                 "model_no_alloc_test are not built (they replace the allocator)")
-endif()
+# The test programs share one precompiled header (the same flags everywhere): the first program
+# that can take it builds it, the others reuse it.
+set(pch_owner "")
 foreach(src ${test_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  etsdre_configures_headers(configures ${src})
+  if(ETSDRE_PCH AND NOT configures)
+    if(pch_owner)
+      target_precompile_headers(${name} REUSE_FROM ${pch_owner})
+    else()
+      etsdre_precompile(${name} <gtest/gtest.h> <yaml-cpp/yaml.h>)
+      set(pch_owner ${name})
+    endif()
+  endif()
   target_link_libraries(${name} PRIVATE etsdre_test_utilities)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${ETSDRE_WARNINGS})

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "alloc_hooks.h"
 #include "etsdre/models/registry.h"
 #include "etsdre/models/sdc_mixture.h"
 
@@ -16,6 +17,7 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+#if ETSDRE_ALLOC_HOOKS
 // GCC cannot see that new and delete below are a matching replacement pair.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t size) {
@@ -39,6 +41,7 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#endif  // ETSDRE_ALLOC_HOOKS
 
 namespace etsdre {
 namespace {
@@ -69,6 +72,7 @@ TEST_P(model_no_alloc, EvaluationsThroughTheModelInterfaceDoNotAllocate) {
   const Eigen::VectorXd weights = Eigen::VectorXd::Constant(K, 1.0 / K);
   const SdcMixture mixture(*model, weights);
   double checksum = 0;
+  long allocations = 0;
   {
     NoAllocationScope scope;
     for (int rep = 0; rep < 3; ++rep) {
@@ -88,12 +92,15 @@ TEST_P(model_no_alloc, EvaluationsThroughTheModelInterfaceDoNotAllocate) {
       mixture.Evaluate(x, F);
       checksum += f[0] + J(0, 0) + F(0, 0);
     }
-    EXPECT_EQ(scope.allocations(), 0) << GetParam();
+    allocations = scope.allocations();
   }
   EXPECT_TRUE(std::isfinite(checksum));
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
+  EXPECT_EQ(allocations, 0) << GetParam();
 }
 
 TEST(model_no_alloc, TheAllocationCounterWorks) {
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   NoAllocationScope scope;
   Eigen::internal::set_is_malloc_allowed(true);  // this test allocates on purpose
   auto* p = new std::vector<int>(100);

@@ -24,16 +24,9 @@
 #include <new>
 #include <vector>
 
+#include "alloc_hooks.h"
 #include "etsdre/synthesis/riccati/tracking_riccati.h"
 #include "riccati_test_problems.h"
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-}
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -42,6 +35,15 @@ inline void Count() {
   if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1);
 }
 }  // namespace
+
+#if ETSDRE_ALLOC_HOOKS
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
 
 extern "C" {
 void* malloc(std::size_t n) {
@@ -80,6 +82,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif  // ETSDRE_ALLOC_HOOKS
 
 namespace etsdre {
 namespace {
@@ -123,6 +126,7 @@ int WarmSequence(const GameRiccatiOptions& o, double gamma, int q, int steps) {
 }
 
 TEST(riccati_alloc, CounterSeesAllocations) {
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   {
     const Window w;
     void* p = std::malloc(16);
@@ -142,17 +146,20 @@ TEST(riccati_alloc, CounterSeesLibraryAllocations) {
     ok = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma).ok();
   }
   EXPECT_TRUE(ok);
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   EXPECT_GT(g_mallocs.load(), 0);
 }
 
 TEST(riccati_alloc, WarmStructuredGameSolveIsAllocationFree) {
   EXPECT_EQ(WarmSequence({}, 40.0, 2, 200), 200);
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(g_news.load(), 0);
 }
 
 TEST(riccati_alloc, WarmStructuredLqrSolveIsAllocationFree) {
   EXPECT_EQ(WarmSequence({}, INFINITY, 0, 100), 100);
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(g_news.load(), 0);
 }
@@ -161,6 +168,7 @@ TEST(riccati_alloc, WarmSolveWithoutP22IsAllocationFree) {
   GameRiccatiOptions o;
   o.compute_p22 = false;
   EXPECT_EQ(WarmSequence(o, 40.0, 2, 100), 100);
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   EXPECT_EQ(g_mallocs.load(), 0);
 }
 
@@ -168,6 +176,7 @@ TEST(riccati_alloc, DynamicSizeCoreIsAllocationFree) {
   GameRiccatiOptions o;
   o.fixed_size_kernels = false;  // what na > 8 or nd > 8 run
   EXPECT_EQ(WarmSequence(o, 40.0, 2, 100), 100);
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(g_news.load(), 0);
 }
@@ -176,6 +185,7 @@ TEST(riccati_alloc, BartelsStewartPathIsAllocationFree) {
   GameRiccatiOptions o;
   o.linear_equation.kronecker_max_unknowns = 0;  // LAPACK dgees + dtrsyl
   EXPECT_EQ(WarmSequence(o, 40.0, 2, 50), 50);
+  ETSDRE_SKIP_ALLOCATION_COUNTS_UNDER_ASAN();
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(g_news.load(), 0);
 }
