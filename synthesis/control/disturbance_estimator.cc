@@ -53,7 +53,10 @@ DisturbanceEstimator::DisturbanceEstimator(const Model& design, bool augmented,
   J_.setZero(n_, n_);
   S_.setZero(n_, q_);
   StS_.setZero(q_, q_);
-  normal_ = Eigen::LDLT<Eigen::MatrixXd>(q_);
+  // Factored once (of I) rather than assigned from LDLT(q): that leaves info() uninitialized, and
+  // the assignment reads it (UBSan: invalid load of ComputationInfo). Update uses the factor only
+  // after Sensitivity has computed it.
+  normal_.compute(Eigen::MatrixXd::Identity(q_, q_));
 }
 
 void DisturbanceEstimator::Reset() {

@@ -102,6 +102,10 @@ TriggerRuleEvaluator::TriggerRuleEvaluator(int na, int nd, int m, int q,
   y1_.setZero(na + nd);
   p1_.setZero(na);
   w_.setZero(na);
+  // Factored once (of I) so that info() is set: LLT(na) leaves it uninitialized, and copying or
+  // moving the evaluator would read that enum (UBSan: invalid load of ComputationInfo). Decide
+  // factors P11 before every use.
+  llt_.compute(Eigen::MatrixXd::Identity(na, na));
 }
 
 double TriggerRuleEvaluator::ErrorLyapunov(const Eigen::VectorXd& p, double discount) {
