@@ -3,7 +3,7 @@
 # GoogleTest) are parsed once per target instead of once per file. The code compiled is the same;
 # only the parse is shared. A source that configures a library with a macro before including it
 # (e.g. #define EIGEN_RUNTIME_NO_MALLOC) cannot take the precompiled header, which is included
-# first: etsdre_precompile_sources() skips such files.
+# first: etsdre_configures_headers() finds such files.
 set(ETSDRE_PCH_HEADERS <algorithm> <cmath> <cstdio> <functional> <map> <memory> <optional>
   <sstream> <stdexcept> <string> <utility> <vector> <Eigen/Core> <Eigen/Dense>)
 
@@ -34,14 +34,10 @@ endfunction()
 # etsdre_configures_headers(<out-var> <source>): TRUE when the source defines a macro before its
 # first #include (it must not get a precompiled header).
 function(etsdre_configures_headers out src)
-  file(STRINGS ${src} lines REGEX "^#(include|define)")
-  set(result FALSE)
-  foreach(l ${lines})
-    if(l MATCHES "^#include")
-      break()
-    endif()
-    set(result TRUE)
-    break()
-  endforeach()
-  set(${out} ${result} PARENT_SCOPE)
+  file(STRINGS ${src} lines REGEX "^#(include|define)" LIMIT_COUNT 1)
+  if(lines MATCHES "^#define")
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
 endfunction()

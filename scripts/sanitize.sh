@@ -4,9 +4,19 @@
 # (memory error, leak, undefined behaviour) ends the program with a non-zero exit, so the test
 # that made it fails. The Debian packages come from scripts/setup.sh (run it first on a fresh
 # machine). Tests left out here: docs/architecture.md, "Sanitizers and fuzzing".
-# Usage: scripts/sanitize.sh [BUILD_DIR] [ctest arguments...]   (default build dir: build-sanitize)
+# Usage: scripts/sanitize.sh [--all] [BUILD_DIR] [ctest arguments...]   (default: build-sanitize)
+# Without --all, of the command-line scripts only those that feed bad and hostile input run; the
+# others mostly rerun library code the GoogleTest suites cover, and CI leaves them out for time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Never here: the byte comparison with the Release goldens (-O1 need not reproduce them) and the
+# two tests that build outside projects against the libraries (they would need the runtime too).
+exclude='golden|install_consumer|plugin'
+slow='|simulate_cli|tune_cli|roa_cli|plots_cli|progress_cli|batch_engines|suite_names'
+if [ "${1:-}" = --all ]; then
+  slow=''
+  shift
+fi
 dir=build-sanitize
 if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then
   dir=$1
@@ -21,8 +31,4 @@ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
   -DETSDRE_SANITIZE=address,undefined -DETSDRE_BUILD_BENCHMARKS=OFF -DETSDRE_PYTHON=OFF
 cmake --build "$dir" -j "$(nproc)"
-# Left out: the byte-for-byte comparison with the Release goldens (script.golden) and the two
-# tests that build outside projects against the installed or built libraries (which would need
-# the sanitizer runtime too).
-ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" \
-  -E '^script\.(golden|install_consumer|plugin)$' "$@"
+ctest --test-dir "$dir" --output-on-failure -j "$(nproc)" -E "^script\.($exclude$slow)\$" "$@"
