@@ -188,6 +188,20 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
           {"decrease_violated", p.fit_held_out.decrease_violated},
           {"worst_ratio", Number(p.fit_held_out.worst_ratio)},
           {"min_v_over_r2", Number(p.fit_held_out.min_v_over_r2)}}}};
+    if (!p.fit_round_reports.empty()) {
+      nlohmann::json rounds = nlohmann::json::array();
+      for (const FitRoundReport& r : p.fit_round_reports)
+        rounds.push_back({{"c_star", Number(r.c_star)},
+                          {"optimized_area", Number(r.optimized_area)},
+                          {"states_added", r.states_added},
+                          {"fit_seconds", Number(r.seconds_fit)},
+                          {"kept", r.kept}});
+      cand["fit"]["rounds"] = rounds;
+      cand["fit"]["rounds_statement"] =
+          "each round: c* of the fit (optimized), the area of {V < c*} (2-D; c* otherwise), "
+          "the states added in the band around {V = c*} and around the minimizer; the fit kept is "
+          "the one with the largest area, and only the certificate of that fit proves anything";
+    }
   }
   j["candidate"] = cand;
   j["c_star"] = Number(L.c_star);

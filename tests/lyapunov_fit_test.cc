@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <random>
 
 #include "etsdre/models/registry.h"
@@ -76,10 +77,105 @@ TEST(lyapunov_fit, SparseNormalCholeskyAgreesWithDenseQr) {
   EXPECT_NEAR(a.final_cost, b.final_cost, 1e-6 * (1 + a.final_cost));
 }
 
+// xdot = A x (Hurwitz): the maximal Lyapunov function for phi = |x|^2 is J = x^T P x with
+// A^T P + P A = -I; the simulated cost-to-go must reproduce it.
+class LinearField final : public VectorField {
+ public:
+  explicit LinearField(Eigen::Matrix2d A) : A_(A) {}
+  int dim() const override { return 2; }
+  bool Eval(const VecRef& x, VecOut g) const override {
+    g = A_ * x;
+    return true;
+  }
+  std::vector<std::string> coordinate_names() const override { return {"x1", "x2"}; }
+
+ private:
+  Eigen::Matrix2d A_;
+};
+
+TEST(lyapunov_fit, CostToGoIsTheLyapunovEquationSolutionOfALinearSystem) {
+  Eigen::Matrix2d A;
+  A << -1, 2, -0.5, -1.5;
+  const LinearField field(A);
+  const std::unique_ptr<PolynomialLyapunov> V0 = LyapunovEquationCandidate(field);
+  const Eigen::Matrix2d P = *V0->quadratic_form();
+  ASSERT_LT((A.transpose() * P + P * A + Eigen::Matrix2d::Identity()).norm(), 1e-12);
+  std::vector<Eigen::VectorXd> x0;
+  for (double a : {0.1, 1.3, 2.9, 4.4}) x0.push_back(Eigen::Vector2d(2 * std::cos(a), std::sin(a)));
+  FitDataOptions o;
+  o.converge_radius = 1e-6;
+  const FitData d = SimulateFitData(field, x0, o);
+  ASSERT_EQ(d.converged, 4);
+  ASSERT_GE(d.cost_states.size(), 8u);
+  // J(x) = x^T P x minus the neglected tail (below converge_radius^2 * |P|).
+  for (size_t i = 0; i < d.costs.size(); ++i) {
+    const Eigen::VectorXd& x = d.cost_states[i];
+    EXPECT_NEAR(d.costs[i], x.dot(P * x), 1e-7 * (1 + x.dot(P * x))) << i;
+  }
+}
+
+// x' = -x + x^3: grad J . f = -x^2 gives J(x) = -ln(1 - x^2) / 2 on (-1, 1), the maximal Lyapunov
+// function, and with s = 1/2 Zubov's W = 1 - exp(-2 J) = x^2 exactly. The zubov fit (degree 1:
+// V = (L^2 + delta) x^2) recovers it, and states outside (-1, 1) are collected as outside states.
+TEST(lyapunov_fit, ZubovTargetRecoversTheClosedFormOfTheCubicSystem) {
+  const std::unique_ptr<Model> model = CreateModel("cubic_1d");
+  const ModelVectorField field(*model);
+  std::vector<Eigen::VectorXd> x0;
+  for (int i = 0; i < 40; ++i) x0.push_back(Eigen::VectorXd::Constant(1, -1.5 + 3.0 * i / 39));
+  FitDataOptions fo;
+  fo.keep_outside = true;
+  fo.box_lower = {-2};
+  fo.box_upper = {2};
+  fo.horizon = 20;
+  const FitData d = SimulateFitData(field, x0, fo);
+  ASSERT_GT(d.converged, 20);
+  ASSERT_FALSE(d.outside_states.empty());
+  for (const auto& x : d.outside_states) EXPECT_GT(std::abs(x[0]), 1.0);
+  for (size_t i = 0; i < d.costs.size(); ++i) {
+    const double x = d.cost_states[i][0];
+    EXPECT_NEAR(d.costs[i], -0.5 * std::log1p(-x * x), 1e-6 * (1 + d.costs[i])) << x;
+  }
+  LyapunovFitOptions o;
+  o.degree = 1;
+  o.target = "zubov";
+  o.zubov_scale = 0.5;
+  o.cost_weight = 1;
+  o.delta = 1e-3;
+  const LyapunovFitResult fit = FitLyapunov(field, d, Eigen::MatrixXd::Constant(1, 1, 0.5), o);
+  ASSERT_TRUE(fit.success) << fit.message;
+  const Eigen::VectorXd one = Eigen::VectorXd::Constant(1, 1.0);
+  EXPECT_NEAR(fit.V->Value(one), 1.0, 2e-3);  // V = x^2: {V < 1} is the true region (-1, 1)
+  // The cost_to_go target on the same data cannot be a quadratic: J is unbounded on (-1, 1).
+  o.target = "cost_to_go";
+  const LyapunovFitResult ctg = FitLyapunov(field, d, Eigen::MatrixXd::Constant(1, 1, 0.5), o);
+  EXPECT_GT(ctg.final_cost, 100 * fit.final_cost);
+}
+
+TEST(lyapunov_fit, RefitStartsFromTheGivenL) {
+  VdpFit f;
+  const FitData train = f.Data(7, 100);
+  LyapunovFitOptions o;
+  o.max_iterations = 30;
+  const LyapunovFitResult a = FitLyapunov(f.field, train, *f.V0->quadratic_form(), o);
+  // Started from its own optimum, the refit stays there (no increase of the cost).
+  const LyapunovFitResult b = FitLyapunov(f.field, train, *f.V0->quadratic_form(), o, a.L);
+  EXPECT_LE(b.initial_cost, a.final_cost * (1 + 1e-9));
+  EXPECT_LE(b.final_cost, b.initial_cost);
+  EXPECT_THROW(FitLyapunov(f.field, train, {}, o, Eigen::MatrixXd::Identity(2, 2)),
+               std::invalid_argument);
+  FitData both = train;
+  AppendFitData(&both, train);
+  EXPECT_EQ(both.decrease_states.size(), 2 * train.decrease_states.size());
+  EXPECT_EQ(both.trajectories, 2 * train.trajectories);
+}
+
 TEST(lyapunov_fit, RejectsBadInput) {
   VdpFit f;
   LyapunovFitOptions o;
   o.degree = 0;
+  EXPECT_THROW(FitLyapunov(f.field, FitData{}, {}, o), std::invalid_argument);
+  o = LyapunovFitOptions();
+  o.target = "hjb";
   EXPECT_THROW(FitLyapunov(f.field, FitData{}, {}, o), std::invalid_argument);
   o = LyapunovFitOptions();
   o.linear_solver = "cholmod";

@@ -41,7 +41,13 @@ TEST(roa_scenario, StrictValidation) {
               "key 'roa.validation.confidence': expected a number in (0, 1)");
   ExpectError("{validation: {final_samples: 0}}", "key 'roa.validation.final_samples'");
   ExpectError("{validation: {sample: 10}}", "key 'roa.validation.sample': unknown key");
-  ExpectError("{fit: {degree: 7}}", "key 'roa.fit.degree': expected an integer in [1, 4]");
+  ExpectError("{fit: {degree: 7}}", "key 'roa.fit.degree': expected an integer in [1, 6]");
+  ExpectError("{fit: {target: hjb}}", "key 'roa.fit.target': expected one of");
+  ExpectError("{fit: {sampling: grid}}", "key 'roa.fit.sampling': expected one of");
+  ExpectError("{fit: {zubov_scale: 0}}", "key 'roa.fit.zubov_scale': expected a positive number");
+  ExpectError("{fit: {rounds: -1}}", "key 'roa.fit.rounds'");
+  ExpectError("{fit: {boundary_band: 1}}",
+              "key 'roa.fit.boundary_band': expected a number in (0, 1)");
   ExpectError("{slices: [[x1, x3]]}", "key 'roa.slices[0]': unknown coordinate 'x3'");
   ExpectError("{slices: [[x1, x1]]}", "key 'roa.slices[0]': expected two different");
   ExpectError("{certificate: {split: random}}", "key 'roa.certificate.split': expected one of");
@@ -108,6 +114,43 @@ TEST(roa_scenario, ShippedRoaScenariosGiveTheExpectedLevels) {
       EXPECT_GT(r.certified_area, 6.5);  // larger than the quadratic V's certified area (6.48)
     }
   }
+}
+
+// roa.fit.rounds: the fit alternated with its level keeps the round with the largest {V < c*},
+// and the interval certificate proves that fit's level (a smaller configuration of the shipped
+// scenarios/roa/vanderpol-reversed-fitted-rounds.yaml).
+TEST(roa_scenario, FitRoundsKeepTheLargestLevelAndItIsCertified) {
+  const Scenario s = LoadScenario(
+      testing::SourcePath("scenarios/roa/vanderpol-reversed-fitted-rounds.yaml"),
+      {"roa.fit.degree=2", "roa.fit.samples=150", "roa.fit.held_out=50", "roa.fit.rounds=1",
+       "roa.fit.boundary_samples=100", "roa.level_set.starts=8", "roa.validation.enabled=false"});
+  RoaProblem p = BuildRoaProblem(s);
+  ASSERT_TRUE(p.fit);
+  ASSERT_EQ(p.fit_round_reports.size(), 2u);
+  int kept = 0;
+  double best = 0;
+  for (const FitRoundReport& r : p.fit_round_reports) {
+    kept += r.kept;
+    best = std::max(best, r.optimized_area);
+  }
+  EXPECT_EQ(kept, 1);
+  EXPECT_EQ(p.fit_round_reports[0].states_added, 125);
+  // Here the refit with states near {V = c*} and the minimizer roughly doubles {V < c*}.
+  EXPECT_GT(p.fit_round_reports[1].optimized_area, 1.5 * p.fit_round_reports[0].optimized_area);
+  p.spec.validate = false;
+  const RoaReport r = RunRoa(p);
+  ASSERT_EQ(r.level.status, LevelSetStatus::kOk) << r.level.message;
+  ASSERT_TRUE(r.certificate.ran) << r.certificate.reason;
+  EXPECT_GE(r.certificate.certified_c, r.level.c_star * (1 - 1e-3 * (1 + 1e-9)));
+  // The kept round's area is the largest, and its certified set is nearly that large.
+  for (const FitRoundReport& rr : p.fit_round_reports)
+    if (rr.kept) EXPECT_EQ(rr.optimized_area, best);
+  EXPECT_NEAR(r.optimized_area, best, 1e-9 * best);
+  EXPECT_GT(r.certified_area, 0.98 * best);
+  // 45 % of the true region (13.72, inside the limit cycle): the quadratic V certifies 47 %.
+  EXPECT_GT(r.certified_area, 0.45 * r.boundary_area);
+  for (const FitRoundReport& rr : p.fit_round_reports)
+    std::printf("round: c* %.5f, area %.4f, kept %d\n", rr.c_star, rr.optimized_area, rr.kept);
 }
 
 // The 2-D benchmark set: quadratic V certified within 0.1 % of the optimized c*.

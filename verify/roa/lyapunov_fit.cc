@@ -78,11 +78,13 @@ class DecreaseResidual final : public ceres::CostFunction {
   const LyapunovFitOptions& o_;
 };
 
-/// w (V(x) - J) / J.
+/// w (V(x) - T): T = J with w = cost_weight / J (cost_to_go), or T = W with w = cost_weight
+/// (zubov).
 class CostToGoResidual final : public ceres::CostFunction {
  public:
-  CostToGoResidual(Eigen::VectorXd m, double r2, double cost, const LyapunovFitOptions& o)
-      : m_(std::move(m)), r2_(r2), cost_(cost), o_(o) {
+  CostToGoResidual(Eigen::VectorXd m, double r2, double target, double weight,
+                   const LyapunovFitOptions& o)
+      : m_(std::move(m)), r2_(r2), target_(target), w_(weight), o_(o) {
     set_num_residuals(1);
     for (int j = 0; j < m_.size(); ++j) mutable_parameter_block_sizes()->push_back(m_.size());
   }
@@ -91,17 +93,45 @@ class CostToGoResidual final : public ceres::CostFunction {
     Eigen::VectorXd a(k), b(k);
     RowProducts(rows, m_, m_, &a, &b);
     const double V = a.squaredNorm() + o_.delta * r2_;
-    const double w = o_.cost_weight / cost_;
-    r[0] = w * (V - cost_);
+    r[0] = w_ * (V - target_);
     if (J)
       for (int j = 0; j < k; ++j)
-        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = w * 2 * a[j] * m_;
+        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = w_ * 2 * a[j] * m_;
     return true;
   }
 
  private:
   Eigen::VectorXd m_;
-  double r2_, cost_;
+  double r2_, target_, w_;
+  const LyapunovFitOptions& o_;
+};
+
+/// w_out * smoothed hinge of 1 - V(x): V >= 1 at a state whose trajectory does not converge.
+class OutsideResidual final : public ceres::CostFunction {
+ public:
+  OutsideResidual(Eigen::VectorXd m, double r2, const LyapunovFitOptions& o)
+      : m_(std::move(m)), r2_(r2), o_(o) {
+    set_num_residuals(1);
+    for (int j = 0; j < m_.size(); ++j) mutable_parameter_block_sizes()->push_back(m_.size());
+  }
+  bool Evaluate(double const* const* rows, double* r, double** J) const override {
+    const int k = static_cast<int>(m_.size());
+    Eigen::VectorXd a(k), b(k);
+    RowProducts(rows, m_, m_, &a, &b);
+    const double s = 1 - (a.squaredNorm() + o_.delta * r2_), tau = o_.hinge_smoothing;
+    const double root = std::sqrt(s * s + tau * tau), w = o_.outside_weight;
+    r[0] = w * 0.5 * (s + root);
+    if (J) {
+      const double dr_ds = w * 0.5 * (1 + s / root);
+      for (int j = 0; j < k; ++j)
+        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = -dr_ds * 2 * a[j] * m_;
+    }
+    return true;
+  }
+
+ private:
+  Eigen::VectorXd m_;
+  double r2_;
   const LyapunovFitOptions& o_;
 };
 
@@ -112,7 +142,11 @@ bool LyapunovFitOptions::IsValid(std::string* error) const {
     if (error) *error = w;
     return false;
   };
-  if (degree < 1 || degree > 4) return fail("degree: expected 1 to 4");
+  if (degree < 1 || degree > 6) return fail("degree: expected 1 to 6");
+  if (target != "cost_to_go" && target != "zubov")
+    return fail("target: expected cost_to_go or zubov");
+  if (!(zubov_scale > 0)) return fail("zubov_scale: expected > 0");
+  if (!(outside_weight >= 0)) return fail("outside_weight: expected >= 0");
   if (!(delta > 0)) return fail("delta: expected > 0");
   if (!(decrease_rate >= 0)) return fail("decrease_rate: expected >= 0");
   if (!(margin >= 0)) return fail("margin: expected >= 0");
@@ -153,7 +187,16 @@ FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::Vecto
       }
       ok = dp.Integrate(rhs, k * dt, (k + 1) * dt, y) && y.head(n).norm() < o.divergence_radius;
     }
-    if (!ok || y.head(n).norm() > o.converge_radius) continue;
+    if (!ok || y.head(n).norm() > o.converge_radius) {
+      if (o.keep_outside)
+        for (const Eigen::VectorXd& x : pts) {
+          bool in = true;
+          for (size_t i = 0; i < o.box_lower.size(); ++i)
+            in = in && x[i] >= o.box_lower[i] && x[i] <= o.box_upper[i];
+          if (in) data.outside_states.push_back(x);
+        }
+      continue;
+    }
     ++data.converged;
     // Cost-to-go from each kept point: total - accumulated so far (the tail beyond the horizon is
     // below converge_radius^2 / (2 * decay): neglected).
@@ -170,7 +213,8 @@ FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::Vecto
 }
 
 LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
-                              const Eigen::MatrixXd& P0_in, const LyapunovFitOptions& o) {
+                              const Eigen::MatrixXd& P0_in, const LyapunovFitOptions& o,
+                              const Eigen::MatrixXd& L0) {
   const auto t0 = std::chrono::steady_clock::now();
   std::string err;
   if (!o.IsValid(&err)) throw std::invalid_argument("LyapunovFitOptions: " + err);
@@ -179,7 +223,10 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
     throw std::invalid_argument("FitLyapunov: cost_states and costs differ in length");
   for (const auto& x : data.decrease_states)
     if (x.size() != n) throw std::invalid_argument("FitLyapunov: a state has the wrong dimension");
-  const Eigen::MatrixXd P0 = P0_in.size() ? P0_in : Eigen::MatrixXd::Identity(n, n);
+  const bool zubov = o.target == "zubov";
+  // Near 0, W = 1 - exp(-J / s) ~ J / s ~ x^T P0 x / s.
+  const Eigen::MatrixXd P0 =
+      (P0_in.size() ? P0_in : Eigen::MatrixXd::Identity(n, n)) / (zubov ? o.zubov_scale : 1.0);
   LyapunovFitResult res;
   res.delta = o.delta;
   res.monomials = MonomialExponents(n, 1, o.degree);
@@ -190,6 +237,12 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   if (llt.info() != Eigen::Success)
     throw std::invalid_argument("FitLyapunov: P0 - delta I is not positive definite");
   res.L.topLeftCorner(n, n) = llt.matrixU();
+  if (L0.size()) {
+    if (L0.rows() != k || L0.cols() != k)
+      throw std::invalid_argument("FitLyapunov: L0 must be " + std::to_string(k) + " x " +
+                                  std::to_string(k));
+    res.L = L0;
+  }
   // Ceres sees L row by row (row-major blocks).
   std::vector<Eigen::VectorXd> rows(k);
   for (int j = 0; j < k; ++j) rows[j] = res.L.row(j).transpose();
@@ -209,10 +262,20 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
     const Eigen::VectorXd& x = data.cost_states[i];
     g.setZero();
     Monomials(res.monomials, x, g, &m, &dm);
-    problem.AddResidualBlock(new CostToGoResidual(m, x.squaredNorm(), data.costs[i], o), nullptr,
+    const double J = data.costs[i];
+    const double target = zubov ? -std::expm1(-J / o.zubov_scale) : J;
+    const double weight = zubov ? o.cost_weight : o.cost_weight / J;
+    problem.AddResidualBlock(new CostToGoResidual(m, x.squaredNorm(), target, weight, o), nullptr,
                              blocks);
     ++res.residuals;
   }
+  if (zubov && o.outside_weight > 0)
+    for (const Eigen::VectorXd& x : data.outside_states) {
+      g.setZero();
+      Monomials(res.monomials, x, g, &m, &dm);
+      problem.AddResidualBlock(new OutsideResidual(m, x.squaredNorm(), o), nullptr, blocks);
+      ++res.residuals;
+    }
   res.parameters = k * k;
   if (res.residuals == 0) {
     res.message = "no training data (no converged trajectory)";
@@ -258,6 +321,16 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   res.V = std::make_unique<PolynomialLyapunov>(n, std::move(terms), "fitted");
   res.seconds = Seconds(t0);
   return res;
+}
+
+void AppendFitData(FitData* a, const FitData& b) {
+  auto add = [](auto& x, const auto& y) { x.insert(x.end(), y.begin(), y.end()); };
+  add(a->decrease_states, b.decrease_states);
+  add(a->cost_states, b.cost_states);
+  add(a->costs, b.costs);
+  add(a->outside_states, b.outside_states);
+  a->trajectories += b.trajectories;
+  a->converged += b.converged;
 }
 
 FitCheck CheckFit(const LyapunovCandidate& V, const VectorField& field,

@@ -10,6 +10,14 @@
 //   * V follows the cost-to-go of simulated trajectories: one residual per trajectory point,
 //     w (V(x) - J(x)) / J(x), J(x) = int_t^T |x(s)|^2 ds along the simulated trajectory;
 //     this fixes the scale of V (the decrease condition alone is scale-invariant).
+//     J is the maximal Lyapunov function of Vannelli and Vidyasagar for phi = |x|^2
+//     (grad J . f = -|x|^2, J -> infinity at the boundary of the region of attraction).
+//   * target "zubov" instead fits W = 1 - exp(-J / s) (s = zubov_scale), the solution of Zubov's
+//     equation grad W . f = -(|x|^2 / s) (1 - W) with W in [0, 1) on the region of attraction
+//     and W -> 1 at its boundary: residual w (V(x) - W(x)) per trajectory point; states whose
+//     trajectories do not converge (FitData::outside_states) get the smoothed hinge
+//     w_out max(0, 1 - V(x)) (V >= 1 outside the region), so the level sets of V near 1
+//     approach the true boundary.
 // With k^2 parameters in k blocks and one residual per sample the Jacobian is dense in L; large
 // fits (residuals x parameters above a threshold) use SPARSE_NORMAL_CHOLESKY (SuiteSparse
 // CHOLMOD), which forms the k^2 x k^2 normal equations instead of a QR of the full Jacobian.
@@ -33,6 +41,12 @@ namespace etsdre {
 struct LyapunovFitOptions {
   /// Largest monomial degree in m(x) (V has degree 2 * degree).
   int degree = 2;
+  /// cost_to_go (V ~ J, relative residuals) | zubov (V ~ 1 - exp(-J / zubov_scale)).
+  std::string target = "cost_to_go";
+  /// s of the Zubov target W = 1 - exp(-J / s).
+  double zubov_scale = 1.0;
+  /// Weight of the hinge max(0, 1 - V) on non-converging states (target zubov).
+  double outside_weight = 1.0;
   /// V = |L m|^2 + delta |x|^2.
   double delta = 1e-3;
   /// eps of Vdot <= -eps V.
@@ -58,6 +72,8 @@ struct FitData {
   std::vector<Eigen::VectorXd> decrease_states;
   std::vector<Eigen::VectorXd> cost_states;
   std::vector<double> costs;
+  /// States of trajectories that did not converge (kept with FitDataOptions::keep_outside).
+  std::vector<Eigen::VectorXd> outside_states;
   int trajectories = 0;  ///< simulated
   int converged = 0;     ///< of which converged (only those contribute)
 };
@@ -70,6 +86,9 @@ struct FitDataOptions {
   double divergence_radius = 1e3;
   /// Points closer than this to the origin are not used (the hinge is normalized by |x|^2).
   double min_radius = 1e-2;
+  /// Keep the states of non-converging trajectories (inside the box, when given) as outside_states.
+  bool keep_outside = false;
+  std::vector<double> box_lower, box_upper;
 };
 
 /// Simulates `field` from each initial state and keeps the converged trajectories.
@@ -90,10 +109,15 @@ struct LyapunovFitResult {
   double seconds = 0;
 };
 
-/// Fits L. `P0` (n x n, positive definite; empty: identity) initializes the linear block.
+/// Fits L. `P0` (n x n, positive definite; empty: identity) initializes the linear block, or
+/// `L0` (k x k, k the number of monomials; empty: not used) initializes all of L (a refit).
 /// @throws std::invalid_argument for invalid options or data of the wrong dimension.
 LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
-                              const Eigen::MatrixXd& P0, const LyapunovFitOptions& options);
+                              const Eigen::MatrixXd& P0, const LyapunovFitOptions& options,
+                              const Eigen::MatrixXd& L0 = {});
+
+/// Appends b's states to a (the counts add).
+void AppendFitData(FitData* a, const FitData& b);
 
 /// Decrease and positivity of a candidate on a set of states.
 struct FitCheck {

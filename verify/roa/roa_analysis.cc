@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include "etsdre/synthesis/common/parallel.h"
+#include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
@@ -31,6 +33,136 @@ ReferenceExosystem FrozenReference(const Scenario& s, const ReferenceExosystem& 
   const Eigen::VectorXd z = r.StateAt(t_ref);
   for (int i = 0; i < r.size(); ++i) frozen.AddSteps(r.output_state()[i], z[i], {});
   return frozen;
+}
+
+void DomainBox(const LevelSetOptions& L, int n, std::vector<double>* lo, std::vector<double>* hi) {
+  *lo = L.domain_lower;
+  *hi = L.domain_upper;
+  if (lo->empty()) {
+    lo->assign(n, -L.default_domain_radius);
+    hi->assign(n, L.default_domain_radius);
+  }
+}
+
+// `count` states uniform in the box [lo, hi], state i from SplitMix64(seed + i).
+std::vector<Eigen::VectorXd> UniformInBox(const std::vector<double>& lo,
+                                          const std::vector<double>& hi, int count,
+                                          std::uint64_t seed) {
+  std::vector<Eigen::VectorXd> xs;
+  for (int i = 0; i < count; ++i) {
+    std::mt19937_64 rng(SplitMix64(seed + i));
+    Eigen::VectorXd x(lo.size());
+    for (size_t j = 0; j < lo.size(); ++j)
+      x[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
+    xs.push_back(x);
+  }
+  return xs;
+}
+
+// Area of the connected component of the origin of {V < c} within the 2-D box (grid count).
+double ComponentArea(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
+                     const std::vector<double>& hi) {
+  const int N = 400;
+  const double hx = (hi[0] - lo[0]) / N, hy = (hi[1] - lo[1]) / N;
+  std::vector<char> seen(N * N, 0);
+  auto inside = [&](int i, int j) {
+    return V.Value(Eigen::Vector2d(lo[0] + (i + 0.5) * hx, lo[1] + (j + 0.5) * hy)) < c;
+  };
+  const int i0 = std::clamp(static_cast<int>(-lo[0] / hx), 0, N - 1),
+            j0 = std::clamp(static_cast<int>(-lo[1] / hy), 0, N - 1);
+  if (!inside(i0, j0)) return 0;
+  std::vector<std::pair<int, int>> stack = {{i0, j0}};
+  seen[i0 * N + j0] = 1;
+  long count = 0;
+  while (!stack.empty()) {
+    const auto [i, j] = stack.back();
+    stack.pop_back();
+    ++count;
+    const int di[] = {1, -1, 0, 0}, dj[] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const int a = i + di[k], b = j + dj[k];
+      if (a < 0 || b < 0 || a >= N || b >= N || seen[a * N + b]) continue;
+      seen[a * N + b] = 1;
+      if (inside(a, b)) stack.push_back({a, b});
+    }
+  }
+  return count * hx * hy;
+}
+
+int best_round(const RoaProblem& p) {
+  for (size_t i = 0; i < p.fit_round_reports.size(); ++i)
+    if (p.fit_round_reports[i].kept) return static_cast<int>(i);
+  return 0;
+}
+
+// Alternation between the fit and its level (roa.fit.rounds): each round finds c* of the current
+// fit, simulates `boundary_samples` states drawn uniformly in the band |V - c*| <= band c* of the
+// domain box and a quarter as many around the minimizer (the point with Vdot >= 0 that limits the
+// level), adds them to the training data and refits from the current L. The fit whose {V < c*}
+// has the largest area (2-D; else the largest c*, relative to the round's) is kept.
+void FitRounds(RoaProblem& p, FitData& data, const FitDataOptions& fd, const Eigen::MatrixXd& P0,
+               const std::vector<double>& lo, const std::vector<double>& hi) {
+  const int n = p.field->dim();
+  const RoaSpec& S = p.spec;
+  LyapunovFitResult cur = std::move(*p.fit);
+  std::optional<LyapunovFitResult> best;
+  for (int round = 0; round <= S.fit_rounds; ++round) {
+    const LevelSetResult l = FindLevelSet(*p.field, *cur.V, S.level_set);
+    FitRoundReport rep;
+    rep.c_star = l.c_star;
+    rep.seconds_fit = cur.seconds;
+    if (l.status == LevelSetStatus::kOk)
+      rep.optimized_area = n == 2 ? ComponentArea(*cur.V, l.c_star, lo, hi) : l.c_star;
+    if (!best || rep.optimized_area > p.fit_round_reports[best_round(p)].optimized_area) {
+      for (auto& r : p.fit_round_reports) r.kept = false;
+      rep.kept = true;
+      best.emplace();
+      LyapunovFitResult& b = *best;
+      b = LyapunovFitResult{cur.success,
+                            cur.message,
+                            std::make_unique<PolynomialLyapunov>(*cur.V),
+                            cur.monomials,
+                            cur.L,
+                            cur.delta,
+                            cur.linear_solver,
+                            cur.ceres_report,
+                            cur.residuals,
+                            cur.parameters,
+                            cur.initial_cost,
+                            cur.final_cost,
+                            cur.seconds};
+    }
+    if (round == S.fit_rounds || l.status != LevelSetStatus::kOk) {
+      p.fit_round_reports.push_back(rep);
+      break;
+    }
+    // New initial states: the band around {V = c*} and the minimizer's neighbourhood.
+    std::vector<Eigen::VectorXd> xs;
+    const std::uint64_t seed = S.fit_seed + 0x2545f4914f6cdd1dULL * (round + 1);
+    for (long i = 0;
+         static_cast<int>(xs.size()) < S.fit_boundary_samples && i < 1000L * S.fit_boundary_samples;
+         ++i) {
+      std::mt19937_64 rng(SplitMix64(seed + i));
+      Eigen::VectorXd x(n);
+      for (int j = 0; j < n; ++j) x[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
+      if (std::abs(cur.V->Value(x) - l.c_star) <= S.fit_boundary_band * l.c_star) xs.push_back(x);
+    }
+    std::mt19937_64 rng(SplitMix64(seed ^ 0x9e3779b97f4a7c15ULL));
+    std::normal_distribution<double> N01;
+    const double spread = 0.05 * l.minimizer.norm();
+    for (int i = 0; i < S.fit_boundary_samples / 4; ++i) {
+      Eigen::VectorXd x = l.minimizer;
+      for (int j = 0; j < n; ++j) x[j] += spread * N01(rng);
+      xs.push_back(x);
+    }
+    rep.states_added = static_cast<int>(xs.size());
+    p.fit_round_reports.push_back(rep);
+    AppendFitData(&data, SimulateFitData(*p.field, xs, fd));
+    LyapunovFitResult next = FitLyapunov(*p.field, data, P0, S.fit, cur.L);
+    if (!next.V) break;
+    cur = std::move(next);
+  }
+  p.fit = std::move(best);
 }
 
 }  // namespace
@@ -91,24 +223,44 @@ RoaProblem BuildRoaProblem(const Scenario& s) {
     p.V = SdcLyapunovCandidate(*p.model, FirstFactorization(s, *p.model), p.spec.Q);
   }
   if (kind == "fitted") {
-    // Training region: {V0 <= factor c0*} of the Lyapunov-equation candidate V0.
-    const LevelSetResult l0 = FindLevelSet(*p.field, *p.V, p.spec.level_set);
-    if (l0.status != LevelSetStatus::kOk)
-      throw std::runtime_error(s.source +
-                               ": fit: no level set of the Lyapunov-equation candidate "
-                               "to seed the training region (" +
-                               l0.message + ")");
-    p.fit_seed_c_star = l0.c_star;
-    const double c_train = p.spec.fit_region_factor * l0.c_star;
-    SublevelSamplingOptions so = p.spec.validation.sampling;
-    const auto train = SampleSublevelSet(*p.V, c_train, p.spec.fit_samples, p.spec.fit_seed, so);
-    const auto held = SampleSublevelSet(*p.V, c_train, p.spec.fit_held_out,
-                                        p.spec.fit_seed + 0x5bd1e995ULL * 1000003ULL, so);
-    const FitData data = SimulateFitData(*p.field, train, p.spec.fit_data);
-    const FitData held_data = SimulateFitData(*p.field, held, p.spec.fit_data);
+    std::vector<Eigen::VectorXd> train, held;
+    FitDataOptions fd = p.spec.fit_data;
+    if (p.spec.fit_sampling == "domain") {
+      // Training states uniform in the domain box; non-converging ones kept as outside states.
+      std::vector<double> lo, hi;
+      DomainBox(p.spec.level_set, n, &lo, &hi);
+      train = UniformInBox(lo, hi, p.spec.fit_samples, p.spec.fit_seed);
+      held =
+          UniformInBox(lo, hi, p.spec.fit_held_out, p.spec.fit_seed + 0x5bd1e995ULL * 1000003ULL);
+      fd.keep_outside = true;
+      fd.box_lower = lo;
+      fd.box_upper = hi;
+    } else {
+      // Training region: {V0 <= factor c0*} of the Lyapunov-equation candidate V0.
+      const LevelSetResult l0 = FindLevelSet(*p.field, *p.V, p.spec.level_set);
+      if (l0.status != LevelSetStatus::kOk)
+        throw std::runtime_error(s.source +
+                                 ": fit: no level set of the Lyapunov-equation candidate "
+                                 "to seed the training region (" +
+                                 l0.message + ")");
+      p.fit_seed_c_star = l0.c_star;
+      const double c_train = p.spec.fit_region_factor * l0.c_star;
+      SublevelSamplingOptions so = p.spec.validation.sampling;
+      train = SampleSublevelSet(*p.V, c_train, p.spec.fit_samples, p.spec.fit_seed, so);
+      held = SampleSublevelSet(*p.V, c_train, p.spec.fit_held_out,
+                               p.spec.fit_seed + 0x5bd1e995ULL * 1000003ULL, so);
+    }
+    FitData data = SimulateFitData(*p.field, train, fd);
+    const FitData held_data = SimulateFitData(*p.field, held, fd);
     const Eigen::MatrixXd P0 = *p.V->quadratic_form();
     p.fit = FitLyapunov(*p.field, data, P0, p.spec.fit);
     if (!p.fit->V) throw std::runtime_error(s.source + ": fit: " + p.fit->message);
+    if (p.spec.fit_rounds > 0) {
+      std::vector<double> lo, hi;
+      DomainBox(p.spec.level_set, n, &lo, &hi);
+      FitRounds(p, data, fd, P0, lo, hi);
+      if (!p.fit->V) throw std::runtime_error(s.source + ": fit: " + p.fit->message);
+    }
     p.fit_train = CheckFit(*p.fit->V, *p.field, data.decrease_states, p.spec.fit.decrease_rate);
     p.fit_held_out =
         CheckFit(*p.fit->V, *p.field, held_data.decrease_states, p.spec.fit.decrease_rate);
@@ -167,45 +319,6 @@ RegionBoundary ComputeRegionBoundary(const VectorField& g, double radius_limit) 
 }
 
 namespace {
-
-void DomainBox(const LevelSetOptions& L, int n, std::vector<double>* lo, std::vector<double>* hi) {
-  *lo = L.domain_lower;
-  *hi = L.domain_upper;
-  if (lo->empty()) {
-    lo->assign(n, -L.default_domain_radius);
-    hi->assign(n, L.default_domain_radius);
-  }
-}
-
-// Area of the connected component of the origin of {V < c} within the 2-D box (grid count).
-double ComponentArea(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
-                     const std::vector<double>& hi) {
-  const int N = 400;
-  const double hx = (hi[0] - lo[0]) / N, hy = (hi[1] - lo[1]) / N;
-  std::vector<char> seen(N * N, 0);
-  auto inside = [&](int i, int j) {
-    return V.Value(Eigen::Vector2d(lo[0] + (i + 0.5) * hx, lo[1] + (j + 0.5) * hy)) < c;
-  };
-  const int i0 = std::clamp(static_cast<int>(-lo[0] / hx), 0, N - 1),
-            j0 = std::clamp(static_cast<int>(-lo[1] / hy), 0, N - 1);
-  if (!inside(i0, j0)) return 0;
-  std::vector<std::pair<int, int>> stack = {{i0, j0}};
-  seen[i0 * N + j0] = 1;
-  long count = 0;
-  while (!stack.empty()) {
-    const auto [i, j] = stack.back();
-    stack.pop_back();
-    ++count;
-    const int di[] = {1, -1, 0, 0}, dj[] = {0, 0, 1, -1};
-    for (int k = 0; k < 4; ++k) {
-      const int a = i + di[k], b = j + dj[k];
-      if (a < 0 || b < 0 || a >= N || b >= N || seen[a * N + b]) continue;
-      seen[a * N + b] = 1;
-      if (inside(a, b)) stack.push_back({a, b});
-    }
-  }
-  return count * hx * hy;
-}
 
 // The area of {x0 in the box : the simulated trajectory from x0 converges} by an N x N grid of
 // cell centres (AutonomousOracle: converged when |x| <= converge_radius within the horizon).

@@ -34,6 +34,14 @@
 
 namespace etsdre {
 
+/// One round of roa.fit.rounds: c* of the fit at its start, the area of {V < c*} (2-D), the
+/// states added after it, whether its fit is the one kept.
+struct FitRoundReport {
+  double c_star = 0, optimized_area = 0, seconds_fit = 0;
+  int states_added = 0;
+  bool kept = false;
+};
+
 struct RoaProblem {
   Scenario scenario;
   RoaSpec spec;
@@ -48,6 +56,7 @@ struct RoaProblem {
   FitCheck fit_train, fit_held_out;
   /// c* of the Lyapunov-equation candidate that seeded the fit's training region.
   double fit_seed_c_star = 0;
+  std::vector<FitRoundReport> fit_round_reports;  ///< roa.fit.rounds > 0
   std::vector<std::string> names;
   /// Loop case: the equilibrium e_eq (unshifted error coordinates) and the reference xi_d.
   Eigen::VectorXd equilibrium, design_reference;

@@ -35,7 +35,7 @@ int CoordinateIndex(const YAML::Node& n, const std::vector<std::string>& names, 
 const FieldTable<RoaSpec>& FitFields() {
   using S = RoaSpec;
   static const FieldTable<S> t = {
-      IntField<S>("degree", ETSDRE_ROA(int, fit.degree), 1, 4, "polynomial degree"),
+      IntField<S>("degree", ETSDRE_ROA(int, fit.degree), 1, 6, "polynomial degree"),
       NumberField<S>("delta", ETSDRE_ROA(double, fit.delta), kPositive, "a positive number",
                      "positivity margin"),
       NumberField<S>("decrease_rate", ETSDRE_ROA(double, fit.decrease_rate), kNonNegative,
@@ -59,6 +59,30 @@ const FieldTable<RoaSpec>& FitFields() {
       IntField<S>("points_per_trajectory", ETSDRE_ROA(int, fit_data.points_per_trajectory), 1,
                   10000, "points kept per trajectory"),
       SeedField<S>("seed", ETSDRE_ROA(std::uint64_t, fit_seed), "training-state seed"),
+  };
+  return t;
+}
+
+// roa.fit keys of the boundary-reaching fit (written to the resolved section only when one of
+// them differs from its default, so that the resolved section of other fits stays as it is).
+const FieldTable<RoaSpec>& FitTargetFields() {
+  using S = RoaSpec;
+  static const FieldTable<S> t = {
+      ChoiceField<S>("target", ETSDRE_ROA(std::string, fit.target), {"cost_to_go", "zubov"},
+                     "value target"),
+      NumberField<S>("zubov_scale", ETSDRE_ROA(double, fit.zubov_scale), kPositive,
+                     "a positive number", "s of W = 1 - exp(-J / s)"),
+      NumberField<S>("outside_weight", ETSDRE_ROA(double, fit.outside_weight), kNonNegative,
+                     "a number >= 0", "weight of V >= 1 on non-converging states"),
+      ChoiceField<S>("sampling", ETSDRE_ROA(std::string, fit_sampling), {"sublevel", "domain"},
+                     "training initial states"),
+      IntField<S>("rounds", ETSDRE_ROA(int, fit_rounds), 0, 100, "fit / level alternations"),
+      IntField<S>("boundary_samples", ETSDRE_ROA(int, fit_boundary_samples), 1, 1000000,
+                  "states added per round"),
+      NumberField<S>(
+          "boundary_band", ETSDRE_ROA(double, fit_boundary_band),
+          [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)",
+          "band |V - c*| <= band c* of the added states"),
   };
   return t;
 }
@@ -188,7 +212,8 @@ std::vector<std::string> RoaKeys() {
       "roa.candidate",       "roa.Q", "roa.P", "roa.terms", "roa.reference_time", "roa.slices",
       "roa.true_region_grid"};
   for (const auto& [prefix, table] :
-       {std::pair{"roa.fit.", &FitFields()}, std::pair{"roa.level_set.", &LevelSetFields()},
+       {std::pair{"roa.fit.", &FitFields()}, std::pair{"roa.fit.", &FitTargetFields()},
+        std::pair{"roa.level_set.", &LevelSetFields()},
         std::pair{"roa.certificate.", &CertificateFields()},
         std::pair{"roa.validation.", &ValidationFields()}})
     for (const std::string& k : FieldNames(*table, prefix)) keys.push_back(k);
@@ -266,6 +291,7 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
 
   StrictYamlMap fit(top.Get("fit"), "roa.fit", source);
   ReadFields(FitFields(), fit, r);
+  ReadFields(FitTargetFields(), fit, r);
   fit.Finish();
 
   StrictYamlMap ls(top.Get("level_set"), "roa.level_set", source);
@@ -331,7 +357,12 @@ YAML::Node RoaSpecToYaml(const RoaSpec& r, const std::vector<std::string>& names
     for (int e : t.exponents) tn["exponents"].push_back(e);
     y["terms"].push_back(tn);
   }
-  if (r.candidate == "fitted") y["fit"] = FieldsToYaml(FitFields(), r);
+  if (r.candidate == "fitted") {
+    y["fit"] = FieldsToYaml(FitFields(), r);
+    const YAML::Node extra = FieldsToYaml(FitTargetFields(), r);
+    if (YAML::Dump(extra) != YAML::Dump(FieldsToYaml(FitTargetFields(), RoaSpec{})))
+      for (const auto& kv : extra) y["fit"][kv.first] = kv.second;
+  }
   y["level_set"] = FieldsToYaml(LevelSetFields(), r);
   y["certificate"] = FieldsToYaml(CertificateFields(), r);
   y["validation"] = FieldsToYaml(ValidationFields(), r);

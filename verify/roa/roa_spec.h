@@ -42,6 +42,11 @@ struct RoaSpec {
   int fit_samples = 300;           ///< training initial states
   int fit_held_out = 300;          ///< held-out states for the check
   double fit_region_factor = 1.5;  ///< training states uniform in {V0 <= factor c0*}
+  /// sublevel: training states in {V0 <= region_factor c0*}; domain: uniform in the domain box.
+  std::string fit_sampling = "sublevel";
+  int fit_rounds = 0;              ///< alternations of fit and level (roa_analysis.cc)
+  int fit_boundary_samples = 200;  ///< states added per round near {V = c*}
+  double fit_boundary_band = 0.1;  ///< the band |V - c*| <= band c*
   std::uint64_t fit_seed = 1;
   LevelSetOptions level_set;
   CertificateOptions certificate;  ///< roa.certificate (certificate.h)
