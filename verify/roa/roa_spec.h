@@ -9,6 +9,7 @@
 //     P: [[1.5, -0.5], [-0.5, 1]]    # quadratic: V = x^T P x
 //     terms: [{coefficient: 1, exponents: [2, 0]}]   # polynomial
 //     fit: {degree: 2, samples: 300, region_factor: 1.5, ...}       # fitted (lyapunov_fit.h)
+//          {target: zubov, sampling: domain, rounds: 8, ...}      # boundary-reaching fits
 //     level_set: {r_min: 1.0e-3, domain: {lower: [..], upper: [..]}, starts: 24, ...}
 //     certificate: {enabled: true, relative_gap: 1.0e-3, max_boxes: 200000, split: smear, ...}
 //     validation: {samples_at_c_star: 1000, samples_per_level: 200, final_samples: 1000, ...}
