@@ -35,6 +35,14 @@
 
 namespace etsdre {
 
+/// One round of roa.fit.rounds: c* of the fit at its start, the area of {V < c*} (2-D), the
+/// states added after it, whether its fit is the one kept.
+struct FitRoundReport {
+  double c_star = 0, optimized_area = 0, seconds_fit = 0;
+  int states_added = 0;
+  bool kept = false;
+};
+
 struct RoaProblem {
   Scenario scenario;
   RoaSpec spec;
@@ -52,6 +60,7 @@ struct RoaProblem {
   /// P0 of that seed candidate V0 = x^T P0 x (the quadratic the fit starts from; empty without
   /// a fit).
   Eigen::MatrixXd fit_seed_P;
+  std::vector<FitRoundReport> fit_round_reports;  ///< roa.fit.rounds > 0
   std::vector<std::string> names;
   /// Loop case: the equilibrium e_eq (unshifted error coordinates) and the reference xi_d.
   Eigen::VectorXd equilibrium, design_reference;

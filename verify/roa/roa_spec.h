@@ -9,6 +9,7 @@
 //     P: [[1.5, -0.5], [-0.5, 1]]    # quadratic: V = x^T P x
 //     terms: [{coefficient: 1, exponents: [2, 0]}]   # polynomial
 //     fit: {degree: 2, samples: 300, region_factor: 1.5, ...}       # fitted (lyapunov_fit.h)
+//          {target: zubov, sampling: domain, rounds: 8, ...}      # boundary-reaching fits
 //     level_set: {r_min: 1.0e-3, domain: {lower: [..], upper: [..]}, starts: 24, ...}
 //     certificate: {enabled: true, relative_gap: 1.0e-3, max_boxes: 200000, split: smear, ...}
 //     validation: {samples_at_c_star: 1000, samples_per_level: 200, final_samples: 1000, ...}
@@ -42,6 +43,11 @@ struct RoaSpec {
   int fit_samples = 300;           ///< training initial states
   int fit_held_out = 300;          ///< held-out states for the check
   double fit_region_factor = 1.5;  ///< training states uniform in {V0 <= factor c0*}
+  /// sublevel: training states in {V0 <= region_factor c0*}; domain: uniform in the domain box.
+  std::string fit_sampling = "sublevel";
+  int fit_rounds = 0;              ///< alternations of fit and level (roa_analysis.cc)
+  int fit_boundary_samples = 200;  ///< states added per round near {V = c*}
+  double fit_boundary_band = 0.1;  ///< the band |V - c*| <= band c*
   std::uint64_t fit_seed = 1;
   LevelSetOptions level_set;
   CertificateOptions certificate;  ///< roa.certificate (certificate.h)
