@@ -17,15 +17,9 @@ option(BUILD_SHARED_LIBS "Build shared libraries (needed for model plugins)" ON)
 set(ETSDRE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target (empty: none)")
 # libFuzzer harnesses under tests/fuzz (clang only; implies coverage instrumentation everywhere).
 option(ETSDRE_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
-# Precompiled headers (cmake/EtsdrePch.cmake): on by default, off under a compiler launcher such
-# as ccache, which does not cache a file compiled with a precompiled header.
-if(CMAKE_CXX_COMPILER_LAUNCHER)
-  set(ETSDRE_PCH_DEFAULT OFF)
-else()
-  set(ETSDRE_PCH_DEFAULT ON)
-endif()
-option(ETSDRE_PCH "Precompiled headers for the libraries, the command line and the tests"
-  ${ETSDRE_PCH_DEFAULT})
+# Precompiled headers (cmake/EtsdrePch.cmake): off by default (ccache, the usual developer
+# launcher, does not cache a file compiled with a precompiled header).
+option(ETSDRE_PCH "Precompiled headers for the libraries, the command line and the tests" OFF)
 if(ETSDRE_SANITIZE)
   add_compile_options(-fsanitize=${ETSDRE_SANITIZE} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
