@@ -123,6 +123,7 @@ void ReadCareTolerances(const json& doc, GameRiccatiOptions* options, const std:
        {"psd_tolerance", 0, inf, false, false, false, &o.psd_tolerance, nullptr},
        {"imaginary_axis_tolerance", 0, inf, false, false, false, &o.imaginary_axis_tolerance,
         nullptr},
+       {"near_axis_margin", 1, inf, false, false, false, &o.near_axis_margin, nullptr},
        {"min_rcond_u11", 0, 1, false, true, false, &o.min_rcond_u11, nullptr},
        {"stabilizability_tolerance", 0, inf, true, false, false, &o.stabilizability_tolerance,
         nullptr},

@@ -122,6 +122,9 @@ int RunCare(const CareOptions& co) {
          << "residual_rel          " << Fixed(s.residual_rel, "%.3e") << "\n"
          << "min_eig_P             " << Fixed(s.min_eig_P, "%.6e") << "\n"
          << "max_real_closed_loop  " << Fixed(s.max_real_closed_loop, "%.6e") << "\n"
+         << (std::isfinite(s.axis_margin)
+                 ? "axis_margin           " + Fixed(s.axis_margin, "%.3e") + "\n"
+                 : std::string())
          << "iterations            " << s.iterations << "\n"
          << "seconds               " << Fixed(s.seconds, "%.3e") << "\n";
     if (P.size() > 0) {
@@ -148,6 +151,7 @@ int RunCare(const CareOptions& co) {
     out["residual_rel"] = Number(s.residual_rel);
     out["min_eig_P"] = Number(s.min_eig_P);
     out["max_real_closed_loop"] = Number(s.max_real_closed_loop);
+    if (std::isfinite(s.axis_margin)) out["axis_margin"] = s.axis_margin;
     out["method"] = ToString(s.method);
     out["fell_back"] = s.fell_back;
     out["iterations"] = s.iterations;

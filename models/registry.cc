@@ -124,7 +124,14 @@ std::unique_ptr<Model> LoadModelPlugin(const std::string& path, const ParameterS
   if (!symbol)
     PluginError(path, std::string("no entry symbol '") + kModelPluginEntrySymbol +
                           "' (was the model exported with ETSDRE_MODEL_PLUGIN(Functor)?)");
-  const ModelPluginDescriptor* descriptor = reinterpret_cast<Entry>(symbol)();
+  return ModelFromPluginDescriptor(path, reinterpret_cast<Entry>(symbol)(), overrides,
+                                   std::move(handle));
+}
+
+std::unique_ptr<Model> ModelFromPluginDescriptor(const std::string& path,
+                                                 const ModelPluginDescriptor* descriptor,
+                                                 const ParameterSet* overrides,
+                                                 std::shared_ptr<void> library) {
   if (!descriptor) PluginError(path, "the entry point returned no descriptor");
   if (descriptor->abi_version != ETSDRE_MODEL_PLUGIN_ABI_VERSION)
     PluginError(path, "plugin ABI version mismatch: the plugin was built for ABI version " +
@@ -140,7 +147,7 @@ std::unique_ptr<Model> LoadModelPlugin(const std::string& path, const ParameterS
     PluginError(path, e.what());
   }
   if (!inner) PluginError(path, "the create function returned no model");
-  return std::make_unique<PluginModel>(std::move(handle), std::move(inner));
+  return std::make_unique<PluginModel>(std::move(library), std::move(inner));
 }
 
 std::unique_ptr<Model> CreateModelFromYaml(const YAML::Node& node, const std::string& where,

@@ -39,6 +39,17 @@ std::unique_ptr<Model> CreateModel(const std::string& name,
 std::unique_ptr<Model> LoadModelPlugin(const std::string& path,
                                        const ParameterSet* overrides = nullptr);
 
+struct ModelPluginDescriptor;  // etsdre/models/plugin.h
+
+/// The checks LoadModelPlugin runs on a plugin's descriptor once dlsym found the entry point:
+/// a descriptor is returned, its ABI version is this build's, it has a create function, which
+/// accepts *overrides (its std::exception becomes the invalid_argument) and returns a model. The
+/// model keeps `library` (the dlopen handle; may be null) alive. Errors name `path`.
+std::unique_ptr<Model> ModelFromPluginDescriptor(const std::string& path,
+                                                 const ModelPluginDescriptor* descriptor,
+                                                 const ParameterSet* overrides,
+                                                 std::shared_ptr<void> library);
+
 /// A model from a scenario node: either a name (`model: rov`) or a mapping
 ///     {name: rov | plugin: path/libX.so, parameters: {name: value, ...}, parameters_file: p.yaml}
 /// (parameters_file first, then parameters). Relative paths are resolved against base_dir

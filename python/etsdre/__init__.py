@@ -67,7 +67,8 @@ class CareResult:
     the rejected candidate when one was formed, else None), K = R^-1 B1' P (u = -K x),
     L = gamma^-2 B2' P (worst-case disturbance w = L x), closed_loop_eigs (of A - G P),
     residual (the matrix A'P + PA - PGP + Q), residual_rel, min_eig_P, max_real_closed_loop,
-    method, gamma, iterations, seconds, fell_back, rcond_u11.
+    method, gamma, iterations, seconds, fell_back, rcond_u11, axis_margin (NaN unless a
+    Hamiltonian eigenvalue was within imaginary_axis_tolerance of the axis).
 
     Unpacks like python-control's care: ``P, eigs, K = etsdre.care(...)``.
     """

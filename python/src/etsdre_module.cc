@@ -90,6 +90,7 @@ py::dict CareDict(const GameRiccatiProblem& p, const GameRiccatiSummary& s,
   d["seconds"] = s.seconds;
   d["fell_back"] = s.fell_back;
   d["rcond_u11"] = s.rcond_u11;
+  d["axis_margin"] = s.axis_margin;
   if (P.size() == 0) {
     for (const char* k : {"P", "K", "L", "closed_loop_eigs", "residual"}) d[k] = py::none();
     return d;

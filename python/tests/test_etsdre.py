@@ -65,6 +65,26 @@ def test_lqr_care_matches_scipy(A, B, Q, R):
     assert P is r.P and K is r.K
 
 
+@pytest.mark.parametrize("eps", [1e-6, 1e-7])
+def test_carex_2_8_near_the_axis_matches_scipy(eps):
+    # CAREX 2.8 (Arnold and Laub 1984, Ex. 2): Hamiltonian eigenvalues eps^2 / 2 from the axis.
+    A = np.array([[-eps, 1, 0, 0], [-1, -eps, 0, 0], [0, 0, eps, 1], [0, 0, -1, eps]])
+    B = np.ones((4, 1))
+    Q, R = np.ones((4, 4)), np.eye(1)
+    r = etsdre.care(A, B, None, Q, R)
+    assert r.ok and r.message.startswith("ok; warning:") and r.axis_margin > 4, r.message
+    assert r.residual_rel <= 1e-12
+    assert rel(r.P, scipy.linalg.solve_continuous_are(A, B, Q, R)) < 1e-9
+    assert np.all(np.linalg.eigvals(A - B @ r.K).real < 0)
+
+
+def test_carex_2_8_on_the_axis_is_refused():
+    eps = 1e-8  # eigenvalues 5e-17 from the axis: below the rounding of H's entries
+    A = np.array([[-eps, 1, 0, 0], [-1, -eps, 0, 0], [0, 0, eps, 1], [0, 0, -1, eps]])
+    r = etsdre.care(A, np.ones((4, 1)), None, np.ones((4, 4)), np.eye(1))
+    assert r.status == "imaginary_axis" and not r.axis_margin > 4
+
+
 @pytest.mark.parametrize("A,B,Q,R", CAREX)
 def test_game_tends_to_lqr_as_gamma_grows(A, B, Q, R):
     B2 = np.ones((A.shape[0], 1))

@@ -16,6 +16,13 @@ void dgees_(const char* jobvs, const char* sort, int (*select)(const double*, co
             const int* n, double* a, const int* lda, int* sdim, double* wr, double* wi, double* vs,
             const int* ldvs, double* work, const int* lwork, int* bwork, int* info, std::size_t,
             std::size_t);
+void dtrevc_(const char* side, const char* howmny, int* select, const int* n, const double* t,
+             const int* ldt, double* vl, const int* ldvl, double* vr, const int* ldvr,
+             const int* mm, int* m, double* work, int* info, std::size_t, std::size_t);
+void dtrsna_(const char* job, const char* howmny, const int* select, const int* n, const double* t,
+             const int* ldt, const double* vl, const int* ldvl, const double* vr, const int* ldvr,
+             double* s, double* sep, const int* mm, int* m, double* work, const int* ldwork,
+             int* iwork, int* info, std::size_t, std::size_t);
 }
 
 namespace etsdre {
@@ -78,6 +85,7 @@ bool SchurRiccatiOptions::IsValid(std::string* error) const {
     return Invalid(error, "imaginary_axis_tolerance must be >= 0");
   if (!(min_rcond_u11 >= 0 && min_rcond_u11 < 1))
     return Invalid(error, "min_rcond_u11 must be in [0, 1)");
+  if (!(near_axis_margin >= 1)) return Invalid(error, "near_axis_margin must be >= 1");
   if (max_balancing_sweeps < 0) return Invalid(error, "max_balancing_sweeps must be >= 0");
   if (schur_refinement_steps < 0) return Invalid(error, "schur_refinement_steps must be >= 0");
   if (!(stabilizability_tolerance > 0))
@@ -253,6 +261,32 @@ Eigen::MatrixXd GameRiccatiG(const GameRiccatiProblem& p) {
 
 namespace {
 
+/// The rounding test of SchurRiccatiOptions::near_axis_margin on the real Schur form T of the
+/// Hamiltonian (n2 x n2, eigenvalues wr + i wi, hnorm = ||H||_F): min over the eigenvalues with
+/// |Re| <= near of |Re lambda_i| s_i / (u hnorm), 0 when one of them has s_i < u^(1/4) (or LAPACK
+/// fails). s_i = |y_i^H x_i| for unit left and right eigenvectors (dtrevc, dtrsna).
+double NearAxisMargin(const Eigen::MatrixXd& T, const Eigen::VectorXd& wr, double hnorm,
+                      double near) {
+  const int n2 = static_cast<int>(T.rows());
+  Eigen::MatrixXd vl(n2, n2), vr(n2, n2);
+  std::vector<double> work(3 * n2), s(n2), sep(n2);
+  int m = 0, info = 0, ldwork = 1, unused = 0;  // SELECT, IWORK: not referenced here
+  dtrevc_("B", "A", &unused, &n2, T.data(), &n2, vl.data(), &n2, vr.data(), &n2, &n2, &m,
+          work.data(), &info, 1, 1);
+  if (info != 0) return 0;
+  dtrsna_("E", "A", &unused, &n2, T.data(), &n2, vl.data(), &n2, vr.data(), &n2, s.data(),
+          sep.data(), &n2, &m, work.data(), &ldwork, &unused, &info, 1, 1);
+  if (info != 0) return 0;
+  const double u = std::numeric_limits<double>::epsilon() / 2;
+  double margin = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n2; ++i) {
+    if (std::abs(wr(i)) > near) continue;
+    if (!(s[i] >= std::pow(u, 0.25))) return 0;
+    margin = std::min(margin, std::abs(wr(i)) * s[i] / (u * hnorm));
+  }
+  return margin;
+}
+
 /// The Schur path once the problem is known valid and G formed.
 void SolveBySchur(const GameRiccatiProblem& p, const Eigen::MatrixXd& G,
                   const SchurRiccatiOptions& o, Eigen::MatrixXd* P, GameRiccatiSummary* s) {
@@ -289,7 +323,12 @@ void SolveBySchur(const GameRiccatiProblem& p, const Eigen::MatrixXd& G,
   }
   double closest = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n2; ++i) closest = std::min(closest, std::abs(wr(i)));
-  if (closest <= o.imaginary_axis_tolerance * hnorm || sdim != n) {
+  const bool near_axis = closest <= o.imaginary_axis_tolerance * hnorm;
+  // H now holds the real Schur form T.
+  if (near_axis && std::isfinite(o.near_axis_margin))
+    s->axis_margin = NearAxisMargin(H, wr, hnorm, o.imaginary_axis_tolerance * hnorm);
+  const bool resolved = sdim == n && s->axis_margin > o.near_axis_margin;
+  if ((near_axis && !resolved) || sdim != n) {
     if (DiagnoseStabilizability(p, o, s)) return;
     s->status = RiccatiStatus::kImaginaryAxis;
     s->message = Format(
@@ -329,6 +368,14 @@ void SolveBySchur(const GameRiccatiProblem& p, const Eigen::MatrixXd& G,
     }
   }
   internal::ApplyVerdict(m, HasDisturbanceTerm(p), o, s);
+  if (near_axis && s->ok())
+    s->message = Format(
+        "ok; warning: Hamiltonian eigenvalues within imaginary_axis_tolerance of the axis (min "
+        "|Re| = %.3e, %.3e relative) are off it by %.3g times the rounding bound u ||H||_F / s_i "
+        "(axis_margin, > near_axis_margin = %g): P is the stabilizing solution, but a "
+        "perturbation of the Hamiltonian of relative size about %.1e could put them on the axis",
+        closest, closest / hnorm, s->axis_margin, o.near_axis_margin,
+        s->axis_margin * std::numeric_limits<double>::epsilon() / 2);
   // A candidate rejected for numerical reasons (not stabilizing, residual too large) is often an
   // uncontrollable mode on or near the imaginary axis: the PBH test names it.
   if (s->status == RiccatiStatus::kIllConditioned || s->status == RiccatiStatus::kResidualTooLarge)

@@ -76,6 +76,14 @@ struct SchurRiccatiOptions : RiccatiCheckOptions {
   /// A Hamiltonian eigenvalue with |Re| <= imaginary_axis_tolerance * ||H||_F (H scaled and
   /// balanced) counts as on the imaginary axis.
   double imaginary_axis_tolerance = 1e-10;
+  /// When some eigenvalue is within imaginary_axis_tolerance of the axis, the solve still goes
+  /// on if exactly n are stable and each such eigenvalue lambda_i is off the axis by more
+  /// than rounding explains: |Re lambda_i| s_i > near_axis_margin * u * ||H||_F and
+  /// s_i >= u^(1/4), with s_i its reciprocal condition number (LAPACK dtrsna) and u = 2^-53
+  /// (docs/riccati.md, "Eigenvalues near the imaginary axis"). The smallest ratio is reported as
+  /// GameRiccatiSummary::axis_margin, and an accepted P carries a warning in the message.
+  /// +inf: every eigenvalue within imaginary_axis_tolerance is refused.
+  double near_axis_margin = 4.0;
   /// U11 with reciprocal condition number (1-norm estimate) below this is "ill_conditioned": P
   /// would carry a relative error of about eps / rcond.
   double min_rcond_u11 = 1e-12;
@@ -170,6 +178,10 @@ struct GameRiccatiSummary {
   bool fell_back = false;
   /// Reciprocal condition estimate of U11 (Schur path), NaN otherwise.
   double rcond_u11 = std::numeric_limits<double>::quiet_NaN();
+  /// Schur path with an eigenvalue within imaginary_axis_tolerance of the axis: min over those
+  /// eigenvalues of |Re lambda_i| s_i / (u ||H||_F) (see near_axis_margin; 0 when one has
+  /// s_i < u^(1/4)); NaN when no eigenvalue was that close.
+  double axis_margin = std::numeric_limits<double>::quiet_NaN();
 
   bool ok() const { return status == RiccatiStatus::kOk; }
   std::string BriefReport() const;

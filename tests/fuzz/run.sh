@@ -4,14 +4,15 @@
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 \
 #         -DCMAKE_BUILD_TYPE=RelWithDebInfo -DETSDRE_BUILD_FUZZERS=ON \
 #         -DETSDRE_SANITIZE=address,undefined -DETSDRE_BUILD_TESTS=OFF -DETSDRE_BUILD_BENCHMARKS=OFF
-#   cmake --build build-fuzz --target scenario_fuzz set_override_fuzz care_json_fuzz
+#   cmake --build build-fuzz --target scenario_fuzz set_override_fuzz care_json_fuzz \
+#         plugin_descriptor_fuzz
 #   bash tests/fuzz/run.sh . build-fuzz 600 [harness...]
 # Seeds: the shipped scenarios (scenarios/, scenarios/roa/), the care inputs of tests/data/care and
 # tests/fuzz/corpus/<harness>/. New inputs go to a scratch corpus (removed), crashes to
 # $ARTIFACTS (default build-fuzz/fuzz-artifacts/).
 set -u
 SRC=$(realpath "$1"); BUILD=$(realpath "$2"); SECONDS_EACH=${3:-600}; shift 3 2>/dev/null || shift $#
-harnesses=("$@"); [ ${#harnesses[@]} -gt 0 ] || harnesses=(scenario_fuzz set_override_fuzz care_json_fuzz)
+harnesses=("$@"); [ ${#harnesses[@]} -gt 0 ] || harnesses=(scenario_fuzz set_override_fuzz care_json_fuzz plugin_descriptor_fuzz)
 ARTIFACTS=${ARTIFACTS:-$BUILD/fuzz-artifacts}; mkdir -p "$ARTIFACTS"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 status=0
@@ -20,6 +21,7 @@ for h in "${harnesses[@]}"; do
     scenario_fuzz) seeds=("$SRC/scenarios" "$SRC/scenarios/roa" "$SRC/tests/fuzz/corpus/scenario") ;;
     set_override_fuzz) seeds=("$SRC/tests/fuzz/corpus/set_override") ;;
     care_json_fuzz) seeds=("$SRC/tests/data/care") ;;
+    plugin_descriptor_fuzz) seeds=("$SRC/tests/fuzz/corpus/plugin_descriptor") ;;
     *) echo "unknown harness $h"; exit 2 ;;
   esac
   mkdir -p "$work/$h"

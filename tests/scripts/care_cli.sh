@@ -87,6 +87,16 @@ run imaginary 3 "imaginary_axis" "$data/gamma_imaginary.json"
 check_json imaginary imaginary_axis "$data/gamma_imaginary.json"
 run not_stabilizable 3 "not stabilizable" "$data/not_stabilizable.json"
 check_json not_stabilizable not_stabilizable "$data/not_stabilizable.json"
+# CAREX 2.8 with eps = 1e-7 (docs/riccati.md, "Eigenvalues near the imaginary axis"): Hamiltonian
+# eigenvalues 4.8e-15 from the axis, off it by more than rounding explains: solved, with the
+# margin and a warning; with eps = 1e-8 (5e-17 from the axis) refused.
+run carex_2_8 0 "" "$data/carex_2_8_p1e-07.json"
+check_json carex_2_8 ok "$data/carex_2_8_p1e-07.json"
+python3 -c 'import json, sys; d = json.load(open(sys.argv[1]))
+assert d["axis_margin"] > 4 and d["message"].startswith("ok; warning:"), d' \
+  "$tmp/carex_2_8.out" || fail "carex_2_8: no axis_margin > 4 or warning: $(cat "$tmp/carex_2_8.out")"
+run carex_2_8_p1e08 3 "imaginary_axis" "$data/carex_2_8_p1e-08.json"
+check_json carex_2_8_p1e08 imaginary_axis "$data/carex_2_8_p1e-08.json"
 
 # Bad input: exit 2, the message names the file and the key.
 run malformed 2 "malformed.json: malformed JSON" "$data/malformed.json"
