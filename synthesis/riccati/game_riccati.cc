@@ -367,7 +367,16 @@ void SolveBySchur(const GameRiccatiProblem& p, const Eigen::MatrixXd& G,
       s->iterations = its;
     }
   }
-  internal::ApplyVerdict(m, HasDisturbanceTerm(p), o, s);
+  if (near_axis) {
+    // The split was certified by the rounding test above, and lambda(A - G P) are the stable
+    // eigenvalues it certified (as close to the axis): A - G P Hurwitz means max Re < 0 here,
+    // not max Re < -hurwitz_tolerance ||A - G P||_F.
+    SchurRiccatiOptions certified = o;
+    certified.hurwitz_tolerance = 0;
+    internal::ApplyVerdict(m, HasDisturbanceTerm(p), certified, s);
+  } else {
+    internal::ApplyVerdict(m, HasDisturbanceTerm(p), o, s);
+  }
   if (near_axis && s->ok())
     s->message = Format(
         "ok; warning: Hamiltonian eigenvalues within imaginary_axis_tolerance of the axis (min "

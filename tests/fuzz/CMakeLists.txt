@@ -19,5 +19,7 @@ etsdre_add_fuzzer(care_json_fuzz care_json_fuzz.cc ${CMAKE_SOURCE_DIR}/apps/cmd_
 target_link_libraries(care_json_fuzz PRIVATE etsdre::riccati etsdre::scenario CLI11::CLI11
   nlohmann_json::nlohmann_json)
 # The plugin loader's checks on a descriptor (models/registry.h), without dlopen.
-etsdre_add_fuzzer(plugin_descriptor_fuzz plugin_descriptor_fuzz.cc)
-target_link_libraries(plugin_descriptor_fuzz PRIVATE etsdre::models etsdre::scenario yaml-cpp)
+# The strict YAML reader is compiled in: the harness needs nothing else of etsdre::scenario.
+etsdre_add_fuzzer(plugin_descriptor_fuzz plugin_descriptor_fuzz.cc
+  ${CMAKE_SOURCE_DIR}/synthesis/scenario/strict_yaml.cc)
+target_link_libraries(plugin_descriptor_fuzz PRIVATE etsdre::models yaml-cpp Eigen3::Eigen)

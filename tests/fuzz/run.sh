@@ -14,6 +14,8 @@ set -u
 SRC=$(realpath "$1"); BUILD=$(realpath "$2"); SECONDS_EACH=${3:-600}; shift 3 2>/dev/null || shift $#
 harnesses=("$@"); [ ${#harnesses[@]} -gt 0 ] || harnesses=(scenario_fuzz set_override_fuzz care_json_fuzz plugin_descriptor_fuzz)
 ARTIFACTS=${ARTIFACTS:-$BUILD/fuzz-artifacts}; mkdir -p "$ARTIFACTS"
+# Third-party start-up allocations that are never freed (tests/fuzz/lsan.supp).
+export LSAN_OPTIONS="suppressions=$SRC/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 status=0
 for h in "${harnesses[@]}"; do
