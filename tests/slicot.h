@@ -1,6 +1,7 @@
 // tests/slicot.h — SLICOT SB02MD (Laub's Schur-vector method, Fortran) as an independent
 // reference for the continuous-time Riccati equation A^T X + X A - X G X + Q = 0 with G given
-// directly (so the game's indefinite G = B1 R^-1 B1^T - gamma^-2 B2 B2^T works too). Test and
+// directly (so the game's indefinite G = B1 R^-1 B1^T - gamma^-2 B2 B2^T works too), and SLICOT
+// BB01AD, the generator of the CAREX benchmark collection (tests/carex_test.cc). Test and
 // benchmark dependency only.
 #pragma once
 

@@ -14,6 +14,8 @@ set -u
 SRC=$(realpath "$1"); BUILD=$(realpath "$2"); SECONDS_EACH=${3:-600}; shift 3 2>/dev/null || shift $#
 harnesses=("$@"); [ ${#harnesses[@]} -gt 0 ] || harnesses=(scenario_fuzz set_override_fuzz care_json_fuzz plugin_descriptor_fuzz)
 ARTIFACTS=${ARTIFACTS:-$BUILD/fuzz-artifacts}; mkdir -p "$ARTIFACTS"
+# -timeout is wall-clock time: on a loaded host set FUZZ_TIMEOUT (seconds per input) higher.
+TIMEOUT=${FUZZ_TIMEOUT:-10}
 # Third-party start-up allocations that are never freed (tests/fuzz/lsan.supp).
 export LSAN_OPTIONS="suppressions=$SRC/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
@@ -29,7 +31,7 @@ for h in "${harnesses[@]}"; do
   mkdir -p "$work/$h"
   # -rss_limit_mb: a reader that allocates past the documented limits is a finding too.
   "$BUILD/tests/fuzz/$h" "$work/$h" "${seeds[@]}" -max_total_time="$SECONDS_EACH" \
-    -max_len=65536 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+    -max_len=65536 -rss_limit_mb=2048 -timeout="$TIMEOUT" -print_final_stats=1 \
     -artifact_prefix="$ARTIFACTS/$h-" >"$work/$h.log" 2>&1
   rc=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/$h.log" | grep -o '[0-9]*$')
