@@ -16,8 +16,8 @@ harnesses=("$@"); [ ${#harnesses[@]} -gt 0 ] || harnesses=(scenario_fuzz set_ove
 ARTIFACTS=${ARTIFACTS:-$BUILD/fuzz-artifacts}; mkdir -p "$ARTIFACTS"
 # -timeout is wall-clock time: on a loaded host set FUZZ_TIMEOUT (seconds per input) higher.
 TIMEOUT=${FUZZ_TIMEOUT:-10}
-# Third-party start-up allocations that are never freed (tests/fuzz/lsan.supp).
-export LSAN_OPTIONS="suppressions=$SRC/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+# Third-party start-up allocations that are never freed (tests/lsan_suppressions.txt).
+export LSAN_OPTIONS="suppressions=$SRC/tests/lsan_suppressions.txt${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 status=0
 for h in "${harnesses[@]}"; do
