@@ -75,7 +75,7 @@ double Rel(const Eigen::MatrixXd& P, const Eigen::MatrixXd& X) { return (P - X).
 /// INFO = 0; see 2.7 below) and with the exact X where the collection has one, to the accuracy two
 /// backward stable solutions share: about u ||A_c||_F / (2 min |Re lambda(A_c)|), A_c = A - G P,
 /// the inverse of the closed-loop Lyapunov operator (2.7 and 2.8 have closed loops near the axis).
-TEST(carex_test, EveryVerdictAndSolution) {
+TEST(carex, EveryVerdictAndSolution) {
   const double u = std::numeric_limits<double>::epsilon() / 2;
   for (const Example& e : Collection()) {
     SCOPED_TRACE(e.id);
@@ -117,7 +117,7 @@ TEST(carex_test, EveryVerdictAndSolution) {
 /// 2.8 and 2.8 with eps = 1e-7: solved to a relative residual <= 1e-12 with a stable closed
 /// loop, the margin reported and the warning in the message; with near_axis_margin = +inf (the
 /// tolerance alone) both are refused as imaginary_axis.
-TEST(carex_test, Example28SolvedNearTheAxis) {
+TEST(carex, Example28SolvedNearTheAxis) {
   for (const double eps : {1e-6, 1e-7}) {
     SCOPED_TRACE(eps);
     const GameRiccatiProblem p = Problem(testing::Carex(2, 8, false, eps));
@@ -140,7 +140,7 @@ TEST(carex_test, Example28SolvedNearTheAxis) {
 
 /// A problem with no eigenvalue near the axis never runs the test: axis_margin stays NaN and the
 /// solve is bit for bit the one with the test disabled.
-TEST(carex_test, FarFromTheAxisUntouched) {
+TEST(carex, FarFromTheAxisUntouched) {
   const GameRiccatiProblem p = Problem(testing::Carex(3, 1));
   SchurRiccatiOptions off;
   off.near_axis_margin = std::numeric_limits<double>::infinity();
@@ -153,7 +153,7 @@ TEST(carex_test, FarFromTheAxisUntouched) {
   EXPECT_EQ((P - P_off).cwiseAbs().maxCoeff(), 0.0);
 }
 
-TEST(carex_test, NearAxisMarginBelowOneIsInvalid) {
+TEST(carex, NearAxisMarginBelowOneIsInvalid) {
   SchurRiccatiOptions o;
   o.near_axis_margin = 0.5;
   std::string error;

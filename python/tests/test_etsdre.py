@@ -74,8 +74,16 @@ def test_carex_2_8_near_the_axis_matches_scipy(eps):
     r = etsdre.care(A, B, None, Q, R)
     assert r.ok and r.message.startswith("ok; warning:") and r.axis_margin > 4, r.message
     assert r.residual_rel <= 1e-12
-    assert rel(r.P, scipy.linalg.solve_continuous_are(A, B, Q, R)) < 1e-9
-    assert np.all(np.linalg.eigvals(A - B @ r.K).real < 0)
+    # Two backward stable solutions agree to about u |A_c| / (2 min |Re lambda(A_c)|), the norm of
+    # the inverse closed-loop Lyapunov operator times the rounding (A_c = A - B K, eps^2 / 2 from
+    # the axis here): the bound of tests/carex_test.cc, 2e-2 at eps = 1e-6 and above 1 at 1e-7, so
+    # it is capped at 1e-2 (measured against scipy: 8.1e-4 and 4.6e-3); the residual and the
+    # closed loop's stability above and below are the sharp checks.
+    Ac = A - B @ r.K
+    sep = 2 * np.min(np.abs(np.linalg.eigvals(Ac).real))
+    agree = 100 * np.finfo(float).eps / 2 * np.linalg.norm(Ac) / sep
+    assert rel(r.P, scipy.linalg.solve_continuous_are(A, B, Q, R)) < min(agree, 1e-2)
+    assert np.all(np.linalg.eigvals(Ac).real < 0)
 
 
 def test_carex_2_8_on_the_axis_is_refused():
