@@ -200,8 +200,8 @@ std::string Short(double v) {
 /// The lower panel of eta.png under the predictive rule: what it decides on at each sample, V_h
 /// (V_e at t_i + T under the held plan) against its threshold
 ///   V_e,i + sigma (V_c - V_e,i) + eps T e^{-2 alpha t_i}
-/// (event_trigger.h; T the rule's horizon or the spacing of the last two samples), on a log
-/// axis; a sample transmits when V_h is above it (or nothing was predicted: the first sample).
+/// (TriggerRecord::v_threshold; T the rule's horizon or the spacing of the last two samples), on a
+/// log axis; a sample transmits when V_h is above it (or nothing was predicted: the first sample).
 /// The values (samples.csv trigger_v, trigger_v_held, trigger_v_candidate) are in a datablock.
 std::string PredictivePanel(const BuiltLoop& b, const RunResult& r) {
   const ControllerOptions& c = b.spec.controller;
@@ -211,11 +211,7 @@ std::string PredictivePanel(const BuiltLoop& b, const RunResult& r) {
   for (size_t i = 0; i < r.trigger_records.size() && i < r.sample_time.size(); ++i) {
     const TriggerRecord& t = r.trigger_records[i];
     const double ti = r.sample_time[i];
-    const double horizon = rule.sampling_time > 0 ? rule.sampling_time
-                           : i > 0                ? ti - r.sample_time[i - 1]
-                                                  : 0.0;
-    const double bound = t.v + c.sigma * (t.v_candidate - t.v) +
-                         rule.floor * horizon * std::exp(-2.0 * b.spec.alpha * ti);
+    const double bound = t.v_threshold;  // as the rule compared it (event_trigger.cc)
     // Log axis: only positive, finite predictions are drawn.
     if (!(t.v_held > 0) || !(bound > 0) || !std::isfinite(t.v_held) || !std::isfinite(bound))
       continue;

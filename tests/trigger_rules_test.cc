@@ -372,6 +372,8 @@ TEST(trigger_rules, PredictiveKeepsThePredictedDecreaseAtEverySample) {
                            eps * c.T * Discount(c, r.sample_time[i]);
       const bool tx = r.transmitted[i] != 0;
       EXPECT_EQ(tx, tr[i].v_held > bound) << c.file << " " << i;
+      // The threshold the rule records (eta.png's lower panel) is the one recomputed here.
+      EXPECT_NEAR(tr[i].v_threshold, bound, 1e-12 * std::abs(bound)) << c.file << " " << i;
       const double applied = tx ? tr[i].v_candidate : tr[i].v_held;
       if (tr[i].v_candidate <= tr[i].v) {
         ++candidate_decreases;

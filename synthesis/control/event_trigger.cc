@@ -183,8 +183,9 @@ TriggerRecord TriggerRuleEvaluator::Decide(const TriggerInputs& in, bool first, 
       if (horizon > 0) {
         Predict(in, horizon, &rec);
         // NaN (P11 not positive definite) compares false: transmit.
-        fire = !(rec.v_held <= rec.v + in.sigma * (rec.v_candidate - rec.v) +
-                                   options_.floor * horizon * in.discount);
+        rec.v_threshold =
+            rec.v + in.sigma * (rec.v_candidate - rec.v) + options_.floor * horizon * in.discount;
+        fire = !(rec.v_held <= rec.v_threshold);
       }
       break;
   }

@@ -152,6 +152,8 @@ struct TriggerRecord {
   double v = std::numeric_limits<double>::quiet_NaN();            ///< V_e,i
   double v_held = std::numeric_limits<double>::quiet_NaN();       ///< predictive: V_h
   double v_candidate = std::numeric_limits<double>::quiet_NaN();  ///< predictive: V_c
+  /// predictive: the bound V_h is compared with, V_e,i + sigma (V_c - V_e,i) + eps T e^{-2 alpha t}
+  double v_threshold = std::numeric_limits<double>::quiet_NaN();
   bool transmit = false;
 };
 
