@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -204,6 +205,12 @@ Selection ParseSelection(const std::string& command, const std::string& shard,
     } catch (const nlohmann::json::exception& e) {
       throw InputError(where + ": " + e.what());
     }
+    if (sel.indices.empty() && sel.of.contains("later"))
+      throw InputError("--missing-of " + missing_of + ": that run's " +
+                       sel.of.value("batch", "first batch") +
+                       " is complete, it stopped in a batch after it: finish the run with "
+                       "etsdre merge " +
+                       missing_of + " --out DIR2");
     if (sel.indices.empty())
       throw InputError("--missing-of " + missing_of + ": that run misses no job: nothing to run");
   }
@@ -277,29 +284,66 @@ void WriteSlice(const std::filesystem::path& dir, const SliceData& d) {
 class ShardJournal;
 std::atomic<ShardJournal*> g_journal{nullptr};  // the journal a signal handler finishes
 
-// Keeps the shardable batch's finished jobs in OUT/shard.bin as they finish (each record
-// appended whole), with OUT/shard.json saying which (complete: false, state "running"): written
-// at the start, every 2 s, and by the signal hook when the process is interrupted (SIGTERM from
-// an MPI launcher whose other rank died, a scheduler's time limit, Ctrl-C) or crashes. The
-// manifest lists the records up to its "bytes" only, so it is consistent with shard.bin whenever
-// it was written. The hook runs in a signal handler: it allocates nothing (the arrays are
-// allocated by Begin, the text goes out through SignalText) and takes no lock.
+// Text appended to a string: the counterpart of SignalText outside signal handlers, so that one
+// writer formats the job lists of both.
+struct StringText {
+  std::string s;
+  StringText& Add(const char* t) {
+    s += t;
+    return *this;
+  }
+  StringText& Add(long v) {
+    s += std::to_string(v);
+    return *this;
+  }
+};
+
+// Keeps the finished jobs of the command's batches in OUT, each finished job's record appended
+// whole as it finishes: the first shardable batch in OUT/shard.bin and, in a run that is not a
+// slice, each batch after it in OUT/batch-K.bin (K = 1, 2, ...). OUT/shard.json says which jobs
+// these are: the first batch's keys at the top (as a slice's: runs, missing, complete, ...), the
+// later batches in "later" (each with its own runs, missing, bytes and file). It is written at
+// the start and the end of every batch, every 2 s, and by the signal hook when the process is
+// interrupted (SIGTERM from an MPI launcher whose other rank died, a scheduler's time limit,
+// Ctrl-C) or crashes. A batch's entry lists the records up to its "bytes" only, so the manifest
+// is consistent with the files whenever it was written. A run that returns normally removes the
+// files (Discard); a run that ends otherwise leaves them, and `etsdre merge OUT` resumes it from
+// every finished job (`--missing-of OUT` first when the first batch is incomplete).
+// The hook runs in a signal handler: it allocates nothing (the arrays are allocated by Begin, the
+// finished batches' text is built between batches and published by an atomic pointer, the text
+// goes out through SignalText) and takes no lock.
 class ShardJournal final : public BatchJournal {
  public:
   ShardJournal(CLI::App* sub, const Selection& sel) : sub_(sub), sel_(sel) {}
   ~ShardJournal() override { Stop(); }
 
+  // The first shardable batch; in a run that is not a slice, every batch after it too.
+  bool Keeps(const Batch& b) const override {
+    return stage_ < 0 ? b.shardable : first_done_ && !sel_.sliced();
+  }
+
   void Begin(const Batch& b) override {
-    dir_ = ResolveOutDir(OutOption(sub_), sub_->get_name());
-    expected_ = sel_.Of(b);
-    std::string header = SliceHeader(sub_->get_name(), b, sel_).dump(1);
-    header_ = header.substr(0, header.rfind('}'));
-    while (!header_.empty() && (header_.back() == '\n' || header_.back() == ' '))
-      header_.pop_back();
-    json_ = (dir_ / "shard.json").string();
-    tmp_ = json_ + ".journal";
-    signal_tmp_ = json_ + ".signal";
-    bin_ = (dir_ / "shard.bin").string();
+    running_.store(false);
+    if (stage_ < 0) {
+      dir_ = ResolveOutDir(OutOption(sub_), sub_->get_name());
+      expected_ = sel_.Of(b);
+      std::string header = SliceHeader(sub_->get_name(), b, sel_).dump(1);
+      header_ = header.substr(0, header.rfind('}'));
+      while (!header_.empty() && (header_.back() == '\n' || header_.back() == ' '))
+        header_.pop_back();
+      json_ = (dir_ / "shard.json").string();
+      tmp_ = json_ + ".journal";
+      signal_tmp_ = json_ + ".signal";
+      bin_ = (dir_ / "shard.bin").string();
+      stage_ = 0;
+    } else {
+      ++stage_;
+      expected_.resize(static_cast<size_t>(b.size));
+      std::iota(expected_.begin(), expected_.end(), 0);
+      bin_ = (dir_ / LaterFile(stage_)).string();
+      file_ = LaterFile(stage_);
+    }
+    current_ = &b;
     batch_ = b.name;
     const size_t n = static_cast<size_t>(b.size);
     order_.assign(n, -1);
@@ -312,6 +356,7 @@ class ShardJournal final : public BatchJournal {
     fd_ = ::open(bin_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd_ < 0) throw InputError("cannot write '" + bin_ + "': " + std::strerror(errno));
     last_ = std::chrono::steady_clock::now();
+    running_.store(true);
     WriteManifest("running", "", tmp_.c_str(), marks_.data());
     g_journal.store(this);
   }
@@ -345,12 +390,27 @@ class ShardJournal final : public BatchJournal {
     if (assigned_ && i >= 0 && static_cast<size_t>(i) < order_.size()) assigned_[i].store(rank);
   }
 
-  void End(const Batch&, bool keep) override {
+  // A batch that ended with all its jobs joins the finished text; the journal keeps answering
+  // signals between batches (the manifest then lists the finished batches only).
+  void End(const Batch& b, bool keep) override {
     Stop();
+    current_ = nullptr;
     if (keep) return;
-    std::error_code ec;
-    std::filesystem::remove(bin_, ec);
-    std::filesystem::remove(json_, ec);
+    StringText t;
+    if (stage_ == 0) {
+      first_done_ = true;
+      t.Add(header_.c_str()).Add(",\n \"complete\": true");
+      AddJobs(t, marks_.data(), "[]");
+      t.Add(",\n \"later\": [");
+    } else {
+      t.Add(done_.load()->c_str()).Add(stage_ > 1 ? "," : "");
+      AddLaterEntry(t, b.name.c_str(), b.size, "true", marks_.data(), "[]");
+    }
+    done_texts_.push_back(std::move(t.s));
+    done_.store(&done_texts_.back());
+    running_.store(false);
+    WriteManifest("running", "", tmp_.c_str(), marks_.data());
+    g_journal.store(this);
   }
 
   // No more signal-time manifests (the failure hook or the slice writes the final one).
@@ -362,13 +422,51 @@ class ShardJournal final : public BatchJournal {
     fd_ = -1;
   }
 
+  // The run finished: its outputs are written, the journal's files go.
+  void Discard() {
+    Stop();
+    if (stage_ < 0) return;
+    std::error_code ec;
+    std::filesystem::remove(json_, ec);
+    std::filesystem::remove(dir_ / "shard.bin", ec);
+    for (int k = 1; k <= stage_; ++k) std::filesystem::remove(dir_ / LaterFile(k), ec);
+  }
+
+  // The batch this journal keeps now (nullptr between batches).
+  const Batch* current() const { return current_; }
+  int stage() const { return stage_; }
+  const std::filesystem::path& dir() const { return dir_; }
+
+  // Jobs of a later batch failed (the others finished and are in its file): the final manifest
+  // names them.
+  void Failed(const std::vector<JobFailure>& failures) {
+    Stop();
+    std::string f = "[";
+    for (size_t k = 0; k < failures.size(); ++k)
+      f += (k ? ", " : "") +
+           nlohmann::json{{"run", failures[k].index}, {"message", failures[k].message}}.dump();
+    f += "]";
+    failed_ = std::move(f);
+    WriteManifest("jobs failed", "", tmp_.c_str(), marks_.data(), failed_.c_str());
+    running_.store(false);
+  }
+
   // The signal hook: the manifest of what finished, and a message saying what is missing.
   void OnSignal(int sig) {
+    const bool running = running_.load();
     const int held = WriteManifest("interrupted by ", SignalName(sig), signal_tmp_.c_str(),
                                    signal_marks_.data());
     if (held < 0) return;
     SignalText msg;
-    msg.Add("etsdre: ").Add(batch_.c_str()).Add(": ").Add(SignalName(sig)).Add(": ");
+    msg.Add("etsdre: ");
+    if (!running) {
+      msg.Add(SignalName(sig)).Add(" between batches: the finished batches are kept in ");
+      msg.Add(json_.c_str()).Add("; finish the run with etsdre merge ").Add(dir_.c_str());
+      msg.Add(" --out DIR2\n");
+      msg.Write(2);
+      return;
+    }
+    msg.Add(batch_.c_str()).Add(": ").Add(SignalName(sig)).Add(": ");
     msg.Add(static_cast<long>(held)).Add(" of ").Add(static_cast<long>(expected_.size()));
     msg.Add(" jobs finished, kept in ").Add(json_.c_str()).Add(" (partial); missing runs");
     int listed = 0;
@@ -382,24 +480,28 @@ class ShardJournal final : public BatchJournal {
       const int rank = assigned_[i].load();
       if (rank >= 0) msg.Add(" (rank ").Add(static_cast<long>(rank)).Add(")");
     }
-    msg.Add("; run them with --missing-of ").Add(dir_.c_str());
-    msg.Add(" --out DIR2, then etsdre merge both folders\n");
+    if (stage_ == 0) {
+      msg.Add("; run them with --missing-of ").Add(dir_.c_str());
+      msg.Add(" --out DIR2, then etsdre merge both folders\n");
+    } else {
+      msg.Add("; the batches before it are complete: finish the run with etsdre merge ");
+      msg.Add(dir_.c_str()).Add(" --out DIR2\n");
+    }
     msg.Write(2);
   }
 
  private:
-  // Writes shard.json through `tmp` (async-signal-safe: open, write, rename); `marks` is this
-  // writer's scratch array. Returns how many jobs it lists as held, or -1.
-  int WriteManifest(const char* state, const char* state_tail, const char* tmp, char* marks) {
-    const int fd = ::open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0) return -1;
+  static std::string LaterFile(int k) { return "batch-" + std::to_string(k) + ".bin"; }
+
+  // The keys of the running batch's jobs: runs, missing, running_on, failed, bytes. `marks` is
+  // the writer's scratch array. Returns how many jobs it lists as held.
+  template <typename Text>
+  int AddJobs(Text& t, char* marks, const char* failed) {
     const int c = count_.load(std::memory_order_acquire);
     const size_t n = order_.size();
     for (size_t i = 0; i < n; ++i) marks[i] = 0;
     for (int k = 0; k < c; ++k) marks[order_[k]] = 1;
-    SignalText t(fd);
-    t.Add(header_.c_str()).Add(",\n \"complete\": false,\n \"state\": \"").Add(state);
-    t.Add(state_tail).Add("\",\n \"runs\": [");
+    t.Add(",\n \"runs\": [");
     const char* sep = "";
     for (size_t i = 0; i < n; ++i)
       if (marks[i]) {
@@ -421,7 +523,45 @@ class ShardJournal final : public BatchJournal {
         t.Add(static_cast<long>(assigned_[i].load())).Add("}");
         sep = ", ";
       }
-    t.Add("],\n \"failed\": [],\n \"bytes\": ").Add(static_cast<long>(bytes_at_[c])).Add("\n}\n");
+    t.Add("],\n \"failed\": ").Add(failed);
+    t.Add(",\n \"bytes\": ").Add(static_cast<long>(bytes_at_[c]));
+    return c;
+  }
+
+  template <typename Text>
+  int AddLaterEntry(Text& t, const char* batch, long size, const char* complete, char* marks,
+                    const char* failed) {
+    t.Add("\n {\"batch\": \"").Add(batch).Add("\", \"batch_size\": ").Add(size);
+    t.Add(", \"file\": \"").Add(file_.c_str()).Add("\", \"complete\": ").Add(complete);
+    const int c = AddJobs(t, marks, failed);
+    t.Add("}");
+    return c;
+  }
+
+  // Writes shard.json through `tmp` (async-signal-safe: open, write, rename). Returns how many
+  // jobs of the running batch it lists as held (0 between batches), or -1.
+  int WriteManifest(const char* state, const char* state_tail, const char* tmp, char* marks,
+                    const char* failed = "[]") {
+    const int fd = ::open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) return -1;
+    SignalText t(fd);
+    int c = 0;
+    const bool running = running_.load();
+    if (stage_ == 0 && running) {
+      t.Add(header_.c_str()).Add(",\n \"complete\": false,\n \"state\": \"").Add(state);
+      t.Add(state_tail).Add("\"");
+      c = AddJobs(t, marks, failed);
+    } else {
+      const std::string* done = done_.load();
+      t.Add(done->c_str());
+      if (running) {
+        t.Add(stage_ > 1 ? "," : "");
+        c = AddLaterEntry(t, batch_.c_str(), static_cast<long>(expected_.size()), "false", marks,
+                          failed);
+      }
+      t.Add("\n ],\n \"state\": \"").Add(state).Add(state_tail).Add("\"");
+    }
+    t.Add("\n}\n");
     t.Write(fd);
     ::close(fd);
     if (::rename(tmp, json_.c_str()) != 0) return -1;
@@ -431,7 +571,13 @@ class ShardJournal final : public BatchJournal {
   CLI::App* sub_;
   const Selection& sel_;
   std::filesystem::path dir_;
-  std::string header_, json_, tmp_, signal_tmp_, bin_, batch_;
+  std::string header_, json_, tmp_, signal_tmp_, bin_, batch_, file_, failed_;
+  int stage_ = -1;  // -1: no batch yet; 0: the first shardable batch; K: the K-th batch after it
+  bool first_done_ = false;
+  const Batch* current_ = nullptr;
+  std::atomic<bool> running_{false};
+  std::deque<std::string> done_texts_;  // every version stays, a signal may be reading one
+  std::atomic<const std::string*> done_{nullptr};
   std::vector<int> expected_, order_;
   std::vector<std::uint64_t> bytes_at_;
   std::vector<char> marks_, signal_marks_;
@@ -478,14 +624,25 @@ class ShardEngine final : public BatchEngine {
   SliceData slice_;
 };
 
-// What merge read: the slots of the shardable batch, by job index.
+using Slots = std::map<int, std::pair<const char*, size_t>>;  // job index -> its slot's bytes
+
+// A batch after the shardable one, as far as an interrupted run kept it ("later" in shard.json).
+struct LaterBatch {
+  std::string name;
+  int size = 0;
+  Slots slots;
+};
+
+// What merge read: the slots of the shardable batch, by job index, and of the batches after it
+// that an interrupted run kept.
 struct MergedSlices {
   std::string command, batch, context;
   int batch_size = 0;
   std::vector<std::string> arguments;
   std::string cwd;
-  std::vector<std::string> bins;  // the shard.bin contents (slots point into them)
-  std::map<int, std::pair<const char*, size_t>> slots;
+  std::deque<std::string> bins;  // the files' contents (slots point into them)
+  Slots slots;
+  std::vector<LaterBatch> later;
 };
 
 // etsdre merge: the shardable batch is read from the slices, the others run on threads.
@@ -496,7 +653,8 @@ class MergeEngine final : public BatchEngine {
   /// under an MPI launcher.
   void SetInner(BatchEngine* inner) { inner_ = inner; }
   void Run(const Batch& b) override {
-    if (!b.shardable || used_) return inner_->Run(b);
+    if (used_) return RunLater(b);
+    if (!b.shardable) return inner_->Run(b);
     if (b.name != m_.batch || b.size != m_.batch_size)
       throw InputError("merge: the command now reaches batch '" + b.name + "' of " +
                        std::to_string(b.size) + " jobs, the slices hold '" + m_.batch + "' of " +
@@ -512,7 +670,35 @@ class MergeEngine final : public BatchEngine {
   bool used() const { return used_; }
 
  private:
+  // The K-th batch after the shardable one: the jobs an interrupted run kept are read, the
+  // others run (Batch::jobs).
+  void RunLater(const Batch& b) {
+    const size_t k = later_++;
+    if (k >= m_.later.size()) return inner_->Run(b);
+    const LaterBatch& kept = m_.later[k];
+    if (b.name != kept.name || b.size != kept.size)
+      throw InputError("merge: the command now reaches batch '" + b.name + "' of " +
+                       std::to_string(b.size) + " jobs where the folders hold '" + kept.name +
+                       "' of " + std::to_string(kept.size) + " (batch " + std::to_string(k + 1) +
+                       " after " + m_.batch + "): the inputs changed since they ran");
+    std::vector<int> missing;
+    for (int i = 0; i < b.size; ++i) {
+      const auto at = kept.slots.find(i);
+      if (at == kept.slots.end()) {
+        missing.push_back(i);
+        continue;
+      }
+      ByteReader r(at->second.first, at->second.second, "merge: job " + std::to_string(i));
+      b.load(i, r);
+    }
+    if (missing.empty()) return;
+    Batch rest = b;
+    rest.jobs = std::move(missing);
+    inner_->Run(rest);
+  }
+
   const MergedSlices& m_;
+  size_t later_ = 0;
   LocalBatchEngine local_;
   BatchEngine* inner_ = &local_;
   bool used_ = false;
@@ -521,24 +707,9 @@ class MergeEngine final : public BatchEngine {
 MergeEngine* g_merge = nullptr;
 const MergedSlices* g_merged = nullptr;
 
-// The exit status main.cc gives an exception (for the ranks that do not reach it).
-int ExitStatusOf(const std::exception_ptr& e) {
-  try {
-    std::rethrow_exception(e);
-  } catch (const InputError&) {
-    return kExitBadInput;
-  } catch (const VerdictError&) {
-    return kExitVerdict;
-  } catch (const std::invalid_argument&) {
-    return kExitBadInput;
-  } catch (const BatchError&) {
-    return kExitVerdict;
-  } catch (...) {
-    return 1;
-  }
-}
-
-int RunUnderMpi(CLI::App* sub, const Action& action) {
+// Runs `action` on the MPI engine. `returned` (when given) says whether the action returned,
+// rather than threw (rank 0 reports a thrown error itself and returns its exit status).
+int RunUnderMpi(CLI::App* sub, const Action& action, bool* returned = nullptr) {
   if (!MpiBuilt())
     throw InputError(
         "started by an MPI launcher, but this etsdre was built without MPI: every rank would "
@@ -571,13 +742,16 @@ int RunUnderMpi(CLI::App* sub, const Action& action) {
       return kExitBadInput;
     }
     const int code = action();
+    if (returned) *returned = true;
     SetBatchEngine(nullptr);
     return code;
   } catch (...) {
     SetBatchEngine(nullptr);
     const std::exception_ptr e = std::current_exception();
-    const int code = ExitStatusOf(e);
-    if (rank == 0) throw;
+    // Rank 0 reports before MPI ends (the engine's destructor), so that the other ranks, which
+    // end with the same status, do not make the launcher stop it before it has said why.
+    if (rank == 0) return ExitStatusOf(e, true);
+    const int code = ExitStatusOf(e, false);
     // Bad input and failed batches reach every rank alike (they run in lockstep): rank 0 reports
     // them. Anything else is this rank's own: report it and end the job.
     if (code == kExitBadInput || code == kExitVerdict) return code;
@@ -590,6 +764,58 @@ int RunUnderMpi(CLI::App* sub, const Action& action) {
     }
     mpi.Abort(1);
   }
+}
+
+// Reads the records of DIR/FILE up to the size `j` (a manifest or one of its "later" entries)
+// records into `slots` (pointing into the file's contents, kept in `bins`), each job in one folder
+// only (`holder`), within `allowed` and as `j`'s "runs" lists them (all of `allowed` when
+// `complete`). @throws InputError naming the file and what does not match.
+void ReadRecords(const std::string& dir, const nlohmann::json& j, const std::string& file,
+                 const std::string& batch, int batch_size, const std::vector<int>& allowed,
+                 bool complete, std::deque<std::string>& bins, std::map<int, std::string>& holder,
+                 Slots& slots) {
+  const auto path = std::filesystem::path(dir) / file;
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  bins.push_back(ss.str());
+  std::string& bin = bins.back();
+  const std::size_t bytes = j.value("bytes", std::size_t{0});
+  if (!in || bin.size() < bytes || (complete && bin.size() != bytes))
+    throw InputError(path.string() + ": expected " + std::to_string(bytes) +
+                     " bytes (the size shard.json records), found " + std::to_string(bin.size()));
+  bin.resize(bytes);
+  std::vector<int> runs;
+  try {
+    runs = j.at("runs").get<std::vector<int>>();
+  } catch (const std::exception& e) {
+    throw InputError(dir + "/shard.json: key 'runs': " + e.what());
+  }
+  std::vector<int> got;
+  ByteReader r(bin, path.string());
+  while (!r.done()) {
+    const int i = r.Take<int>();
+    const auto n = r.Take<std::uint64_t>();
+    if (n > r.remaining()) throw InputError(path.string() + ": truncated");
+    const char* at = bin.data() + (bin.size() - r.remaining());
+    if (i < 0 || i >= batch_size)
+      throw InputError(path.string() + ": holds job " + std::to_string(i) + ", not a job of " +
+                       batch + " (0.." + std::to_string(batch_size - 1) + ")");
+    if (holder.count(i))
+      throw InputError("merge: job " + std::to_string(i) + " of " + batch + " is in both " +
+                       holder[i] + " and " + dir + " (give each job once)");
+    holder[i] = dir;
+    slots[i] = {at, static_cast<size_t>(n)};
+    r = ByteReader(at + n, r.remaining() - n, path.string());
+    got.push_back(i);
+  }
+  std::sort(got.begin(), got.end());
+  std::sort(runs.begin(), runs.end());
+  const bool within = std::includes(allowed.begin(), allowed.end(), got.begin(), got.end());
+  if (got != runs || !within || (complete && got != allowed))
+    throw InputError(path.string() + ": holds other job indices than its shard.json lists (" +
+                     std::to_string(got.size()) + " records, " + std::to_string(runs.size()) +
+                     " listed)");
 }
 
 }  // namespace
@@ -680,17 +906,33 @@ Action BatchAction(CLI::App* sub, Action action) {
       // The failures of a batch on threads or ranks leave the finished jobs as a partial result.
       SetBatchFailureHook([sub, &sel, &journal](const Batch& b, const std::vector<int>& finished,
                                                 const BatchError& e) {
-        if (!b.shardable) return;
-        journal.Stop();
-        const auto dir = ResolveOutDir(OutOption(sub), sub->get_name());
-        WriteSlice(dir, Serialize(sub->get_name(), b, sel, sel.Of(b), finished, e.failures));
+        if (&b != journal.current()) return;  // a batch the journal does not keep
+        const auto dir = journal.dir();
         std::cerr << "etsdre: " << finished.size() << " of " << b.size << " jobs of " << b.name
-                  << " finished; kept in " << (dir / "shard.json").string()
-                  << " (partial); run the others with --missing-of " << dir.string()
+                  << " finished; kept in " << (dir / "shard.json").string() << " (partial); ";
+        if (journal.stage() > 0) {
+          journal.Failed(e.failures);
+          std::cerr << "the batches before it are complete: finish the run with etsdre merge "
+                    << dir.string() << " --out DIR2 (it runs the failed jobs again)\n";
+          return;
+        }
+        journal.Stop();
+        WriteSlice(dir, Serialize(sub->get_name(), b, sel, sel.Of(b), finished, e.failures));
+        std::cerr << "run the others with --missing-of " << dir.string()
                   << " --out DIR2, then etsdre merge both folders\n";
       });
-      if (LaunchedByMpi()) return RunUnderMpi(sub, action);
-      return action();
+      // A run that returns has written its outputs: the journal's files go. One that throws
+      // (failed jobs, a signal, an error) leaves them for merge to resume from.
+      bool returned = false;
+      int code = 0;
+      if (LaunchedByMpi()) {
+        code = RunUnderMpi(sub, action, &returned);
+      } else {
+        code = action();
+        returned = true;
+      }
+      if (returned) journal.Discard();
+      return code;
     }
     g_slicing = true;
     if (LaunchedByMpi())
@@ -792,52 +1034,47 @@ static int MergeSlicesHere(const std::vector<std::string>& dirs, const std::stri
   // Each folder's jobs: the records of its shard.bin up to the size its manifest records (a
   // partial result's shard.bin may hold more, appended after the manifest was written).
   std::map<int, std::string> holder;  // job index -> folder
-  m.bins.reserve(slices.size());
   for (const Slice& s : slices) {
-    const auto path = std::filesystem::path(s.dir) / "shard.bin";
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    m.bins.push_back(ss.str());
-    std::string& bin = m.bins.back();
-    const std::size_t bytes = s.j.value("bytes", std::size_t{0});
-    if (!in || bin.size() < bytes || (s.complete && bin.size() != bytes))
-      throw InputError(path.string() + ": expected " + std::to_string(bytes) +
-                       " bytes (the size shard.json records), found " + std::to_string(bin.size()));
-    bin.resize(bytes);
-    std::vector<int> runs;
-    try {
-      runs = s.j.at("runs").get<std::vector<int>>();
-    } catch (const std::exception& e) {
-      throw InputError(s.dir + "/shard.json: key 'runs': " + e.what());
-    }
-    std::vector<int> got;
-    ByteReader r(bin, path.string());
-    while (!r.done()) {
-      const int i = r.Take<int>();
-      const auto n = r.Take<std::uint64_t>();
-      if (n > r.remaining()) throw InputError(path.string() + ": truncated");
-      const char* at = bin.data() + (bin.size() - r.remaining());
-      if (i < 0 || i >= m.batch_size)
-        throw InputError(path.string() + ": holds job " + std::to_string(i) + ", not a job of " +
-                         m.batch + " (0.." + std::to_string(m.batch_size - 1) + ")");
-      if (holder.count(i))
-        throw InputError("merge: job " + std::to_string(i) + " of " + m.batch + " is in both " +
-                         holder[i] + " and " + s.dir + " (give each job once)");
-      holder[i] = s.dir;
-      m.slots[i] = {at, static_cast<size_t>(n)};
-      r = ByteReader(at + n, r.remaining() - n, path.string());
-      got.push_back(i);
-    }
-    std::sort(got.begin(), got.end());
-    std::sort(runs.begin(), runs.end());
     const std::vector<int> allowed = s.shards > 0 ? SliceIndices(m.batch_size, s.shard, s.shards)
                                                   : s.j.value("indices", std::vector<int>{});
-    const bool within = std::includes(allowed.begin(), allowed.end(), got.begin(), got.end());
-    if (got != runs || !within || (s.complete && got != allowed))
-      throw InputError(path.string() + ": holds other job indices than its shard.json lists (" +
-                       std::to_string(got.size()) + " records, " + std::to_string(runs.size()) +
-                       " listed)");
+    ReadRecords(s.dir, s.j, "shard.bin", m.batch, m.batch_size, allowed, s.complete, m.bins, holder,
+                m.slots);
+  }
+  // The batches after the shardable one that an interrupted run kept (its "later" entries).
+  std::vector<std::map<int, std::string>> later_holder;
+  for (const Slice& s : slices) {
+    const nlohmann::json later = s.j.value("later", nlohmann::json::array());
+    const std::string where = s.dir + "/shard.json";
+    if (!later.is_array()) throw InputError(where + ": key 'later': expected an array");
+    for (size_t k = 0; k < later.size(); ++k) {
+      const nlohmann::json& e = later[k];
+      std::string name, file;
+      int size = 0;
+      try {
+        name = e.at("batch").get<std::string>();
+        size = e.at("batch_size").get<int>();
+        file = e.at("file").get<std::string>();
+      } catch (const std::exception& x) {
+        throw InputError(where + ": key 'later' entry " + std::to_string(k + 1) + ": " + x.what());
+      }
+      if (file != "batch-" + std::to_string(k + 1) + ".bin" || size < 0)
+        throw InputError(where + ": key 'later' entry " + std::to_string(k + 1) +
+                         ": expected file 'batch-" + std::to_string(k + 1) +
+                         ".bin' and a batch_size >= 0");
+      if (k == m.later.size()) {
+        m.later.push_back({name, size, {}});
+        later_holder.emplace_back();
+      }
+      if (m.later[k].name != name || m.later[k].size != size)
+        throw InputError(where + ": key 'later' entry " + std::to_string(k + 1) + ": batch '" +
+                         name + "' of " + std::to_string(size) + " jobs, another folder holds '" +
+                         m.later[k].name + "' of " + std::to_string(m.later[k].size) +
+                         " (folders of different runs do not merge)");
+      std::vector<int> all(static_cast<size_t>(size));
+      std::iota(all.begin(), all.end(), 0);
+      ReadRecords(s.dir, e, file, name, size, all, e.value("complete", false), m.bins,
+                  later_holder[k], m.later[k].slots);
+    }
   }
   std::vector<int> missing;
   for (int i = 0; i < m.batch_size; ++i)

@@ -8,7 +8,9 @@
 //     as one run;
 //   * under mpirun (built with MPI) every batch runs on the MPI engine; rank 0 writes the files.
 // A batch whose jobs failed leaves OUT/shard.json and shard.bin holding the jobs that finished
-// and naming the failed ones (a partial result: merge names what is missing).
+// and naming the failed ones (a partial result: merge names what is missing). A run that is not
+// a slice also keeps each batch after the shardable one (OUT/batch-K.bin, shard.json "later"), so
+// that `etsdre merge OUT` finishes a run stopped in any of them.
 #pragma once
 
 #include <string>

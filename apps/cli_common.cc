@@ -11,9 +11,11 @@
 #include <ctime>
 #include <fstream>
 #include <iomanip>
+#include <iostream>
 #include <sstream>
 
 #include "batch_cli.h"
+#include "etsdre/synthesis/common/batch.h"
 #include "output_files.h"
 
 namespace etsdre::cli {
@@ -98,6 +100,33 @@ std::string FormatBytes(double bytes) {
   std::ostringstream s;
   s << std::setprecision(3) << bytes << " " << units[u];
   return s.str();
+}
+
+int ExitStatusOf(const std::exception_ptr& error, bool report) {
+  const auto say = [report](const char* kind, const char* what) {
+    if (report) std::cerr << "etsdre: " << kind << what << "\n";
+  };
+  try {
+    std::rethrow_exception(error);
+  } catch (const InputError& e) {
+    say("error: ", e.what());
+    return kExitBadInput;
+  } catch (const VerdictError& e) {
+    say("verdict: ", e.what());
+    return kExitVerdict;
+  } catch (const BatchError& e) {
+    say("verdict: ", e.what());
+    return kExitVerdict;
+  } catch (const std::invalid_argument& e) {
+    say("error: ", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    say("internal error: ", e.what());
+    return 1;
+  } catch (...) {
+    say("internal error", "");
+    return 1;
+  }
 }
 
 void RequireMemory(const std::string& what, double bytes, const std::string& estimate) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -27,6 +28,12 @@ struct InputError : std::runtime_error {
 struct VerdictError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+/// The exit status of an error that ends a command: InputError and std::invalid_argument 2,
+/// VerdictError and a batch whose jobs failed 3, anything else 1 (internal error). With `report`,
+/// prints it the way the command line does ("etsdre: error: ...", "etsdre: verdict: ...",
+/// "etsdre: internal error: ...").
+int ExitStatusOf(const std::exception_ptr& error, bool report);
 
 /// A subcommand registers its options on `app` and returns the action to run when chosen.
 /// The action returns the exit status (or throws one of the errors above).

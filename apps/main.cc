@@ -40,18 +40,8 @@ int main(int argc, char** argv) {
         FinishOutputs();
         return code;
       }
-  } catch (const InputError& e) {
-    std::cerr << "etsdre: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const VerdictError& e) {
-    std::cerr << "etsdre: verdict: " << e.what() << "\n";
-    return kExitVerdict;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "etsdre: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "etsdre: internal error: " << e.what() << "\n";
-    return 1;
+  } catch (...) {
+    return ExitStatusOf(std::current_exception(), true);
   }
   return kExitOk;
 }

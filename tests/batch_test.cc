@@ -64,6 +64,45 @@ TEST(batch, FailedJobsAreNamedAndTheOthersKept) {
   for (int i = 0; i < 20; ++i) EXPECT_EQ(y[i], i == 3 || i == 17 ? -1 : i * i) << i;
 }
 
+TEST(batch, JobsListRunsOnlyThoseAndTheJournalSeesWhatItKeeps) {
+  // Batch::jobs (merge resuming a batch kept in part): only the listed jobs run.
+  std::vector<int> ran(6, 0);
+  Batch b{"subset",
+          6,
+          2,
+          [&](int i) { ran[i] += 1; },
+          [](int, ByteWriter&) {},
+          [](int, ByteReader&) {}};
+  b.jobs = {1, 4, 5};
+  LocalBatchEngine().Run(b);
+  EXPECT_EQ(ran, (std::vector<int>{0, 1, 0, 0, 1, 1}));
+  // A journal is asked which batches it keeps, and sees only those.
+  struct Recorder final : BatchJournal {
+    bool Keeps(const Batch& x) const override { return x.name == "kept"; }
+    void Begin(const Batch& x) override { begun.push_back(x.name); }
+    void Finished(const Batch&, int i) override { finished.push_back(i); }
+    void Assigned(int, int) override {}
+    void End(const Batch&, bool keep) override { ended_keep.push_back(keep); }
+    std::vector<std::string> begun;
+    std::vector<int> finished;
+    std::vector<bool> ended_keep;
+  } journal;
+  SetBatchJournal(&journal);
+  Batch skipped = b;
+  skipped.name = "skipped";
+  skipped.jobs.clear();
+  LocalBatchEngine().Run(skipped);
+  Batch kept = b;
+  kept.name = "kept";
+  kept.threads = 1;
+  LocalBatchEngine().Run(kept);
+  SetBatchJournal(nullptr);
+  EXPECT_EQ(journal.begun, (std::vector<std::string>{"kept"}));
+  EXPECT_EQ(journal.finished, (std::vector<int>{1, 4, 5}));
+  EXPECT_EQ(journal.ended_keep, (std::vector<bool>{false}));
+  EXPECT_EQ(ran, (std::vector<int>{1, 3, 1, 1, 3, 3}));
+}
+
 TEST(batch, MonteCarloRunSlotIsTheIdentity) {
   MonteCarloRun a;
   a.index = 7;

@@ -44,7 +44,7 @@ thread_local int t_job_index = -1;
 void SetBatchJournal(BatchJournal* journal) { g_journal = journal; }
 
 JournalScope::JournalScope(const Batch& b)
-    : b_(b), j_(b.shardable && g_journal && !g_journal_batch ? g_journal : nullptr) {
+    : b_(b), j_(g_journal && !g_journal_batch && g_journal->Keeps(b) ? g_journal : nullptr) {
   if (!j_) return;
   j_->Begin(b);
   g_journal_batch = &b;
@@ -135,8 +135,11 @@ std::vector<JobFailure> RunJobs(const Batch& b, const std::vector<int>& indices,
 
 void LocalBatchEngine::Run(const Batch& b) {
   if (b.size <= 0) return;
-  std::vector<int> all(b.size);
-  std::iota(all.begin(), all.end(), 0);
+  std::vector<int> all = b.jobs;
+  if (all.empty()) {
+    all.resize(static_cast<size_t>(b.size));
+    std::iota(all.begin(), all.end(), 0);
+  }
   JournalScope journal(b);
   std::vector<JobFailure> f = RunJobs(b, all, b.threads, b.progress, &journal);
   if (f.empty()) {

@@ -138,6 +138,9 @@ struct Batch {
   /// only for a command's last batch, whose slots only the writing process reads.
   bool results_everywhere = true;
   std::function<void(int, int)> progress;
+  /// The jobs to run, ascending, when not all of them (merge resuming a batch that an interrupted
+  /// run kept in part: the caller filled the other slots); empty: all.
+  std::vector<int> jobs;
 };
 
 /// A job that threw: its index and what().
@@ -192,6 +195,10 @@ void ReportBatchFailure(const Batch& b, const std::vector<int>& finished, const 
 class BatchJournal {
  public:
   virtual ~BatchJournal() = default;
+  /// Whether the journal keeps batch `b` (the engines ask before Begin): by default the
+  /// shardable batches; a command's journal also keeps the batches after its first shardable one,
+  /// so that an interrupted run resumes from every finished batch (apps: batch_cli.h).
+  virtual bool Keeps(const Batch& b) const { return b.shardable; }
   virtual void Begin(const Batch& b) = 0;
   /// Slot i is filled on this process.
   virtual void Finished(const Batch& b, int i) = 0;
@@ -204,8 +211,9 @@ class BatchJournal {
 /// The journal (not owned; nullptr: none). Set it before any batch starts, from one thread.
 void SetBatchJournal(BatchJournal* journal);
 
-/// The engines' side of the journal: Begin on construction when `b` is shardable and a journal
-/// is set, End(keep = true) on destruction unless Complete() ended it first.
+/// The engines' side of the journal: Begin on construction when a journal is set and keeps `b`
+/// (and keeps no other batch at the moment), End(keep = true) on destruction unless Complete()
+/// ended it first.
 class JournalScope {
  public:
   explicit JournalScope(const Batch& b);

@@ -132,10 +132,12 @@ void MpiBatchEngine::Run(const Batch& b) {
 }
 
 void MpiBatchEngine::RunRoot(const Batch& b) {
-  const int n = b.size;
+  // Positions 0..n-1 of the jobs to run (b.jobs, or all).
+  const int n = b.jobs.empty() ? b.size : static_cast<int>(b.jobs.size());
+  const auto job = [&b](int p) { return b.jobs.empty() ? p : b.jobs[p]; };
   const int threads = b.threads > 0 ? b.threads : DefaultThreadCount();
   std::atomic<int> next{0}, finished{0};
-  std::vector<char> done(n, 0);
+  std::vector<char> done(b.size, 0);
   JournalScope journal(b);
   std::vector<JobFailure> failures;
   std::mutex failure_mutex;
@@ -148,7 +150,8 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
   std::atomic<int> running{threads};
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&] {
-      for (int i; (i = next.fetch_add(1)) < n;) {
+      for (int p; (p = next.fetch_add(1)) < n;) {
+        const int i = job(p);
         try {
           const CurrentJobScope current(b.name, i);
           TestFaultHook(b.name, i);
@@ -212,7 +215,7 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
     if (begin < n) {
       reply[0] = begin;
       reply[1] = std::min(n, begin + chunk);
-      for (int i = reply[0]; i < reply[1]; ++i) journal.Assigned(i, st.MPI_SOURCE);
+      for (int p = reply[0]; p < reply[1]; ++p) journal.Assigned(job(p), st.MPI_SOURCE);
       ++chunks_;
     } else {
       --active;
@@ -247,7 +250,7 @@ void MpiBatchEngine::RunWorker(const Batch& b) {
     messages_ += 2;
     if (reply[0] < 0) break;
     std::vector<int> indices;
-    for (int i = reply[0]; i < reply[1]; ++i) indices.push_back(i);
+    for (int p = reply[0]; p < reply[1]; ++p) indices.push_back(b.jobs.empty() ? p : b.jobs[p]);
     const std::vector<JobFailure> f = RunJobs(b, indices, threads);
     w = ByteWriter();
     w.Put(threads);

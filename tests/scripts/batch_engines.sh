@@ -9,7 +9,9 @@
 # missing runs (--indices, --missing-of) gives the files of one process: a run that throws (test
 # hook ETSDRE_TEST_THROW_JOB), a process stopped by SIGTERM mid-batch (ETSDRE_TEST_STALL_JOB), a
 # rank that aborts under mpirun (ETSDRE_TEST_ABORT_JOB: the job ends non-zero, no hang, the dying
-# rank names itself and its run). Also: mpirun -np 2 --threads 2, and merge under mpirun.
+# rank names itself and its run). The same faults in a later batch (a tuner sweep, an ROA level)
+# keep every finished batch, and merge of that one folder finishes the run. Also: mpirun -np 2
+# --threads 2, and merge under mpirun.
 # Usage: batch_engines.sh SRC BUILD ETSDRE
 set -u
 SRC=$(cd "$1" && pwd); BUILD=$(cd "$2" && pwd); ETSDRE=$(cd "$(dirname "$3")" && pwd)/$(basename "$3")
@@ -157,7 +159,49 @@ st=$?
   ok || { bad "SIGTERM during the runs: exit $st"; cat "$tmp/term.log"; }
 resume "$tmp/MC-term" "MC stopped by SIGTERM"
 
+# Faults in the batches after the shardable one (the tuner's sweeps, the ROA's later levels):
+# the run keeps every finished batch and the finished jobs of the one it stopped in (shard.json
+# "later", OUT/batch-K.bin); `etsdre merge OUT` reads them, runs the rest and gives the files of
+# one process. A job that throws in the tuner's first sweep:
+ETSDRE_TEST_THROW_JOB=tune.sweep1:1 "$ETSDRE" "${TUNE[@]}" --out "$tmp/TUNE-fail" >"$tmp/tthrow.log" 2>&1
+st=$?
+[ $st = 3 ] && grep -q "2 of 3 jobs of tune.sweep1 finished; .*finish the run with etsdre merge" "$tmp/tthrow.log" &&
+  [ ! -e "$tmp/TUNE-fail/pareto.csv" ] && ok || { bad "tuner: a sweep job that throws: exit $st"; cat "$tmp/tthrow.log"; }
+"$PY" -c "import json,sys; d=json.load(open(sys.argv[1])); e=d['later'][0]; sys.exit(0 if d['complete'] and e['batch']=='tune.sweep1' and e['runs']==[0,2] and e['missing']==[1] and e['failed'][0]['run']==1 and d['state']=='jobs failed' else 1)" \
+  "$tmp/TUNE-fail/shard.json" && ok || { bad "tuner: later batch manifest"; cat "$tmp/TUNE-fail/shard.json"; }
+# The kept jobs are read, not run again (the hook on kept job 0 does not fire), the failed one runs.
+ETSDRE_TEST_THROW_JOB=tune.sweep1:0 "$ETSDRE" merge "$tmp/TUNE-fail" --out "$tmp/TUNE-fail-merged" \
+  >"$tmp/tthrow-merge.log" 2>&1 || { bad "tuner: merge of a run stopped in a later batch"; cat "$tmp/tthrow-merge.log"; }
+same "$tmp/TUNE-one" "$tmp/TUNE-fail-merged" "TUNE failed sweep job + merge"
+[ ! -e "$tmp/TUNE-one/shard.json" ] && [ ! -e "$tmp/TUNE-one/batch-1.bin" ] && ok || bad "a complete tuning run left its journal"
+"$ETSDRE" "${TUNE[@]}" --missing-of "$tmp/TUNE-fail" --out "$tmp/TUNE-x" >"$tmp/tmissing.log" 2>&1
+[ $? = 2 ] && grep -q "tune.explore is complete, it stopped in a batch after it: finish the run with etsdre merge" "$tmp/tmissing.log" &&
+  ok || { bad "--missing-of a run stopped in a later batch"; cat "$tmp/tmissing.log"; }
+# SIGTERM while the ROA's second level is sampled (job 35 exists only in the 40-sample levels).
+ROA40=("${ROA[@]}" --set roa.validation.samples_per_level=40)
+"$ETSDRE" "${ROA40[@]}" --out "$tmp/ROA40-one" >"$tmp/ROA40-one.log" 2>&1 || { bad "ROA 40 one process"; cat "$tmp/ROA40-one.log"; }
+ETSDRE_TEST_STALL_JOB=roa.samples:35 "$ETSDRE" "${ROA40[@]}" --out "$tmp/ROA40-term" >"$tmp/rterm.log" 2>&1 &
+pid=$!
+for _ in $(seq 600); do grep -q '"batch": "roa.samples", "batch_size": 40' "$tmp/ROA40-term/shard.json" 2>/dev/null && break; sleep 0.1; done
+sleep 1; kill -TERM $pid; wait $pid
+st=$?
+[ $st = 143 ] && grep -q "roa.samples: SIGTERM: 35 of 40 jobs finished, .*the batches before it are complete" "$tmp/rterm.log" &&
+  [ ! -e "$tmp/ROA40-term/roa.json" ] && ok || { bad "ROA: SIGTERM in a later level: exit $st"; cat "$tmp/rterm.log"; }
+"$ETSDRE" merge "$tmp/ROA40-term" --out "$tmp/ROA40-merged" >"$tmp/rterm-merge.log" 2>&1 ||
+  { bad "ROA: merge of a run stopped in a later level"; cat "$tmp/rterm-merge.log"; }
+same "$tmp/ROA40-one" "$tmp/ROA40-merged" "ROA SIGTERM in a later level + merge"
+
 if [ $mpi = 1 ]; then
+  # A rank that aborts in the tuner's first sweep: the exploration and the sweep's finished jobs
+  # are kept; merge finishes the run.
+  ETSDRE_TEST_ABORT_JOB=tune.sweep1:2 timeout 120 "${MPIRUN[@]}" "$ETSDRE" "${TUNE[@]}" \
+    --out "$tmp/TUNE-mpi-abort" >"$tmp/tmpiabort.log" 2>&1
+  st=$?
+  [ $st != 0 ] && [ $st != 124 ] && grep -qE "rank [0-9]: SIGABRT while running job 2 of tune.sweep1" "$tmp/tmpiabort.log" &&
+    [ ! -e "$tmp/TUNE-mpi-abort/pareto.csv" ] && ok || { bad "tuner: mpi aborting rank in a sweep: exit $st"; cat "$tmp/tmpiabort.log"; }
+  "$ETSDRE" merge "$tmp/TUNE-mpi-abort" --out "$tmp/TUNE-mpi-abort-merged" >"$tmp/tmpiabort-merge.log" 2>&1 ||
+    { bad "tuner: merge after an aborted rank"; cat "$tmp/tmpiabort-merge.log"; }
+  same "$tmp/TUNE-one" "$tmp/TUNE-mpi-abort-merged" "TUNE killed rank in a sweep + merge"
   # 2 ranks x 2 threads: the files of one process.
   timeout 300 "${MPI_BASE[@]}" -np 2 "$ETSDRE" "${MC_BASE[@]}" --threads 2 --out "$tmp/MC-mpi2x2" \
     >"$tmp/MC-mpi2x2.log" 2>&1 || { bad "MC mpirun -np 2 --threads 2"; cat "$tmp/MC-mpi2x2.log"; }
