@@ -9,8 +9,11 @@
 #include <random>
 
 #include "etsdre/models/registry.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/verify/roa/level_set.h"
 #include "etsdre/verify/roa/lyapunov_candidate.h"
+#include "etsdre/verify/roa/roa_analysis.h"
+#include "test_utilities.h"
 
 namespace etsdre {
 namespace {
@@ -175,6 +178,69 @@ TEST(certificate, EnclosuresContainPointValuesOfEveryModel) {
       }
     }
   }
+}
+
+// The degree-8 fitted V of scenarios/roa/vanderpol-reversed-fitted-degree4.yaml (m(x) of degree
+// 1..4; a smaller fit here): its interval enclosures of V, grad V and Hess V contain the point
+// values, the certified level lies below min V on the true boundary (the limit cycle, computed
+// independently by the time-reversed flow), a level 1 % above the optimized c* is refused with
+// a counterexample, and a wrong gradient is caught.
+TEST(certificate, DegreeFourFitIsEnclosedAndItsCertificateCanFail) {
+  const Scenario sc =
+      LoadScenario(testing::SourcePath("scenarios/roa/vanderpol-reversed-fitted-degree4.yaml"),
+                   {"roa.fit.samples=200", "roa.fit.held_out=20", "roa.fit.rounds=0",
+                    "roa.level_set.starts=8", "roa.validation.enabled=false"});
+  const RoaProblem p = BuildRoaProblem(sc);
+  const auto* V = dynamic_cast<const PolynomialLyapunov*>(p.V.get());
+  ASSERT_NE(V, nullptr);
+  ASSERT_EQ(V->degree(), 8);
+  const PolynomialIntervalCandidate Vi(*V);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  Interval ge[2], He[4];
+  Eigen::Vector2d x, grad;
+  Eigen::Matrix2d H;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double w = trial % 2 ? 1e-6 : 1.5 * u(rng);
+    const double a = -4 + (8 - w) * u(rng), b = -4 + (8 - w) * u(rng);
+    const Box X = MakeBox({{a, a + w}, {b, b + w}});
+    const Interval ve = Vi.Value(X);
+    Vi.Gradient(X, ge);
+    Vi.Hessian(X, He);
+    for (int k = 0; k < 20; ++k) {
+      x << std::min(a + w * u(rng), X[0].upper()), std::min(b + w * u(rng), X[1].upper());
+      V->Gradient(x, grad);
+      V->Hessian(x, H);
+      ASSERT_TRUE(Contains(ve, V->Value(x))) << x.transpose();
+      for (int i = 0; i < 2; ++i) {
+        ASSERT_TRUE(Contains(ge[i], grad[i])) << x.transpose();
+        for (int j = 0; j < 2; ++j) ASSERT_TRUE(Contains(He[2 * i + j], H(i, j)));
+      }
+    }
+  }
+  const LevelSetResult l = FindLevelSet(*p.field, *V, p.spec.level_set);
+  ASSERT_EQ(l.status, LevelSetStatus::kOk) << l.message;
+  const auto g = MakeModelIntervalField(*p.model);
+  ASSERT_TRUE(g);
+  const Box domain = MakeBox({{-4, 4}, {-4, 4}});
+  const RoaCertificate cert = CertifyRegion(*g, Vi, l.c_star, domain, TestOptions());
+  ASSERT_TRUE(cert.ball.proven) << cert.reason;
+  EXPECT_GE(cert.certified_c, l.c_star * (1 - 1e-3 * (1 + 1e-9)));
+  const RegionBoundary boundary = ComputeRegionBoundary(*p.field, 10);
+  ASSERT_TRUE(boundary.computed);
+  double min_v = std::numeric_limits<double>::infinity();
+  for (const Eigen::VectorXd& y : boundary.points) min_v = std::min(min_v, V->Value(y));
+  EXPECT_LT(cert.certified_c, min_v);
+  const LevelAttempt above =
+      CertifyLevel(*g, Vi, 1.01 * l.c_star, domain, cert.ball.radius, TestOptions());
+  EXPECT_EQ(above.verdict, CertificateVerdict::kRefuted) << above.reason;
+  ASSERT_EQ(above.counterexample.size(), 2u);
+  const Eigen::Vector2d xc(above.counterexample[0], above.counterexample[1]);
+  EXPECT_LE(V->Value(xc), 1.01 * l.c_star);
+  EXPECT_GE(LyapunovDerivative(*V, *p.field, xc), 0.0);
+  const WrongGradient bad(Vi);
+  EXPECT_EQ(CertifyLevel(*g, bad, 0.5 * l.c_star, domain, cert.ball.radius, TestOptions()).verdict,
+            CertificateVerdict::kInconsistent);
 }
 
 TEST(certificate, TranscendentalEnclosuresContainLongDoubleValues) {
