@@ -106,11 +106,12 @@ class CostToGoResidual final : public ceres::CostFunction {
   const LyapunovFitOptions& o_;
 };
 
-/// w_out * smoothed hinge of 1 - V(x): V >= 1 at a state whose trajectory does not converge.
+/// w_out * smoothed hinge of 1 - V(x) / level: V >= level at a state whose trajectory does not
+/// converge (level 1 for the Zubov target, outside_level for the cost-to-go target).
 class OutsideResidual final : public ceres::CostFunction {
  public:
-  OutsideResidual(Eigen::VectorXd m, double r2, const LyapunovFitOptions& o)
-      : m_(std::move(m)), r2_(r2), o_(o) {
+  OutsideResidual(Eigen::VectorXd m, double r2, double level, const LyapunovFitOptions& o)
+      : m_(std::move(m)), r2_(r2), level_(level), o_(o) {
     set_num_residuals(1);
     for (int j = 0; j < m_.size(); ++j) mutable_parameter_block_sizes()->push_back(m_.size());
   }
@@ -118,20 +119,20 @@ class OutsideResidual final : public ceres::CostFunction {
     const int k = static_cast<int>(m_.size());
     Eigen::VectorXd a(k), b(k);
     RowProducts(rows, m_, m_, &a, &b);
-    const double s = 1 - (a.squaredNorm() + o_.delta * r2_), tau = o_.hinge_smoothing;
+    const double s = 1 - (a.squaredNorm() + o_.delta * r2_) / level_, tau = o_.hinge_smoothing;
     const double root = std::sqrt(s * s + tau * tau), w = o_.outside_weight;
     r[0] = w * 0.5 * (s + root);
     if (J) {
       const double dr_ds = w * 0.5 * (1 + s / root);
       for (int j = 0; j < k; ++j)
-        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = -dr_ds * 2 * a[j] * m_;
+        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = -dr_ds * 2 * a[j] * m_ / level_;
     }
     return true;
   }
 
  private:
   Eigen::VectorXd m_;
-  double r2_;
+  double r2_, level_;
   const LyapunovFitOptions& o_;
 };
 
@@ -147,6 +148,7 @@ bool LyapunovFitOptions::IsValid(std::string* error) const {
     return fail("target: expected cost_to_go or zubov");
   if (!(zubov_scale > 0)) return fail("zubov_scale: expected > 0");
   if (!(outside_weight >= 0)) return fail("outside_weight: expected >= 0");
+  if (!(outside_level >= 0)) return fail("outside_level: expected >= 0");
   if (!(delta > 0)) return fail("delta: expected > 0");
   if (!(decrease_rate >= 0)) return fail("decrease_rate: expected >= 0");
   if (!(margin >= 0)) return fail("margin: expected >= 0");
@@ -269,11 +271,13 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
                              blocks);
     ++res.residuals;
   }
-  if (zubov && o.outside_weight > 0)
+  const double outside_level = zubov ? 1.0 : o.outside_level;
+  if (outside_level > 0 && o.outside_weight > 0)
     for (const Eigen::VectorXd& x : data.outside_states) {
       g.setZero();
       Monomials(res.monomials, x, g, &m, &dm);
-      problem.AddResidualBlock(new OutsideResidual(m, x.squaredNorm(), o), nullptr, blocks);
+      problem.AddResidualBlock(new OutsideResidual(m, x.squaredNorm(), outside_level, o), nullptr,
+                               blocks);
       ++res.residuals;
     }
   res.parameters = k * k;

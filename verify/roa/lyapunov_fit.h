@@ -17,7 +17,8 @@
 //     and W -> 1 at its boundary: residual w (V(x) - W(x)) per trajectory point; states whose
 //     trajectories do not converge (FitData::outside_states) get the smoothed hinge
 //     w_out max(0, 1 - V(x)) (V >= 1 outside the region), so the level sets of V near 1
-//     approach the true boundary.
+//     approach the true boundary. With target cost_to_go and outside_level > 0 the same hinge,
+//     w_out max(0, 1 - V(x) / outside_level), keeps V above that level outside the region.
 // With k^2 parameters in k blocks and one residual per sample the Jacobian is dense in L; large
 // fits (residuals x parameters above a threshold) use SPARSE_NORMAL_CHOLESKY (SuiteSparse
 // CHOLMOD), which forms the k^2 x k^2 normal equations instead of a QR of the full Jacobian.
@@ -45,8 +46,11 @@ struct LyapunovFitOptions {
   std::string target = "cost_to_go";
   /// s of the Zubov target W = 1 - exp(-J / s).
   double zubov_scale = 1.0;
-  /// Weight of the hinge max(0, 1 - V) on non-converging states (target zubov).
+  /// Weight of the hinge max(0, 1 - V) on non-converging states (target zubov), or of
+  /// max(0, 1 - V / outside_level) (target cost_to_go with outside_level > 0).
   double outside_weight = 1.0;
+  /// Target cost_to_go: the level V should exceed on non-converging states (0: no such term).
+  double outside_level = 0.0;
   /// V = |L m|^2 + delta |x|^2.
   double delta = 1e-3;
   /// eps of Vdot <= -eps V.

@@ -74,6 +74,8 @@ const FieldTable<RoaSpec>& FitTargetFields() {
                      "a positive number", "s of W = 1 - exp(-J / s)"),
       NumberField<S>("outside_weight", ETSDRE_ROA(double, fit.outside_weight), kNonNegative,
                      "a number >= 0", "weight of V >= 1 on non-converging states"),
+      NumberField<S>("outside_level", ETSDRE_ROA(double, fit.outside_level), kNonNegative,
+                     "a number >= 0", "cost_to_go: V >= level on non-converging states (0: off)"),
       ChoiceField<S>("sampling", ETSDRE_ROA(std::string, fit_sampling), {"sublevel", "domain"},
                      "training initial states"),
       IntField<S>("rounds", ETSDRE_ROA(int, fit_rounds), 0, 100, "fit / level alternations"),
