@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "etsdre/models/registry.h"
@@ -149,6 +150,42 @@ TEST(lyapunov_fit, ZubovTargetRecoversTheClosedFormOfTheCubicSystem) {
   o.target = "cost_to_go";
   const LyapunovFitResult ctg = FitLyapunov(field, d, Eigen::MatrixXd::Constant(1, 1, 0.5), o);
   EXPECT_GT(ctg.final_cost, 100 * fit.final_cost);
+}
+
+// fit.outside_level: the cost_to_go target ignores the outside states unless asked; with the
+// floor c_out the fitted V exceeds (nearly) c_out on every one of them, and the states inside are
+// still fitted (V below c_out near 0).
+TEST(lyapunov_fit, OutsideLevelKeepsVAboveItWhereTrajectoriesDiverge) {
+  const std::unique_ptr<Model> model = CreateModel("cubic_1d");
+  const ModelVectorField field(*model);
+  std::vector<Eigen::VectorXd> x0;
+  for (int i = 0; i < 40; ++i) x0.push_back(Eigen::VectorXd::Constant(1, -1.5 + 3.0 * i / 39));
+  FitDataOptions fo;
+  fo.keep_outside = true;
+  fo.box_lower = {-2};
+  fo.box_upper = {2};
+  fo.horizon = 20;
+  const FitData d = SimulateFitData(field, x0, fo);
+  ASSERT_FALSE(d.outside_states.empty());
+  LyapunovFitOptions o;
+  o.degree = 2;
+  const Eigen::MatrixXd P0 = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  auto min_outside = [&](const LyapunovFitResult& f) {
+    double m = std::numeric_limits<double>::infinity();
+    for (const auto& x : d.outside_states) m = std::min(m, f.V->Value(x));
+    return m;
+  };
+  const LyapunovFitResult plain = FitLyapunov(field, d, P0, o);
+  ASSERT_TRUE(plain.success) << plain.message;
+  o.outside_level = 2 * min_outside(plain);
+  o.outside_weight = 10;
+  const LyapunovFitResult floor = FitLyapunov(field, d, P0, o);
+  ASSERT_TRUE(floor.success) << floor.message;
+  EXPECT_EQ(floor.residuals, plain.residuals + static_cast<int>(d.outside_states.size()));
+  EXPECT_GT(min_outside(floor), 0.95 * o.outside_level);
+  EXPECT_LT(floor.V->Value(Eigen::VectorXd::Constant(1, 0.5)), 0.5 * o.outside_level);
+  o.outside_level = -1;
+  EXPECT_THROW(FitLyapunov(field, d, P0, o), std::invalid_argument);
 }
 
 TEST(lyapunov_fit, RefitStartsFromTheGivenL) {
