@@ -20,8 +20,9 @@ BuiltLoop Load(const char* file, const std::vector<std::string>& sets) {
 }
 
 void Run(benchmark::State& state, const std::vector<std::string>& sets,
-         const char* file = "rov-paper.yaml") {
+         const char* file = "rov-paper.yaml", bool reference_estimator = false) {
   BuiltLoop b = Load(file, sets);
+  b.spec.controller.disturbance_estimator.reference_computation = reference_estimator;
   long evals = 0, tx = 0;
   for (auto _ : state) {
     const RunResult r = RunClosedLoop(b.spec);
@@ -39,13 +40,18 @@ void BM_PaperPeriodicRows(benchmark::State& s) { Run(s, {"controller.trigger=per
 void BM_PaperPeriodicNoRows(benchmark::State& s) {
   Run(s, {"controller.trigger=periodic", "simulation.output_dt=0"});
 }
-void OffsetFree(benchmark::State& s, const char* hold) {
-  Run(s, {std::string("controller.hold=") + hold, "simulation.output_dt=0"},
-      "rov-offset-free.yaml");
+void OffsetFree(benchmark::State& s, const char* hold, bool reference = false) {
+  Run(s, {std::string("controller.hold=") + hold, "simulation.output_dt=0"}, "rov-offset-free.yaml",
+      reference);
 }
 void BM_OffsetFreeEventZoh(benchmark::State& s) { OffsetFree(s, "zoh"); }
 void BM_OffsetFreeEventGenerator(benchmark::State& s) { OffsetFree(s, "generator"); }
 void BM_OffsetFreeEventPacket(benchmark::State& s) { OffsetFree(s, "packet"); }
+// The same with the estimator's reference computation (5th-order pair, Van Loan exponential at
+// every sample; disturbance_estimator.h), for the ratio in one run.
+void BM_OffsetFreeEventZohReference(benchmark::State& s) { OffsetFree(s, "zoh", true); }
+void BM_OffsetFreeEventGeneratorReference(benchmark::State& s) { OffsetFree(s, "generator", true); }
+void BM_OffsetFreeEventPacketReference(benchmark::State& s) { OffsetFree(s, "packet", true); }
 BENCHMARK(BM_PaperEventRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperEventNoRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperPeriodicRows)->Unit(benchmark::kMillisecond);
@@ -53,6 +59,9 @@ BENCHMARK(BM_PaperPeriodicNoRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventZoh)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventGenerator)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventPacket)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventZohReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventGeneratorReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventPacketReference)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace etsdre

@@ -84,10 +84,11 @@ class Rov {
     const T& w = x[0];
     const T& q = x[1];
     const T& th = x[3];
+    const T c = cos(th), s = sin(th);  // once: each costs as much as the rest of Drift
     T rhs[2];
-    Rhs(w, q, cos(th), sin(th), rhs);
+    Rhs(w, q, c, s, rhs);
     lu_.Solve(rhs, f);
-    f[2] = w * cos(th) - v_ * sin(th);
+    f[2] = w * c - v_ * s;
     f[3] = q;
   }
 

@@ -188,6 +188,15 @@ for name, label in [("BM_PaperEventRows", "paper-scenario run (225 samples), eve
     b = find("closed_loop", name)
     solve_row(label, b, "closed_loop_benchmark " + name, "<= 5 ms",
               f" ({c(b, 'rhs_evals', '{:.0f}')} right-hand-side evaluations, {c(b, 'transmissions', '{:.0f}')} transmissions)" if b else "")
+for hold in ["Zoh", "Generator", "Packet"]:
+    name = "BM_OffsetFreeEvent" + hold
+    b, ref = find("closed_loop", name), find("closed_loop", name + "Reference")
+    versus = (f"; estimator's reference computation {fmt_t(t(ref))}, ratio {t(ref) / t(b):.2f}x"
+              if b is not None and ref is not None else "")
+    solve_row(f"offset-free event-triggered run (scenarios/rov-offset-free.yaml), hold {hold.lower()}",
+              b, "closed_loop_benchmark " + name, "<= 3 ms",
+              f" ({c(b, 'rhs_evals', '{:.0f}')} plant right-hand-side evaluations, "
+              f"{c(b, 'transmissions', '{:.0f}')} transmissions{versus})" if b else "")
 walls = sorted(r["wall_s"] for r in rp); cpus = sorted(r["cpu_s"] for r in rp)
 row("the whole `etsdre reproduce-paper` (incl. 2 x 100 Monte Carlo runs)", "<= 5 s",
     f"{statistics.median(walls):.2f} s wall, {statistics.median(cpus):.2f} s CPU (median of {len(rp)})",

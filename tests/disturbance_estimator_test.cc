@@ -2,7 +2,9 @@
 // held between samples, the estimate stays at the design's w0 when the plant is the design model
 // (to the integration tolerances), converges within a few samples to the constant disturbance of
 // a plant that carries another one (w0 + w, and W scaled by 1.1), with the error shrinking by
-// (1 - L) per sample; options are validated.
+// (1 - L) per sample; options are validated; on the shipped offset-free scenarios the default
+// computation (8th-order pair, Taylor sum for S) agrees with the reference computation (5th-order
+// pair, Van Loan exponential) to the tolerance the header derives.
 #include "etsdre/synthesis/control/disturbance_estimator.h"
 
 #include <gtest/gtest.h>
@@ -10,10 +12,12 @@
 #include <Eigen/Core>
 #include <Eigen/QR>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "etsdre/models/registry.h"
 #include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 #include "test_utilities.h"
 
@@ -132,6 +136,34 @@ TEST(disturbance_estimator, ConvergesToAPlantWithOtherWeight) {
   const std::vector<double> err = Errors(*rov, plant, d_eq, 0.5, 15);
   EXPECT_NEAR(err[0], gap, 1e-12);  // at theta = 0, d_eq = the plant's w0
   for (int k = 5; k < 15; ++k) EXPECT_LT(err[k], 0.05 * gap) << k;
+}
+
+// Every shipped offset-free design (scenarios/*.yaml with offset_free: disturbance_model), closed
+// loop, run with the default and with the reference computation: the estimates agree to 1e-7 of
+// |w0| at every sample (the prediction tolerance rtol 1e-10 times |S^+| ~ 1/T and the state
+// scale, with room for the loop's echo of the difference), the same samples transmit and J agrees
+// to 1e-9. A different transmission would show as a jump in every later estimate.
+TEST(disturbance_estimator, DefaultAgreesWithTheReferenceOnShippedScenarios) {
+  for (const char* file :
+       {"rov-offset-free.yaml", "rov-generator.yaml", "rov-generator-settled.yaml",
+        "rov-packet.yaml", "rov-fig7-packet.yaml", "rov-tune-holds.yaml"}) {
+    BuiltLoop b = BuildLoop(LoadScenario(testing::SourcePath(std::string("scenarios/") + file)));
+    ASSERT_EQ(b.spec.controller.offset_free, OffsetFree::kDisturbanceModel) << file;
+    const RunResult fast = RunClosedLoop(b.spec);
+    b.spec.controller.disturbance_estimator.reference_computation = true;
+    const RunResult ref = RunClosedLoop(b.spec);
+    ASSERT_EQ(fast.status, RunStatus::kOk) << file << ": " << fast.message;
+    ASSERT_EQ(ref.status, RunStatus::kOk) << file << ": " << ref.message;
+    EXPECT_EQ(fast.transmitted, ref.transmitted) << file;
+    const double scale = W0(*b.design).cwiseAbs().maxCoeff();
+    const double d_err =
+        (fast.disturbance_estimates - ref.disturbance_estimates).cwiseAbs().maxCoeff() / scale;
+    EXPECT_LT(d_err, 1e-7) << file;
+    const double j_err = std::abs(fast.cost - ref.cost) / ref.cost;
+    EXPECT_LT(j_err, 1e-9) << file;
+    std::printf("%s: max |d_hat - d_hat_ref| / |w0| = %.2g, |J - J_ref| / J_ref = %.2g, %d of %d\n",
+                file, d_err, j_err, fast.transmissions, fast.samples);
+  }
 }
 
 TEST(disturbance_estimator, OptionsAndModelsAreValidated) {

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -59,6 +60,36 @@ Eigen::VectorXd IntegrateHeld(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B
     x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
   }
   return x;
+}
+
+// Gamma = (int_0^t e^{A s} ds) B by HeldInputResponse: the scalar closed form (e^{a t} - 1) b / a,
+// and the Van Loan exponential (Eigen's Pade) for random A with ||A t||_1 from 0.05 to 8 (no to
+// three squarings), to a few unit roundoffs of ||Gamma||_1; non-finite input is declined.
+TEST(hold_analysis, HeldInputResponseMatchesVanLoan) {
+  Eigen::MatrixXd G;
+  HeldResponseWork work;
+  for (double a : {-30.0, -5.0, -0.3, 0.0, 2.0, 4.9, 20.0}) {
+    ASSERT_TRUE(HeldInputResponse(Mat(1, 1, {a}), Mat(1, 1, {1.3}), kT, G, work));
+    const double exact = a == 0 ? 1.3 * kT : std::expm1(a * kT) * 1.3 / a;
+    EXPECT_NEAR(G(0, 0), exact, 8 * 0x1p-53 * std::abs(exact)) << a;
+  }
+  for (int trial = 0; trial < 48; ++trial) {
+    const int n = 2 + trial % 5, m = 1 + trial % 3;
+    Eigen::MatrixXd A = RandomMatrix(n, n, 100 + trial), B = RandomMatrix(n, m, 200 + trial);
+    const double target = 0.05 * std::pow(160.0, (trial % 8) / 7.0);  // 0.05 .. 8
+    A *= target / (kT * A.cwiseAbs().colwise().sum().maxCoeff());
+    ASSERT_TRUE(HeldInputResponse(A, B, kT, G, work)) << trial;
+    Eigen::MatrixXd ref;
+    HeldExponentials(A, B, kT, nullptr, &ref);
+    EXPECT_LT((G - ref).cwiseAbs().colwise().sum().maxCoeff(),
+              64 * n * 0x1p-53 * ref.cwiseAbs().colwise().sum().maxCoeff())
+        << trial << " ||A t||_1 = " << target;
+  }
+  G = Mat(1, 1, {7.0});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(HeldInputResponse(Mat(1, 1, {nan}), Mat(1, 1, {1.0}), kT, G, work));
+  EXPECT_FALSE(HeldInputResponse(Mat(1, 1, {1.0}), Mat(1, 1, {nan}), kT, G, work));
+  EXPECT_EQ(G(0, 0), 7.0);
 }
 
 TEST(hold_analysis, TwoStateTransitionMatchesRungeKutta) {

@@ -30,7 +30,8 @@ DisturbanceEstimator::DisturbanceEstimator(const Model& design, bool augmented,
       m_(design.num_inputs()),
       q_(design.num_disturbances()),
       bounds_(design.input_bounds()),
-      dp_(n_ + (augmented ? m_ : 0), options.integrator) {
+      dp_(n_ + (augmented ? m_ : 0), options.integrator),
+      dp8_(n_ + (augmented ? m_ : 0), options.integrator) {
   std::string err;
   if (!options_.IsValid(&err)) throw std::invalid_argument("disturbance estimator: " + err);
   if (q_ == 0)
@@ -69,7 +70,6 @@ void DisturbanceEstimator::Rhs(const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
     applied_(j) = Saturate(augmented_ ? y(n_ + j) : held_(j), bounds_[j]);
   model_.InputMatrix(x, b1_);
   model_.DisturbanceMatrix(x, b2_);
-  dd_ = d_hat_ - w0_;  // f(x) already holds b2 w0
   dy.head(n_) = fx_;
   dy.head(n_).noalias() += b1_.lazyProduct(applied_);
   dy.head(n_).noalias() += b2_.lazyProduct(dd_);
@@ -79,7 +79,8 @@ void DisturbanceEstimator::Rhs(const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
 void DisturbanceEstimator::Sensitivity(const VecRef& x) {
   model_.DriftJacobian(x, J_);
   model_.DisturbanceMatrix(x, b2_);
-  HeldExponentials(J_, b2_, T_, nullptr, &S_);
+  if (options_.reference_computation || !HeldInputResponse(J_, b2_, T_, S_, work_))
+    HeldExponentials(J_, b2_, T_, nullptr, &S_);
   StS_.noalias() = S_.transpose() * S_;
   normal_.compute(StS_);
 }
@@ -88,8 +89,10 @@ const Eigen::VectorXd& DisturbanceEstimator::Update(const VecRef& x, const VecRe
   if (have_previous_) {
     Sensitivity(y_prev_.head(n_));
     y_ = y_prev_;
-    ok_ = dp_.Integrate(
-        [this](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { Rhs(y, dy); }, 0.0, T_, y_);
+    dd_ = d_hat_ - w0_;  // f(x) already holds b2 w0
+    const auto rhs = [this](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { Rhs(y, dy); };
+    ok_ = options_.reference_computation ? dp_.Integrate(rhs, 0.0, T_, y_)
+                                         : dp8_.Integrate(rhs, 0.0, T_, y_);
     if (ok_ && normal_.info() == Eigen::Success) {
       // d_hat += L (S^T S)^-1 S^T (x - x_hat)
       fx_ = x - y_.head(n_);

@@ -331,6 +331,46 @@ void HeldExponentials(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double
   if (Gamma) *Gamma = E.topRightCorner(n, m);
 }
 
+bool HeldInputResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t,
+                       Eigen::MatrixXd& Gamma, HeldResponseWork& w) {
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
+  const double norm = std::abs(t) * A.cwiseAbs().colwise().sum().maxCoeff();
+  if (!std::isfinite(norm) || !B.allFinite() || norm > 0x1p20) return false;
+  int s = 0;
+  double a = norm;
+  while (a > 0.5) {
+    a *= 0.5;
+    ++s;
+  }
+  const double h = std::ldexp(t, -s);
+  constexpr double kTailBound = 0x1p-55;
+  // term_k = [(A h)^k, (A h)^(k-1) B h] / k!; sum in w.E (the E - I part) and w.G.
+  w.term.resize(n, n + m);
+  w.term.leftCols(n) = h * A;
+  w.term.rightCols(m) = h * B;
+  w.E = w.term.leftCols(n);
+  w.G = w.term.rightCols(m);
+  double c = a;  // a^k / k!, the bound on ||(A h)^k|| / k!
+  for (int k = 2;; ++k) {
+    // Tail after term k - 1: a^(k-1) / k! / (1 - a/(k+1)) (both blocks).
+    if (c / k / (1 - a / (k + 1)) <= kTailBound) break;
+    w.next.noalias() = A.lazyProduct(w.term);  // coefficient-wise: these are tiny products
+    w.term.noalias() = (h / k) * w.next;
+    w.E += w.term.leftCols(n);
+    w.G += w.term.rightCols(m);
+    c *= a / k;
+  }
+  w.E.diagonal().array() += 1.0;
+  for (int i = 0; i < s; ++i) {
+    w.EG.noalias() = w.E.lazyProduct(w.G);
+    w.G += w.EG;
+    w.EE.noalias() = w.E.lazyProduct(w.E);
+    w.E = w.EE;
+  }
+  Gamma = w.G;
+  return true;
+}
+
 Eigen::MatrixXd HeldTransition(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                const Eigen::MatrixXd& K, double t) {
   const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());

@@ -162,6 +162,25 @@ TrimResult FindSdreEquilibrium(TrackingForm& form, const Eigen::MatrixXd& Qa,
 void HeldExponentials(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t,
                       Eigen::MatrixXd* Phi, Eigen::MatrixXd* Gamma);
 
+/// Work matrices of HeldInputResponse (no allocation once they have been used at one size).
+struct HeldResponseWork {
+  Eigen::MatrixXd term, next, E, G, EE, EG;
+};
+
+/// Gamma = (int_0^t e^{A s} ds) B alone (HeldExponentials' Gamma) by scaling and squaring with a
+/// Taylor polynomial of the Van Loan block M = [[A h, B h], [0, 0]], h = t / 2^s, s the least
+/// with a' = ||A h||_1 <= 1/2. The block's powers keep its form, M^k = [[(A h)^k, (A h)^(k-1) B h],
+/// [0, 0]], so only the top n x (n + m) rows are summed (one n x n by n x (n + m) product a term):
+///     E = e^{A h} = I + sum_{k>=1} (A h)^k / k!,   G = sum_{k>=1} (A h)^(k-1) B h / k!,
+/// stopped at the first K whose tail bound a'^K / (K+1)! / (1 - a'/(K+2)) is below 2^-55 (at most
+/// 16 terms); ||E|| >= 2 - e^(1/2) > 1/3 and ||G|| >= (1 - (e^a' - 1 - a')/a') ||B h|| > ||B h|| /
+/// 2 in the 1-norm, so each block is truncated below one unit roundoff relative to itself. Then s
+/// squarings of [[E, G], [0, I]]: G <- G + E G, E <- E E (the scaling and squaring of Eigen's
+/// exponential, Higham 2005, with the Taylor polynomial for the Pade one). False (Gamma untouched)
+/// for non-finite A t or ||A t||_1 > 2^20.
+bool HeldInputResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t,
+                       Eigen::MatrixXd& Gamma, HeldResponseWork& work);
+
 /// Phi_k of (H) for hold time t = k T: e^{A t} - (int_0^t e^{A s} ds) B K (Van Loan).
 Eigen::MatrixXd HeldTransition(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                const Eigen::MatrixXd& K, double t);

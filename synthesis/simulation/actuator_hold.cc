@@ -28,7 +28,10 @@ DesignReplica::DesignReplica(const LoopSpec& spec)
       discretize_(spec.controller.hold_model == HoldModel::kFrozenLinear),
       form_(*spec.design, spec.reference, spec.sdc_weights, aug_, spec.alpha, with_d_),
       bounds_(spec.design->input_bounds()),
-      dp_(na_, spec.controller.disturbance_estimator.integrator) {
+      reference_(spec.controller.disturbance_estimator.reference_computation ||
+                 spec.controller.offset_free != OffsetFree::kDisturbanceModel),
+      dp_(na_, spec.controller.disturbance_estimator.integrator),
+      dp8_(na_, spec.controller.disturbance_estimator.integrator) {
   Hd_ = form_.Hd();
   // z' = blkdiag(F_d, 0) z: e^{F_d,ext T} once.
   const int nr = static_cast<int>(spec.reference.Fd().rows());
@@ -100,10 +103,9 @@ void DesignReplica::Rhs(const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
 bool DesignReplica::Propagate(const VecRef& c, HoldModel model) {
   v_ = c;
   if (model == HoldModel::kNonlinear) {
+    const auto rhs = [this](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { Rhs(y, dy); };
     ok_ =
-        dp_.Integrate([this](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) { Rhs(y, dy); },
-                      0.0, T_, xi_) &&
-        ok_;
+        (reference_ ? dp_.Integrate(rhs, 0.0, T_, xi_) : dp8_.Integrate(rhs, 0.0, T_, xi_)) && ok_;
   } else {
     tmp_.head(m_) = v_;
     if (q_ > 0) tmp_.tail(q_) = with_d_ ? Eigen::VectorXd(z_.tail(q_)) : w0_;

@@ -42,6 +42,7 @@
 
 #include "etsdre/synthesis/control/sdre_controller.h"
 #include "etsdre/synthesis/control/tracking_form.h"
+#include "etsdre/synthesis/simulation/dop853.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
@@ -61,8 +62,10 @@ class DesignReplica {
             const Eigen::MatrixXd& K2);
   /// Sets xi and z only (no gain; for Propagate).
   void SetState(const VecRef& x, const VecRef& u, const VecRef& z);
-  /// Advances xi over T under the constant command c (nonlinear: Dormand-Prince; frozen_linear:
-  /// Phi xi + Gamma [c; D]) and z by e^{F_d T}. False if the integration failed.
+  /// Advances xi over T under the constant command c (nonlinear: at the estimator's tolerances,
+  /// the 8th-order Dormand-Prince pair of dop853.h with offset_free: disturbance_model, as the
+  /// estimator, else and with the estimator's reference_computation the 5th-order pair;
+  /// frozen_linear: Phi xi + Gamma [c; D]) and z by e^{F_d T}. False if the integration failed.
   bool Propagate(const VecRef& c, HoldModel model);
   /// After Propagate with the loaded gain: u replaced by `u_measured` (augmented; may be empty),
   /// then c = -K1 (xi - H_d z) - K2 z.
@@ -81,7 +84,9 @@ class DesignReplica {
   const bool discretize_;  // hold_model frozen_linear: Phi, Gamma at each Load
   TrackingForm form_;
   std::vector<InputBound> bounds_;
+  const bool reference_;  // the 5th-order pair dp_, else dp8_ (Propagate)
   DormandPrince dp_;
+  DormandPrince853 dp8_;
   Eigen::MatrixXd Hd_, Ez_, K1_, K2_, Phi_, Gamma_, b1_, b2_;
   Eigen::VectorXd xi_, z_, c_, e_, w0_, dd_, fx_, applied_, v_, tmp_, zt_;
   bool ok_ = true;

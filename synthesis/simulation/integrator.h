@@ -34,10 +34,75 @@ struct DormandPrinceOptions {
   int max_steps = 200000;
 };
 
-class DormandPrince {
+/// The step from t towards t1 for the proposed h: h, or the rest of the interval when h reaches
+/// within 1 % of t1 (then true: the last step).
+inline bool ClipStep(double t, double t1, double h, double* hs) {
+  *hs = h;
+  if (t + h >= t1 || t + 1.01 * h >= t1) {
+    *hs = t1 - t;
+    return true;
+  }
+  return false;
+}
+
+/// Hairer-Norsett-Wanner's starting step heuristic (Solving ODEs I, Sec. II.4) for a method of
+/// the given order: f0 = f(t, y); one evaluation at t + h0 into f1 (y_work holds y + h0 f0).
+template <class Rhs>
+double StartingStep(Rhs&& rhs, double t, const Eigen::VectorXd& y, const Eigen::VectorXd& f0,
+                    double span, const DormandPrinceOptions& options, int order,
+                    Eigen::VectorXd& y_work, Eigen::VectorXd& f1, long* evaluations) {
+  double d0 = 0, d1 = 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    const double sc = options.atol + options.rtol * std::abs(y(i));
+    d0 += (y(i) / sc) * (y(i) / sc);
+    d1 += (f0(i) / sc) * (f0(i) / sc);
+  }
+  d0 = std::sqrt(d0 / y.size());
+  d1 = std::sqrt(d1 / y.size());
+  double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+  h0 = std::min(h0, span);
+  y_work = y + h0 * f0;
+  rhs(t + h0, y_work, f1);
+  ++*evaluations;
+  double d2 = 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    const double sc = options.atol + options.rtol * std::abs(y(i));
+    const double r = (f1(i) - f0(i)) / sc;
+    d2 += r * r;
+  }
+  d2 = std::sqrt(d2 / y.size()) / h0;
+  const double m = std::max(d1, d2);
+  const double h1 = m <= 1e-15 ? std::max(1e-6, 1e-3 * h0) : std::pow(0.01 / m, 1.0 / order);
+  return std::min({100 * h0, h1, span});
+}
+
+/// What both Dormand-Prince pairs (this one and dop853.h) keep besides their stages: options,
+/// the carried-over step size, the counters and the failure time.
+class RungeKuttaState {
+ public:
+  long accepted_steps() const { return accepted_; }
+  long rejected_steps() const { return rejected_; }
+  long evaluations() const { return evaluations_; }
+  double failure_time() const { return failure_time_; }
+  const DormandPrinceOptions& options() const { return options_; }
+
+ protected:
+  explicit RungeKuttaState(const DormandPrinceOptions& options) : options_(options) {}
+  bool Fail(double t) {
+    failure_time_ = t;
+    h_ = 0;
+    return false;
+  }
+  DormandPrinceOptions options_;
+  double h_ = 0;
+  double failure_time_ = 0;
+  long accepted_ = 0, rejected_ = 0, evaluations_ = 0;
+};
+
+class DormandPrince : public RungeKuttaState {
  public:
   DormandPrince(int n, const DormandPrinceOptions& options = {})
-      : options_(options),
+      : RungeKuttaState(options),
         k1_(n),
         k2_(n),
         k3_(n),
@@ -96,12 +161,8 @@ class DormandPrince {
     int steps = 0;
     while (t < t1) {
       if (++steps > options_.max_steps) return Fail(t);
-      bool last = false;
-      double hs = h;
-      if (t + hs >= t1 || t + 1.01 * hs >= t1) {
-        hs = t1 - t;
-        last = true;
-      }
+      double hs;
+      const bool last = ClipStep(t, t1, h, &hs);
       y_ = y + hs * a21 * k1_;
       rhs(t + c2 * hs, y_, k2_);
       y_ = y + hs * (a31 * k1_ + a32 * k2_);
@@ -160,11 +221,6 @@ class DormandPrince {
     h_ = 0;
     err_prev_ = 1e-4;
   }
-  long accepted_steps() const { return accepted_; }
-  long rejected_steps() const { return rejected_; }
-  long evaluations() const { return evaluations_; }
-  double failure_time() const { return failure_time_; }
-  const DormandPrinceOptions& options() const { return options_; }
 
  private:
   // Continuous extension on the accepted step [t, t + h] (y: start, ynew_: end, k1..k7 stages).
@@ -187,47 +243,15 @@ class DormandPrince {
     }
   }
 
-  bool Fail(double t) {
-    failure_time_ = t;
-    h_ = 0;
-    return false;
-  }
-  // Hairer-Norsett-Wanner's starting step heuristic (Solving ODEs I, Sec. II.4).
   template <class Rhs>
   double InitialStep(Rhs&& rhs, double t, const Eigen::VectorXd& y, double span) {
-    double d0 = 0, d1 = 0;
-    for (Eigen::Index i = 0; i < y.size(); ++i) {
-      const double sc = options_.atol + options_.rtol * std::abs(y(i));
-      d0 += (y(i) / sc) * (y(i) / sc);
-      d1 += (k1_(i) / sc) * (k1_(i) / sc);
-    }
-    d0 = std::sqrt(d0 / y.size());
-    d1 = std::sqrt(d1 / y.size());
-    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-    h0 = std::min(h0, span);
-    y_ = y + h0 * k1_;
-    rhs(t + h0, y_, k2_);
-    ++evaluations_;
-    double d2 = 0;
-    for (Eigen::Index i = 0; i < y.size(); ++i) {
-      const double sc = options_.atol + options_.rtol * std::abs(y(i));
-      const double r = (k2_(i) - k1_(i)) / sc;
-      d2 += r * r;
-    }
-    d2 = std::sqrt(d2 / y.size()) / h0;
-    const double m = std::max(d1, d2);
-    const double h1 = m <= 1e-15 ? std::max(1e-6, 1e-3 * h0) : std::pow(0.01 / m, 1.0 / 5.0);
-    return std::min({100 * h0, h1, span});
+    return StartingStep(rhs, t, y, k1_, span, options_, 5, y_, k2_, &evaluations_);
   }
 
-  DormandPrinceOptions options_;
   Eigen::VectorXd k1_, k2_, k3_, k4_, k5_, k6_, k7_, y_, ynew_, err_;
   Eigen::VectorXd r2_, r3_, r4_, r5_, dense_;
   int next_out_ = 0;
-  double h_ = 0;
   double err_prev_ = 1e-4;
-  double failure_time_ = 0;
-  long accepted_ = 0, rejected_ = 0, evaluations_ = 0;
 };
 
 }  // namespace etsdre
