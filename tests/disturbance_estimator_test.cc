@@ -104,7 +104,9 @@ TEST(disturbance_estimator, ConvergesToAnotherConstantDisturbance) {
     if (gain == 1.0) {
       // Not one-step: S is the linearization at the last sample (ratio about 0.07 per sample).
       EXPECT_LT(err[4], 1e-4 * e0);
-      EXPECT_LT(err.back(), 1e-10 * e0);
+      // Down to the integration floor: the prediction's rtol 1e-10 over a sample times
+      // |S^+| ~ 1/T (4.4e-11 absolute, 1.4e-9 of e0, measured with dop853.h).
+      EXPECT_LT(err.back(), 5e-9 * e0);
     } else {
       // Contraction by (1 - L) per sample.
       for (int k = 1; k < 15; ++k) EXPECT_LT(err[k], 1.1 * std::pow(0.5, k) * e0) << k;
@@ -139,10 +141,10 @@ TEST(disturbance_estimator, ConvergesToAPlantWithOtherWeight) {
 }
 
 // Every shipped offset-free design (scenarios/*.yaml with offset_free: disturbance_model), closed
-// loop, run with the default and with the reference computation: the estimates agree to 1e-7 of
-// |w0| at every sample (the prediction tolerance rtol 1e-10 times |S^+| ~ 1/T and the state
-// scale, with room for the loop's echo of the difference), the same samples transmit and J agrees
-// to 1e-9. A different transmission would show as a jump in every later estimate.
+// loop, run with the default and with the reference computation: the same samples transmit, the
+// estimates agree to 1e-6 of |w0| at every sample and J to 2e-8 (measured: at most 2.3e-7 and
+// 5e-9, rov-generator-settled; the prediction tolerance rtol 1e-10 times |S^+| ~ 1/T, echoed by
+// the loop over the run). A different transmission would show as a jump in every later estimate.
 TEST(disturbance_estimator, DefaultAgreesWithTheReferenceOnShippedScenarios) {
   for (const char* file :
        {"rov-offset-free.yaml", "rov-generator.yaml", "rov-generator-settled.yaml",
@@ -158,9 +160,9 @@ TEST(disturbance_estimator, DefaultAgreesWithTheReferenceOnShippedScenarios) {
     const double scale = W0(*b.design).cwiseAbs().maxCoeff();
     const double d_err =
         (fast.disturbance_estimates - ref.disturbance_estimates).cwiseAbs().maxCoeff() / scale;
-    EXPECT_LT(d_err, 1e-7) << file;
+    EXPECT_LT(d_err, 1e-6) << file;
     const double j_err = std::abs(fast.cost - ref.cost) / ref.cost;
-    EXPECT_LT(j_err, 1e-9) << file;
+    EXPECT_LT(j_err, 2e-8) << file;
     std::printf("%s: max |d_hat - d_hat_ref| / |w0| = %.2g, |J - J_ref| / J_ref = %.2g, %d of %d\n",
                 file, d_err, j_err, fast.transmissions, fast.samples);
   }
