@@ -65,6 +65,34 @@ def test_lqr_care_matches_scipy(A, B, Q, R):
     assert P is r.P and K is r.K
 
 
+@pytest.mark.parametrize("eps", [1e-6, 1e-7])
+def test_carex_2_8_near_the_axis_matches_scipy(eps):
+    # CAREX 2.8 (Arnold and Laub 1984, Ex. 2): Hamiltonian eigenvalues eps^2 / 2 from the axis.
+    A = np.array([[-eps, 1, 0, 0], [-1, -eps, 0, 0], [0, 0, eps, 1], [0, 0, -1, eps]])
+    B = np.ones((4, 1))
+    Q, R = np.ones((4, 4)), np.eye(1)
+    r = etsdre.care(A, B, None, Q, R)
+    assert r.ok and r.message.startswith("ok; warning:") and r.axis_margin > 4, r.message
+    assert r.residual_rel <= 1e-12
+    # Two backward stable solutions agree to about u |A_c| / (2 min |Re lambda(A_c)|), the norm of
+    # the inverse closed-loop Lyapunov operator times the rounding (A_c = A - B K, eps^2 / 2 from
+    # the axis here): the bound of tests/carex_test.cc, 2e-2 at eps = 1e-6 and above 1 at 1e-7, so
+    # it is capped at 1e-2 (measured against scipy: 8.1e-4 and 4.6e-3); the residual and the
+    # closed loop's stability above and below are the sharp checks.
+    Ac = A - B @ r.K
+    sep = 2 * np.min(np.abs(np.linalg.eigvals(Ac).real))
+    agree = 100 * np.finfo(float).eps / 2 * np.linalg.norm(Ac) / sep
+    assert rel(r.P, scipy.linalg.solve_continuous_are(A, B, Q, R)) < min(agree, 1e-2)
+    assert np.all(np.linalg.eigvals(Ac).real < 0)
+
+
+def test_carex_2_8_on_the_axis_is_refused():
+    eps = 1e-8  # eigenvalues 5e-17 from the axis: below the rounding of H's entries
+    A = np.array([[-eps, 1, 0, 0], [-1, -eps, 0, 0], [0, 0, eps, 1], [0, 0, -1, eps]])
+    r = etsdre.care(A, np.ones((4, 1)), None, np.ones((4, 4)), np.eye(1))
+    assert r.status == "imaginary_axis" and not r.axis_margin > 4
+
+
 @pytest.mark.parametrize("A,B,Q,R", CAREX)
 def test_game_tends_to_lqr_as_gamma_grows(A, B, Q, R):
     B2 = np.ones((A.shape[0], 1))
@@ -309,3 +337,51 @@ def test_example_fig3(tmp_path):
     assert out.stat().st_size > 10000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     r = etsdre.simulate(ROV, {"controller.sigma": 1})
     assert f"sigma = 1: {r.transmissions:3d} of {r.summary['samples']} samples" in p.stdout
+
+
+def test_progress_is_called_and_its_exception_propagates():
+    cubic = SRC / "scenarios" / "roa" / "cubic.yaml"
+    small = {"roa.validation.samples_at_c_star": 50, "roa.validation.samples_per_level": 50,
+             "roa.validation.final_samples": 50}
+    calls = []
+    r = etsdre.roa(cubic, small, threads=2, progress=lambda *a: calls.append(a))
+    assert r.status == "ok"
+    phases = [c[0] for c in calls]
+    assert phases[0] == "level set" and "certificate" in phases and "validation runs" in phases
+    assert all(isinstance(p, str) and isinstance(d, int) and isinstance(t, int)
+               for p, d, t in calls)
+    runs = [(d, t) for p, d, t in calls if p == "validation runs"]
+    assert runs[-1][0] == runs[-1][1] > 0  # the last update of a phase is always delivered
+    # Rate bound: at most one update per 0.2 s per phase beyond its first and last.
+    assert len(calls) < 60, len(calls)
+    mc = []
+    etsdre.montecarlo(ROV, {"simulation.t_final": 5}, runs=3, threads=2,
+                      progress=lambda *a: mc.append(a))
+    assert mc and mc[-1] == ("runs", 3, 3)
+    assert all(b[1] >= a[1] for a, b in zip(mc, mc[1:]))
+
+    class Stop(Exception):
+        pass
+
+    def stop(phase, done, total):
+        raise Stop(f"stopped at {phase} {done}/{total}")
+
+    with pytest.raises(Stop, match="stopped at runs"):
+        etsdre.montecarlo(ROV, {"simulation.t_final": 5}, runs=2, threads=2, progress=stop)
+    with pytest.raises(Stop, match="stopped at level set 0/1"):
+        etsdre.roa(cubic, small, validate=False, progress=stop)
+    with pytest.raises(etsdre.InputError, match="progress: expected a callable"):
+        etsdre.roa(cubic, small, progress=3)
+    # The interpreter is usable afterwards (no error left set, GIL released).
+    assert etsdre.roa(cubic, small, validate=False).status == "ok"
+
+
+def test_tune_progress():
+    tune = SRC / "scenarios" / "rov-tune.yaml"
+    small = {"tune.search.explore": 8, "tune.search.local_evaluations": 4,
+             "tune.search.rounds": 1, "tune.front.points": 2, "tune.front.min_rate": 0.3,
+             "simulation.t_final": 10}
+    calls = []
+    etsdre.tune(tune, small, threads=2, check=False, progress=lambda *a: calls.append(a))
+    assert calls and all(p.endswith(" evaluations") for p, _, _ in calls)
+    assert all(0 <= d for _, d, t in calls)

@@ -102,6 +102,10 @@ TriggerRuleEvaluator::TriggerRuleEvaluator(int na, int nd, int m, int q,
   y1_.setZero(na + nd);
   p1_.setZero(na);
   w_.setZero(na);
+  // Factored once (of I) so that info() is set: LLT(na) leaves it uninitialized, and copying or
+  // moving the evaluator would read that enum (UBSan: invalid load of ComputationInfo). Decide
+  // factors P11 before every use.
+  llt_.compute(Eigen::MatrixXd::Identity(na, na));
 }
 
 double TriggerRuleEvaluator::ErrorLyapunov(const Eigen::VectorXd& p, double discount) {
@@ -179,8 +183,9 @@ TriggerRecord TriggerRuleEvaluator::Decide(const TriggerInputs& in, bool first, 
       if (horizon > 0) {
         Predict(in, horizon, &rec);
         // NaN (P11 not positive definite) compares false: transmit.
-        fire = !(rec.v_held <= rec.v + in.sigma * (rec.v_candidate - rec.v) +
-                                   options_.floor * horizon * in.discount);
+        rec.v_threshold =
+            rec.v + in.sigma * (rec.v_candidate - rec.v) + options_.floor * horizon * in.discount;
+        fire = !(rec.v_held <= rec.v_threshold);
       }
       break;
   }
