@@ -73,10 +73,25 @@ void DisturbanceEstimator::Rhs(const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
     applied_(j) = Saturate(augmented_ ? y(n_ + j) : held_(j), bounds_[j]);
   model_.InputMatrix(x, b1_);
   model_.DisturbanceMatrix(x, b2_);
-  dy.head(n_) = fx_;
-  dy.head(n_).noalias() += b1_.lazyProduct(applied_);
-  dy.head(n_).noalias() += b2_.lazyProduct(dd_);
-  if (augmented_) dy.tail(m_) = held_;
+  // dy = f + b1 sat(u) + b2 (d_hat - w0): plain loops, each product summed over its inner index
+  // in order (as the coefficient-based lazyProduct), without Eigen's per-call size handling of
+  // these tiny dynamic blocks.
+  double* out = dy.data();
+  const double* b1 = b1_.data();
+  const double* b2 = b2_.data();
+  for (int i = 0; i < n_; ++i) {
+    double v = fx_(i);
+    if (m_ > 0) {
+      double p = b1[i] * applied_(0);
+      for (int j = 1; j < m_; ++j) p += b1[i + j * n_] * applied_(j);
+      v += p;
+    }
+    double p = b2[i] * dd_(0);  // q >= 1 (checked at construction)
+    for (int j = 1; j < q_; ++j) p += b2[i + j * n_] * dd_(j);
+    out[i] = v + p;
+  }
+  if (augmented_)
+    for (int j = 0; j < m_; ++j) out[n_ + j] = held_(j);
 }
 
 void DisturbanceEstimator::Sensitivity(const VecRef& x) {

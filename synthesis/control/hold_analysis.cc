@@ -331,9 +331,46 @@ void HeldExponentials(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double
   if (Gamma) *Gamma = E.topRightCorner(n, m);
 }
 
+namespace {
+
+// The sums and squarings of HeldInputResponse in the given matrices: fixed-size ones for the
+// dimensions of the shipped models (Eigen unrolls the tiny products) or the caller's dynamic work
+// matrices. The products are coefficient-based (lazyProduct), which sum over the inner index in
+// the same order at either size.
+template <class MatA, class MatC, class MatE, class MatG>
+void HeldResponseSums(const MatA& A, const Eigen::MatrixXd& B, double h, double a, int s,
+                      MatC& term, MatC& next, MatE& E, MatE& EE, MatG& G, MatG& EG) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  constexpr double kTailBound = 0x1p-55;
+  // term_k = [(A h)^k, (A h)^(k-1) B h] / k!; sum in E (the E - I part) and G.
+  term.resize(n, n + m);
+  term.leftCols(n) = h * A;
+  term.rightCols(m) = h * B;
+  E = term.leftCols(n);
+  G = term.rightCols(m);
+  double c = a;  // a^k / k!, the bound on ||(A h)^k|| / k!
+  for (int k = 2;; ++k) {
+    // Tail after term k - 1: a^(k-1) / k! / (1 - a/(k+1)) (both blocks).
+    if (c / k / (1 - a / (k + 1)) <= kTailBound) break;
+    next.noalias() = A.lazyProduct(term);  // coefficient-wise: these are tiny products
+    term.noalias() = (h / k) * next;
+    E += term.leftCols(n);
+    G += term.rightCols(m);
+    c *= a / k;
+  }
+  E.diagonal().array() += 1.0;
+  for (int i = 0; i < s; ++i) {
+    EG.noalias() = E.lazyProduct(G);
+    G += EG;
+    EE.noalias() = E.lazyProduct(E);
+    E = EE;
+  }
+}
+
+}  // namespace
+
 bool HeldInputResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t,
                        Eigen::MatrixXd& Gamma, HeldResponseWork& w) {
-  const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
   const double norm = std::abs(t) * A.cwiseAbs().colwise().sum().maxCoeff();
   if (!std::isfinite(norm) || !B.allFinite() || norm > 0x1p20) return false;
   int s = 0;
@@ -343,31 +380,17 @@ bool HeldInputResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, doubl
     ++s;
   }
   const double h = std::ldexp(t, -s);
-  constexpr double kTailBound = 0x1p-55;
-  // term_k = [(A h)^k, (A h)^(k-1) B h] / k!; sum in w.E (the E - I part) and w.G.
-  w.term.resize(n, n + m);
-  w.term.leftCols(n) = h * A;
-  w.term.rightCols(m) = h * B;
-  w.E = w.term.leftCols(n);
-  w.G = w.term.rightCols(m);
-  double c = a;  // a^k / k!, the bound on ||(A h)^k|| / k!
-  for (int k = 2;; ++k) {
-    // Tail after term k - 1: a^(k-1) / k! / (1 - a/(k+1)) (both blocks).
-    if (c / k / (1 - a / (k + 1)) <= kTailBound) break;
-    w.next.noalias() = A.lazyProduct(w.term);  // coefficient-wise: these are tiny products
-    w.term.noalias() = (h / k) * w.next;
-    w.E += w.term.leftCols(n);
-    w.G += w.term.rightCols(m);
-    c *= a / k;
+  if (A.rows() == 4 && B.cols() == 2) {  // the ROV: 4 states, 2 disturbance channels
+    const Eigen::Matrix4d A4 = A;
+    Eigen::Matrix<double, 4, 6> term, next;
+    Eigen::Matrix4d E, EE;
+    Eigen::Matrix<double, 4, 2> G, EG;
+    HeldResponseSums(A4, B, h, a, s, term, next, E, EE, G, EG);
+    Gamma = G;
+  } else {
+    HeldResponseSums(A, B, h, a, s, w.term, w.next, w.E, w.EE, w.G, w.EG);
+    Gamma = w.G;
   }
-  w.E.diagonal().array() += 1.0;
-  for (int i = 0; i < s; ++i) {
-    w.EG.noalias() = w.E.lazyProduct(w.G);
-    w.G += w.EG;
-    w.EE.noalias() = w.E.lazyProduct(w.E);
-    w.E = w.EE;
-  }
-  Gamma = w.G;
   return true;
 }
 

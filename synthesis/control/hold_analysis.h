@@ -177,7 +177,9 @@ struct HeldResponseWork {
 /// 2 in the 1-norm, so each block is truncated below one unit roundoff relative to itself. Then s
 /// squarings of [[E, G], [0, I]]: G <- G + E G, E <- E E (the scaling and squaring of Eigen's
 /// exponential, Higham 2005, with the Taylor polynomial for the Pade one). False (Gamma untouched)
-/// for non-finite A t or ||A t||_1 > 2^20.
+/// for non-finite A t or ||A t||_1 > 2^20. A 4 x 4 A with a 4 x 2 B (the ROV) runs on fixed-size
+/// matrices: the products are coefficient-based at either size (each entry summed over the inner
+/// index in order), so the result has the same bits as the dynamic-size computation.
 bool HeldInputResponse(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double t,
                        Eigen::MatrixXd& Gamma, HeldResponseWork& work);
 
