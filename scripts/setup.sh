@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package etsdre needs, then configures and builds it.
-# Usage: scripts/setup.sh [--no-build] [BUILD_DIR]   (default build dir: build)
+# Usage: scripts/setup.sh [--no-build] [--sanitizers] [BUILD_DIR]   (default build dir: build)
+# --sanitizers adds clang 14 and its runtimes (AddressSanitizer, UndefinedBehaviorSanitizer,
+# libFuzzer; llvm-14 for llvm-symbolizer) for scripts/sanitize.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,6 +26,7 @@ dir=build
 for a in "$@"; do
   case "$a" in
     --no-build) build=0 ;;
+    --sanitizers) PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14) ;;
     *) dir="$a" ;;
   esac
 done

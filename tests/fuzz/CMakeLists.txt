@@ -13,10 +13,10 @@ etsdre_add_fuzzer(scenario_fuzz scenario_fuzz.cc)
 target_link_libraries(scenario_fuzz PRIVATE etsdre::scenario)
 etsdre_add_fuzzer(set_override_fuzz set_override_fuzz.cc)
 target_link_libraries(set_override_fuzz PRIVATE etsdre::scenario)
-# The care reader lives in the command line (apps/cmd_care.cc): compiled in with what it uses.
-etsdre_add_fuzzer(care_json_fuzz care_json_fuzz.cc ${CMAKE_SOURCE_DIR}/apps/cmd_care.cc
-  ${CMAKE_SOURCE_DIR}/apps/cli_common.cc ${CMAKE_SOURCE_DIR}/apps/output_files.cc)
-target_link_libraries(care_json_fuzz PRIVATE etsdre::riccati etsdre::scenario CLI11::CLI11
+# The care reader belongs to the command line's library (apps/care_input.cc): compiled in alone,
+# so the harness needs neither the rest of the command line nor the libraries under it.
+etsdre_add_fuzzer(care_json_fuzz care_json_fuzz.cc ${CMAKE_SOURCE_DIR}/apps/care_input.cc)
+target_link_libraries(care_json_fuzz PRIVATE etsdre::riccati CLI11::CLI11
   nlohmann_json::nlohmann_json)
 # The plugin loader's checks on a descriptor (models/registry.h), without dlopen.
 # The strict YAML reader is compiled in: the harness needs nothing else of etsdre::scenario.

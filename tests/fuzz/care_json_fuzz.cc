@@ -1,6 +1,6 @@
 // Fuzzes the reader of `etsdre care FILE.json` (ParseCareInput, apps/care_input.h): any input
 // ends in a validated problem or an InputError; anything else is a finding. The problem is not
-// solved (the solver has its own tests). Seed corpus: tests/fuzz/corpus/care_json.
+// solved (the solver has its own tests). Seed corpus: tests/data/care.
 #include <cstddef>
 #include <cstdint>
 
