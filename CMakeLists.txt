@@ -15,6 +15,9 @@ option(BUILD_SHARED_LIBS "Build shared libraries (needed for model plugins)" ON)
 # Sanitizers for every target, e.g. -DETSDRE_SANITIZE=address,undefined (clang or gcc;
 # docs/architecture.md, "Sanitizers and fuzzing"). A report aborts the program.
 set(ETSDRE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every target (empty: none)")
+# Library modules compiled without the sanitizers and the fuzzer's coverage, e.g. "riccati;control"
+# (CI's fuzz stage: the readers instrumented, the numerical kernels under them plain -O1).
+set(ETSDRE_SANITIZE_EXCEPT "" CACHE STRING "Library modules (models, riccati, ...) built without sanitizers")
 # libFuzzer harnesses under tests/fuzz (clang only; implies coverage instrumentation everywhere).
 option(ETSDRE_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
 # Precompiled headers (cmake/EtsdrePch.cmake): off by default (ccache, the usual developer

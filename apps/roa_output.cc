@@ -452,7 +452,8 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
       Sab << S(a, a), S(a, b), S(b, a), S(b, b);
       M = Sab.inverse();
     }
-    auto direction = [&](int k) {
+    // The indices by copy: clang 14 cannot capture a structured binding.
+    auto direction = [&, a = a, b = b](int k) {
       const double phi = 2 * M_PI * k / 360;
       Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
       d[a] = std::cos(phi);

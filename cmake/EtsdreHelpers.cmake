@@ -23,6 +23,10 @@ function(etsdre_add_module)
   target_include_directories(etsdre_${M_NAME} PUBLIC
     $<BUILD_INTERFACE:${ETSDRE_BUILD_INCLUDE}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(etsdre_${M_NAME} PRIVATE ${ETSDRE_WARNINGS})
+  if(ETSDRE_SANITIZE AND M_NAME IN_LIST ETSDRE_SANITIZE_EXCEPT)
+    # After the global -fsanitize=...: also drops -fsanitize=fuzzer-no-link's coverage.
+    target_compile_options(etsdre_${M_NAME} PRIVATE -fno-sanitize=all)
+  endif()
   target_compile_features(etsdre_${M_NAME} PUBLIC cxx_std_20)
   target_link_libraries(etsdre_${M_NAME} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   etsdre_precompile_module(etsdre_${M_NAME})

@@ -6,11 +6,11 @@
 # clang 14 and its runtimes come from `scripts/setup.sh --no-build --sanitizers`, which this
 # script runs first. Tests left out: docs/architecture.md, "Sanitizers and fuzzing".
 # Usage: scripts/sanitize.sh [--all | --ci] [BUILD_DIR] [ctest arguments...]
-#   (default BUILD_DIR: build-sanitize)
+#   (default BUILD_DIR: build-sanitize; with --ci: build-sanitize-ci)
 # Without --all, of the command-line scripts only those that feed bad and hostile input run; the
 # others mostly rerun library code the GoogleTest suites cover. --ci is the CI stage (.ci/run):
-# it builds the four fuzz harnesses and the libraries under them (models, riccati, control,
-# simulation, scenario) and runs each harness for FUZZ_SECONDS (default 30), two at a time. The
+# it builds the four fuzz harnesses and the libraries under them (models, scenario instrumented;
+# riccati, control, simulation plain) and runs each for FUZZ_SECONDS (default 30), two at a time. The
 # test programs are not built there: they link every library and their sanitized build and run
 # do not fit CI's 25 minutes (the measured CPU seconds: docs/architecture.md).
 set -euo pipefail
@@ -20,11 +20,14 @@ cd "$(dirname "$0")/.."
 exclude='golden|install_consumer|plugin'
 slow='|simulate_cli|tune_cli|roa_cli|plots_cli|progress_cli|batch_engines|suite_names'
 mode=default
+# CI's stage instruments the readers the harnesses drive; the numerical libraries under them are
+# compiled plain (-O1), which more than halves their build (docs/architecture.md).
+except=""
+dir=build-sanitize
 case "${1:-}" in
   --all) mode=all; slow=''; shift ;;
-  --ci) mode=ci; shift ;;
+  --ci) mode=ci; except="riccati;control;simulation"; dir=build-sanitize-ci; shift ;;
 esac
-dir=build-sanitize
 if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then
   dir=$1
   shift
@@ -44,7 +47,8 @@ flags="-O1 -gline-tables-only -DNDEBUG"
 cmake -S . -B "$dir" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$flags" \
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$flags" -DETSDRE_SANITIZE=address,undefined \
-  -DETSDRE_BUILD_FUZZERS=ON -DETSDRE_BUILD_BENCHMARKS=OFF -DETSDRE_PYTHON=OFF
+  "-DETSDRE_SANITIZE_EXCEPT=$except" -DETSDRE_BUILD_FUZZERS=ON -DETSDRE_BUILD_BENCHMARKS=OFF \
+  -DETSDRE_PYTHON=OFF
 fuzzers=(scenario_fuzz set_override_fuzz care_json_fuzz plugin_descriptor_fuzz)
 if [ "$mode" = ci ]; then
   cmake --build "$dir" -j "$(nproc)" --target "${fuzzers[@]}"
