@@ -1,15 +1,11 @@
 #!/usr/bin/env bash
 # Runs each libFuzzer harness for SECONDS (default 600) on its seed corpus and reports the
 # executions and findings; exit 1 when a harness finds a crash, a sanitizer report or a leak.
-#   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 \
-#         -DCMAKE_BUILD_TYPE=RelWithDebInfo -DETSDRE_BUILD_FUZZERS=ON \
-#         -DETSDRE_SANITIZE=address,undefined -DETSDRE_BUILD_TESTS=OFF -DETSDRE_BUILD_BENCHMARKS=OFF
-#   cmake --build build-fuzz --target scenario_fuzz set_override_fuzz care_json_fuzz \
-#         plugin_descriptor_fuzz
-#   bash tests/fuzz/run.sh . build-fuzz 600 [harness...]
+#   scripts/sanitize.sh (its build, build-sanitize, has the harnesses; --ci runs them 30 s each)
+#   FUZZ_TIMEOUT=60 bash tests/fuzz/run.sh . build-sanitize 600 [harness...]
 # Seeds: the shipped scenarios (scenarios/, scenarios/roa/), the care inputs of tests/data/care and
 # tests/fuzz/corpus/<harness>/. New inputs go to a scratch corpus (removed), crashes to
-# $ARTIFACTS (default build-fuzz/fuzz-artifacts/).
+# $ARTIFACTS (default BUILD/fuzz-artifacts/).
 set -u
 SRC=$(realpath "$1"); BUILD=$(realpath "$2"); SECONDS_EACH=${3:-600}; shift 3 2>/dev/null || shift $#
 harnesses=("$@"); [ ${#harnesses[@]} -gt 0 ] || harnesses=(scenario_fuzz set_override_fuzz care_json_fuzz plugin_descriptor_fuzz)
