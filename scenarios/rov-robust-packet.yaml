@@ -9,6 +9,9 @@
 # the actuator applies packets of the next 10 planned fin-rate commands (controller.hold:
 # packet, as rov-packet.yaml) instead of rov-robust.yaml's zero-order hold; the hold too was
 # chosen on seeds 1001 and 2001 (coupled: packet 200 + 199, generator 199 + 199, zoh 198 + 199).
+# rate_limit: stops clamps every fin-rate command to the rates that keep the actuator position
+# inside +-45 deg over the sampling interval (docs/simulation.md, "The fin-rate command at the
+# stops"): without it a command into a stop winds the position up far beyond it.
 # Run:  etsdre simulate scenarios/rov-robust-packet.yaml --out out/rov-robust-packet
 #       etsdre montecarlo scenarios/rov-robust-packet.yaml --runs 200 --spread 0.5 --seed 1 --common-factor W,B0 --out out/rov-robust-packet-mc
 name: rov-robust-packet
@@ -36,6 +39,7 @@ controller:
   hold: packet
   packet_length: 10
   packet_law: resolved
+  rate_limit: stops  # the fin-rate command keeps the fin position between its stops
 simulation:
   sampling_time: 0.2
   t_final: 45

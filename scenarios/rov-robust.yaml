@@ -7,6 +7,9 @@
 # (the trigger holds the fin rate longer). The knobs were chosen on the coupled draws of seeds
 # 1001 and 2001, not on the seed-1 test draws (docs/simulation.md,
 # "Robustness to plant uncertainty", gives the counts and the commands).
+# rate_limit: stops clamps every fin-rate command to the rates that keep the actuator position
+# inside +-45 deg over the sampling interval (docs/simulation.md, "The fin-rate command at the
+# stops"): without it a command into a stop winds the position up far beyond it.
 # Run:  etsdre simulate scenarios/rov-robust.yaml --out out/rov-robust
 #       etsdre montecarlo scenarios/rov-robust.yaml --runs 200 --spread 0.5 --seed 1 --common-factor W,B0 --out out/rov-robust-mc
 name: rov-robust
@@ -31,6 +34,7 @@ controller:
   on_infeasible: raise_gamma
   offset_free: disturbance_model
   disturbance_observer_gain: 1
+  rate_limit: stops  # the fin-rate command keeps the fin position between its stops
 simulation:
   sampling_time: 0.2
   t_final: 45

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <regex>
@@ -219,6 +221,52 @@ TEST(monte_carlo, RobustDesignTracksDrawsTheOffsetFreeDesignMisses) {
       ASSERT_EQ(r.status, RunStatus::kOk) << d.run;
       EXPECT_EQ(r.tracked_at_end, b != &offset_free)
           << "run " << d.run << (b == &offset_free ? " offset-free" : " robust");
+    }
+  }
+}
+
+// The independent seed-1 draw 6 of `etsdre montecarlo scenarios/rov-robust-packet.yaml --runs 200
+// --spread 0.5 --seed 1` (net buoyancy W - B0 = +33.8 N, trim fin 38.5 deg, 6.5 deg from the
+// stop; docs/simulation.md, "The fin-rate command at the stops"). With rate_limit: none the fin
+// position integrates the rate commands past the stop (max |u| about 23 rad while the plant sees
+// 45 deg), the design sees S(u) = sat(u)/u << 1, meets infeasible samples and the loop cycles from
+// stop to stop; with rate_limit: stops (both shipped robust designs) the position stays between
+// the stops at every trajectory row (the clamp's guarantee), no sample is infeasible and the
+// depth tracks.
+TEST(monte_carlo, RateLimitAtTheStopsTracksTheWoundUpIndependentDraw) {
+  for (const char* file : {"scenarios/rov-robust.yaml", "scenarios/rov-robust-packet.yaml"}) {
+    const BuiltLoop loop = BuildLoop(LoadScenario(SourcePath(file)));
+    ASSERT_EQ(loop.spec.controller.rate_limit, RateLimit::kStops) << file;
+    const Model& nominal = *loop.plant;
+    const ParameterSet p = DrawParameters(nominal.parameters(), nominal.fixed_parameters(), 0.5,
+                                          SplitMix64(1 + 6), {});
+    EXPECT_NEAR(p.Get("I_yy"), 4.7551, 1e-3 * 4.7551);
+    EXPECT_NEAR(p.Get("W") - p.Get("B0"), 33.854, 1e-3);
+    const std::shared_ptr<const Model> plant(nominal.WithParameters(p));
+    const double limit = plant->input_bounds()[0].upper;
+    for (RateLimit rl : {RateLimit::kNone, RateLimit::kStops}) {
+      LoopSpec spec = loop.spec;
+      spec.plant = plant.get();
+      spec.controller.rate_limit = rl;
+      spec.simulation.record_trajectory = true;
+      spec.simulation.output_dt = 0.1;
+      const RunResult r = RunClosedLoop(spec);
+      ASSERT_EQ(r.status, RunStatus::kOk) << file;
+      const auto col = std::find(r.columns.begin(), r.columns.end(), "actuator_fin_angle");
+      ASSERT_NE(col, r.columns.end());
+      double max_u = 0;
+      for (const std::vector<double>& row : r.rows)
+        max_u = std::max(max_u, std::abs(row[col - r.columns.begin()]));
+      const std::string what = std::string(file) + (rl == RateLimit::kNone ? " none" : " stops");
+      if (rl == RateLimit::kNone) {
+        EXPECT_GT(max_u, 10 * limit) << what;
+        EXPECT_GT(r.infeasible.size(), 100u) << what;
+        EXPECT_FALSE(r.tracked_at_end) << what;
+      } else {
+        EXPECT_LE(max_u, limit * (1 + 1e-12)) << what;
+        EXPECT_TRUE(r.infeasible.empty()) << what;
+        EXPECT_TRUE(r.tracked_at_end) << what << ": " << r.max_tracking_error_window;
+      }
     }
   }
 }

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <memory>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -199,6 +200,36 @@ TEST_F(sdre_controller, InfeasibleSampleRecordsOfARun) {
     EXPECT_GT(s.gamma, 0.5 * gs);
   }
   EXPECT_GT(raise.gamma_max_used, 0.5 * gs);
+}
+
+// ClipRateToStops (rate_limit: stops): from a position u inside the bounds, the clamped rate
+// keeps u + s c inside for every s in [0, T] (the end points decide: u + s c is affine in s); a
+// rate that already does is unchanged; from a position outside, one interval brings u back to
+// the nearer bound's side; unbounded channels pass through.
+TEST_F(sdre_controller, ClampedRateKeepsThePositionBetweenTheStops) {
+  const std::vector<InputBound> bounds = {{-0.785, 0.785}, {-1.0, 2.0}, {-INFINITY, INFINITY}};
+  const double T = 0.2;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-1.5, 2.5), rate(-40.0, 40.0);
+  for (int trial = 0; trial < 1000; ++trial) {
+    Eigen::Vector3d u(pos(rng), pos(rng), pos(rng)), c(rate(rng), rate(rng), rate(rng));
+    Eigen::VectorXd clipped = c;
+    ClipRateToStops(u, bounds, T, clipped);
+    for (int j = 0; j < 3; ++j) {
+      const double lo = bounds[j].lower, hi = bounds[j].upper, end = u(j) + T * clipped(j);
+      const double tol = 1e-12 * (1 + std::abs(u(j)));
+      if (u(j) >= lo && u(j) <= hi) {
+        EXPECT_GE(end, lo - tol) << trial << " " << j;
+        EXPECT_LE(end, hi + tol) << trial << " " << j;
+        if (u(j) + T * c(j) >= lo && u(j) + T * c(j) <= hi) EXPECT_EQ(clipped(j), c(j));
+      } else {
+        // Outside: the end point is inside (the clamp interval lies on the bounds' side).
+        EXPECT_GE(end, lo - tol) << trial << " " << j;
+        EXPECT_LE(end, hi + tol) << trial << " " << j;
+      }
+      if (!bounds[j].bounded()) EXPECT_EQ(clipped(j), c(j));
+    }
+  }
 }
 
 }  // namespace

@@ -49,6 +49,14 @@ const char* ToString(OffsetFree o) {
 
 const char* ToString(AntiWindup a) { return a == AntiWindup::kNone ? "none" : "conditional"; }
 
+const char* ToString(RateLimit r) { return r == RateLimit::kNone ? "none" : "stops"; }
+
+void ClipRateToStops(const VecRef& u, const std::vector<InputBound>& bounds, double T,
+                     Eigen::VectorXd& c) {
+  for (Eigen::Index j = 0; j < c.size(); ++j)
+    c(j) = std::clamp(c(j), (bounds[j].lower - u(j)) / T, (bounds[j].upper - u(j)) / T);
+}
+
 const char* ToString(HoldKind h) {
   switch (h) {
     case HoldKind::kZoh:
@@ -93,6 +101,9 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail(
         "hold: generator and packet need offset_free none or disturbance_model (the "
         "actuator's model copy has no integrator states)");
+  if (rate_limit == RateLimit::kStops &&
+      (!(rate_limit_interval > 0) || !std::isfinite(rate_limit_interval)))
+    return fail("rate_limit: stops needs a positive sampling time (rate_limit_interval)");
   if (!(integral_weight > 0) || !std::isfinite(integral_weight))
     return fail("integral_weight: expected a positive finite number");
   std::string sub;
@@ -138,6 +149,9 @@ SdreHinfController::SdreHinfController(TrackingForm& form, const Eigen::MatrixXd
     throw std::invalid_argument(
         "controller: offset_free: integral needs a tracking form with integral states, and only "
         "then");
+  if (options_.rate_limit == RateLimit::kStops && !form.augmented())
+    throw std::invalid_argument(
+        "controller: rate_limit: stops needs input augmentation (saturation: augment)");
   d_hat_.setZero(form.disturbance_states() ? form.q() : 0);
   q_.setZero(form.ni());
   e_tracked_.setZero(form.ni());
@@ -283,6 +297,9 @@ SampleDecision SdreHinfController::Sample(double t, const VecRef& x, const VecRe
     candidate_.noalias() -= K2_ * zd_buffer_;
   else if (zd.size() > 0)
     candidate_.noalias() -= K2_ * zd;
+
+  if (options_.rate_limit == RateLimit::kStops)
+    ClipRateToStops(u, bounds_, options_.rate_limit_interval, candidate_);
 
   TriggerInputs in;
   in.sigma = options_.sigma;

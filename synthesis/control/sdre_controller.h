@@ -53,6 +53,30 @@ enum class AntiWindup {
   kNone,         ///< "none": integrate at every sample
   kConditional,  ///< "conditional": the rule above
 };
+/// What the law and the actuator do with a fin-rate command at the actuator's stops (input
+/// augmentation only: the command is the rate u~ of the actuator position u, the plant sees
+/// sat(u)).
+///
+/// kStops: a rate command c applied from sample t_i, where the actuator is at u_i, is clamped to
+///     clip_i(c)_j = clamp(c_j, (lower_j - u_ij) / T, (upper_j - u_ij) / T),
+/// the rates that keep u inside [lower, upper] over the whole sampling interval [t_i, t_i + T]
+/// (u(t) = u_i + (t - t_i) c is affine in t, so its end points decide). The controller clamps its
+/// candidate (7) before the trigger compares it with the held command, and the actuator clamps
+/// the command it applies at every sample (a held zero-order command, a packet's or a
+/// generator's). Guarantee: if lower <= u_0 <= upper, then lower <= u(t) <= upper for all t, so
+/// sat(u) = u and the position never winds up beyond a stop (with u_0 outside, u is back inside
+/// after the first sample). Without it the position integrates every rate, and a command that
+/// pushes into a stop winds u up far beyond it while the plant sees the stop (the design then
+/// sees S(u) = sat(u)/u << 1, a fin that looks ineffective).
+enum class RateLimit {
+  kNone,   ///< "none": u integrates every commanded rate (the paper's (21)-(24))
+  kStops,  ///< "stops": the clamp above
+};
+/// clip_i of RateLimit::kStops: c clamped in place to the rates that keep u_i + s c inside the
+/// bounds for s in [0, T] (T > 0).
+void ClipRateToStops(const VecRef& u, const std::vector<InputBound>& bounds, double T,
+                     Eigen::VectorXd& c);
+
 /// What the controller did at a sample: solved at the nominal gamma, or, when (8) had no
 /// admissible solution there, what the InfeasiblePolicy made of it.
 enum class SampleAction {
@@ -87,6 +111,7 @@ const char* ToString(InfeasiblePolicy p);
 const char* ToString(SampleAction a);
 const char* ToString(OffsetFree o);
 const char* ToString(AntiWindup a);
+const char* ToString(RateLimit r);
 
 struct ControllerOptions {
   /// Triggering factor sigma in (0, 1] of (12).
@@ -121,6 +146,11 @@ struct ControllerOptions {
   /// integrators (scenario key controller.integral_weight); anti_windup as above.
   double integral_weight = 1.0;
   AntiWindup anti_windup = AntiWindup::kConditional;
+  /// The rate command at the actuator's stops (needs input augmentation), and the sampling time
+  /// T its clamp uses (> 0 with kStops; RunClosedLoop and the packet planner set it from the
+  /// simulation's sampling time).
+  RateLimit rate_limit = RateLimit::kNone;
+  double rate_limit_interval = 0;
   GameRiccatiOptions riccati;
   GammaStarOptions gamma_star;
   bool IsValid(std::string* error) const;

@@ -108,6 +108,7 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
                                                           : OffsetFree::kIntegral;
   co.integral_weight = c.integral_weight;
   co.anti_windup = c.anti_windup == "none" ? AntiWindup::kNone : AntiWindup::kConditional;
+  co.rate_limit = c.rate_limit == "stops" ? RateLimit::kStops : RateLimit::kNone;
   co.disturbance_estimator.gain = c.disturbance_observer_gain;
   ParseHoldKind(c.hold, &co.hold);  // the table admits only its words
   co.packet_length = c.packet_length;

@@ -708,6 +708,10 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
       WrittenIf(ChoiceField<S, C>("anti_windup", &S::anti_windup, {"conditional", "none"},
                                   "integrators under saturation"),
                 [](const S& s) { return s.offset_free == "integral"; }),
+      // Written only when not `none`, so that resolved scenarios of `none` stay as they were.
+      WrittenIf(ChoiceField<S, C>("rate_limit", &S::rate_limit, {"none", "stops"},
+                                  "the fin-rate command at the actuator's stops (augment)"),
+                [](const S& s) { return s.rate_limit != "none"; }),
   };
   return t;
 }
@@ -841,6 +845,10 @@ void ResolveClosedLoop(StrictYamlMap& top, Scenario& s) {
                   " reference: its exosystem mode on the imaginary axis is uncontrollable, so "
                   "with alpha = 0 the game Riccati equation (8) has no stabilizing solution "
                   "(the paper uses alpha = 1e-4)");
+  if (spec.controller.rate_limit == "stops" && spec.controller.saturation != "augment")
+    cr.Fail("controller.rate_limit",
+            "expected none with saturation: none (stops clamps the actuator's rate command, "
+            "which only input augmentation has)");
   ResolveSimulation(top, spec);
   const ControllerSpec& c = spec.controller;
   if (c.trigger_rule == "dynamic") {
@@ -972,7 +980,7 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
          offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain &&
          hold == o.hold && packet_length == o.packet_length && hold_model == o.hold_model &&
          packet_law == o.packet_law && integral_weight == o.integral_weight &&
-         anti_windup == o.anti_windup;
+         anti_windup == o.anti_windup && rate_limit == o.rate_limit;
 }
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {

@@ -87,6 +87,7 @@ struct ControllerSpec {
   std::string packet_law = "resolved";      ///< resolved | frozen_gain
   double integral_weight = 1.0;             ///< Q_I of the integrators (integral)
   std::string anti_windup = "conditional";  ///< conditional | none (integral)
+  std::string rate_limit = "none";          ///< none | stops (augment)
   bool operator==(const ControllerSpec& o) const;
 };
 

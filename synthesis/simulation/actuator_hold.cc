@@ -156,7 +156,7 @@ ActuatorHold::ActuatorHold(const LoopSpec& spec, const TrackingForm& form)
         planner_form_ = std::make_unique<TrackingForm>(*spec.design, spec.reference,
                                                        spec.sdc_weights, spec.augment_input,
                                                        spec.alpha, WithDisturbanceStates(spec));
-        ControllerOptions po = options_;
+        ControllerOptions po = ControllerOptionsOf(spec);
         po.trigger = TriggerMode::kPeriodic;
         po.compute_gamma_star = false;
         po.hold = HoldKind::kZoh;

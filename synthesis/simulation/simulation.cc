@@ -375,7 +375,7 @@ double InitialGammaStar(const LoopSpec& spec) {
   const bool integral = spec.controller.offset_free == OffsetFree::kIntegral;
   TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, spec.augment_input, spec.alpha,
                     false, integral);
-  ControllerOptions co = spec.controller;
+  ControllerOptions co = ControllerOptionsOf(spec);
   co.gamma = 1.0;  // unused by GammaStarHere
   if (!integral) co.offset_free = OffsetFree::kNone;
   SdreHinfController ctrl(form, spec.Qa, spec.R, co);
@@ -403,6 +403,12 @@ const char* ToString(RunStatus s) {
 
 std::ostream& operator<<(std::ostream& os, RunStatus s) { return os << ToString(s); }
 
+ControllerOptions ControllerOptionsOf(const LoopSpec& spec) {
+  ControllerOptions co = spec.controller;
+  if (co.rate_limit == RateLimit::kStops) co.rate_limit_interval = spec.simulation.sampling_time;
+  return co;
+}
+
 RunResult RunClosedLoop(const LoopSpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   RunResult r;
@@ -416,7 +422,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   const bool integral = spec.controller.offset_free == OffsetFree::kIntegral;
   TrackingForm form(*spec.design, spec.reference, spec.sdc_weights, aug, spec.alpha, offset_free,
                     integral);
-  SdreHinfController ctrl(form, spec.Qa, spec.R, spec.controller);
+  SdreHinfController ctrl(form, spec.Qa, spec.R, ControllerOptionsOf(spec));
   const LoopLayout L(n, m, plant.num_disturbances(), form.nr(), aug);
   std::optional<DisturbanceEstimator> estimator;
   if (offset_free)
@@ -444,6 +450,16 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   ActuatorHold hold(spec, form);
   Eigen::VectorXd message(hold.message_size());
   std::vector<Eigen::VectorXd> message_log;
+  // controller.rate_limit: stops: the actuator applies the hold's command clamped to the rates
+  // that keep its position inside the stops over the sampling interval (sdre_controller.h).
+  const bool clip_rate = aug && spec.controller.rate_limit == RateLimit::kStops;
+  const std::vector<InputBound> bounds = plant.input_bounds();
+  Eigen::VectorXd clipped(m);
+  const auto hold_clipped = [&](const Eigen::VectorXd& u) {
+    clipped = hold.command();
+    ClipRateToStops(u, bounds, so.sampling_time, clipped);
+    actuator.Hold(clipped, R);
+  };
   MetricsAccumulator metrics(spec, form, L, actuator);
   ClosedLoopRhs rhs(spec, L, actuator, metrics);
   TrajectoryRecorder recorder(spec, form, L, actuator, bps.size());
@@ -492,6 +508,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
         hold.Advance(u_act);
         actuator.Hold(hold.command(), R);
       }
+      if (clip_rate) hold_clipped(u_act);
       if (estimator) {
         ctrl.SetDisturbanceEstimate(estimator->Update(x, u_act));
         r.disturbance_estimates.col(i) = estimator->estimate();
@@ -514,6 +531,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
         hold.Compose(ctrl, x, u_act, y.segment(L.iz, L.nd), message);
         hold.Receive(message, u_act);
         actuator.Hold(hold.command(), R);
+        if (clip_rate) hold_clipped(u_act);
         ++r.transmissions;
         if (so.record_trajectory) message_log.push_back(message);
         tx = true;

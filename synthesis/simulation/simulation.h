@@ -156,6 +156,10 @@ struct RunResult {
   double seconds = 0;
 };
 
+/// spec.controller with what the loop fills in from the rest of the spec (the clamp interval of
+/// rate_limit: stops is the sampling time).
+ControllerOptions ControllerOptionsOf(const LoopSpec& spec);
+
 /// Runs the loop. Never throws for numerical outcomes (they are a status); throws
 /// std::invalid_argument for inconsistent specs (sizes, options).
 RunResult RunClosedLoop(const LoopSpec& spec);

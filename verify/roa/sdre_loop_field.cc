@@ -16,6 +16,11 @@ SdreLoopField::SdreLoopField(const LoopSpec& spec, double t_ref) : spec_(spec) {
     throw std::invalid_argument(
         "the region of attraction of a loop needs a constant reference (steps only): the "
         "reference has oscillating components");
+  if (spec.controller.rate_limit != RateLimit::kNone)
+    throw std::invalid_argument(
+        "the region of attraction is of the continuous-time law (7): controller.rate_limit: "
+        "stops (a clamp over the sampling interval) is not supported there; use rate_limit: "
+        "none");
   form_ = std::make_unique<TrackingForm>(d, spec.reference, spec.sdc_weights, spec.augment_input,
                                          spec.alpha);
   ctrl_ = std::make_unique<SdreHinfController>(*form_, spec.Qa, spec.R, spec.controller);
