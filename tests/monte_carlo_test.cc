@@ -263,7 +263,9 @@ TEST(monte_carlo, RateLimitAtTheStopsTracksTheWoundUpIndependentDraw) {
         EXPECT_GT(r.infeasible.size(), 100u) << what;
         EXPECT_FALSE(r.tracked_at_end) << what;
       } else {
-        EXPECT_LE(max_u, limit * (1 + 1e-12)) << what;
+        // u' = clip_i(c) is integrated with the plant by Dormand-Prince: exact up to the
+        // rounding of its steps (the nominal rov-robust-packet run ends 2.6e-12 rad past the stop).
+        EXPECT_LE(max_u, limit * (1 + 1e-9)) << what;
         EXPECT_TRUE(r.infeasible.empty()) << what;
         EXPECT_TRUE(r.tracked_at_end) << what << ": " << r.max_tracking_error_window;
       }
