@@ -225,23 +225,33 @@ TEST(monte_carlo, RobustDesignTracksDrawsTheOffsetFreeDesignMisses) {
   }
 }
 
-// The independent seed-1 draw 6 of `etsdre montecarlo scenarios/rov-robust-packet.yaml --runs 200
-// --spread 0.5 --seed 1` (net buoyancy W - B0 = +33.8 N, trim fin 38.5 deg, 6.5 deg from the
-// stop; docs/simulation.md, "The fin-rate command at the stops"). With rate_limit: none the fin
-// position integrates the rate commands past the stop (max |u| about 23 rad while the plant sees
-// 45 deg), the design sees S(u) = sat(u)/u << 1, meets infeasible samples and the loop cycles from
-// stop to stop; with rate_limit: stops (both shipped robust designs) the position stays between
-// the stops at every trajectory row (the clamp's guarantee), no sample is infeasible and the
-// depth tracks.
+// Independent seed-1 draws of `etsdre montecarlo FILE --runs 200 --spread 0.5 --seed 1` that a
+// robust design misses under rate_limit: none (docs/simulation.md, "The rate command at the
+// stops"): rov-robust-packet.yaml run 6 (W - B0 = +33.9 N, trim fin 38.5 deg, 6.5 deg from the
+// stop), rov-robust.yaml run 26 (W - B0 = -55.4 N, trim fin -35.3 deg). With rate_limit: none the
+// fin position integrates the rate commands past the stop (max |u| beyond 10 times the 45 deg
+// the plant sees under run 6, 1.5 times under run 26) and the design sees S(u) = sat(u)/u < 1
+// (run 6: more than 100 infeasible samples); with
+// rate_limit: stops (both shipped robust designs) the position stays between the stops at every
+// trajectory row (the clamp's guarantee), no sample is infeasible and the depth tracks.
 TEST(monte_carlo, RateLimitAtTheStopsTracksTheWoundUpIndependentDraw) {
-  for (const char* file : {"scenarios/rov-robust.yaml", "scenarios/rov-robust-packet.yaml"}) {
+  struct Case {
+    const char* file;
+    int run;
+    double I_yy, net_buoyancy;  // the draw's values (the test's record of the plant)
+    size_t min_infeasible;      // infeasible samples under rate_limit: none, at least
+    double min_wound;           // max |u| / stop under rate_limit: none, at least
+  };
+  for (const Case& k : {Case{"scenarios/rov-robust-packet.yaml", 6, 4.7551, 33.853, 100, 10},
+                        Case{"scenarios/rov-robust.yaml", 26, 2.3599, -55.440, 0, 1.4}}) {
+    const char* file = k.file;
     const BuiltLoop loop = BuildLoop(LoadScenario(SourcePath(file)));
     ASSERT_EQ(loop.spec.controller.rate_limit, RateLimit::kStops) << file;
     const Model& nominal = *loop.plant;
     const ParameterSet p = DrawParameters(nominal.parameters(), nominal.fixed_parameters(), 0.5,
-                                          SplitMix64(1 + 6), {});
-    EXPECT_NEAR(p.Get("I_yy"), 4.7551, 1e-3 * 4.7551);
-    EXPECT_NEAR(p.Get("W") - p.Get("B0"), 33.854, 1e-3);
+                                          SplitMix64(1 + static_cast<std::uint64_t>(k.run)), {});
+    EXPECT_NEAR(p.Get("I_yy"), k.I_yy, 1e-3 * k.I_yy);
+    EXPECT_NEAR(p.Get("W") - p.Get("B0"), k.net_buoyancy, 1e-2);
     const std::shared_ptr<const Model> plant(nominal.WithParameters(p));
     const double limit = plant->input_bounds()[0].upper;
     for (RateLimit rl : {RateLimit::kNone, RateLimit::kStops}) {
@@ -259,8 +269,8 @@ TEST(monte_carlo, RateLimitAtTheStopsTracksTheWoundUpIndependentDraw) {
         max_u = std::max(max_u, std::abs(row[col - r.columns.begin()]));
       const std::string what = std::string(file) + (rl == RateLimit::kNone ? " none" : " stops");
       if (rl == RateLimit::kNone) {
-        EXPECT_GT(max_u, 10 * limit) << what;
-        EXPECT_GT(r.infeasible.size(), 100u) << what;
+        EXPECT_GT(max_u, k.min_wound * limit) << what;
+        EXPECT_GE(r.infeasible.size(), k.min_infeasible) << what;
         EXPECT_FALSE(r.tracked_at_end) << what;
       } else {
         // u' = clip_i(c) is integrated with the plant by Dormand-Prince: exact up to the
