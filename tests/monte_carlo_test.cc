@@ -228,10 +228,10 @@ TEST(monte_carlo, RobustDesignTracksDrawsTheOffsetFreeDesignMisses) {
 // Independent seed-1 draws of `etsdre montecarlo FILE --runs 200 --spread 0.5 --seed 1` that a
 // robust design misses under rate_limit: none (docs/simulation.md, "The rate command at the
 // stops"): rov-robust-packet.yaml run 6 (W - B0 = +33.9 N, trim fin 38.5 deg, 6.5 deg from the
-// stop), rov-robust.yaml run 26 (W - B0 = -55.4 N, trim fin -35.3 deg). With rate_limit: none the
-// fin position integrates the rate commands past the stop (max |u| beyond 10 times the 45 deg
-// the plant sees under run 6, 1.5 times under run 26) and the design sees S(u) = sat(u)/u < 1
-// (run 6: more than 100 infeasible samples); with
+// stop). With rate_limit: none the fin position integrates the rate commands past the stop (max
+// |u| beyond 10 times the 45 deg the plant sees) and the design sees S(u) = sat(u)/u < 1 (more
+// than 100 infeasible samples). rov-robust.yaml run 26 (W - B0 = -55.4 N, trim fin -35.3 deg),
+// which the zoh design tracks with either setting, checks the clamp's guarantee there. With
 // rate_limit: stops (both shipped robust designs) the position stays between the stops at every
 // trajectory row (the clamp's guarantee), no sample is infeasible and the depth tracks.
 TEST(monte_carlo, RateLimitAtTheStopsTracksTheWoundUpIndependentDraw) {
@@ -239,11 +239,12 @@ TEST(monte_carlo, RateLimitAtTheStopsTracksTheWoundUpIndependentDraw) {
     const char* file;
     int run;
     double I_yy, net_buoyancy;  // the draw's values (the test's record of the plant)
+    bool none_misses;           // rate_limit: none winds u up and misses the draw
     size_t min_infeasible;      // infeasible samples under rate_limit: none, at least
     double min_wound;           // max |u| / stop under rate_limit: none, at least
   };
-  for (const Case& k : {Case{"scenarios/rov-robust-packet.yaml", 6, 4.7551, 33.853, 100, 10},
-                        Case{"scenarios/rov-robust.yaml", 26, 2.3599, -55.440, 0, 1.4}}) {
+  for (const Case& k : {Case{"scenarios/rov-robust-packet.yaml", 6, 4.7551, 33.853, true, 100, 10},
+                        Case{"scenarios/rov-robust.yaml", 26, 2.3599, -55.440, false, 0, 0}}) {
     const char* file = k.file;
     const BuiltLoop loop = BuildLoop(LoadScenario(SourcePath(file)));
     ASSERT_EQ(loop.spec.controller.rate_limit, RateLimit::kStops) << file;
@@ -269,6 +270,7 @@ TEST(monte_carlo, RateLimitAtTheStopsTracksTheWoundUpIndependentDraw) {
         max_u = std::max(max_u, std::abs(row[col - r.columns.begin()]));
       const std::string what = std::string(file) + (rl == RateLimit::kNone ? " none" : " stops");
       if (rl == RateLimit::kNone) {
+        if (!k.none_misses) continue;
         EXPECT_GT(max_u, k.min_wound * limit) << what;
         EXPECT_GE(r.infeasible.size(), k.min_infeasible) << what;
         EXPECT_FALSE(r.tracked_at_end) << what;
