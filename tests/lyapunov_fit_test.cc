@@ -115,12 +115,9 @@ TEST(lyapunov_fit, CostToGoIsTheLyapunovEquationSolutionOfALinearSystem) {
   }
 }
 
-// x' = -x + x^3: grad J . f = -x^2 gives J(x) = -ln(1 - x^2) / 2 on (-1, 1), the maximal Lyapunov
-// function, and with s = 1/2 Zubov's W = 1 - exp(-2 J) = x^2 exactly. The zubov fit (degree 1:
-// V = (L^2 + delta) x^2) recovers it, and states outside (-1, 1) are collected as outside states.
-TEST(lyapunov_fit, ZubovTargetRecoversTheClosedFormOfTheCubicSystem) {
-  const std::unique_ptr<Model> model = CreateModel("cubic_1d");
-  const ModelVectorField field(*model);
+// Fit data of x' = -x + x^3 from 40 states evenly over [-1.5, 1.5], the diverging ones kept as
+// outside states (box [-2, 2], horizon 20).
+FitData CubicFitData(const ModelVectorField& field) {
   std::vector<Eigen::VectorXd> x0;
   for (int i = 0; i < 40; ++i) x0.push_back(Eigen::VectorXd::Constant(1, -1.5 + 3.0 * i / 39));
   FitDataOptions fo;
@@ -128,7 +125,16 @@ TEST(lyapunov_fit, ZubovTargetRecoversTheClosedFormOfTheCubicSystem) {
   fo.box_lower = {-2};
   fo.box_upper = {2};
   fo.horizon = 20;
-  const FitData d = SimulateFitData(field, x0, fo);
+  return SimulateFitData(field, x0, fo);
+}
+
+// x' = -x + x^3: grad J . f = -x^2 gives J(x) = -ln(1 - x^2) / 2 on (-1, 1), the maximal Lyapunov
+// function, and with s = 1/2 Zubov's W = 1 - exp(-2 J) = x^2 exactly. The zubov fit (degree 1:
+// V = (L^2 + delta) x^2) recovers it, and states outside (-1, 1) are collected as outside states.
+TEST(lyapunov_fit, ZubovTargetRecoversTheClosedFormOfTheCubicSystem) {
+  const std::unique_ptr<Model> model = CreateModel("cubic_1d");
+  const ModelVectorField field(*model);
+  const FitData d = CubicFitData(field);
   ASSERT_GT(d.converged, 20);
   ASSERT_FALSE(d.outside_states.empty());
   for (const auto& x : d.outside_states) EXPECT_GT(std::abs(x[0]), 1.0);
@@ -158,14 +164,7 @@ TEST(lyapunov_fit, ZubovTargetRecoversTheClosedFormOfTheCubicSystem) {
 TEST(lyapunov_fit, OutsideLevelKeepsVAboveItWhereTrajectoriesDiverge) {
   const std::unique_ptr<Model> model = CreateModel("cubic_1d");
   const ModelVectorField field(*model);
-  std::vector<Eigen::VectorXd> x0;
-  for (int i = 0; i < 40; ++i) x0.push_back(Eigen::VectorXd::Constant(1, -1.5 + 3.0 * i / 39));
-  FitDataOptions fo;
-  fo.keep_outside = true;
-  fo.box_lower = {-2};
-  fo.box_upper = {2};
-  fo.horizon = 20;
-  const FitData d = SimulateFitData(field, x0, fo);
+  const FitData d = CubicFitData(field);
   ASSERT_FALSE(d.outside_states.empty());
   LyapunovFitOptions o;
   o.degree = 2;
