@@ -450,14 +450,14 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   ActuatorHold hold(spec, form);
   Eigen::VectorXd message(hold.message_size());
   std::vector<Eigen::VectorXd> message_log;
-  // controller.rate_limit: stops: the actuator applies the hold's command clamped to the rates
-  // that keep its position inside the stops over the sampling interval (sdre_controller.h).
+  // The actuator applies the hold's command; under controller.rate_limit: stops clamped to the
+  // rates that keep its position u inside the stops over the sampling interval (sdre_controller.h).
   const bool clip_rate = aug && spec.controller.rate_limit == RateLimit::kStops;
-  const std::vector<InputBound> bounds = plant.input_bounds();
   Eigen::VectorXd clipped(m);
-  const auto hold_clipped = [&](const Eigen::VectorXd& u) {
+  const auto apply_hold = [&](const Eigen::VectorXd& u) {
+    if (!clip_rate) return actuator.Hold(hold.command(), R);
     clipped = hold.command();
-    ClipRateToStops(u, bounds, so.sampling_time, clipped);
+    ClipRateToStops(u, actuator.bounds, so.sampling_time, clipped);
     actuator.Hold(clipped, R);
   };
   MetricsAccumulator metrics(spec, form, L, actuator);
@@ -506,9 +506,10 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       // The plan: what the actuator applies from this sample on if nothing is sent.
       if (i > 0 && spec.controller.hold != HoldKind::kZoh) {
         hold.Advance(u_act);
-        actuator.Hold(hold.command(), R);
+        apply_hold(u_act);
+      } else if (clip_rate) {
+        apply_hold(u_act);  // the held zero-order command, clamped from the new position
       }
-      if (clip_rate) hold_clipped(u_act);
       if (estimator) {
         ctrl.SetDisturbanceEstimate(estimator->Update(x, u_act));
         r.disturbance_estimates.col(i) = estimator->estimate();
@@ -530,8 +531,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       if (d.transmit) {
         hold.Compose(ctrl, x, u_act, y.segment(L.iz, L.nd), message);
         hold.Receive(message, u_act);
-        actuator.Hold(hold.command(), R);
-        if (clip_rate) hold_clipped(u_act);
+        apply_hold(u_act);
         ++r.transmissions;
         if (so.record_trajectory) message_log.push_back(message);
         tx = true;
