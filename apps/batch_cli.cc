@@ -262,6 +262,13 @@ SliceData Serialize(const std::string& command, const Batch& b, const Selection&
   return d;
 }
 
+// The manifest's "failed": each job that threw, its index and message.
+nlohmann::json FailedList(const std::vector<JobFailure>& failed) {
+  nlohmann::json f = nlohmann::json::array();
+  for (const JobFailure& x : failed) f.push_back({{"run", x.index}, {"message", x.message}});
+  return f;
+}
+
 // Writes OUT/shard.bin, then OUT/shard.json (a folder without it holds no finished job).
 void WriteSlice(const std::filesystem::path& dir, const SliceData& d) {
   WriteFileAtomic(dir / "shard.bin", d.bytes);
@@ -273,9 +280,7 @@ void WriteSlice(const std::filesystem::path& dir, const SliceData& d) {
   j["state"] = missing.empty() ? "complete" : "jobs failed";
   j["runs"] = d.held;
   j["missing"] = missing;
-  nlohmann::json f = nlohmann::json::array();
-  for (const JobFailure& x : d.failed) f.push_back({{"run", x.index}, {"message", x.message}});
-  j["failed"] = f;
+  j["failed"] = FailedList(d.failed);
   j["running_on"] = nlohmann::json::array();
   j["bytes"] = d.bytes.size();
   WriteFileAtomic(dir / "shard.json", j.dump(1) + "\n");
@@ -441,13 +446,8 @@ class ShardJournal final : public BatchJournal {
   // names them.
   void Failed(const std::vector<JobFailure>& failures) {
     Stop();
-    std::string f = "[";
-    for (size_t k = 0; k < failures.size(); ++k)
-      f += (k ? ", " : "") +
-           nlohmann::json{{"run", failures[k].index}, {"message", failures[k].message}}.dump();
-    f += "]";
-    failed_ = std::move(f);
-    WriteManifest("jobs failed", "", tmp_.c_str(), marks_.data(), failed_.c_str());
+    const std::string f = FailedList(failures).dump();
+    WriteManifest("jobs failed", "", tmp_.c_str(), marks_.data(), f.c_str());
     running_.store(false);
   }
 
@@ -571,7 +571,7 @@ class ShardJournal final : public BatchJournal {
   CLI::App* sub_;
   const Selection& sel_;
   std::filesystem::path dir_;
-  std::string header_, json_, tmp_, signal_tmp_, bin_, batch_, file_, failed_;
+  std::string header_, json_, tmp_, signal_tmp_, bin_, batch_, file_;
   int stage_ = -1;  // -1: no batch yet; 0: the first shardable batch; K: the K-th batch after it
   bool first_done_ = false;
   const Batch* current_ = nullptr;
