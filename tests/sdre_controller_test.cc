@@ -218,15 +218,12 @@ TEST_F(sdre_controller, ClampedRateKeepsThePositionBetweenTheStops) {
     for (int j = 0; j < 3; ++j) {
       const double lo = bounds[j].lower, hi = bounds[j].upper, end = u(j) + T * clipped(j);
       const double tol = 1e-12 * (1 + std::abs(u(j)));
-      if (u(j) >= lo && u(j) <= hi) {
-        EXPECT_GE(end, lo - tol) << trial << " " << j;
-        EXPECT_LE(end, hi + tol) << trial << " " << j;
-        if (u(j) + T * c(j) >= lo && u(j) + T * c(j) <= hi) EXPECT_EQ(clipped(j), c(j));
-      } else {
-        // Outside: the end point is inside (the clamp interval lies on the bounds' side).
-        EXPECT_GE(end, lo - tol) << trial << " " << j;
-        EXPECT_LE(end, hi + tol) << trial << " " << j;
-      }
+      // Inside or outside, the end point is inside (from outside, the clamp interval lies on
+      // the bounds' side); from inside, a rate whose end point is inside is unchanged.
+      EXPECT_GE(end, lo - tol) << trial << " " << j;
+      EXPECT_LE(end, hi + tol) << trial << " " << j;
+      const bool inside = u(j) >= lo && u(j) <= hi;
+      if (inside && u(j) + T * c(j) >= lo && u(j) + T * c(j) <= hi) EXPECT_EQ(clipped(j), c(j));
       if (!bounds[j].bounded()) EXPECT_EQ(clipped(j), c(j));
     }
   }
