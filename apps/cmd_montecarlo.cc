@@ -39,6 +39,16 @@ Action RegisterMontecarlo(CLI::App& app) {
                   "Parameters drawn with one common factor, comma separated (repeatable): "
                   "--common-factor W,B0")
       ->type_name("P1,P2,...");
+  o->mc.witness_runs = 16;
+  sub->add_option("--witness-runs", o->mc.witness_runs,
+                  "Holdable runs that miss searched for a fin history that tracks (the first K, "
+                  "in run order; 0: no check)")
+      ->check(IntegerIn(0, kMaxRuns))
+      ->capture_default_str();
+  sub->add_option("--witness-evaluations", o->mc.witness.max_evaluations,
+                  "Search-model evaluations per SLSQP start of that check")
+      ->check(IntegerIn(1, 100000))
+      ->capture_default_str();
   sub->add_option("--set", o->sets, "Override a scenario key")->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder");
   AddForceFlag(sub);
@@ -53,9 +63,10 @@ Action RegisterMontecarlo(CLI::App& app) {
     const auto dir =
         WritesOutputs() ? ResolveOutDir(o->out, "montecarlo") : std::filesystem::path();
     ProgressReporter progress("montecarlo", o->progress);
-    const auto runs = RunMonteCarlo(b, o->mc, CountProgress(&progress, "runs"));
+    auto runs = RunMonteCarlo(b, o->mc, CountProgress(&progress, "runs"));
     progress.Finish();
     if (!WritesOutputs()) return kExitOk;
+    CheckHoldableMisses(b, o->mc, &runs);
     std::string plot_error;
     const MonteCarloSummary sum =
         WriteMonteCarloOutputs(dir, s, b, nominal, runs, o->mc, &plot_error);
@@ -66,6 +77,14 @@ Action RegisterMontecarlo(CLI::App& app) {
               << " of the plants (" << sum.can_hold_tracked << " of those tracked), not "
               << sum.cannot_hold << " (" << sum.cannot_hold_tracked << " tracked)";
     if (sum.hold_unknown > 0) std::cout << ", undecided " << sum.hold_unknown;
+    if (o->mc.witness_runs > 0 && sum.can_hold > sum.can_hold_tracked) {
+      std::cout << "; of the holdable misses, a fin history within the bounds tracks (witness) "
+                << sum.witness_reachable << ", no witness found (local search) "
+                << sum.witness_none;
+      if (sum.witness_not_applicable > 0)
+        std::cout << ", not applicable " << sum.witness_not_applicable;
+      if (sum.witness_unchecked > 0) std::cout << ", unchecked " << sum.witness_unchecked;
+    }
     std::cout << "; mean MSE " << sum.mean_mse << " (nominal " << nominal.mse << "); outputs in "
               << dir.string() << "\n";
     return kExitOk;

@@ -60,6 +60,24 @@ nlohmann::json MonteCarloSummaryJson(const Scenario& s, const BuiltLoop& b,
       "a trim (plant at rest with the tracked states at each set-point of the reference) found by "
       "Newton with every input inside its bounds: for the ROV the heave and pitch force balance "
       "with the fin at most at its limit";
+  if (o.witness_runs > 0) {
+    nlohmann::json w = {{"checked", sum.witness_checked},
+                        {"reachable", sum.witness_reachable},
+                        {"no_witness_found", sum.witness_none},
+                        {"not_applicable", sum.witness_not_applicable},
+                        {"unchecked", sum.witness_unchecked},
+                        {"max_runs", o.witness_runs},
+                        {"max_evaluations", o.witness.max_evaluations},
+                        {"starts", o.witness.starts}};
+    w["rule"] =
+        "for each holdable run that did not track: from the law's state at the last set-point "
+        "change before the tracking window, a local search (NLopt SLSQP from the best 'input at a "
+        "bound, then the trim' histories) over input histories within the bounds for one that "
+        "keeps the tracked states inside the band over the window; the best history is "
+        "re-simulated with the loop's integrator: reachable (witness) when inside the band, "
+        "otherwise no_witness_found (local search: evidence, not a proof)";
+    j["witness"] = w;
+  }
   j["mean_mse"] = Number(sum.mean_mse);
   j["nominal_mse"] = Number(nominal.mse);
   j["nominal_status"] = ToString(nominal.status);
@@ -87,6 +105,8 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
     for (const auto& [name, v] : runs.front().parameters.values()) csv << "," << name;
   csv << ",mse,cost,transmissions,reduction_percent,tracked,infeasible_samples,status,can_hold";
   for (const std::string& in : b.plant->input_names()) csv << ",trim_" << in;
+  const bool witness = o.witness_runs > 0;
+  if (witness) csv << ",witness,witness_error";
   csv << "\n";
   for (const MonteCarloRun& r : runs) {
     csv << r.index << "," << r.seed;
@@ -96,6 +116,9 @@ MonteCarloSummary WriteMonteCarloOutputs(const std::filesystem::path& dir, const
         << r.result.infeasible.size() << "," << r.result.status << "," << ToString(r.can_hold);
     for (int k = 0; k < b.plant->num_inputs(); ++k)
       csv << "," << (k < r.trim_input.size() ? Csv(r.trim_input(k)) : std::string());
+    if (witness)
+      csv << "," << ToString(r.witness.verdict) << ","
+          << (std::isnan(r.witness.witness_error) ? std::string() : Csv(r.witness.witness_error));
     csv << "\n";
   }
   WriteFileAtomic(dir / "runs.csv", csv.str());

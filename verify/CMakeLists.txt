@@ -1,8 +1,9 @@
 # verify/ in two libraries (docs/architecture.md):
-#   montecarlo  robustness against parameter draws (the paper's Fig. 6)
+#   montecarlo  robustness against parameter draws (the paper's Fig. 6), the transient check (NLopt)
 #   roa         Lyapunov candidates (Ceres fits), level sets (Ipopt/NLopt), ROA validation
 etsdre_add_module(NAME montecarlo DIR verify/montecarlo
-  DEPS etsdre::scenario etsdre::simulation etsdre::control etsdre::common etsdre::models)
+  DEPS etsdre::scenario etsdre::simulation etsdre::control etsdre::common etsdre::models
+  PRIVATE_DEPS NLopt::nlopt)
 etsdre_add_module(NAME roa DIR verify/roa
   DEPS etsdre::scenario etsdre::simulation etsdre::control etsdre::riccati etsdre::common
     etsdre::models yaml-cpp

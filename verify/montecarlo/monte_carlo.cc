@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "etsdre/synthesis/common/batch.h"
+#include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/control/hold_analysis.h"
 
@@ -20,6 +21,9 @@ bool MonteCarloOptions::IsValid(std::string* error) const {
   if (runs < 1) return fail("runs: expected a positive integer");
   if (!(spread >= 0 && spread < 1)) return fail("spread: expected a number in [0, 1)");
   if (!(output_dt >= 0)) return fail("output_dt: expected a number >= 0");
+  if (witness_runs < 0) return fail("witness_runs: expected an integer >= 0");
+  std::string werr;
+  if (!witness.IsValid(&werr)) return fail("witness." + werr);
   return true;
 }
 
@@ -81,6 +85,16 @@ void PutVector(ByteWriter& w, const Eigen::VectorXd& v) {
 void GetVector(ByteReader& r, Eigen::VectorXd* v) {
   v->resize(static_cast<Eigen::Index>(r.Take<std::uint64_t>()));
   for (Eigen::Index k = 0; k < v->size(); ++k) r.Get((*v)(k));
+}
+
+// The loop of one run: base's loop on the drawn plant.
+LoopSpec RunSpec(const BuiltLoop& base, const Model* plant, const MonteCarloOptions& o) {
+  LoopSpec spec = base.spec;
+  spec.plant = plant;
+  spec.design = base.design.get();
+  spec.simulation.record_trajectory = o.output_dt > 0;
+  if (o.output_dt > 0) spec.simulation.output_dt = o.output_dt;
+  return spec;
 }
 
 }  // namespace
@@ -172,11 +186,7 @@ std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarlo
     run.parameters =
         DrawParameters(nominal.parameters(), fixed, o.spread, run.seed, o.common_factor_groups);
     std::shared_ptr<const Model> plant(nominal.WithParameters(run.parameters));
-    LoopSpec spec = base.spec;
-    spec.plant = plant.get();
-    spec.design = base.design.get();
-    spec.simulation.record_trajectory = o.output_dt > 0;
-    if (o.output_dt > 0) spec.simulation.output_dt = o.output_dt;
+    const LoopSpec spec = RunSpec(base, plant.get(), o);
     if (o.check_hold) {
       const int m = plant->num_inputs();
       const Eigen::VectorXd u0 = spec.u0.size() == m ? spec.u0 : Eigen::VectorXd::Zero(m);
@@ -187,6 +197,26 @@ std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarlo
   };
   RunBatch(batch);
   return runs;
+}
+
+bool IsHoldableMiss(const MonteCarloRun& r) {
+  return r.can_hold == HoldVerdict::kCanHold &&
+         !(r.result.status == RunStatus::kOk && r.result.tracked_at_end);
+}
+
+void CheckHoldableMisses(const BuiltLoop& base, const MonteCarloOptions& o,
+                         std::vector<MonteCarloRun>* runs) {
+  std::string err;
+  if (!o.IsValid(&err)) throw std::invalid_argument("montecarlo: " + err);
+  std::vector<int> misses;
+  for (size_t i = 0; i < runs->size(); ++i)
+    if (IsHoldableMiss((*runs)[i]) && static_cast<int>(misses.size()) < o.witness_runs)
+      misses.push_back(static_cast<int>(i));
+  ParallelFor(static_cast<int>(misses.size()), o.threads, [&](int k) {
+    MonteCarloRun& run = (*runs)[misses[k]];
+    std::shared_ptr<const Model> plant(base.plant->WithParameters(run.parameters));
+    run.witness = SearchTrackingWitness(RunSpec(base, plant.get(), o), o.witness);
+  });
 }
 
 MonteCarloSummary Summarize(const std::vector<MonteCarloRun>& runs) {
@@ -208,6 +238,20 @@ MonteCarloSummary Summarize(const std::vector<MonteCarloRun>& runs) {
       default:
         ++s.hold_unknown;
     }
+    switch (r.witness.verdict) {
+      case WitnessVerdict::kReachable:
+        ++s.witness_reachable;
+        break;
+      case WitnessVerdict::kNoWitness:
+        ++s.witness_none;
+        break;
+      case WitnessVerdict::kNotApplicable:
+        ++s.witness_not_applicable;
+        break;
+      case WitnessVerdict::kNotChecked:
+        if (IsHoldableMiss(r)) ++s.witness_unchecked;
+        break;
+    }
     if (r.result.status != RunStatus::kOk) continue;
     ++s.ok;
     if (r.result.tracked_at_end) ++s.tracked;
@@ -215,6 +259,7 @@ MonteCarloSummary Summarize(const std::vector<MonteCarloRun>& runs) {
     s.mean_reduction_percent += r.result.reduction_percent;
     s.mean_cost += r.result.cost;
   }
+  s.witness_checked = s.witness_reachable + s.witness_none + s.witness_not_applicable;
   if (s.ok > 0) {
     s.mean_mse /= s.ok;
     s.mean_reduction_percent /= s.ok;

@@ -31,6 +31,7 @@
 #include "etsdre/synthesis/common/random.h"
 #include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/simulation/simulation.h"
+#include "etsdre/verify/montecarlo/transient_witness.h"
 
 namespace etsdre {
 
@@ -47,6 +48,11 @@ struct MonteCarloOptions {
   double output_dt = 0.1;
   /// Compute each run's "can hold" verdict (HoldVerdict) before its run.
   bool check_hold = true;
+  /// The transient check of CheckHoldableMisses (transient_witness.h): at most this many of the
+  /// runs whose plant the inputs can hold but that did not track are searched for a witness, in
+  /// run order (0: none; RunMonteCarlo itself never checks).
+  int witness_runs = 0;
+  WitnessOptions witness;
   bool IsValid(std::string* error) const;
 };
 
@@ -73,6 +79,8 @@ struct MonteCarloRun {
   HoldVerdict can_hold = HoldVerdict::kNotApplicable;
   Eigen::VectorXd trim_input;  ///< the trim input behind the verdict (empty when none)
   RunResult result;
+  /// CheckHoldableMisses' verdict (not_checked unless checked; not in SaveRun's bytes).
+  WitnessResult witness;
 };
 
 struct MonteCarloSummary {
@@ -85,7 +93,12 @@ struct MonteCarloSummary {
   int cannot_hold = 0;       ///< HoldVerdict::kCannotHold
   int cannot_hold_tracked = 0;
   int hold_unknown = 0;  ///< kUnknown or kNotApplicable
-  double mean_mse = 0;   ///< over ok runs
+  /// CheckHoldableMisses: holdable runs that did not track, searched for a witness; of those,
+  /// reachable (a witness found), no_witness_found, not_applicable; holdable misses left
+  /// unchecked by the witness_runs budget.
+  int witness_checked = 0, witness_reachable = 0, witness_none = 0, witness_not_applicable = 0;
+  int witness_unchecked = 0;
+  double mean_mse = 0;  ///< over ok runs
   double mean_reduction_percent = 0;
   double mean_cost = 0;
   double seconds = 0;
@@ -102,6 +115,16 @@ void LoadRun(ByteReader& r, MonteCarloRun* run);
 /// is called from the calling thread.
 std::vector<MonteCarloRun> RunMonteCarlo(const BuiltLoop& base, const MonteCarloOptions& o,
                                          const std::function<void(int, int)>& progress = {});
+
+/// Whether run r is a holdable miss: HoldVerdict::kCanHold and not (status ok and tracked).
+bool IsHoldableMiss(const MonteCarloRun& r);
+
+/// The transient-feasibility verdict (SearchTrackingWitness, transient_witness.h) of the first
+/// o.witness_runs holdable misses of `runs` (the runs of RunMonteCarlo(base, o)), each on its
+/// drawn plant with the loop of `base`, on o.threads threads (0: all cores); nothing runs when
+/// there is no holdable miss. Results do not depend on the thread count.
+void CheckHoldableMisses(const BuiltLoop& base, const MonteCarloOptions& o,
+                         std::vector<MonteCarloRun>* runs);
 
 MonteCarloSummary Summarize(const std::vector<MonteCarloRun>& runs);
 
