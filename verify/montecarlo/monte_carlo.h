@@ -19,6 +19,12 @@
 // piecewise constant (a sine exosystem) has no set-points: verdict "not_applicable"; a trim
 // Newton cannot find: "unknown". Independent draws then say how many runs failed for the plant
 // (cannot hold) and how many for the controller (could hold, did not track).
+//
+// Whether a holdable miss was reachable at all. CheckHoldableMisses runs the transient check of
+// transient_witness.h on those runs (after the batch, in the process that writes the outputs):
+// from the law's state at the last set-point change before the tracking window, a local search
+// for an input history within the bounds that meets the tracking criterion, re-simulated with the
+// loop's integrator: "reachable" (a witness) or "no_witness_found" (evidence, not a proof).
 #pragma once
 
 #include <cstdint>
