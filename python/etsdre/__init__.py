@@ -163,7 +163,7 @@ class MonteCarloResult(_Summary):
     """``montecarlo``: summary (summary.json of the CLI, without "plot"), runs (runs.csv as
     arrays: run, seed, parameter_names, parameters (runs x parameters), mse, cost,
     transmissions, reduction_percent, tracked, infeasible_samples, status, can_hold,
-    trim_input), trajectories (one array per run, columns ``columns``, a row every 0.1 s) and
+    trim_input, witness, witness_error), trajectories (one array per run, columns ``columns``, a row every 0.1 s) and
     nominal (the Run of the nominal plant)."""
 
     def __init__(self, d):
@@ -388,12 +388,14 @@ def _progress(who, progress):
 
 
 def montecarlo(scenario, overrides=None, *, runs=100, spread=0.5, seed=1, threads=0,
-               common_factor=(), source=None, base_dir=None, progress=None):
+               common_factor=(), witness_runs=16, witness_evaluations=150, source=None,
+               base_dir=None, progress=None):
     """Robustness runs, as ``etsdre montecarlo``: the design keeps the nominal parameters, each
     plant draws every parameter uniformly in [(1 - spread) p, (1 + spread) p]; run i uses seed
     SplitMix64(seed + i). common_factor: groups drawn with one factor, e.g. [["W", "B0"]] or
-    ["W,B0"]. threads 0: all cores. progress: progress(phase, done, total) (docs/python.md,
-    "Progress"). Returns a MonteCarloResult."""
+    ["W,B0"]. threads 0: all cores. witness_runs, witness_evaluations: the transient check of
+    the holdable misses, as --witness-runs and --witness-evaluations (0 runs: none). progress:
+    progress(phase, done, total) (docs/python.md, "Progress"). Returns a MonteCarloResult."""
     progress = _progress("montecarlo", progress)
     groups = [g if isinstance(g, str) else ",".join(g) for g in common_factor]
     if not 0 <= _int("montecarlo", "seed", seed) < 2**64:
@@ -401,7 +403,8 @@ def montecarlo(scenario, overrides=None, *, runs=100, spread=0.5, seed=1, thread
     return MonteCarloResult(_etsdre.montecarlo(
         *_scenario(scenario, overrides, source, base_dir), _int("montecarlo", "runs", runs),
         _real("montecarlo", "spread", spread), int(seed), _int("montecarlo", "threads", threads),
-        groups, progress))
+        groups, _int("montecarlo", "witness_runs", witness_runs),
+        _int("montecarlo", "witness_evaluations", witness_evaluations), progress))
 
 
 def tune(scenario, overrides=None, *, threads=None, check=True, source=None, base_dir=None,

@@ -291,9 +291,12 @@ py::dict Simulate(const std::string& kind, const std::string& value, const std::
 py::dict MonteCarlo(const std::string& kind, const std::string& value, const std::string& source,
                     const std::vector<std::string>& sets, const std::string& base_dir, int runs,
                     double spread, std::uint64_t seed, int threads,
-                    const std::vector<std::string>& common_factor, py::object progress_fn) {
+                    const std::vector<std::string>& common_factor, int witness_runs,
+                    int witness_evaluations, py::object progress_fn) {
   Progress progress(std::move(progress_fn));
   MonteCarloOptions mc;
+  mc.witness_runs = witness_runs;
+  mc.witness.max_evaluations = witness_evaluations;
   mc.runs = runs;
   mc.spread = spread;
   mc.seed = seed;
@@ -308,6 +311,12 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
   if (threads < 0 || threads > cli::kMaxThreads)
     throw InputError("montecarlo: threads: expected an integer in [0, " +
                      std::to_string(cli::kMaxThreads) + "], got " + std::to_string(threads));
+  if (witness_runs < 0 || witness_runs > cli::kMaxRuns)
+    throw InputError("montecarlo: witness_runs: expected an integer in [0, " +
+                     std::to_string(cli::kMaxRuns) + "], got " + std::to_string(witness_runs));
+  if (witness_evaluations < 1 || witness_evaluations > 100000)
+    throw InputError("montecarlo: witness_evaluations: expected an integer in [1, 100000], got " +
+                     std::to_string(witness_evaluations));
   struct Out {
     RunResult nominal;
     std::vector<MonteCarloRun> runs;
@@ -321,6 +330,7 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
     const RunResult nominal = RunClosedLoop(b.spec);
     cli::RequireMonteCarloMemory(b, nominal, mc);
     std::vector<MonteCarloRun> runs = RunMonteCarlo(b, mc, progress.Counts("runs"));
+    CheckHoldableMisses(b, mc, &runs);
     nlohmann::json summary = cli::MonteCarloSummaryJson(s, b, nominal, Summarize(runs), mc);
     return Out{nominal, std::move(runs), std::move(summary), b.plant->num_inputs()};
   });
@@ -335,8 +345,9 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
   const Eigen::Index n = static_cast<Eigen::Index>(all.size());
   Eigen::MatrixXd par(n, names.size()), trim(n, o.inputs);
   Eigen::VectorXd mse(n), cost(n), tx(n), red(n), tracked(n), infeasible(n), index(n);
+  Eigen::VectorXd witness_error(n);
   std::vector<std::uint64_t> seeds;
-  std::vector<std::string> status, can_hold;
+  std::vector<std::string> status, can_hold, witness;
   py::list trajectories;
   for (Eigen::Index i = 0; i < n; ++i) {
     const MonteCarloRun& r = all[i];
@@ -354,6 +365,8 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
     infeasible(i) = static_cast<double>(r.result.infeasible.size());
     status.push_back(ToString(r.result.status));
     can_hold.push_back(ToString(r.can_hold));
+    witness.push_back(ToString(r.witness.verdict));
+    witness_error(i) = r.witness.witness_error;
     trajectories.append(RunArrays(r.result)["trajectory"]);
   }
   py::dict t;
@@ -370,6 +383,8 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
   t["status"] = status;
   t["can_hold"] = can_hold;
   t["trim_input"] = trim;
+  t["witness"] = witness;
+  t["witness_error"] = witness_error;
   d["runs"] = t;
   d["trajectories"] = trajectories;
   d["columns"] = all.empty() ? std::vector<std::string>{} : all.front().result.columns;
@@ -513,7 +528,8 @@ PYBIND11_MODULE(_etsdre, m) {
         "gamma_min"_a, "gamma_max"_a, "max_iterations"_a, "hint"_a, "tolerances"_a);
   m.def("simulate", &Simulate, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a);
   m.def("montecarlo", &MonteCarlo, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a,
-        "runs"_a, "spread"_a, "seed"_a, "threads"_a, "common_factor"_a, "progress"_a);
+        "runs"_a, "spread"_a, "seed"_a, "threads"_a, "common_factor"_a, "witness_runs"_a,
+        "witness_evaluations"_a, "progress"_a);
   m.def("tune", &Tune, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a, "threads"_a,
         "progress"_a);
   m.def("roa", &Roa, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a, "progress"_a);

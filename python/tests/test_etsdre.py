@@ -273,6 +273,7 @@ def test_montecarlo_matches_cli(tmp_path):
     csv = np.genfromtxt(tmp_path / "runs.csv", delimiter=",", names=True, dtype=None, encoding=None)
     assert np.array_equal(csv["transmissions"], r.runs["transmissions"])
     assert np.allclose(csv["mse"], r.runs["mse"], rtol=1e-9)
+    assert [str(v) for v in csv["witness"]] == list(r.runs["witness"])
     with pytest.raises(etsdre.InputError, match="'X' is not a parameter of model 'rov'"):
         etsdre.montecarlo(ROV, runs=2, common_factor=[["W", "X"]])
     with pytest.raises(etsdre.InputError, match="runs"):
