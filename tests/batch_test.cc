@@ -67,12 +67,13 @@ TEST(batch, FailedJobsAreNamedAndTheOthersKept) {
 TEST(batch, JobsListRunsOnlyThoseAndTheJournalSeesWhatItKeeps) {
   // Batch::jobs (merge resuming a batch kept in part): only the listed jobs run.
   std::vector<int> ran(6, 0);
-  Batch b{"subset",
-          6,
-          2,
-          [&](int i) { ran[i] += 1; },
-          [](int, ByteWriter&) {},
-          [](int, ByteReader&) {}};
+  Batch b;
+  b.name = "subset";
+  b.size = 6;
+  b.threads = 2;
+  b.run = [&](int i) { ran[i] += 1; };
+  b.save = [](int, ByteWriter&) {};
+  b.load = [](int, ByteReader&) {};
   b.jobs = {1, 4, 5};
   LocalBatchEngine().Run(b);
   EXPECT_EQ(ran, (std::vector<int>{0, 1, 0, 0, 1, 1}));

@@ -181,8 +181,11 @@ TEST(monte_carlo, NoPlantTheInputsCannotHoldTracks) {
   EXPECT_GT(s.cannot_hold, 0);
   EXPECT_GT(s.can_hold, 0);
   EXPECT_EQ(s.cannot_hold_tracked, 0);
-  for (const MonteCarloRun& r : runs)
-    if (r.can_hold == HoldVerdict::kCannotHold) EXPECT_FALSE(r.result.tracked_at_end) << r.index;
+  for (const MonteCarloRun& r : runs) {
+    if (r.can_hold == HoldVerdict::kCannotHold) {
+      EXPECT_FALSE(r.result.tracked_at_end) << r.index;
+    }
+  }
 }
 
 // scenarios/rov-robust.yaml and rov-robust-packet.yaml, the designs for the uncertain plant
