@@ -246,22 +246,53 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
     cert["boxes"] = C.boxes;
     cert["max_depth"] = C.max_depth;
     cert["seconds"] = Number(C.seconds);
+    const bool component = p.spec.certificate.region == "component";
     nlohmann::json attempts = nlohmann::json::array();
-    for (const auto& a : C.attempts)
+    for (const auto& a : C.attempts) {
       attempts.push_back({{"c", Number(a.c)},
                           {"verdict", ToString(a.verdict)},
                           {"boxes", a.boxes},
                           {"max_depth", a.max_depth},
                           {"reason", a.reason},
                           {"seconds", Number(a.seconds)}});
+      if (component)
+        attempts.back()["component"] = {{"leaves", a.component.leaves},
+                                        {"component_boxes", a.component.component_boxes},
+                                        {"undecided_outside", a.component.bad_outside},
+                                        {"refinement_rounds", a.component.refinement_rounds}};
+    }
     cert["attempts"] = attempts;
+    if (component) {
+      const ComponentLevel& cl = r.component_level;
+      cert["region"] = "component";
+      cert["certified_boxes"] = C.component.size();
+      cert["component_level"] = {
+          {"c", Number(cl.c)},
+          {"stopped_by", cl.stop},
+          {"point", cl.point.size() ? Vec(cl.point) : nlohmann::json(nullptr)},
+          {"cells_per_axis", cl.cells_per_axis},
+          {"what",
+           "sampled: the smallest level at which the origin's component of {V < c} on a grid of "
+           "cell centres of the domain reaches a cell with Vdot >= 0 or the domain's edge; the "
+           "upper end of the certificate's bisection (c_star_upper_bound holds the optimized c* "
+           "of the whole domain, which valleys of V away from the origin can hold below it)"}};
+    }
   }
+  const bool component_region = p.spec.certificate.region == "component";
   cert["statement"] =
       C.ran && C.certified_c > 0
-          ? "Certified by interval arithmetic (Boost.Interval, outward rounding): V > c on the "
-            "domain boundary and Vdot < 0 on {V <= c} ∩ D minus the origin for c = certified_c, "
-            "so the connected component of {V <= certified_c} around the origin lies in the "
-            "region of attraction of xdot = f(x)."
+          ? (component_region
+                 ? "Certified by interval arithmetic (Boost.Interval, outward rounding) for c = "
+                   "certified_c: the boxes of the branch-and-bound not proven V > c cover "
+                   "{V <= c} ∩ D; their connected component K containing the origin has Vdot < 0 "
+                   "proven on every box (outside the proven ball around the origin) and V > c on "
+                   "its faces on the domain boundary. K contains the connected component of "
+                   "{V <= certified_c} around the origin, which therefore lies in the region of "
+                   "attraction of xdot = f(x); certified_area counts that component inside K."
+                 : "Certified by interval arithmetic (Boost.Interval, outward rounding): V > c on "
+                   "the domain boundary and Vdot < 0 on {V <= c} ∩ D minus the origin for c = "
+                   "certified_c, so the connected component of {V <= certified_c} around the "
+                   "origin lies in the region of attraction of xdot = f(x).")
           : "Nothing certified: " +
                 (C.reason.empty() ? std::string("no level was proven") : C.reason);
   j["certificate"] = cert;

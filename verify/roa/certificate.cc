@@ -60,7 +60,7 @@ struct Workspace {
   std::vector<Interval> g, J, grad, H, gm, Jm, gradm, Hm, gv, Jv, gradv, Hv, dvdot;
 };
 
-enum class BoxOutcome { kDone, kSplit, kRefuted, kInconsistent };
+enum class BoxOutcome { kBall, kExcluded, kProven, kSplit, kRefuted, kInconsistent };
 
 struct LevelProblem {
   const IntervalField& g;
@@ -69,6 +69,10 @@ struct LevelProblem {
   const Box& domain;
   double r;
   const CertificateOptions& o;
+  /// region: component — a refuted box still gets its split coordinate, and V <= c on the
+  /// boundary of D refutes the box after its Vdot enclosure (for that coordinate).
+  bool component = false;
+  const JoinLevel* join = nullptr;
 };
 
 Interval Dot(const std::vector<Interval>& a, const std::vector<Interval>& b) {
@@ -102,17 +106,18 @@ BoxOutcome ProcessBox(const LevelProblem& p, const Box& X, Workspace& w, int* sp
   const int n = w.n;
   bool in_ball = true;
   for (int i = 0; i < n; ++i) in_ball = in_ball && X[i].lower() >= -p.r && X[i].upper() <= p.r;
-  if (in_ball) return BoxOutcome::kDone;
+  if (in_ball) return BoxOutcome::kBall;
   const std::vector<double> m = Midpoint(X);
   const Interval v = EncloseV(p, X, m, w);
   if (Empty(v)) {
     *reason = "the enclosures of V (natural and mean-value form) do not intersect";
     return BoxOutcome::kInconsistent;
   }
-  if (v.lower() > p.c) return BoxOutcome::kDone;
+  if (v.lower() > p.c) return BoxOutcome::kExcluded;
 
   // Faces of X on the boundary of D must have V > c.
   bool faces_ok = true;
+  std::vector<double> boundary_point;
   for (int i = 0; i < n && faces_ok; ++i)
     for (int side = 0; side < 2; ++side) {
       const double b = side == 0 ? p.domain[i].lower() : p.domain[i].upper();
@@ -123,7 +128,9 @@ BoxOutcome ProcessBox(const LevelProblem& p, const Box& X, Workspace& w, int* sp
       fm[i] = b;
       if (EncloseV(p, F, fm, w).lower() > p.c) continue;
       faces_ok = false;
-      if (p.V.Value(Point(fm)).upper() <= p.c) {
+      if (p.V.Value(Point(fm)).upper() <= p.c && boundary_point.empty()) {
+        boundary_point = fm;
+        if (p.component) continue;
         *counterexample = fm;
         *reason = "V <= c on the boundary of the domain";
         return BoxOutcome::kRefuted;
@@ -166,15 +173,8 @@ BoxOutcome ProcessBox(const LevelProblem& p, const Box& X, Workspace& w, int* sp
     *reason = "Hess V enclosure contradicts the mean-value theorem";
     return BoxOutcome::kInconsistent;
   }
-  if (vdot.upper() < 0 && faces_ok) return BoxOutcome::kDone;
+  if (vdot.upper() < 0 && faces_ok) return BoxOutcome::kProven;
 
-  bool origin = true;
-  for (double x : m) origin = origin && x == 0;
-  if (!origin && Vm.upper() <= p.c && vdot_m.lower() >= 0) {
-    *counterexample = m;
-    *reason = "Vdot >= 0 at a point with V <= c";
-    return BoxOutcome::kRefuted;
-  }
   int best = 0;
   double best_score = -1;
   for (int j = 0; j < n; ++j) {
@@ -187,6 +187,18 @@ BoxOutcome ProcessBox(const LevelProblem& p, const Box& X, Workspace& w, int* sp
       if (bn::width(X[j]) > bn::width(X[best])) best = j;
   }
   *split_dim = best;
+  if (!boundary_point.empty()) {
+    *counterexample = boundary_point;
+    *reason = "V <= c on the boundary of the domain";
+    return BoxOutcome::kRefuted;
+  }
+  bool origin = true;
+  for (double x : m) origin = origin && x == 0;
+  if (!origin && Vm.upper() <= p.c && vdot_m.lower() >= 0) {
+    *counterexample = m;
+    *reason = "Vdot >= 0 at a point with V <= c";
+    return BoxOutcome::kRefuted;
+  }
   return BoxOutcome::kSplit;
 }
 
@@ -207,7 +219,379 @@ std::string Format(const std::vector<double>& x) {
   return s.str();
 }
 
+// region: component. A leaf of the subdivision that is not proven V > c: proven (Vdot < 0 on
+// it, V > c on its faces on the boundary of D), inside the ball, or undecided: a counterexample
+// (Vdot >= 0 at its centre with V <= c there, or V <= c at a face centre on the boundary of D)
+// or the depth limit. An undecided leaf of the origin's box-component is split again (below).
+enum class LeafKind : int { kBall, kProven, kCounterexample, kUnresolved };
+
+struct Leaf {
+  Box X;
+  int depth = 0;
+  /// Depth at which the first undecided ancestor was found (-1: none).
+  int base = -1;
+  int split = 0;
+  LeafKind kind = LeafKind::kProven;
+  std::vector<double> cex;
+  std::string why;  ///< counterexample: what holds at cex
+};
+
+// Bisections an undecided leaf of the component may still get below its first undecided
+// ancestor: 4 per coordinate (the leaf shrinks 16-fold in each), 2^(4n) leaves at most.
+int RefineDepth(int n) { return 4 * n; }
+
+struct Subtree {
+  std::vector<Leaf> leaves;
+  long boxes = 0;
+  int depth = 0;
+  CertificateVerdict verdict = CertificateVerdict::kCertified;
+  std::string reason;
+  std::vector<double> cex;  ///< refuted: the counterexample joined to the origin (p.join)
+};
+
+void LowerTo(std::atomic<int>* first, int k) {
+  int prev = first->load();
+  while (k < prev && !first->compare_exchange_weak(prev, k)) {
+  }
+}
+
+bool Splits(const Box& X, int j) {
+  const double m = bn::median(X[j]);
+  return X[j].lower() < m && m < X[j].upper();
+}
+
+// The non-excluded leaves of the subtree of X (depth d, first undecided ancestor at `base`),
+// depth first; stops at `budget` boxes (inconclusive), an inconsistent enclosure, a
+// counterexample joined to the origin (p.join) or, for root `root`, when *first_fail < root.
+void ExploreComponent(const LevelProblem& p, const Box& X0, int d0, int base0, long budget,
+                      Workspace& w, Subtree* out, int root = -1,
+                      std::atomic<int>* first_fail = nullptr) {
+  struct Item {
+    Box X;
+    int d, base;
+  };
+  std::vector<Item> stack = {{X0, d0, base0}};
+  std::vector<double> cex;
+  std::string reason;
+  Box lo, hi;
+  while (!stack.empty() && !(first_fail && first_fail->load(std::memory_order_relaxed) < root)) {
+    Item it = std::move(stack.back());
+    stack.pop_back();
+    if (++out->boxes > budget) {
+      out->verdict = CertificateVerdict::kInconclusive;
+      out->reason = "box budget of " + std::to_string(budget) + " exhausted";
+      return;
+    }
+    out->depth = std::max(out->depth, it.d);
+    int j = 0;
+    const BoxOutcome r = ProcessBox(p, it.X, w, &j, &cex, &reason);
+    Leaf leaf{it.X, it.d, it.base, j, LeafKind::kProven, {}, {}};
+    switch (r) {
+      case BoxOutcome::kExcluded:
+        continue;
+      case BoxOutcome::kBall:
+        leaf.kind = LeafKind::kBall;
+        break;
+      case BoxOutcome::kProven:
+        break;
+      case BoxOutcome::kInconsistent:
+        out->verdict = CertificateVerdict::kInconsistent;
+        out->reason = reason + " on a box around " + Format(Midpoint(it.X));
+        if (first_fail) LowerTo(first_fail, root);
+        return;
+      case BoxOutcome::kRefuted:
+        if (p.join && *p.join && (*p.join)(cex) <= p.c) {
+          out->verdict = CertificateVerdict::kRefuted;
+          out->cex = cex;
+          out->reason = reason + " at x = " + Format(cex) +
+                        ", a point joined to the origin's component of {V <= c} on the grid "
+                        "(sampled)";
+          if (first_fail) LowerTo(first_fail, root);
+          return;
+        }
+        leaf.kind = LeafKind::kCounterexample;
+        leaf.cex = cex;
+        leaf.why = reason;
+        if (leaf.base < 0) leaf.base = it.d;
+        break;
+      case BoxOutcome::kSplit:
+        if (it.d >= p.o.max_depth || !Splits(it.X, j)) {
+          leaf.kind = LeafKind::kUnresolved;
+          break;
+        }
+        Bisect(it.X, j, &lo, &hi);
+        stack.push_back({hi, it.d + 1, it.base});
+        stack.push_back({lo, it.d + 1, it.base});
+        continue;
+    }
+    out->leaves.push_back(std::move(leaf));
+  }
+}
+
+bool ContainsOrigin(const Box& X) {
+  for (const Interval& x : X)
+    if (!(x.lower() <= 0 && 0 <= x.upper())) return false;
+  return true;
+}
+
+// Flags the leaves of the connected component (closed boxes sharing a point) of the union of
+// all leaves that contains the origin.
+std::vector<char> OriginComponent(const Box& domain, const std::vector<Leaf>& leaves) {
+  std::vector<Box> boxes;
+  boxes.reserve(leaves.size());
+  for (const Leaf& l : leaves) boxes.push_back(l.X);
+  const BoxIndex index(domain, boxes);
+  std::vector<char> in(leaves.size(), 0);
+  std::vector<int> queue;
+  for (size_t k = 0; k < leaves.size(); ++k)
+    if (ContainsOrigin(boxes[k])) in[k] = 1, queue.push_back(static_cast<int>(k));
+  while (!queue.empty()) {
+    const int k = queue.back();
+    queue.pop_back();
+    for (int t : index.Touching(boxes[k]))
+      if (!in[t]) in[t] = 1, queue.push_back(t);
+  }
+  return in;
+}
+
+bool Refinable(const Leaf& l, int n, int max_depth) {
+  return l.kind == LeafKind::kCounterexample && l.depth < max_depth &&
+         l.depth < l.base + RefineDepth(n) && Splits(l.X, l.split);
+}
+
+// (b) on the origin's box-component only: the roots as in whole-set mode (a batch), keeping
+// the leaves; then rounds that split the undecided leaves of the component (while Refinable)
+// until none is left in it (certified) or those left cannot be split (refuted, inconclusive).
+LevelAttempt CertifyComponent(const LevelProblem& p, const std::vector<std::pair<Box, int>>& roots,
+                              const CertificateProgress& progress) {
+  LevelAttempt a;
+  a.c = p.c;
+  const int n = static_cast<int>(p.domain.size());
+  const int R = static_cast<int>(roots.size());
+  std::vector<Subtree> sub(R);
+  std::atomic<long> boxes{0};
+  // As in whole-set mode: a refuted or inconsistent root k stops the roots after k only, and
+  // the attempt's result is that of the first such root (the same for any thread count).
+  std::atomic<int> first_fail{R};
+  Batch batch;
+  batch.name = "roa.certificate";
+  batch.size = R;
+  batch.threads = p.o.threads;
+  batch.save = [&](int k, ByteWriter& out) {
+    const Subtree& s = sub[k];
+    out.Put(s.boxes);
+    out.Put(s.depth);
+    out.Put(s.verdict);
+    out.Put(s.reason);
+    out.Put(s.cex);
+    out.Put(static_cast<std::uint64_t>(s.leaves.size()));
+    for (const Leaf& l : s.leaves) {
+      for (const Interval& x : l.X) out.Put(std::pair<double, double>(x.lower(), x.upper()));
+      out.Put(l.depth);
+      out.Put(l.base);
+      out.Put(l.split);
+      out.Put(l.kind);
+      out.Put(l.cex);
+      out.Put(l.why);
+    }
+  };
+  batch.load = [&](int k, ByteReader& in) {
+    Subtree& s = sub[k];
+    in.Get(s.boxes);
+    in.Get(s.depth);
+    in.Get(s.verdict);
+    in.Get(s.reason);
+    in.Get(s.cex);
+    if (s.verdict == CertificateVerdict::kRefuted || s.verdict == CertificateVerdict::kInconsistent)
+      LowerTo(&first_fail, k);
+    std::uint64_t count = 0;
+    in.Get(count);
+    s.leaves.assign(count, Leaf{});
+    for (Leaf& l : s.leaves) {
+      l.X.clear();
+      for (int i = 0; i < n; ++i) {
+        std::pair<double, double> x;
+        in.Get(x);
+        l.X.emplace_back(x.first, x.second);
+      }
+      in.Get(l.depth);
+      in.Get(l.base);
+      in.Get(l.split);
+      in.Get(l.kind);
+      in.Get(l.cex);
+      in.Get(l.why);
+    }
+  };
+  if (progress) batch.progress = [&](int, int) { progress(p.c, boxes.load()); };
+  batch.run = [&](int k) {
+    Workspace w(n);
+    ExploreComponent(p, roots[k].first, roots[k].second, -1, p.o.max_boxes, w, &sub[k], k,
+                     &first_fail);
+    boxes.fetch_add(sub[k].boxes, std::memory_order_relaxed);
+  };
+  RunBatch(batch);
+  const int kf = first_fail.load();
+  if (kf < R) {
+    for (int k = 0; k <= kf; ++k) {
+      a.boxes += std::min<long>(sub[k].boxes, p.o.max_boxes);
+      a.max_depth = std::max(a.max_depth, sub[k].depth);
+    }
+    a.verdict = sub[kf].verdict;
+    a.reason = sub[kf].reason;
+    a.counterexample = sub[kf].cex;
+    return a;
+  }
+  std::vector<Leaf> leaves;
+  for (int k = 0; k < R; ++k) {
+    Subtree& s = sub[k];
+    a.boxes += std::min<long>(s.boxes, p.o.max_boxes);
+    a.max_depth = std::max(a.max_depth, s.depth);
+    if (s.verdict != CertificateVerdict::kCertified &&
+        a.verdict != CertificateVerdict::kInconsistent &&
+        (s.verdict == CertificateVerdict::kInconsistent || a.reason.empty())) {
+      a.verdict = s.verdict;
+      a.reason = s.reason;
+    }
+    for (Leaf& l : s.leaves) leaves.push_back(std::move(l));
+  }
+  if (!a.reason.empty()) return a;
+  // Splitting the undecided leaves of the component: one more root's budget in all.
+  long refine_budget = p.o.max_boxes;
+  std::vector<char> in;
+  for (;;) {
+    in = OriginComponent(p.domain, leaves);
+    std::vector<int> split;
+    for (size_t k = 0; k < leaves.size(); ++k)
+      if (in[k] && Refinable(leaves[k], n, p.o.max_depth)) split.push_back(static_cast<int>(k));
+    if (split.empty()) break;
+    if (refine_budget <= static_cast<long>(2 * split.size())) {
+      a.verdict = CertificateVerdict::kInconclusive;
+      a.reason = "box budget of " + std::to_string(p.o.max_boxes) +
+                 " for splitting the undecided boxes of the origin's component exhausted";
+      return a;
+    }
+    const long each = refine_budget / static_cast<long>(split.size());
+    std::vector<Subtree> parts(2 * split.size());
+    ParallelFor(static_cast<int>(split.size()), p.o.threads, [&](int s) {
+      Workspace w(n);
+      const Leaf& l = leaves[split[s]];
+      Box lo, hi;
+      Bisect(l.X, l.split, &lo, &hi);
+      ExploreComponent(p, lo, l.depth + 1, l.base, each / 2, w, &parts[2 * s]);
+      ExploreComponent(p, hi, l.depth + 1, l.base, each / 2, w, &parts[2 * s + 1]);
+    });
+    ++a.component.refinement_rounds;
+    std::vector<Leaf> next;
+    size_t s = 0;
+    for (size_t k = 0; k < leaves.size(); ++k) {
+      if (s < split.size() && split[s] == static_cast<int>(k)) {
+        for (int h = 0; h < 2; ++h) {
+          Subtree& part = parts[2 * s + h];
+          refine_budget -= part.boxes;
+          a.boxes += part.boxes;
+          a.max_depth = std::max(a.max_depth, part.depth);
+          if (part.verdict != CertificateVerdict::kCertified && a.reason.empty()) {
+            a.verdict = part.verdict;
+            a.reason = part.reason;
+            a.counterexample = part.cex;
+          }
+          for (Leaf& l : part.leaves) next.push_back(std::move(l));
+        }
+        ++s;
+      } else {
+        next.push_back(std::move(leaves[k]));
+      }
+    }
+    leaves = std::move(next);
+    if (!a.reason.empty()) return a;
+    if (progress) progress(p.c, a.boxes);
+  }
+  a.component.leaves = static_cast<long>(leaves.size());
+  const Leaf* refuting = nullptr;
+  const Leaf* unresolved = nullptr;
+  double refuting_v = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const Leaf& l = leaves[k];
+    const bool undecided = l.kind == LeafKind::kCounterexample || l.kind == LeafKind::kUnresolved;
+    if (!in[k]) {
+      a.component.bad_outside += undecided;
+      continue;
+    }
+    ++a.component.component_boxes;
+    if (l.kind == LeafKind::kUnresolved && !unresolved) unresolved = &l;
+    if (l.kind == LeafKind::kCounterexample) {
+      const double v = p.V.Value(Point(l.cex)).upper();
+      if (v < refuting_v) refuting_v = v, refuting = &l;
+    }
+  }
+  if (refuting) {
+    a.verdict = CertificateVerdict::kRefuted;
+    a.counterexample = refuting->cex;
+    a.reason = refuting->why + " at x = " + Format(refuting->cex) +
+               ", in a box of the origin's box-component (x itself is not proven to lie in the "
+               "origin's component of {V <= c})";
+    return a;
+  }
+  if (unresolved) {
+    a.verdict = CertificateVerdict::kInconclusive;
+    a.reason = "depth " + std::to_string(p.o.max_depth) +
+               " reached in the origin's box-component near x = " + Format(Midpoint(unresolved->X));
+    return a;
+  }
+  a.verdict = CertificateVerdict::kCertified;
+  for (size_t k = 0; k < leaves.size(); ++k)
+    if (in[k]) a.component.component.push_back(leaves[k].X);
+  return a;
+}
+
 }  // namespace
+
+BoxIndex::BoxIndex(const Box& domain, const std::vector<Box>& boxes)
+    : boxes_(boxes), domain_(domain), n_(static_cast<int>(domain.size())), G_(1) {
+  while (std::pow(2.0 * G_, n_) <= 65536.0) G_ *= 2;
+  cells_.resize(static_cast<size_t>(std::pow(G_, n_)));
+  for (size_t k = 0; k < boxes.size(); ++k)
+    for (int c : Cells(boxes[k])) cells_[c].push_back(static_cast<int>(k));
+}
+
+int BoxIndex::Cell(int axis, double v) const {
+  const double t = (v - domain_[axis].lower()) / bn::width(domain_[axis]) * G_;
+  return std::clamp(static_cast<int>(std::floor(std::clamp(t, 0.0, double(G_)))), 0, G_ - 1);
+}
+
+std::vector<int> BoxIndex::Cells(const Box& X) const {
+  std::vector<int> out = {0};
+  long stride = 1;
+  for (int i = 0; i < n_; ++i) {
+    const int a = Cell(i, X[i].lower()), b = Cell(i, X[i].upper());
+    std::vector<int> next;
+    for (int c : out)
+      for (int q = a; q <= b; ++q) next.push_back(c + static_cast<int>(q * stride));
+    out = std::move(next);
+    stride *= G_;
+  }
+  return out;
+}
+
+std::vector<int> BoxIndex::Touching(const Box& X) const {
+  std::vector<int> out;
+  for (int c : Cells(X))
+    for (int k : cells_[c]) {
+      bool touch = true;
+      for (int i = 0; i < n_ && touch; ++i)
+        touch = boxes_[k][i].lower() <= X[i].upper() && X[i].lower() <= boxes_[k][i].upper();
+      if (touch) out.push_back(k);
+    }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool BoxIndex::Contains(const std::vector<double>& x) const {
+  Box P;
+  for (double v : x) P.emplace_back(v);
+  return !Touching(P).empty();
+}
 
 bool CertificateOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& e) {
@@ -221,6 +605,8 @@ bool CertificateOptions::IsValid(std::string* error) const {
   if (threads < 0) return fail("threads must be >= 0");
   if (!(ball_radius >= 0)) return fail("ball_radius must be >= 0");
   if (max_levels < 1) return fail("max_levels must be >= 1");
+  if (region != "whole_set" && region != "component")
+    return fail("region must be whole_set or component");
   return true;
 }
 
@@ -302,12 +688,12 @@ BallProof ProveBall(const IntervalField& g, const IntervalCandidate& V, double r
 
 LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, double c,
                           const Box& domain, double ball_radius, const CertificateOptions& o,
-                          const CertificateProgress& progress) {
+                          const CertificateProgress& progress, const JoinLevel& join) {
   const auto t0 = std::chrono::steady_clock::now();
   LevelAttempt a;
   a.c = c;
   const int n = g.dim();
-  const LevelProblem p{g, V, c, domain, ball_radius, o};
+  const LevelProblem p{g, V, c, domain, ball_radius, o, o.region == "component", &join};
   // Breadth-first splits of D by width into at least 64 boxes (the parallel grain).
   std::vector<std::pair<Box, int>> roots = {{domain, 0}};
   while (roots.size() < 64) {
@@ -322,6 +708,11 @@ LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, do
       next.push_back({hi, d + 1});
     }
     roots = std::move(next);
+  }
+  if (p.component) {
+    a = CertifyComponent(p, roots, progress);
+    a.seconds = Seconds(t0);
+    return a;
   }
   // Roots run independently; a failure in root k stops the roots after k only, and the result
   // is that of the first failing root with the boxes of the roots up to it: the same for any
@@ -388,7 +779,9 @@ LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, do
       root_depth[k] = std::max(root_depth[k], d);
       int j = 0;
       switch (ProcessBox(p, X, w, &j, &cex, &reason)) {
-        case BoxOutcome::kDone:
+        case BoxOutcome::kBall:
+        case BoxOutcome::kExcluded:
+        case BoxOutcome::kProven:
           break;
         case BoxOutcome::kRefuted:
           root_cex[k] = cex;
@@ -436,7 +829,7 @@ LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, do
 
 RoaCertificate CertifyRegion(const IntervalField& g, const IntervalCandidate& V, double c_upper,
                              const Box& domain, const CertificateOptions& o,
-                             const CertificateProgress& progress) {
+                             const CertificateProgress& progress, const JoinLevel& join) {
   std::string error;
   if (!o.IsValid(&error)) throw std::invalid_argument("certificate options: " + error);
   const int n = g.dim();
@@ -473,8 +866,14 @@ RoaCertificate CertifyRegion(const IntervalField& g, const IntervalCandidate& V,
   }
   double lo = 0, hi = c_upper;
   double c = c_upper * (1 - o.relative_gap);
+  int retries = 0;
   for (int k = 0; k < o.max_levels; ++k) {
-    LevelAttempt a = CertifyLevel(g, V, c, domain, r.ball.radius, o, progress);
+    LevelAttempt a = CertifyLevel(g, V, c, domain, r.ball.radius, o, progress, join);
+    // region: component — after a counterexample with nothing certified yet, the next attempts
+    // are just below it, hi (1 - 2^k gap) for k = 0, 1, ... (the level of a counterexample is
+    // usually close to the limit), before bisecting from 0.
+    const bool retry_below = o.region == "component" && lo == 0 &&
+                             a.verdict == CertificateVerdict::kRefuted && !a.counterexample.empty();
     r.boxes += a.boxes;
     r.max_depth = std::max(r.max_depth, a.max_depth);
     if (a.verdict == CertificateVerdict::kCertified) {
@@ -487,13 +886,17 @@ RoaCertificate CertifyRegion(const IntervalField& g, const IntervalCandidate& V,
       if (a.verdict == CertificateVerdict::kInconsistent) r.reason = a.reason;
     }
     const bool inconsistent = a.verdict == CertificateVerdict::kInconsistent;
+    if (a.verdict == CertificateVerdict::kCertified) r.component = std::move(a.component.component);
     r.attempts.push_back(std::move(a));
     if (inconsistent) {
       lo = 0;
+      r.component.clear();
       break;
     }
     if ((hi - lo) <= o.relative_gap * hi * (1 + 1e-9)) break;
     c = lo > 0 ? 0.5 * (lo + hi) : 0.5 * hi;
+    if (retry_below && o.relative_gap * (1 << std::min(retries, 30)) < 0.5)
+      c = hi * (1 - o.relative_gap * (1 << retries++));
   }
   r.certified_c = lo;
   r.relative_gap = (c_upper - lo) / c_upper;

@@ -63,6 +63,9 @@ struct CertificateOptions {
   double ball_radius = 0;
   /// Level attempts of the bisection.
   int max_levels = 24;
+  /// "whole_set": (b) on all of {V <= c} ∩ D; "component": only on the box-component of the
+  /// origin (below).
+  std::string region = "whole_set";
   bool IsValid(std::string* error) const;
 };
 
@@ -74,6 +77,15 @@ enum class CertificateVerdict {
 };
 const char* ToString(CertificateVerdict v);
 
+/// region: component — the leaves of an attempt and the origin's box-component.
+struct ComponentReport {
+  long leaves = 0;             ///< leaves not proven V > c (they cover {V <= c} ∩ D)
+  long component_boxes = 0;    ///< of them in the box-component of the origin
+  long bad_outside = 0;        ///< undecided leaves (Vdot >= 0 found, depth) outside it
+  int refinement_rounds = 0;   ///< rounds that split undecided leaves of the component
+  std::vector<Box> component;  ///< certified: the boxes of the component (their union K)
+};
+
 struct LevelAttempt {
   double c = 0;
   CertificateVerdict verdict = CertificateVerdict::kInconclusive;
@@ -82,6 +94,7 @@ struct LevelAttempt {
   double seconds = 0;
   std::vector<double> counterexample;  ///< refuted: the point
   std::string reason;
+  ComponentReport component;  ///< region: component
 };
 
 struct BallProof {
@@ -105,10 +118,39 @@ struct RoaCertificate {
   int max_depth = 0;
   double seconds = 0;
   std::vector<LevelAttempt> attempts;
+  /// region: component — the boxes of the certified level's component (empty otherwise).
+  std::vector<Box> component;
+};
+
+/// A uniform-grid index of closed boxes inside `domain`: every box is registered in the cells
+/// its closed extent meets (cell index monotone in the coordinate), so two boxes that share a
+/// point share a cell, and a point inside a box finds it in the point's cell.
+class BoxIndex {
+ public:
+  /// `boxes` is borrowed; G^n cells with G = the largest power of 2 with G^n <= 2^16.
+  BoxIndex(const Box& domain, const std::vector<Box>& boxes);
+  /// Indices of the boxes that share at least one point with X (closed boxes; each once).
+  std::vector<int> Touching(const Box& X) const;
+  /// Whether x lies in one of the boxes.
+  bool Contains(const std::vector<double>& x) const;
+
+ private:
+  int Cell(int axis, double v) const;
+  std::vector<int> Cells(const Box& X) const;
+  const std::vector<Box>& boxes_;
+  Box domain_;
+  int n_, G_;
+  std::vector<std::vector<int>> cells_;
 };
 
 /// Progress of a level attempt: (c, boxes so far).
 using CertificateProgress = std::function<void(double, long)>;
+
+/// region: component — a sampled estimate of the level at which the point x joins the origin's
+/// component of {V <= c} (e.g. a grid flood): a counterexample box whose centre joins at a
+/// level <= c ends the attempt as refuted instead of being split further. Only the search uses
+/// it; a certified level never depends on it.
+using JoinLevel = std::function<double(const std::vector<double>&)>;
 
 /// (c) on [-radius, radius]^n.
 BallProof ProveBall(const IntervalField& g, const IntervalCandidate& V, double radius);
@@ -116,12 +158,12 @@ BallProof ProveBall(const IntervalField& g, const IntervalCandidate& V, double r
 /// (a) and (b) at level c over `domain`, excluding [-ball_radius, ball_radius]^n.
 LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, double c,
                           const Box& domain, double ball_radius, const CertificateOptions& o,
-                          const CertificateProgress& progress = {});
+                          const CertificateProgress& progress = {}, const JoinLevel& join = {});
 
 /// The ball proof (automatic radius unless o.ball_radius > 0) and the bisection over c below
 /// c_upper. @throws std::invalid_argument for invalid options or dimensions.
 RoaCertificate CertifyRegion(const IntervalField& g, const IntervalCandidate& V, double c_upper,
                              const Box& domain, const CertificateOptions& o,
-                             const CertificateProgress& progress = {});
+                             const CertificateProgress& progress = {}, const JoinLevel& join = {});
 
 }  // namespace etsdre

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <queue>
 #include <random>
 #include <stdexcept>
 
@@ -60,13 +61,15 @@ std::vector<Eigen::VectorXd> UniformInBox(const std::vector<double>& lo,
 }
 
 // Area of the connected component of the origin of {V < c} within the 2-D box (grid count).
+// With `within`, only the cell centres inside its boxes count (the certified box-component).
 double ComponentArea(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
-                     const std::vector<double>& hi) {
+                     const std::vector<double>& hi, const BoxIndex* within = nullptr) {
   const int N = 400;
   const double hx = (hi[0] - lo[0]) / N, hy = (hi[1] - lo[1]) / N;
   std::vector<char> seen(N * N, 0);
   auto inside = [&](int i, int j) {
-    return V.Value(Eigen::Vector2d(lo[0] + (i + 0.5) * hx, lo[1] + (j + 0.5) * hy)) < c;
+    const Eigen::Vector2d x(lo[0] + (i + 0.5) * hx, lo[1] + (j + 0.5) * hy);
+    return V.Value(x) < c && (!within || within->Contains({x[0], x[1]}));
   };
   const int i0 = std::clamp(static_cast<int>(-lo[0] / hx), 0, N - 1),
             j0 = std::clamp(static_cast<int>(-lo[1] / hy), 0, N - 1);
@@ -89,6 +92,9 @@ double ComponentArea(const LyapunovCandidate& V, double c, const std::vector<dou
   return count * hx * hy;
 }
 
+// Cells per axis of the component level's grid: 400 in 2-D, VolumeGridCells(n) otherwise.
+int ComponentGridCells(int n);
+
 int best_round(const RoaProblem& p) {
   for (size_t i = 0; i < p.fit_round_reports.size(); ++i)
     if (p.fit_round_reports[i].kept) return static_cast<int>(i);
@@ -106,8 +112,23 @@ void FitRounds(RoaProblem& p, FitData& data, const FitDataOptions& fd, const Eig
   const RoaSpec& S = p.spec;
   LyapunovFitResult cur = std::move(*p.fit);
   std::optional<LyapunovFitResult> best;
+  // region: component — the level of a fit is the sampled level of the origin's component
+  // (valleys of V elsewhere do not cap it), found on the grid instead of by the optimizers.
+  const bool component = S.certificate.region == "component";
+  auto level_of = [&](const LyapunovCandidate& V) {
+    if (!component) return FindLevelSet(*p.field, V, S.level_set);
+    const ComponentLevel cl =
+        FindComponentLevel(V, *p.field, lo, hi, ComponentGridCells(n), S.level_set.r_min);
+    LevelSetResult l;
+    if (cl.found) {
+      l.status = LevelSetStatus::kOk;
+      l.c_star = cl.c;
+      l.minimizer = cl.point;
+    }
+    return l;
+  };
   for (int round = 0; round <= S.fit_rounds; ++round) {
-    const LevelSetResult l = FindLevelSet(*p.field, *cur.V, S.level_set);
+    const LevelSetResult l = level_of(*cur.V);
     FitRoundReport rep;
     rep.c_star = l.c_star;
     rep.seconds_fit = cur.seconds;
@@ -374,7 +395,7 @@ struct GridCount {
 };
 
 GridCount CountComponent(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
-                         const std::vector<double>& hi, int N) {
+                         const std::vector<double>& hi, int N, const BoxIndex* within) {
   const int n = static_cast<int>(lo.size());
   GridCount g;
   g.first.assign(n, N);
@@ -392,7 +413,8 @@ GridCount CountComponent(const LyapunovCandidate& V, double c, const std::vector
   Eigen::VectorXd x(n);
   auto inside = [&](long index) {
     for (int k = 0; k < n; ++k) x[k] = lo[k] + ((index / stride[k]) % N + 0.5) * h[k];
-    return V.Value(x) < c;
+    return V.Value(x) < c &&
+           (!within || within->Contains(std::vector<double>(x.data(), x.data() + n)));
   };
   long origin = 0;
   for (int k = 0; k < n; ++k)
@@ -426,9 +448,10 @@ GridCount CountComponent(const LyapunovCandidate& V, double c, const std::vector
 }  // namespace
 
 double SublevelComponentVolume(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
-                               const std::vector<double>& hi, int cells_per_axis) {
+                               const std::vector<double>& hi, int cells_per_axis,
+                               const BoxIndex* within) {
   const int n = static_cast<int>(lo.size()), N = cells_per_axis;
-  GridCount g = CountComponent(V, c, lo, hi, N);
+  GridCount g = CountComponent(V, c, lo, hi, N, within);
   // A set much smaller than the box gets few cells: recount on its bounding box (one cell of
   // margin) while that is smaller, and only while the recounted component stays off the faces of
   // that box inside the domain (touching one, the margin missed part of the set).
@@ -443,7 +466,7 @@ double SublevelComponentVolume(const LyapunovCandidate& V, double c, const std::
       smaller = smaller || b2[k] - a2[k] < 0.75 * (b[k] - a[k]);
     }
     if (!smaller) break;
-    const GridCount f = CountComponent(V, c, a2, b2, N);
+    const GridCount f = CountComponent(V, c, a2, b2, N, within);
     bool touches = f.empty();
     for (int k = 0; k < n && !touches; ++k)
       touches = (f.first[k] == 0 && a2[k] > lo[k]) || (f.last[k] == N - 1 && b2[k] < hi[k]);
@@ -461,8 +484,88 @@ int VolumeGridCells(int n) {
   return N;
 }
 
+namespace {
+int ComponentGridCells(int n) { return n <= 2 ? 400 : VolumeGridCells(n); }
+}  // namespace
+
+ComponentLevel FindComponentLevel(const LyapunovCandidate& V, const VectorField& g,
+                                  const std::vector<double>& lo, const std::vector<double>& hi,
+                                  int cells_per_axis, double r_min) {
+  const int n = static_cast<int>(lo.size()), N = cells_per_axis;
+  ComponentLevel r;
+  r.cells_per_axis = N;
+  r.lo = lo;
+  r.hi = hi;
+  std::vector<double> h(n);
+  std::vector<long> stride(n);
+  long cells = 1;
+  for (int k = 0; k < n; ++k) {
+    h[k] = (hi[k] - lo[k]) / N;
+    stride[k] = cells;
+    cells *= N;
+  }
+  auto centre = [&](long index) {
+    Eigen::VectorXd x(n);
+    for (int k = 0; k < n; ++k) x[k] = lo[k] + ((index / stride[k]) % N + 0.5) * h[k];
+    return x;
+  };
+  long origin = 0;
+  for (int k = 0; k < n; ++k)
+    origin += std::clamp(static_cast<int>(-lo[k] / h[k]), 0, N - 1) * stride[k];
+  // Minimax flood (Dijkstra on the largest V along the path) over every cell.
+  using Item = std::pair<double, long>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  r.join.assign(cells, std::numeric_limits<double>::infinity());
+  std::vector<char> seen(cells, 0);
+  seen[origin] = 1;
+  queue.push({V.Value(centre(origin)), origin});
+  while (!queue.empty()) {
+    const auto [key, i] = queue.top();
+    queue.pop();
+    r.join[i] = key;
+    if (!r.found) {
+      const Eigen::VectorXd x = centre(i);
+      bool edge = false;
+      for (int k = 0; k < n; ++k) {
+        const int q = static_cast<int>((i / stride[k]) % N);
+        edge = edge || q == 0 || q == N - 1;
+      }
+      if (edge || (x.norm() > r_min && !(LyapunovDerivative(V, g, x) < 0))) {
+        r.found = std::isfinite(key);
+        r.c = key;
+        r.point = x;
+        r.stop = edge ? "domain boundary" : "Vdot >= 0";
+      }
+    }
+    for (int k = 0; k < n; ++k) {
+      const int q = static_cast<int>((i / stride[k]) % N);
+      for (const int step : {-1, 1}) {
+        if (q + step < 0 || q + step >= N) continue;
+        const long j = i + step * stride[k];
+        if (seen[j]) continue;
+        seen[j] = 1;
+        const double v = V.Value(centre(j));
+        queue.push({std::max(key, std::isnan(v) ? std::numeric_limits<double>::infinity() : v), j});
+      }
+    }
+  }
+  return r;
+}
+
+double ComponentLevel::JoinAt(const std::vector<double>& x) const {
+  const int n = static_cast<int>(lo.size()), N = cells_per_axis;
+  long index = 0, stride = 1;
+  for (int k = 0; k < n; ++k) {
+    if (!(x[k] >= lo[k] && x[k] <= hi[k])) return std::numeric_limits<double>::infinity();
+    const int q = std::clamp(static_cast<int>((x[k] - lo[k]) / (hi[k] - lo[k]) * N), 0, N - 1);
+    index += q * stride;
+    stride *= N;
+  }
+  return join.empty() ? std::numeric_limits<double>::infinity() : join[index];
+}
+
 RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
-                              const CertificateProgress& progress) {
+                              const CertificateProgress& progress, const JoinLevel& join) {
   RoaCertificate c;
   if (!p.spec.certificate.enabled) {
     c.reason = "disabled (roa.certificate.enabled: false)";
@@ -482,7 +585,7 @@ RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
   DomainBox(p.spec.level_set, p.field->dim(), &lo, &hi);
   Box domain;
   for (size_t i = 0; i < lo.size(); ++i) domain.emplace_back(lo[i], hi[i]);
-  return CertifyRegion(*g, vi, c_upper, domain, p.spec.certificate, progress);
+  return CertifyRegion(*g, vi, c_upper, domain, p.spec.certificate, progress, join);
 }
 
 RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
@@ -492,8 +595,34 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
   RoaReport r;
   r.level = FindLevelSet(*p.field, *p.V, p.spec.level_set);
   if (on_level) on_level(r.level);
-  r.certificate = CertifyProblem(p, r.level.status == LevelSetStatus::kOk ? r.level.c_star : NAN,
-                                 certificate_progress);
+  double c_upper = r.level.status == LevelSetStatus::kOk ? r.level.c_star : NAN;
+  if (p.spec.certificate.region == "component" && !p.loop) {
+    const int n = p.field->dim();
+    std::vector<double> lo, hi;
+    DomainBox(p.spec.level_set, n, &lo, &hi);
+    r.component_level =
+        FindComponentLevel(*p.V, *p.field, lo, hi, ComponentGridCells(n), p.spec.level_set.r_min);
+    const ComponentLevel& cl = r.component_level;
+    // The optimized c* bounds the component's level too when its minimizer joins the origin's
+    // component (on the grid, its cell within 1 % of c*): then it is the tighter upper end.
+    const bool joined =
+        r.level.status == LevelSetStatus::kOk && r.level.minimizer.size() == n &&
+        cl.JoinAt(std::vector<double>(r.level.minimizer.data(), r.level.minimizer.data() + n)) <=
+            1.01 * r.level.c_star;
+    c_upper = cl.found ? (joined ? std::min(cl.c, r.level.c_star) : cl.c) : NAN;
+  }
+  const ComponentLevel* cl = r.component_level.join.empty() ? nullptr : &r.component_level;
+  r.certificate = CertifyProblem(
+      p, c_upper, certificate_progress,
+      cl ? JoinLevel([cl](const std::vector<double>& x) { return cl->JoinAt(x); }) : JoinLevel());
+  std::unique_ptr<BoxIndex> within;
+  if (!r.certificate.component.empty()) {
+    std::vector<double> lo, hi;
+    DomainBox(p.spec.level_set, p.field->dim(), &lo, &hi);
+    Box domain;
+    for (size_t i = 0; i < lo.size(); ++i) domain.emplace_back(lo[i], hi[i]);
+    within = std::make_unique<BoxIndex>(domain, r.certificate.component);
+  }
   if (p.spec.validate) {
     const bool have_level = std::isfinite(r.level.c_star) && r.level.c_star > 0;
     if (have_level || p.spec.validation.c_upper > 0) {
@@ -514,7 +643,7 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
     if (std::isfinite(r.level.c_star))
       r.optimized_area = ComponentArea(*p.V, r.level.c_star, lo, hi);
     if (r.certificate.ran && r.certificate.certified_c > 0)
-      r.certified_area = ComponentArea(*p.V, r.certificate.certified_c, lo, hi);
+      r.certified_area = ComponentArea(*p.V, r.certificate.certified_c, lo, hi, within.get());
     if (!r.boundary.computed && !p.loop && p.spec.true_region_grid > 0) {
       const int N = p.spec.true_region_grid;
       r.boundary_area = GridRegionArea(p, N, lo, hi);
@@ -536,7 +665,8 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
     if (std::isfinite(r.level.c_star))
       r.optimized_area = SublevelComponentVolume(*p.V, r.level.c_star, lo, hi, N);
     if (r.certificate.ran && r.certificate.certified_c > 0)
-      r.certified_area = SublevelComponentVolume(*p.V, r.certificate.certified_c, lo, hi, N);
+      r.certified_area =
+          SublevelComponentVolume(*p.V, r.certificate.certified_c, lo, hi, N, within.get());
     if (p.spec.true_region_samples > 0) {
       r.true_region_sampled =
           SampleRegionVolume(*p.oracle, lo, hi, p.spec.true_region_samples, p.spec.true_region_seed,

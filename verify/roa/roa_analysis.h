@@ -99,11 +99,41 @@ SampledVolume SampleRegionVolume(const ConvergenceOracle& oracle, const std::vec
 /// {V < c} within the box [lo, hi], counted on a grid of `cells_per_axis`^n cell centres, then
 /// recounted on the component's bounding box (one cell of margin, up to three times while it
 /// shrinks by a quarter or more), so that a set much smaller than the box still gets many cells.
+/// With `within`, only cell centres inside its boxes count (the certified box-component).
 double SublevelComponentVolume(const LyapunovCandidate& V, double c, const std::vector<double>& lo,
-                               const std::vector<double>& hi, int cells_per_axis);
+                               const std::vector<double>& hi, int cells_per_axis,
+                               const BoxIndex* within = nullptr);
+
+/// The sampled level of the origin's component (roa.certificate.region: component): on a grid
+/// of cell centres in the domain box, the cells are flooded from the origin's cell in the order
+/// of the smallest level at which each joins the origin's component of {V <= c} (the largest V
+/// on its best path); c is that level at the first cell with Vdot >= 0 or on the edge of the
+/// box (where the flood stops). Sampled: a pocket between grid points is missed.
+struct ComponentLevel {
+  bool found = false;
+  double c = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd point;  ///< the cell centre that stopped the flood
+  std::string stop;       ///< "Vdot >= 0" or "domain boundary"
+  int cells_per_axis = 0;
+  /// The flood's level of every cell (the smallest c at which it joins the origin's component
+  /// of {V <= c} on the grid), cell (i_1, ..., i_n) at sum_k i_k N^k; and the box.
+  std::vector<double> join;
+  std::vector<double> lo, hi;
+  /// join of the cell holding x (+inf outside the box).
+  double JoinAt(const std::vector<double>& x) const;
+};
+
+/// ComponentLevel on `cells_per_axis`^n cells of [lo, hi]; cells within `r_min` of 0 do not
+/// stop it.
+ComponentLevel FindComponentLevel(const LyapunovCandidate& V, const VectorField& g,
+                                  const std::vector<double>& lo, const std::vector<double>& hi,
+                                  int cells_per_axis, double r_min);
 
 struct RoaReport {
   LevelSetResult level;
+  /// roa.certificate.region: component — the sampled level of the origin's component, the
+  /// certificate's upper end (found = false otherwise).
+  ComponentLevel component_level;
   bool validated_ran = false;
   RoaValidationResult validation;
   RegionBoundary boundary;
@@ -136,7 +166,7 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress = 
 /// The certificate of p.V for p.field below c_upper (ran = false with the reason when the
 /// field or V has no interval extension or it is disabled).
 RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
-                              const CertificateProgress& progress = {});
+                              const CertificateProgress& progress = {}, const JoinLevel& join = {});
 
 /// For 2-D autonomous fields: the stable limit cycle of the time-reversed field (the boundary of
 /// the origin's region of attraction when that is bounded by an unstable limit cycle, e.g. the

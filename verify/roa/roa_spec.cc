@@ -165,6 +165,11 @@ const FieldTable<RoaSpec>& CertificateFields() {
                      "a number >= 0 (0: automatic)", "box around 0 proven by linearization"),
       IntField<S>("max_levels", ETSDRE_ROA(int, certificate.max_levels), 1, 200,
                   "level attempts of the bisection"),
+      WrittenIf(ChoiceField<S>("region", ETSDRE_ROA(std::string, certificate.region),
+                               {"whole_set", "component"},
+                               "where Vdot < 0 is proven: all of {V <= c} or the origin's "
+                               "component"),
+                [](const S& r) { return r.certificate.region != "whole_set"; }),
   };
   return t;
 }
