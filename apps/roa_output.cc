@@ -274,8 +274,9 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
           {"what",
            "sampled: the smallest level at which the origin's component of {V < c} on a grid of "
            "cell centres of the domain reaches a cell with Vdot >= 0 or the domain's edge; the "
-           "upper end of the certificate's bisection (c_star_upper_bound holds the optimized c* "
-           "of the whole domain, which valleys of V away from the origin can hold below it)"}};
+           "upper end of the certificate's bisection, c_star_upper_bound (or the optimized c* "
+           "when its minimizer joins the origin's component within 1 % of it: valleys of V "
+           "away from the origin can hold c* below the component's level)"}};
     }
   }
   const bool component_region = p.spec.certificate.region == "component";

@@ -41,12 +41,18 @@ struct Cubic {
   Box domain = MakeBox({{-3, 3}});
 };
 
-TEST(certificate, CubicLevelBelowOneIsCertifiedAndAboveIsRefused) {
+CertificateOptions ComponentOptions() {
+  CertificateOptions o = TestOptions();
+  o.region = "component";
+  return o;
+}
+
+// c = 0.99 certified and c = 1.01 refused with a counterexample on V = x^2 (exact c* = 1).
+void CheckCubicAroundOne(const CertificateOptions& o) {
   Cubic s;
   ASSERT_TRUE(s.g);
   const BallProof ball = ProveBall(*s.g, s.Vi, 0.5);
   ASSERT_TRUE(ball.proven) << ball.reason;
-  const auto o = TestOptions();
   const LevelAttempt below = CertifyLevel(*s.g, s.Vi, 0.99, s.domain, 0.5, o);
   EXPECT_EQ(below.verdict, CertificateVerdict::kCertified) << below.reason;
   // c* = 1 exactly (equilibria at +-1): 1 % above must be refused with a counterexample.
@@ -56,6 +62,10 @@ TEST(certificate, CubicLevelBelowOneIsCertifiedAndAboveIsRefused) {
   const double x = above.counterexample[0];
   EXPECT_LE(x * x, 1.01);
   EXPECT_GE(2 * x * (-x + x * x * x), 0.0);
+}
+
+TEST(certificate, CubicLevelBelowOneIsCertifiedAndAboveIsRefused) {
+  CheckCubicAroundOne(TestOptions());
 }
 
 TEST(certificate, CubicBisectionReachesTheExactLevel) {
@@ -87,7 +97,8 @@ struct VdpReversed {
   Box domain = MakeBox({{-4, 4}, {-4, 4}});
 };
 
-TEST(certificate, ReversedVanDerPolOnePercentAboveCStarIsRefused) {
+// 0.99 c* certified and 1.01 c* refused on the Lyapunov-equation V of the reversed oscillator.
+void CheckVanDerPolAroundCStar(const CertificateOptions& o) {
   VdpReversed s;
   LevelSetOptions lo;
   lo.domain_lower = {-4, -4};
@@ -96,11 +107,100 @@ TEST(certificate, ReversedVanDerPolOnePercentAboveCStarIsRefused) {
   ASSERT_EQ(l.status, LevelSetStatus::kOk);
   const BallProof ball = ProveBall(*s.g, s.Vi, 0.25);
   ASSERT_TRUE(ball.proven) << ball.reason;
-  const auto o = TestOptions();
   const LevelAttempt below = CertifyLevel(*s.g, s.Vi, 0.99 * l.c_star, s.domain, 0.25, o);
   EXPECT_EQ(below.verdict, CertificateVerdict::kCertified) << below.reason;
   const LevelAttempt above = CertifyLevel(*s.g, s.Vi, 1.01 * l.c_star, s.domain, 0.25, o);
   EXPECT_EQ(above.verdict, CertificateVerdict::kRefuted) << above.reason;
+}
+
+TEST(certificate, ReversedVanDerPolOnePercentAboveCStarIsRefused) {
+  CheckVanDerPolAroundCStar(TestOptions());
+}
+
+TEST(certificate, ComponentModeRefusesOnePercentAboveTheExactLevel) {
+  // {V <= c} is one convex set here: its component is the whole set.
+  CheckCubicAroundOne(ComponentOptions());
+  CheckVanDerPolAroundCStar(ComponentOptions());
+}
+
+TEST(certificate, ComponentTouchingTheDomainBoundaryIsRefused) {
+  Cubic s;
+  const Box domain = MakeBox({{-0.8, 0.8}});
+  const auto o = ComponentOptions();
+  // {x^2 <= 0.5} = [-0.707, 0.707] lies inside the domain; {x^2 <= 0.7} reaches past +-0.8.
+  EXPECT_EQ(CertifyLevel(*s.g, s.Vi, 0.5, domain, 0.25, o).verdict, CertificateVerdict::kCertified);
+  const LevelAttempt out = CertifyLevel(*s.g, s.Vi, 0.7, domain, 0.25, o);
+  EXPECT_EQ(out.verdict, CertificateVerdict::kRefuted) << out.reason;
+  ASSERT_EQ(out.counterexample.size(), 1u);
+  EXPECT_EQ(std::abs(out.counterexample[0]), 0.8);
+  EXPECT_NE(out.reason.find("boundary"), std::string::npos) << out.reason;
+}
+
+// x' = -x + x^3 (region of attraction (-1, 1)) with V = x^2 (x - 2)^2: a second basin at
+// x = 2, outside the region (Vdot > 0 just right of 2), so every {V <= c} with c > 0 has a
+// component there; the origin's component is [1 - sqrt(1 + sqrt c), 1 - sqrt(1 - sqrt c)] for
+// c < 1 (where Vdot < 0 but at 0), and it joins the other one at x = 1, V = 1.
+struct TwoBasins {
+  std::unique_ptr<Model> model = CreateModel("cubic_1d");
+  ModelVectorField field{*model};
+  std::unique_ptr<IntervalField> g = MakeModelIntervalField(*model);
+  PolynomialLyapunov V{1, {{4, {2}}, {-4, {3}}, {1, {4}}}};
+  PolynomialIntervalCandidate Vi{V};
+  Box domain = MakeBox({{-3, 3}});
+  static double Left(double c) { return 1 - std::sqrt(1 + std::sqrt(c)); }
+  static double Right(double c) { return 1 - std::sqrt(1 - std::sqrt(c)); }
+};
+
+TEST(certificate, SeparateValleyFailsTheWholeSetAndNotTheOriginsComponent) {
+  TwoBasins s;
+  const double c = 0.9;
+  CertificateOptions whole = TestOptions();
+  const LevelAttempt w = CertifyLevel(*s.g, s.Vi, c, s.domain, 0.1, whole);
+  ASSERT_EQ(w.verdict, CertificateVerdict::kRefuted) << w.reason;
+  EXPECT_GT(w.counterexample[0], 1.5);  // in the valley around 2
+  const LevelAttempt k = CertifyLevel(*s.g, s.Vi, c, s.domain, 0.1, ComponentOptions());
+  ASSERT_EQ(k.verdict, CertificateVerdict::kCertified) << k.reason;
+  EXPECT_GT(k.component.bad_outside, 0);
+  // The boxes of the component cover the origin's component [a, b] of {V <= c} and nothing of
+  // the other one ([1 + sqrt(1 - sqrt c), 1 + sqrt(1 + sqrt c)]), and stay inside (-1, 1).
+  const double a = TwoBasins::Left(c), b = TwoBasins::Right(c);
+  const BoxIndex K(s.domain, k.component.component);
+  for (int i = 0; i <= 1000; ++i) EXPECT_TRUE(K.Contains({a + (b - a) * i / 1000.0}));
+  double lo = 0, hi = 0;
+  for (const Box& X : k.component.component) {
+    lo = std::min(lo, X[0].lower());
+    hi = std::max(hi, X[0].upper());
+  }
+  EXPECT_GT(lo, -1);
+  EXPECT_LT(hi, 1);
+  EXPECT_LT(hi, 1 + std::sqrt(1 - std::sqrt(c)));
+  // The certified length counts that component only: b - a to the grid's resolution.
+  const double length = SublevelComponentVolume(s.V, c, {-3}, {3}, 4000, &K);
+  EXPECT_NEAR(length, b - a, 2 * 6.0 / 4000);
+  // Above the merge at V = 1 the component holds the valley: refused.
+  EXPECT_NE(CertifyLevel(*s.g, s.Vi, 1.01, s.domain, 0.1, ComponentOptions()).verdict,
+            CertificateVerdict::kCertified);
+}
+
+TEST(certificate, ComponentLevelSearchReachesTheMergeLevel) {
+  TwoBasins s;
+  // The optimizers see the valley (V = 0 at x = 2); the grid flood of the origin's component
+  // stops at the merge (V = 1 at x = 1), just past which lies x > 2 with Vdot > 0.
+  const ComponentLevel cl = FindComponentLevel(s.V, s.field, {-3}, {3}, 6000, 1e-3);
+  ASSERT_TRUE(cl.found);
+  EXPECT_EQ(cl.stop, "Vdot >= 0");
+  EXPECT_NEAR(cl.c, 1.0, 1e-4);
+  EXPECT_GT(cl.point[0], 2.0);
+  EXPECT_LT(cl.JoinAt({0.5}), 1.0);
+  EXPECT_GE(cl.JoinAt({2.5}), cl.c);
+  const JoinLevel join = [&](const std::vector<double>& x) { return cl.JoinAt(x); };
+  const RoaCertificate r = CertifyRegion(*s.g, s.Vi, cl.c, s.domain, ComponentOptions(), {}, join);
+  ASSERT_TRUE(r.ball.proven) << r.reason;
+  EXPECT_LT(r.certified_c, 1.0);
+  EXPECT_GE(r.certified_c, 0.99);
+  EXPECT_FALSE(r.component.empty());
+  const RoaCertificate w = CertifyRegion(*s.g, s.Vi, cl.c, s.domain, TestOptions());
+  EXPECT_LT(w.certified_c, 1e-3);
 }
 
 // A candidate whose gradient enclosure is wrong (negated: Vdot would look negative everywhere).

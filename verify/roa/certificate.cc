@@ -315,7 +315,9 @@ void ExploreComponent(const LevelProblem& p, const Box& X0, int d0, int base0, l
         if (leaf.base < 0) leaf.base = it.d;
         break;
       case BoxOutcome::kSplit:
-        if (it.d >= p.o.max_depth || !Splits(it.X, j)) {
+        // Below an undecided ancestor the depth is bounded as for its refinement.
+        if (it.d >= p.o.max_depth || !Splits(it.X, j) ||
+            (it.base >= 0 && it.d >= it.base + RefineDepth(static_cast<int>(it.X.size())))) {
           leaf.kind = LeafKind::kUnresolved;
           break;
         }
@@ -455,7 +457,9 @@ LevelAttempt CertifyComponent(const LevelProblem& p, const std::vector<std::pair
     for (Leaf& l : s.leaves) leaves.push_back(std::move(l));
   }
   if (!a.reason.empty()) return a;
-  // Splitting the undecided leaves of the component: one more root's budget in all.
+  // Splitting the undecided leaves of the component, one bisection of each per round (their
+  // subtrees are bounded by RefineDepth): one more root's budget in all; when it runs out, the
+  // leaves as they are decide.
   long refine_budget = p.o.max_boxes;
   std::vector<char> in;
   for (;;) {
@@ -463,22 +467,16 @@ LevelAttempt CertifyComponent(const LevelProblem& p, const std::vector<std::pair
     std::vector<int> split;
     for (size_t k = 0; k < leaves.size(); ++k)
       if (in[k] && Refinable(leaves[k], n, p.o.max_depth)) split.push_back(static_cast<int>(k));
-    if (split.empty()) break;
-    if (refine_budget <= static_cast<long>(2 * split.size())) {
-      a.verdict = CertificateVerdict::kInconclusive;
-      a.reason = "box budget of " + std::to_string(p.o.max_boxes) +
-                 " for splitting the undecided boxes of the origin's component exhausted";
-      return a;
-    }
-    const long each = refine_budget / static_cast<long>(split.size());
+    if (split.empty() || refine_budget < static_cast<long>(2 * split.size())) break;
     std::vector<Subtree> parts(2 * split.size());
     ParallelFor(static_cast<int>(split.size()), p.o.threads, [&](int s) {
       Workspace w(n);
       const Leaf& l = leaves[split[s]];
       Box lo, hi;
       Bisect(l.X, l.split, &lo, &hi);
-      ExploreComponent(p, lo, l.depth + 1, l.base, each / 2, w, &parts[2 * s]);
-      ExploreComponent(p, hi, l.depth + 1, l.base, each / 2, w, &parts[2 * s + 1]);
+      const long unbounded = std::numeric_limits<long>::max();
+      ExploreComponent(p, lo, l.depth + 1, l.base, unbounded, w, &parts[2 * s]);
+      ExploreComponent(p, hi, l.depth + 1, l.base, unbounded, w, &parts[2 * s + 1]);
     });
     ++a.component.refinement_rounds;
     std::vector<Leaf> next;
