@@ -198,9 +198,16 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
                           {"kept", r.kept}});
       cand["fit"]["rounds"] = rounds;
       cand["fit"]["rounds_statement"] =
-          "each round: c* of the fit (optimized), the area of {V < c*} (2-D; c* otherwise), "
-          "the states added in the band around {V = c*} and around the minimizer; the fit kept is "
-          "the one with the largest area, and only the certificate of that fit proves anything";
+          p.spec.certificate.region == "component"
+              ? "each round (roa.certificate.region: component): in c_star the sampled level of "
+                "the origin's component of the fit (grid flood), the area of that component of "
+                "{V < c} (2-D; c otherwise), the states added in the band around {V = c} and "
+                "around the cell that stopped the flood; the fit kept is the one with the "
+                "largest area, and only the certificate of that fit proves anything"
+              : "each round: c* of the fit (optimized), the area of {V < c*} (2-D; c* "
+                "otherwise), the states added in the band around {V = c*} and around the "
+                "minimizer; the fit kept is the one with the largest area, and only the "
+                "certificate of that fit proves anything";
     }
   }
   j["candidate"] = cand;

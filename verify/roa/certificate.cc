@@ -741,11 +741,8 @@ LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, do
     fields(k, [&](auto& v) { in.Get(v); });
     // A root that failed on another process stops the later roots here too.
     if (root_verdict[k] == CertificateVerdict::kRefuted ||
-        root_verdict[k] == CertificateVerdict::kInconsistent) {
-      int prev = first_fail.load();
-      while (k < prev && !first_fail.compare_exchange_weak(prev, k)) {
-      }
-    }
+        root_verdict[k] == CertificateVerdict::kInconsistent)
+      LowerTo(&first_fail, k);
   };
   if (progress) batch.progress = [&](int, int) { progress(c, boxes.load()); };
   batch.run = [&](int k) {
@@ -763,9 +760,7 @@ LevelAttempt CertifyLevel(const IntervalField& g, const IntervalCandidate& V, do
       root_verdict[k] = v;
       root_reason[k] = std::move(why);
       if (v == CertificateVerdict::kInconclusive) return;
-      int prev = first_fail.load();
-      while (k < prev && !first_fail.compare_exchange_weak(prev, k)) {
-      }
+      LowerTo(&first_fail, k);
     };
     while (!stack.empty() && first_fail.load(std::memory_order_relaxed) > k) {
       auto [X, d] = std::move(stack.back());
