@@ -173,14 +173,15 @@ TEST(scenario, RoaKeyTableRoundTripsEveryShippedScenario) {
     const Scenario s = LoadScenario(f);
     if (!s.spec.roa.IsMap()) continue;
     SCOPED_TRACE(f);
-    // A fitted candidate is fitted by BuildRoaProblem: small fits here (the round trip does not
-    // depend on these sizes; every key the file sets keeps its place in the written section).
+    // A fitted candidate is fitted by BuildRoaProblem: small fits without rounds here (the round
+    // trip does not depend on these sizes; every key the file sets keeps its place in the
+    // written section).
     const YAML::Node kind = s.spec.roa["candidate"];
     const bool fitted = kind && kind.as<std::string>() == "fitted";
     const RoaProblem p = BuildRoaProblem(
         fitted ? LoadScenario(
                      f, {"roa.fit.samples=40", "roa.fit.held_out=10", "roa.fit.max_iterations=5",
-                         "roa.level_set.starts=4", "roa.level_set.nlopt=false"})
+                         "roa.fit.rounds=0", "roa.level_set.starts=4", "roa.level_set.nlopt=false"})
                : s);
     const int n = static_cast<int>(p.names.size());
     const YAML::Node once = RoaSpecToYaml(p.spec, p.names);
