@@ -546,10 +546,19 @@ LevelAttempt CertifyComponent(const LevelProblem& p, const std::vector<std::pair
 
 BoxIndex::BoxIndex(const Box& domain, const std::vector<Box>& boxes)
     : boxes_(boxes), domain_(domain), n_(static_cast<int>(domain.size())), G_(1) {
-  while (std::pow(2.0 * G_, n_) <= 65536.0) G_ *= 2;
-  cells_.resize(static_cast<size_t>(std::pow(G_, n_)));
+  // About four boxes per cell on average, at most 2^20 cells.
+  const double want = std::max(1.0, 4.0 * static_cast<double>(boxes.size()));
+  while (std::pow(2.0 * G_, n_) <= std::min(want, 1048576.0)) G_ *= 2;
+  const size_t cells = static_cast<size_t>(std::pow(G_, n_));
+  // Compressed rows: first_[c] .. first_[c + 1] index the boxes registered in cell c.
+  first_.assign(cells + 1, 0);
+  for (const Box& X : boxes)
+    for (int c : Cells(X)) ++first_[c + 1];
+  for (size_t c = 0; c < cells; ++c) first_[c + 1] += first_[c];
+  entries_.resize(first_[cells]);
+  std::vector<long> fill(first_.begin(), first_.end() - 1);
   for (size_t k = 0; k < boxes.size(); ++k)
-    for (int c : Cells(boxes[k])) cells_[c].push_back(static_cast<int>(k));
+    for (int c : Cells(boxes[k])) entries_[fill[c]++] = static_cast<int>(k);
 }
 
 int BoxIndex::Cell(int axis, double v) const {
@@ -574,7 +583,8 @@ std::vector<int> BoxIndex::Cells(const Box& X) const {
 std::vector<int> BoxIndex::Touching(const Box& X) const {
   std::vector<int> out;
   for (int c : Cells(X))
-    for (int k : cells_[c]) {
+    for (long e = first_[c]; e < first_[c + 1]; ++e) {
+      const int k = entries_[e];
       bool touch = true;
       for (int i = 0; i < n_ && touch; ++i)
         touch = boxes_[k][i].lower() <= X[i].upper() && X[i].lower() <= boxes_[k][i].upper();

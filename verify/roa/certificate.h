@@ -127,7 +127,7 @@ struct RoaCertificate {
 /// point share a cell, and a point inside a box finds it in the point's cell.
 class BoxIndex {
  public:
-  /// `boxes` is borrowed; G^n cells with G = the largest power of 2 with G^n <= 2^16.
+  /// `boxes` is borrowed; G^n cells, G the largest power of 2 with G^n <= min(4 boxes, 2^20).
   BoxIndex(const Box& domain, const std::vector<Box>& boxes);
   /// Indices of the boxes that share at least one point with X (closed boxes; each once).
   std::vector<int> Touching(const Box& X) const;
@@ -140,7 +140,8 @@ class BoxIndex {
   const std::vector<Box>& boxes_;
   Box domain_;
   int n_, G_;
-  std::vector<std::vector<int>> cells_;
+  std::vector<long> first_;  ///< per cell, its first entry (compressed rows)
+  std::vector<int> entries_;
 };
 
 /// Progress of a level attempt: (c, boxes so far).
