@@ -144,8 +144,11 @@ TEST(roa_scenario, FitRoundsKeepTheLargestLevelAndItIsCertified) {
   ASSERT_TRUE(r.certificate.ran) << r.certificate.reason;
   EXPECT_GE(r.certificate.certified_c, r.level.c_star * (1 - 1e-3 * (1 + 1e-9)));
   // The kept round's area is the largest, and its certified set is nearly that large.
-  for (const FitRoundReport& rr : p.fit_round_reports)
-    if (rr.kept) EXPECT_EQ(rr.optimized_area, best);
+  for (const FitRoundReport& rr : p.fit_round_reports) {
+    if (rr.kept) {
+      EXPECT_EQ(rr.optimized_area, best);
+    }
+  }
   EXPECT_NEAR(r.optimized_area, best, 1e-9 * best);
   EXPECT_GT(r.certified_area, 0.98 * best);
   // 45 % of the true region (13.72, inside the limit cycle): the quadratic V certifies 47 %.
