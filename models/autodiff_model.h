@@ -85,6 +85,7 @@
 #include <utility>
 #include <vector>
 
+#include "etsdre/models/fused_dynamics.h"
 #include "etsdre/models/model.h"
 #include "etsdre/models/parameter_set.h"
 
@@ -189,8 +190,9 @@ concept ModelFunctor = ModelFunctorBasics<F> && F::kStates >= 1 && F::kInputs >=
 
 /// etsdre::Model implemented by a templated functor. Evaluations through the Model interface
 /// never allocate: all work arrays are fixed-size (kStates is a compile-time constant).
+/// The whole right-hand side is also offered in one call (FusedDynamics, fused_dynamics.h).
 template <typename Functor>
-class AutoDiffModel final : public Model {
+class AutoDiffModel final : public Model, public FusedDynamics {
   static_assert(ModelFunctorBasics<Functor>,
                 "a model functor needs kStates, kInputs, kDisturbances, Name(), StateNames(), "
                 "DefaultParameters() and a constructor from etsdre::ParameterSet");
@@ -307,6 +309,23 @@ class AutoDiffModel final : public Model {
     }
   }
 
+  void EvaluateDynamics(const double* x, const double* u, const double* w,
+                        double* out) const override {
+    functor_.Drift(x, out);
+    if constexpr (kM > 0) {
+      std::array<double, kN * kM> b1;
+      functor_.InputMatrix(x, b1.data());
+      AddColumnMajorProduct<kM>(b1.data(), u, out);
+    }
+    if constexpr (kQ > 0) {
+      if (w != nullptr) {
+        std::array<double, kN * kQ> b2;
+        functor_.DisturbanceMatrix(x, b2.data());
+        AddColumnMajorProduct<kQ>(b2.data(), w, out);
+      }
+    }
+  }
+
   void DriftJacobian(const VecRef& x, MatOut J) const override {
     CheckVector(x, kN, "x");
     CheckMatrix(J, kN, kN, "J");
@@ -360,6 +379,16 @@ class AutoDiffModel final : public Model {
       }
       for (int i = 0; i < kN; ++i)
         for (int j = 0; j < kN; ++j) F(i, j) += weights_[node] * g[i].v[j];
+    }
+  }
+
+  /// out[i] += sum_j A[i + kN j] v[j], the sum over j in increasing order, then added.
+  template <int kCols>
+  static void AddColumnMajorProduct(const double* A, const double* v, double* out) {
+    for (int i = 0; i < kN; ++i) {
+      double p = A[i] * v[0];
+      for (int j = 1; j < kCols; ++j) p += A[i + kN * j] * v[j];
+      out[i] += p;
     }
   }
 

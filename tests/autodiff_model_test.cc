@@ -15,6 +15,7 @@
 #include "etsdre/models/registry.h"
 #include "etsdre/models/rov.h"
 #include "etsdre/models/sdc_mixture.h"
+#include "etsdre/synthesis/control/small_products.h"
 #include "model_test_checks.h"
 
 namespace etsdre {
@@ -195,6 +196,79 @@ TEST_P(autodiff_model, BadArgumentsThrow) {
   EXPECT_THROW(m.Drift(too_long, f), std::invalid_argument);
   Eigen::MatrixXd wrong(n + 1, n);
   EXPECT_THROW(m.DriftJacobian(x, wrong), std::invalid_argument);
+}
+
+// The one-call right-hand side (FusedDynamics) against the three calls and Eigen's
+// coefficient-based products: the same bits (the loops and the estimator rely on it), with and
+// without the b2 term.
+TEST_P(autodiff_model, FusedDynamicsGivesTheBitsOfTheThreeCalls) {
+  const Model& m = *model_;
+  const auto* fused = dynamic_cast<const FusedDynamics*>(&m);
+  ASSERT_NE(fused, nullptr) << "every built-in model is an AutoDiffModel";
+  const int n = m.num_states(), nu = m.num_inputs(), q = m.num_disturbances();
+  std::mt19937_64 rng(20261217);
+  Eigen::VectorXd f(n), ref(n), out(n), out_no_w(n);
+  Eigen::MatrixXd b1(n, nu), b2(n, q);
+  for (const auto& x : SampleStates(m, 200, 7)) {
+    const Eigen::VectorXd u = 10 * RandomVector(nu, rng);
+    const Eigen::VectorXd w = 10 * RandomVector(q, rng);
+    m.Drift(x, f);
+    m.InputMatrix(x, b1);
+    m.DisturbanceMatrix(x, b2);
+    ref = f;
+    if (nu > 0) ref.noalias() += b1.lazyProduct(u);
+    fused->EvaluateDynamics(x.data(), u.data(), nullptr, out_no_w.data());
+    for (int i = 0; i < n; ++i) ASSERT_EQ(out_no_w(i), ref(i)) << "no w, row " << i;
+    if (q > 0) ref.noalias() += b2.lazyProduct(w);
+    fused->EvaluateDynamics(x.data(), u.data(), q > 0 ? w.data() : nullptr, out.data());
+    for (int i = 0; i < n; ++i) ASSERT_EQ(out(i), ref(i)) << "row " << i << " at " << x.transpose();
+  }
+}
+
+// A model seen only through the Model interface (no FusedDynamics): PlantRhs's general path.
+class ThreeCallsOnly final : public Model {
+ public:
+  explicit ThreeCallsOnly(const Model& m) : m_(m) {}
+  std::string name() const override { return m_.name(); }
+  int num_states() const override { return m_.num_states(); }
+  int num_inputs() const override { return m_.num_inputs(); }
+  int num_disturbances() const override { return m_.num_disturbances(); }
+  std::vector<std::string> state_names() const override { return m_.state_names(); }
+  std::vector<std::string> input_names() const override { return m_.input_names(); }
+  std::vector<InputBound> input_bounds() const override { return m_.input_bounds(); }
+  const ParameterSet& parameters() const override { return m_.parameters(); }
+  std::unique_ptr<Model> WithParameters(const ParameterSet& p) const override {
+    return m_.WithParameters(p);
+  }
+  void Drift(const VecRef& x, VecOut f) const override { m_.Drift(x, f); }
+  void InputMatrix(const VecRef& x, MatOut b1) const override { m_.InputMatrix(x, b1); }
+  void DisturbanceMatrix(const VecRef& x, MatOut b2) const override { m_.DisturbanceMatrix(x, b2); }
+  void DriftJacobian(const VecRef& x, MatOut J) const override { m_.DriftJacobian(x, J); }
+  std::vector<std::string> factorization_names() const override { return m_.factorization_names(); }
+  void Sdc(int k, const VecRef& x, MatOut F) const override { m_.Sdc(k, x, F); }
+
+ private:
+  const Model& m_;
+};
+
+// PlantRhs (the simulator's, the estimator's and the actuator copy's right-hand side) gives the
+// same bits through FusedDynamics as through the three calls.
+TEST_P(autodiff_model, PlantRhsGivesTheSameBitsWithAndWithoutFusedDynamics) {
+  const ThreeCallsOnly general(*model_);
+  ASSERT_EQ(dynamic_cast<const FusedDynamics*>(static_cast<const Model*>(&general)), nullptr);
+  PlantRhs fused_rhs(*model_), general_rhs(general);
+  const int n = model_->num_states();
+  std::mt19937_64 rng(17);
+  Eigen::VectorXd a(n), b(n);
+  for (const auto& x : SampleStates(*model_, 100, 5)) {
+    const Eigen::VectorXd u = RandomVector(model_->num_inputs(), rng);
+    const Eigen::VectorXd w = RandomVector(model_->num_disturbances(), rng);
+    for (const double* wp : {w.data(), static_cast<const double*>(nullptr)}) {
+      fused_rhs.Evaluate(x.data(), u.data(), wp, a.data());
+      general_rhs.Evaluate(x.data(), u.data(), wp, b.data());
+      for (int i = 0; i < n; ++i) ASSERT_EQ(a(i), b(i)) << "row " << i;
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(builtin, autodiff_model, ::testing::ValuesIn(BuiltinModelNames()),

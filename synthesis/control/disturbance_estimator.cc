@@ -30,6 +30,7 @@ DisturbanceEstimator::DisturbanceEstimator(const Model& design, bool augmented,
       m_(design.num_inputs()),
       q_(design.num_disturbances()),
       bounds_(design.input_bounds()),
+      plant_(design),
       dp_(n_ + (augmented ? m_ : 0), options.integrator),
       dp8_(n_ + (augmented ? m_ : 0), options.integrator) {
   std::string err;
@@ -49,7 +50,6 @@ DisturbanceEstimator::DisturbanceEstimator(const Model& design, bool augmented,
   applied_.setZero(m_);
   dd_.setZero(q_);
   corr_.setZero(q_);
-  b1_.setZero(n_, m_);
   b2_.setZero(n_, q_);
   J_.setZero(n_, n_);
   S_.setZero(n_, q_);
@@ -67,31 +67,12 @@ void DisturbanceEstimator::Reset() {
 }
 
 void DisturbanceEstimator::Rhs(const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
-  const auto x = y.head(n_);
-  model_.Drift(x, fx_);
   for (int j = 0; j < m_; ++j)
     applied_(j) = Saturate(augmented_ ? y(n_ + j) : held_(j), bounds_[j]);
-  model_.InputMatrix(x, b1_);
-  model_.DisturbanceMatrix(x, b2_);
-  // dy = f + b1 sat(u) + b2 (d_hat - w0): plain loops, each product summed over its inner index
-  // in order (as the coefficient-based lazyProduct), without Eigen's per-call size handling of
-  // these tiny dynamic blocks.
-  double* out = dy.data();
-  const double* b1 = b1_.data();
-  const double* b2 = b2_.data();
-  for (int i = 0; i < n_; ++i) {
-    double v = fx_(i);
-    if (m_ > 0) {
-      double p = b1[i] * applied_(0);
-      for (int j = 1; j < m_; ++j) p += b1[i + j * n_] * applied_(j);
-      v += p;
-    }
-    double p = b2[i] * dd_(0);  // q >= 1 (checked at construction)
-    for (int j = 1; j < q_; ++j) p += b2[i + j * n_] * dd_(j);
-    out[i] = v + p;
-  }
+  // dy = f + b1 sat(u) + b2 (d_hat - w0); q >= 1 (checked at construction).
+  plant_.Evaluate(y.data(), applied_.data(), dd_.data(), dy.data());
   if (augmented_)
-    for (int j = 0; j < m_; ++j) out[n_ + j] = held_(j);
+    for (int j = 0; j < m_; ++j) dy(n_ + j) = held_(j);
 }
 
 void DisturbanceEstimator::Sensitivity(const VecRef& x) {

@@ -48,6 +48,7 @@
 
 #include "etsdre/models/model.h"
 #include "etsdre/synthesis/control/hold_analysis.h"
+#include "etsdre/synthesis/control/small_products.h"
 #include "etsdre/synthesis/simulation/dop853.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
@@ -99,10 +100,11 @@ class DisturbanceEstimator {
   const DisturbanceEstimatorOptions options_;
   const int n_, m_, q_;
   const std::vector<InputBound> bounds_;
+  PlantRhs plant_;        // f + b1 u + b2 w of the design model
   DormandPrince dp_;      // reference computation
   DormandPrince853 dp8_;  // default
   Eigen::VectorXd w0_, d_hat_, held_, y_, y_prev_, fx_, applied_, dd_, corr_;
-  Eigen::MatrixXd b1_, b2_, J_, S_, StS_;
+  Eigen::MatrixXd b2_, J_, S_, StS_;
   HeldResponseWork work_;
   Eigen::LDLT<Eigen::MatrixXd> normal_;
   bool have_previous_ = false;

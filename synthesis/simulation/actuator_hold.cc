@@ -27,6 +27,7 @@ DesignReplica::DesignReplica(const LoopSpec& spec)
       T_(spec.simulation.sampling_time),
       discretize_(spec.controller.hold_model == HoldModel::kFrozenLinear),
       form_(*spec.design, spec.reference, spec.sdc_weights, aug_, spec.alpha, with_d_),
+      plant_(*spec.design),
       bounds_(spec.design->input_bounds()),
       reference_(spec.controller.disturbance_estimator.reference_computation ||
                  spec.controller.offset_free != OffsetFree::kDisturbanceModel),
@@ -45,8 +46,6 @@ DesignReplica::DesignReplica(const LoopSpec& spec)
   K2_.setZero(m_, nd_);
   Phi_.setIdentity(na_, na_);
   Gamma_.setZero(na_, m_ + q_);
-  b1_.setZero(n_, m_);
-  b2_.setZero(n_, q_);
   xi_.setZero(na_);
   z_.setZero(nd_);
   c_.setZero(m_);
@@ -54,7 +53,6 @@ DesignReplica::DesignReplica(const LoopSpec& spec)
   w0_.setZero(q_);
   model_.ConstantDisturbance(w0_);
   dd_.setZero(q_);
-  fx_.setZero(n_);
   applied_.setZero(m_);
   v_.setZero(m_);
   tmp_.setZero(m_ + q_);
@@ -86,18 +84,12 @@ void DesignReplica::Load(const VecRef& x, const VecRef& u, const VecRef& z,
 }
 
 void DesignReplica::Rhs(const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
-  const auto x = y.head(n_);
-  model_.Drift(x, fx_);
   for (int j = 0; j < m_; ++j) applied_(j) = Saturate(aug_ ? y(n_ + j) : v_(j), bounds_[j]);
-  model_.InputMatrix(x, b1_);
-  dy.head(n_) = fx_;
-  dy.head(n_).noalias() += b1_.lazyProduct(applied_);
-  if (with_d_ && q_ > 0) {
-    model_.DisturbanceMatrix(x, b2_);
-    dd_ = z_.tail(q_) - w0_;  // f(x) already holds b2 w0
-    dy.head(n_).noalias() += b2_.lazyProduct(dd_);
-  }
-  if (aug_) dy.tail(m_) = v_;
+  const bool disturbed = with_d_ && q_ > 0;
+  if (disturbed) dd_ = z_.tail(q_) - w0_;  // f(x) already holds b2 w0
+  plant_.Evaluate(y.data(), applied_.data(), disturbed ? dd_.data() : nullptr, dy.data());
+  if (aug_)
+    for (int j = 0; j < m_; ++j) dy(n_ + j) = v_(j);
 }
 
 bool DesignReplica::Propagate(const VecRef& c, HoldModel model) {

@@ -41,6 +41,7 @@
 #include <memory>
 
 #include "etsdre/synthesis/control/sdre_controller.h"
+#include "etsdre/synthesis/control/small_products.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/simulation/dop853.h"
 #include "etsdre/synthesis/simulation/integrator.h"
@@ -83,12 +84,13 @@ class DesignReplica {
   const double T_;
   const bool discretize_;  // hold_model frozen_linear: Phi, Gamma at each Load
   TrackingForm form_;
+  PlantRhs plant_;
   std::vector<InputBound> bounds_;
   const bool reference_;  // the 5th-order pair dp_, else dp8_ (Propagate)
   DormandPrince dp_;
   DormandPrince853 dp8_;
-  Eigen::MatrixXd Hd_, Ez_, K1_, K2_, Phi_, Gamma_, b1_, b2_;
-  Eigen::VectorXd xi_, z_, c_, e_, w0_, dd_, fx_, applied_, v_, tmp_, zt_;
+  Eigen::MatrixXd Hd_, Ez_, K1_, K2_, Phi_, Gamma_;
+  Eigen::VectorXd xi_, z_, c_, e_, w0_, dd_, applied_, v_, tmp_, zt_;
   bool ok_ = true;
 };
 

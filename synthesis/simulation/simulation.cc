@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "etsdre/synthesis/control/disturbance_estimator.h"
+#include "etsdre/synthesis/control/small_products.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/simulation/actuator_hold.h"
 
@@ -162,16 +163,19 @@ class MetricsAccumulator {
   }
 
   /// ds(iJ), ds(iJ + 1), ds(iJ + 2): the three integrands at time t, state s and applied input.
-  /// The products are tiny: Eigen's coefficient-based lazyProduct, not the general kernel.
+  /// The products are tiny: plain loops in the order of Eigen's lazyProduct (small_products.h).
   void Integrands(double t, const Eigen::VectorXd& s, const Eigen::VectorXd& applied,
                   Eigen::VectorXd& ds) {
-    e_.head(L_.n) = s.head(L_.n);
-    if (L_.aug) e_.tail(L_.m) = s.segment(L_.iu, L_.m);
-    for (const auto& [i, j] : hd_pairs_) e_(i) -= s(L_.iz + j);
-    qe_.noalias() = Qa_.lazyProduct(e_);
+    const int np = static_cast<int>(e_.size());
+    double* e = e_.data();
+    for (int i = 0; i < L_.n; ++i) e[i] = s(i);
+    if (L_.aug)
+      for (int j = 0; j < L_.m; ++j) e[L_.n + j] = s(L_.iu + j);
+    for (const auto& [i, j] : hd_pairs_) e[i] -= s(L_.iz + j);
+    SetProduct(Qa_.data(), np, np, e, qe_.data());
     const double ec = e_.dot(qe_);
     const double disc = std::exp(-2.0 * alpha_ * t);
-    ru_.noalias() = R_.lazyProduct(applied);
+    if (L_.m > 0) SetProduct(R_.data(), L_.m, L_.m, applied.data(), ru_.data());
     ds(L_.iJ) = disc * (ec + actuator_.held_cost);  // the design input is the held command
     ds(L_.iJ + 1) = disc * (ec + applied.dot(ru_));
     double se = 0;
@@ -228,38 +232,28 @@ class ClosedLoopRhs {
         Fd_(spec.reference.Fd()),
         disturbed_(layout.q > 0 && spec.disturbance.size() == layout.q),
         w_(disturbed_ ? spec.disturbance : Eigen::VectorXd::Zero(layout.q)),
-        fx_(layout.n),
-        applied_(layout.m),
-        b1_(layout.n, layout.m),
-        b2_(layout.n, layout.q) {}
+        applied_(layout.m) {}
 
   void operator()(double t, const Eigen::VectorXd& s, Eigen::VectorXd& ds) {
-    const int n = L_.n, m = L_.m, nd = L_.nd;
-    const auto x = s.head(n);
-    plant_.Drift(x, fx_);
+    const int m = L_.m, nd = L_.nd;
     for (int j = 0; j < m; ++j) applied_(j) = actuator_.Applied(s, j);
-    plant_.InputMatrix(x, b1_);
-    ds.head(n) = fx_;
-    ds.head(n).noalias() += b1_.lazyProduct(applied_);
-    if (disturbed_) {
-      plant_.DisturbanceMatrix(x, b2_);
-      ds.head(n).noalias() += b2_.lazyProduct(w_);
-    }
-    if (L_.aug) ds.segment(L_.iu, m) = actuator_.held;
-    if (nd > 0) ds.segment(L_.iz, nd).noalias() = Fd_.lazyProduct(s.segment(L_.iz, nd));
+    double* out = ds.data();
+    plant_.Evaluate(s.data(), applied_.data(), disturbed_ ? w_.data() : nullptr, out);
+    if (L_.aug)
+      for (int j = 0; j < m; ++j) out[L_.iu + j] = actuator_.held(j);
+    if (nd > 0) SetProduct(Fd_.data(), nd, nd, s.data() + L_.iz, out + L_.iz);
     metrics_.Integrands(t, s, applied_, ds);
   }
 
  private:
-  const Model& plant_;
+  PlantRhs plant_;
   const LoopLayout L_;
   const Actuator& actuator_;
   MetricsAccumulator& metrics_;
   const Eigen::MatrixXd& Fd_;
   const bool disturbed_;
   const Eigen::VectorXd w_;
-  Eigen::VectorXd fx_, applied_;
-  Eigen::MatrixXd b1_, b2_;
+  Eigen::VectorXd applied_;
 };
 
 /// The trajectory table (SimulationOptions::record_trajectory; a no-op when false): columns
