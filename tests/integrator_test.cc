@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "etsdre/synthesis/simulation/dop853.h"
@@ -93,6 +94,40 @@ TEST(integrator, Dop853MatchesClosedFormWithFewerEvaluations) {
     const double ex1 = -std::exp(-0.25 * t) * std::sin(3.0 * t);
     EXPECT_LT(std::hypot(y8(0) - ex0, y8(1) - ex1), 50 * rtol) << "rtol " << rtol;
     if (rtol <= 1e-9) EXPECT_LT(dp8.evaluations(), dp5.evaluations()) << "rtol " << rtol;
+  }
+}
+
+// The compile-time-length loops (4, 5 and 6 states) and the run-time one (2, 3, 7): damped
+// oscillators in the pairs (y_2k, y_2k+1) with rates omega_k = 1 + k, and for an odd length a
+// last state y' = -y, against the closed form over 10 s in 50 calls.
+TEST(integrator, Dop853MatchesClosedFormAtEveryStateLength) {
+  for (int n : {2, 3, 4, 5, 6, 7}) {
+    auto f = [n](double, const Eigen::VectorXd& s, Eigen::VectorXd& ds) {
+      for (int k = 0; 2 * k + 1 < n; ++k) {
+        const double w = 1.0 + k;
+        ds(2 * k) = -0.25 * s(2 * k) + w * s(2 * k + 1);
+        ds(2 * k + 1) = -w * s(2 * k) - 0.25 * s(2 * k + 1);
+      }
+      if (n % 2 == 1) ds(n - 1) = -s(n - 1);
+    };
+    const double rtol = 1e-10;
+    DormandPrince853 dp(n, {.rtol = rtol, .atol = rtol * 1e-2});
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(n);
+    for (int k = 0; 2 * k + 1 < n; ++k) y(2 * k) = 1.0;
+    if (n % 2 == 1) y(n - 1) = 1.0;
+    double t = 0;
+    for (int c = 0; c < 50; ++c) {
+      ASSERT_TRUE(dp.Integrate(f, t, t + 0.2, y)) << "n " << n;
+      t += 0.2;
+    }
+    double err = 0;
+    for (int k = 0; 2 * k + 1 < n; ++k) {
+      const double w = 1.0 + k, d = std::exp(-0.25 * t);
+      err = std::max(
+          err, std::hypot(y(2 * k) - d * std::cos(w * t), y(2 * k + 1) + d * std::sin(w * t)));
+    }
+    if (n % 2 == 1) err = std::max(err, std::abs(y(n - 1) - std::exp(-t)));
+    EXPECT_LT(err, 50 * rtol) << "n " << n;
   }
 }
 

@@ -46,9 +46,30 @@ class DormandPrince853 : public RungeKuttaState {
   /// accepted state and failure_time() the time reached).
   template <class Rhs>
   bool Integrate(Rhs&& rhs, double t0, double t1, Eigen::VectorXd& y) {
+    // The loops over the state with a compile-time length for the small systems (the ROV's 4 and
+    // 5 states): the same operations in the same order, unrolled.
+    switch (y.size()) {
+      case 4:
+        return IntegrateN<4>(rhs, t0, t1, y);
+      case 5:
+        return IntegrateN<5>(rhs, t0, t1, y);
+      case 6:
+        return IntegrateN<6>(rhs, t0, t1, y);
+      default:
+        return IntegrateN<Eigen::Dynamic>(rhs, t0, t1, y);
+    }
+  }
+
+  /// Forget the carried-over step size (after a discontinuity in the right-hand side).
+  void Reset() { h_ = 0; }
+
+ private:
+  /// Integrate with the state's length N (Eigen::Dynamic: y.size()).
+  template <int N, class Rhs>
+  bool IntegrateN(Rhs&& rhs, double t0, double t1, Eigen::VectorXd& y) {
     const double span = t1 - t0;
     if (!(span > 0)) return span == 0;
-    const Eigen::Index n = y.size();
+    const Eigen::Index n = N == Eigen::Dynamic ? y.size() : N;
     double t = t0;
     rhs(t, y, k_[0]);
     ++evaluations_;
@@ -62,10 +83,10 @@ class DormandPrince853 : public RungeKuttaState {
       double hs;
       const bool last = ClipStep(t, t1, h, &hs);
       for (int s = 1; s < 12; ++s) {
-        Combine(y, hs, kA[s], s, y_);
+        Combine<N>(y, hs, kA[s], s, y_);
         rhs(t + kC[s] * hs, y_, k_[s]);
       }
-      Combine(y, hs, kA[12], 12, ynew_);
+      Combine<N>(y, hs, kA[12], 12, ynew_);
       evaluations_ += 11;
       double s5 = 0, s3 = 0;
       for (Eigen::Index i = 0; i < n; ++i) {
@@ -114,10 +135,6 @@ class DormandPrince853 : public RungeKuttaState {
     return true;
   }
 
-  /// Forget the carried-over step size (after a discontinuity in the right-hand side).
-  void Reset() { h_ = 0; }
-
- private:
   static constexpr double kC[12] = {0.0,
                                     0.05260015195876773,
                                     0.0789002279381516,
@@ -183,9 +200,10 @@ class DormandPrince853 : public RungeKuttaState {
                                      -0.022355307863886294};
 
   /// out = y + h sum_{j < s} a[j] k_j (the zero coefficients, about half, skipped).
+  template <int N>
   void Combine(const Eigen::VectorXd& y, double h, const double* a, int s,
                Eigen::VectorXd& out) const {
-    const Eigen::Index n = y.size();
+    const Eigen::Index n = N == Eigen::Dynamic ? y.size() : N;
     double* o = out.data();
     const double* yy = y.data();
     for (Eigen::Index i = 0; i < n; ++i) o[i] = yy[i];
