@@ -133,6 +133,18 @@ double TrackedReference(const Eigen::MatrixXd& Hd, const LoopLayout& L, int i,
   return ref;
 }
 
+/// out = A v for a square n x n A (SetProduct), with n a compile-time constant for n <= N so that
+/// the loops unroll: the same operations in the same order.
+template <int N = 6>
+void SquareProduct(const double* A, int n, const double* v, double* out) {
+  if constexpr (N == 0)
+    SetProduct(A, n, n, v, out);
+  else if (n == N)
+    SetProduct(A, N, N, v, out);
+  else
+    SquareProduct<N - 1>(A, n, v, out);
+}
+
 /// The run's metrics: the integrands of the integrals carried in the ODE state,
 ///     J   = int_0^tf e^{-2 alpha t} (e^T Qa e + u~^T R u~) dt       (the cost of (4), design (25))
 ///     J_u = int_0^tf e^{-2 alpha t} (e^T Qa e + sat(u)^T R sat(u)) dt
@@ -172,10 +184,10 @@ class MetricsAccumulator {
     if (L_.aug)
       for (int j = 0; j < L_.m; ++j) e[L_.n + j] = s(L_.iu + j);
     for (const auto& [i, j] : hd_pairs_) e[i] -= s(L_.iz + j);
-    SetProduct(Qa_.data(), np, np, e, qe_.data());
+    SquareProduct(Qa_.data(), np, e, qe_.data());
     const double ec = e_.dot(qe_);
     const double disc = std::exp(-2.0 * alpha_ * t);
-    if (L_.m > 0) SetProduct(R_.data(), L_.m, L_.m, applied.data(), ru_.data());
+    if (L_.m > 0) SquareProduct(R_.data(), L_.m, applied.data(), ru_.data());
     ds(L_.iJ) = disc * (ec + actuator_.held_cost);  // the design input is the held command
     ds(L_.iJ + 1) = disc * (ec + applied.dot(ru_));
     double se = 0;
@@ -241,7 +253,7 @@ class ClosedLoopRhs {
     plant_.Evaluate(s.data(), applied_.data(), disturbed_ ? w_.data() : nullptr, out);
     if (L_.aug)
       for (int j = 0; j < m; ++j) out[L_.iu + j] = actuator_.held(j);
-    if (nd > 0) SetProduct(Fd_.data(), nd, nd, s.data() + L_.iz, out + L_.iz);
+    if (nd > 0) SquareProduct(Fd_.data(), nd, s.data() + L_.iz, out + L_.iz);
     metrics_.Integrands(t, s, applied_, ds);
   }
 
