@@ -18,8 +18,16 @@ set(ETSDRE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every 
 # Library modules compiled without the sanitizers and the fuzzer's coverage, e.g. "riccati;control"
 # (CI's fuzz stage: the readers instrumented, the numerical kernels under them plain -O1).
 set(ETSDRE_SANITIZE_EXCEPT "" CACHE STRING "Library modules (models, riccati, ...) built without sanitizers")
-# libFuzzer harnesses under tests/fuzz (clang only; implies coverage instrumentation everywhere).
+# OFF: the GoogleTest programs' own files (tests/*_test.cc, test_utilities.cc) are compiled without
+# the sanitizers and linked with their runtime, so the libraries and the command line they drive
+# are checked and the test code is not (docs/architecture.md, "Sanitizers and fuzzing").
+option(ETSDRE_SANITIZE_TESTS "With ETSDRE_SANITIZE: instrument the test programs' own files too" ON)
+# libFuzzer harnesses under tests/fuzz (clang only). The fuzzer's coverage instrumentation goes
+# to the harnesses and to the library modules in ETSDRE_FUZZ_COVERAGE (the readers they drive),
+# not to the rest: the other targets get only ETSDRE_SANITIZE.
 option(ETSDRE_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
+set(ETSDRE_FUZZ_COVERAGE "models;scenario" CACHE STRING
+  "Library modules compiled with the fuzzer's coverage (-fsanitize=fuzzer-no-link) when ETSDRE_BUILD_FUZZERS=ON")
 # Precompiled headers (cmake/EtsdrePch.cmake): off by default (ccache, the usual developer
 # launcher, does not cache a file compiled with a precompiled header).
 option(ETSDRE_PCH "Precompiled headers for the libraries, the command line and the tests" OFF)
@@ -33,7 +41,6 @@ if(ETSDRE_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "ETSDRE_BUILD_FUZZERS needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 include(GNUInstallDirs)

@@ -24,8 +24,10 @@ function(etsdre_add_module)
     $<BUILD_INTERFACE:${ETSDRE_BUILD_INCLUDE}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(etsdre_${M_NAME} PRIVATE ${ETSDRE_WARNINGS})
   if(ETSDRE_SANITIZE AND M_NAME IN_LIST ETSDRE_SANITIZE_EXCEPT)
-    # After the global -fsanitize=...: also drops -fsanitize=fuzzer-no-link's coverage.
+    # After the global -fsanitize=...
     target_compile_options(etsdre_${M_NAME} PRIVATE -fno-sanitize=all)
+  elseif(ETSDRE_BUILD_FUZZERS AND M_NAME IN_LIST ETSDRE_FUZZ_COVERAGE)
+    target_compile_options(etsdre_${M_NAME} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
   target_compile_features(etsdre_${M_NAME} PUBLIC cxx_std_20)
   target_link_libraries(etsdre_${M_NAME} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Builds the libraries, the command line, the test programs and the libFuzzer harnesses with
-# AddressSanitizer and UndefinedBehaviorSanitizer (clang 14, -O1, coverage instrumentation for
-# libFuzzer) and runs the test suite on them through ctest. Any report (memory error, leak,
-# undefined behaviour) ends the program with a non-zero exit, so the test that made it fails.
+# AddressSanitizer and UndefinedBehaviorSanitizer (clang 14, -O1; libFuzzer's coverage on the
+# harnesses and the readers they drive) and runs the test suite on them through ctest. Any report
+# (memory error, leak, undefined behaviour) ends the program with a non-zero exit, so the test
+# that made it fails. The test programs' own files (tests/*_test.cc) are compiled plain and linked
+# with the sanitizers' runtime: the libraries and the command line are checked, the test code is
+# not; SANITIZE_TESTS=ON instruments the test files too (about twice their compile time).
 # clang 14 and its runtimes come from `scripts/setup.sh --no-build --sanitizers`, which this
 # script runs first. Tests left out: docs/architecture.md, "Sanitizers and fuzzing".
 # Usage: scripts/sanitize.sh [--all | --ci] [BUILD_DIR] [ctest arguments...]
@@ -47,7 +50,8 @@ flags="-O1 -gline-tables-only -DNDEBUG"
 cmake -S . -B "$dir" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$flags" \
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$flags" -DETSDRE_SANITIZE=address,undefined \
-  "-DETSDRE_SANITIZE_EXCEPT=$except" -DETSDRE_BUILD_FUZZERS=ON -DETSDRE_BUILD_BENCHMARKS=OFF \
+  "-DETSDRE_SANITIZE_EXCEPT=$except" "-DETSDRE_SANITIZE_TESTS=${SANITIZE_TESTS:-OFF}" \
+  -DETSDRE_BUILD_FUZZERS=ON -DETSDRE_BUILD_BENCHMARKS=OFF \
   -DETSDRE_PYTHON=OFF
 fuzzers=(scenario_fuzz set_override_fuzz care_json_fuzz plugin_descriptor_fuzz)
 if [ "$mode" = ci ]; then

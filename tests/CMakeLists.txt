@@ -5,6 +5,11 @@ find_library(SLICOT_LIBRARY slicot REQUIRED)
 add_library(etsdre_test_utilities STATIC test_utilities.cc)
 target_link_libraries(etsdre_test_utilities PUBLIC etsdre::models Eigen3::Eigen)
 target_include_directories(etsdre_test_utilities PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The test programs' own files plain under ETSDRE_SANITIZE_TESTS=OFF (after the global -fsanitize).
+if(ETSDRE_SANITIZE AND NOT ETSDRE_SANITIZE_TESTS)
+  set(test_plain -fno-sanitize=all)
+endif()
+target_compile_options(etsdre_test_utilities PRIVATE ${test_plain})
 file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 # The test programs share one precompiled header (the same flags everywhere): the first program
 # that can take it builds it, the others reuse it.
@@ -23,7 +28,7 @@ foreach(src ${test_srcs})
   endif()
   target_link_libraries(${name} PRIVATE etsdre_test_utilities)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(${name} PRIVATE ${ETSDRE_WARNINGS})
+  target_compile_options(${name} PRIVATE ${ETSDRE_WARNINGS} ${test_plain})
   target_compile_definitions(${name} PRIVATE
     ETSDRE_BINARY_DIR="${CMAKE_BINARY_DIR}" ETSDRE_CLI="$<TARGET_FILE:etsdre>")
   target_link_libraries(${name} PRIVATE etsdre::paper etsdre::verify etsdre::synthesis etsdre::models
