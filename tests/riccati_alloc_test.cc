@@ -87,11 +87,12 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace etsdre {
 namespace {
 
+/// Counts allocations while it lives; with `eigen_net` Eigen's heap is forbidden too.
 struct Window {
-  Window() {
+  explicit Window(bool eigen_net = true) {
     g_mallocs = 0;
     g_news = 0;
-    Eigen::internal::set_is_malloc_allowed(false);
+    Eigen::internal::set_is_malloc_allowed(!eigen_net);
     g_counting = true;
   }
   ~Window() {
@@ -137,12 +138,15 @@ TEST(riccati_alloc, CounterSeesAllocations) {
 
 TEST(riccati_alloc, CounterSeesLibraryAllocations) {
   // The cold solve (Schur path: LAPACK workspaces, Eigen temporaries) does allocate, inside the
-  // library: the replaced malloc must see it, or the tests below would prove nothing.
+  // library: the replaced malloc must see it, or the tests below would prove nothing. Without
+  // Eigen's net: where this file's Eigen allocator (compiled with EIGEN_RUNTIME_NO_MALLOC) is not
+  // inlined, the dynamic linker binds the library's calls to it, and an expected allocation
+  // would abort (a plain -O1 build of this file does that).
   const testing::TrackingProblem t = testing::RovLikeProblem(12);
   TrackingRiccatiSolver solver(5, 4, 1, 2);
   bool ok = false;
   {
-    const Window w;
+    const Window w(/*eigen_net=*/false);
     ok = solver.Solve(t.Aa, t.Aad, t.Ad, t.B1a, t.B2a, t.Qa, t.R, t.gamma).ok();
   }
   EXPECT_TRUE(ok);
