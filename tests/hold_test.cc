@@ -159,7 +159,9 @@ TEST(hold, GeneratorPlanIsTheFrozenLawAtTheMeasuredState) {
     ASSERT_GT(compared, 100) << model;
     // nonlinear: the copy is the plant up to the integrators' tolerances; frozen_linear: the SDC
     // matrices frozen at the message, exact only to first order in the motion since then.
-    if (std::string(model) == "nonlinear") EXPECT_LT(worst, 1e-6 * scale) << model;
+    if (std::string(model) == "nonlinear") {
+      EXPECT_LT(worst, 1e-6 * scale) << model;
+    }
     std::printf(
         "generator (%s): max |plan - frozen law at the measured state| = %.3g (max |c| "
         "%.3g) over %d samples; %d messages\n",

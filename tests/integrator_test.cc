@@ -93,7 +93,9 @@ TEST(integrator, Dop853MatchesClosedFormWithFewerEvaluations) {
     const double ex0 = std::exp(-0.25 * t) * std::cos(3.0 * t);
     const double ex1 = -std::exp(-0.25 * t) * std::sin(3.0 * t);
     EXPECT_LT(std::hypot(y8(0) - ex0, y8(1) - ex1), 50 * rtol) << "rtol " << rtol;
-    if (rtol <= 1e-9) EXPECT_LT(dp8.evaluations(), dp5.evaluations()) << "rtol " << rtol;
+    if (rtol <= 1e-9) {
+      EXPECT_LT(dp8.evaluations(), dp5.evaluations()) << "rtol " << rtol;
+    }
   }
 }
 

@@ -223,8 +223,12 @@ TEST_F(sdre_controller, ClampedRateKeepsThePositionBetweenTheStops) {
       EXPECT_GE(end, lo - tol) << trial << " " << j;
       EXPECT_LE(end, hi + tol) << trial << " " << j;
       const bool inside = u(j) >= lo && u(j) <= hi;
-      if (inside && u(j) + T * c(j) >= lo && u(j) + T * c(j) <= hi) EXPECT_EQ(clipped(j), c(j));
-      if (!bounds[j].bounded()) EXPECT_EQ(clipped(j), c(j));
+      if (inside && u(j) + T * c(j) >= lo && u(j) + T * c(j) <= hi) {
+        EXPECT_EQ(clipped(j), c(j));
+      }
+      if (!bounds[j].bounded()) {
+        EXPECT_EQ(clipped(j), c(j));
+      }
     }
   }
 }
