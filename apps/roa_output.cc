@@ -500,7 +500,7 @@ bool WriteRoaOutputs(const std::filesystem::path& dir, const RoaProblem& p, cons
       return d;
     };
     auto radius = [&](const Eigen::VectorXd& d, double c) {
-      return c > 0 && std::isfinite(c) ? LevelRadius(V, d, c, rmax) : NAN;
+      return c > 0 && std::isfinite(c) ? FirstLevelRadius(V, d, c, rmax) : NAN;
     };
     for (int k = 0; k <= 360; ++k) {
       const Eigen::VectorXd d = direction(k);

@@ -154,5 +154,23 @@ TEST(level_set, RejectsBadOptions) {
   EXPECT_THROW(FindLevelSet(field, *V2, LevelSetOptions()), std::invalid_argument);
 }
 
+// V = u^2 (u - 2)^2, u = x / 3: a hump V = 1 at x = 3 and a second basin V = 0 at x = 6. For
+// c = 0.9 the doubling bracket of LevelRadius (V at 1, 2, 4 below c, at 8 above) passes the hump
+// and returns the crossing beyond the basin, x = 3 (1 + sqrt(1 + sqrt(c))); FirstLevelRadius
+// returns the first, x = 3 (1 - sqrt(1 - sqrt(c))). Where the ray crosses once they agree bit
+// for bit.
+TEST(level_set, FirstLevelRadiusStopsAtTheFirstCrossing) {
+  const PolynomialLyapunov V(1, {{4.0 / 9, {2}}, {-4.0 / 27, {3}}, {1.0 / 81, {4}}});
+  const Eigen::VectorXd d = Eigen::VectorXd::Ones(1);
+  const double c = 0.9;
+  EXPECT_NEAR(LevelRadius(V, d, c, 100), 3 * (1 + std::sqrt(1 + std::sqrt(c))), 1e-9);
+  EXPECT_NEAR(FirstLevelRadius(V, d, c, 100), 3 * (1 - std::sqrt(1 - std::sqrt(c))), 1e-9);
+  EXPECT_EQ(FirstLevelRadius(V, d, 1.5, 100), LevelRadius(V, d, 1.5, 100));
+  auto Q = PolynomialLyapunov::Quadratic(Eigen::MatrixXd::Identity(2, 2));
+  const Eigen::Vector2d e = Eigen::Vector2d(3, 4).normalized();
+  EXPECT_EQ(FirstLevelRadius(*Q, e, 7.3, 100), LevelRadius(*Q, e, 7.3, 100));
+  EXPECT_NEAR(FirstLevelRadius(*Q, e, 7.3, 100), std::sqrt(7.3), 1e-10);
+}
+
 }  // namespace
 }  // namespace etsdre

@@ -391,18 +391,50 @@ double FirstDecreaseFailure(const VectorField& g, const LyapunovCandidate& V, co
   return kInf;
 }
 
-double LevelRadius(const LyapunovCandidate& V, const VecRef& d, double c, double r_max) {
-  double a = 0, b = std::min(1.0, r_max);
-  while (V.Value(b * d) < c) {
-    a = b;
-    if (b >= r_max) return kInf;
-    b = std::min(2 * b, r_max);
-  }
+namespace {
+
+// Bisection of V(r d) = c on [a, b], V(a d) < c <= V(b d).
+double BisectLevel(const LyapunovCandidate& V, const VecRef& d, double c, double a, double b) {
   for (int i = 0; i < 100 && b - a > 1e-12 * b; ++i) {
     const double mid = 0.5 * (a + b);
     (V.Value(mid * d) < c ? a : b) = mid;
   }
   return 0.5 * (a + b);
+}
+
+// LevelRadius's bracket: [a, b] with V(a d) < c <= V(b d), b doubling from min(1, r_max); false
+// when V stays below c up to r_max.
+bool DoublingBracket(const LyapunovCandidate& V, const VecRef& d, double c, double r_max, double* a,
+                     double* b) {
+  *a = 0;
+  *b = std::min(1.0, r_max);
+  while (V.Value(*b * d) < c) {
+    *a = *b;
+    if (*b >= r_max) return false;
+    *b = std::min(2 * *b, r_max);
+  }
+  return true;
+}
+
+}  // namespace
+
+double LevelRadius(const LyapunovCandidate& V, const VecRef& d, double c, double r_max) {
+  double a, b;
+  if (!DoublingBracket(V, d, c, r_max, &a, &b)) return kInf;
+  return BisectLevel(V, d, c, a, b);
+}
+
+double FirstLevelRadius(const LyapunovCandidate& V, const VecRef& d, double c, double r_max,
+                        int points) {
+  double a, b;
+  if (!DoublingBracket(V, d, c, r_max, &a, &b)) return kInf;
+  double lo = 0;
+  for (int k = 1; k <= points && a > 0; ++k) {
+    const double r = a * k / points;
+    if (V.Value(r * d) >= c) return BisectLevel(V, d, c, lo, r);
+    lo = r;
+  }
+  return BisectLevel(V, d, c, a, b);
 }
 
 LevelSetResult FindLevelSet(const VectorField& g, const LyapunovCandidate& V,

@@ -108,4 +108,12 @@ double FirstDecreaseFailure(const VectorField& g, const LyapunovCandidate& V, co
 /// bisection up to r_max; +inf if V stays below c. For slice plots and bounding boxes.
 double LevelRadius(const LyapunovCandidate& V, const VecRef& d, double c, double r_max);
 
+/// The first radius r along d at which V(r d) reaches c, for V that need not be star-shaped (the
+/// slice plots' curves: the origin's part of {V < c} along the ray). LevelRadius's bracket
+/// [a, b] is searched at `points` equally spaced radii in (0, a] for an earlier r with
+/// V(r d) >= c; with none, the result is LevelRadius's, bit for bit; with one, bisection in the
+/// first such step. A dip of V above c narrower than a / points can still be missed.
+double FirstLevelRadius(const LyapunovCandidate& V, const VecRef& d, double c, double r_max,
+                        int points = 512);
+
 }  // namespace etsdre
