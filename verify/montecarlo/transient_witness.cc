@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "etsdre/synthesis/control/hold_analysis.h"
+#include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
@@ -53,8 +54,6 @@ struct Grid {
   double Length(int k) const { return std::min(ts + (k + 1) * T, tf) - Start(k); }
 };
 
-double Clamp(double v, const InputBound& b) { return std::min(std::max(v, b.lower), b.upper); }
-
 // The input applied at fraction f of interval k of history `h` (m x (N + 1) knots when augmented,
 // m x N levels otherwise), and its derivative weights on the two knots (augmented) or the level.
 struct InputAt {
@@ -67,7 +66,7 @@ void Applied(const Eigen::MatrixXd& h, bool aug, int k, double f,
   const int m = static_cast<int>(h.rows());
   for (int j = 0; j < m; ++j) {
     const double u = aug ? (1 - f) * h(j, k) + f * h(j, k + 1) : h(j, k);
-    in->a(j) = Clamp(u, bounds[j]);
+    in->a(j) = Saturate(u, bounds[j]);
     in->dsat(j) = (u >= bounds[j].lower && u <= bounds[j].upper) ? 1.0 : 0.0;
   }
 }
@@ -289,7 +288,7 @@ double ReplayWitness(const LoopSpec& spec, double t_start, const VecRef& x_start
   Eigen::MatrixXd b1(n, m), b2(n, plant.num_disturbances());
   const auto rhs = [&](double, const Eigen::VectorXd& yy, Eigen::VectorXd& dy) {
     const auto x = yy.head(n);
-    for (int j = 0; j < m; ++j) a(j) = aug ? Clamp(yy(n + j), bounds[j]) : a(j);
+    for (int j = 0; j < m; ++j) a(j) = aug ? Saturate(yy(n + j), bounds[j]) : a(j);
     plant.Drift(x, fx);
     plant.InputMatrix(x, b1);
     dy.head(n) = fx + b1 * a;
@@ -313,7 +312,7 @@ double ReplayWitness(const LoopSpec& spec, double t_start, const VecRef& x_start
       if (aug) {
         rate(j) = (inputs(j, k + 1) - inputs(j, k)) / len;
       } else {
-        a(j) = Clamp(inputs(j, k), bounds[j]);
+        a(j) = Saturate(inputs(j, k), bounds[j]);
       }
     }
     if (aug) y.tail(m) = inputs.col(k);  // the knot (equal to the integrated position)
@@ -362,10 +361,10 @@ WitnessResult SearchTrackingWitness(const LoopSpec& spec, const WitnessOptions& 
   Eigen::VectorXd values(tracked.size());
   for (size_t k = 0; k < tracked.size(); ++k) values(k) = ref.OutputAt(tracked[k], tw);
   Eigen::VectorXd u_guess = u_start;
-  for (int j = 0; j < m; ++j) u_guess(j) = Clamp(u_guess(j), bounds[j]);
+  for (int j = 0; j < m; ++j) u_guess(j) = Saturate(u_guess(j), bounds[j]);
   const TrimResult trim = FindTrim(plant, tracked, values, x_start, u_guess, spec.disturbance);
   Eigen::VectorXd u_trim = trim.ok() && trim.u.allFinite() ? trim.u : u_guess;
-  for (int j = 0; j < m; ++j) u_trim(j) = Clamp(u_trim(j), bounds[j]);
+  for (int j = 0; j < m; ++j) u_trim(j) = Saturate(u_trim(j), bounds[j]);
 
   SearchModel model(spec, g, x_start, o.substeps);
   const int cols = aug ? g.N + 1 : g.N;
