@@ -13,30 +13,32 @@
 
 namespace etsdre {
 
-/// out[i] = sum_j A[i + rows j] v[j] for i < rows; A is column-major rows x cols, cols >= 1.
-inline void SetProduct(const double* A, int rows, int cols, const double* v, double* out) {
+/// The sums p_i = sum_j A[i + rows j] v[j], j in increasing order (A column-major rows x cols,
+/// cols >= 1), stored (kAdd false) or added (kAdd true) to out[i].
+template <bool kAdd>
+inline void ColumnMajorProduct(const double* A, int rows, int cols, const double* v, double* out) {
   for (int i = 0; i < rows; ++i) {
     double p = A[i] * v[0];
     for (int j = 1; j < cols; ++j) p += A[i + rows * j] * v[j];
-    out[i] = p;
+    if constexpr (kAdd) {
+      out[i] += p;
+    } else {
+      out[i] = p;
+    }
   }
+}
+
+/// out[i] = sum_j A[i + rows j] v[j] for i < rows; cols >= 1.
+inline void SetProduct(const double* A, int rows, int cols, const double* v, double* out) {
+  ColumnMajorProduct<false>(A, rows, cols, v, out);
 }
 
 /// out[i] += sum_j A[i + rows j] v[j] for i < rows (the sum first, then added); nothing when
 /// cols == 0.
 inline void AddProduct(const double* A, int rows, int cols, const double* v, double* out) {
-  if (cols == 0) return;
-  for (int i = 0; i < rows; ++i) {
-    double p = A[i] * v[0];
-    for (int j = 1; j < cols; ++j) p += A[i + rows * j] * v[j];
-    out[i] += p;
-  }
+  if (cols > 0) ColumnMajorProduct<true>(A, rows, cols, v, out);
 }
 
-/// The plant's right-hand side out = (f(x) + b1(x) u) + b2(x) w of a Model, in one call when
-/// the model offers it (FusedDynamics: AutoDiffModel, with its compile-time sizes), else by
-/// Drift, InputMatrix and DisturbanceMatrix into preallocated work arrays and the loops above;
-/// the same bits either way. Evaluate allocates nothing. `model` must outlive it.
 class PlantRhs {
  public:
   explicit PlantRhs(const Model& model)
