@@ -18,6 +18,7 @@ Action RegisterMontecarlo(CLI::App& app) {
   struct Opts {
     std::string scenario, out;
     std::vector<std::string> sets, groups;
+    std::string witness_from = "last_step";
     MonteCarloOptions mc;
     bool progress = false;
   };
@@ -49,11 +50,27 @@ Action RegisterMontecarlo(CLI::App& app) {
                   "Search-model evaluations per SLSQP start of that check")
       ->check(IntegerIn(1, 100000))
       ->capture_default_str();
+  sub->add_option("--witness-starts", o->mc.witness.starts,
+                  "SLSQP starts of that check (its best initial fin histories)")
+      ->check(IntegerIn(1, 100))
+      ->capture_default_str();
+  sub->add_option("--witness-substeps", o->mc.witness.substeps,
+                  "RK4 steps per sampling interval of that check's search model")
+      ->check(IntegerIn(1, 1000))
+      ->capture_default_str();
+  sub->add_option("--witness-from", o->witness_from,
+                  "Where that check's search begins: last_step (from the law's state at the "
+                  "last set-point change before the window), rest (from rest at the trim of the "
+                  "set-point before it) or start (from t = 0 over every settled window, "
+                  "non-anticipative)")
+      ->check(CLI::IsMember({"last_step", "rest", "start"}))
+      ->capture_default_str();
   sub->add_option("--set", o->sets, "Override a scenario key")->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder");
   AddForceFlag(sub);
   AddProgressFlag(sub, &o->progress);
   return BatchAction(sub, [o]() -> int {
+    ParseWitnessFrom(o->witness_from, &o->mc.witness.from);  // checked by IsMember
     const Scenario s = LoadScenarioChecked(o->scenario, o->sets);
     NoteBatchContext(YAML::Dump(s.resolved));
     const BuiltLoop b = BuildLoopOrVerdict(s);

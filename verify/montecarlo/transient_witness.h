@@ -24,6 +24,20 @@
 //   the first k intervals, then at the trim of the last set-point, FindTrim; every k and both
 //   bounds, evaluated without sensitivities), the best `starts` of them. The search stops at
 //   s <= target band or after `max_evaluations` evaluations per start.
+// - Where the search begins (WitnessOptions::from). `last_step` (the default): as above.
+//   `rest`: from rest at t_s instead of the law's state, x(t_s) the trim of the set-point
+//   before t_s (FindTrim; "not_applicable" when its input is beyond the bounds) with the
+//   actuator at its trim input: the state of a law that settled there, so a miss from rest is
+//   not the earlier transient's fault. Its starts add the law itself started at that rest on
+//   the last set-point. `start`: from x(0), u(0) over [0, t_f], checked over every settled
+//   window (the last W seconds before each set-point change t_j whose segment is that long,
+//   and [t_f - W, t_f]), non-anticipative: for each change t_j a branch that follows the
+//   reference without the changes from t_j on, shares the history decided before t_j with the
+//   branch of t_j+1 (the scenario's for the last) and must hold its set-point over the settled
+//   windows after t_j; the verdict is the worst branch. Starts: the trim of each segment's
+//   set-point, the law's own history on each branch's reference, and segment by segment "stop,
+//   then trim" with the stop and length that meet the segment's last window best. The
+//   knowledge of the change times remains (a branch knows when the change would come).
 // - Verdict. The best history found is re-simulated from x(t_s) with the loop's integrator
 //   (DormandPrince at simulation.integrator's tolerances, the actuator an ODE state as in
 //   RunClosedLoop), and its error is observed at the sampling instants and every output_dt
@@ -36,12 +50,24 @@
 #include <Eigen/Core>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "etsdre/synthesis/simulation/simulation.h"
 
 namespace etsdre {
 
+/// Where the search takes over from the law (see the top of the file).
+enum class WitnessFrom {
+  kLastStep,  ///< "last_step": from the law's state at t_s, the last window
+  kRest,      ///< "rest": from rest at the trim of the set-point before t_s, the last window
+  kStart,     ///< "start": from t = 0, every settled window, non-anticipative branches
+};
+const char* ToString(WitnessFrom f);
+/// "last_step", "rest" or "start"; false for anything else.
+bool ParseWitnessFrom(const std::string& text, WitnessFrom* f);
+
 struct WitnessOptions {
+  WitnessFrom from = WitnessFrom::kLastStep;
   /// Evaluations (search-model trajectories with sensitivities) per SLSQP start.
   int max_evaluations = 150;
   /// SLSQP starts (the best "stop, then trim" histories).
@@ -72,6 +98,9 @@ struct WitnessResult {
   int evaluations = 0;  ///< search-model trajectories (scan and SLSQP)
   /// The best history: m x (N + 1) knots u_0 .. u_N (augmented; u_0 = u(t_s)), or m x N levels.
   Eigen::MatrixXd inputs;
+  /// Its re-simulation from t_s: rows t, x (n), input (m: the actuator position when augmented)
+  /// at t_s and every output_dt.
+  std::vector<std::vector<double>> trajectory;
 };
 
 /// The search above for the loop `spec` (its plant, reference, actuator, simulation options).
