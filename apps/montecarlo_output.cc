@@ -70,26 +70,35 @@ nlohmann::json MonteCarloSummaryJson(const Scenario& s, const BuiltLoop& b,
                         {"max_evaluations", o.witness.max_evaluations},
                         {"starts", o.witness.starts},
                         {"from", ToString(o.witness.from)}};
-    w["rule"] =
-        o.witness.from == WitnessFrom::kStart
-            ? "for each holdable run that did not track: from t = 0, a local search (NLopt SLSQP "
-              "from the best of the trim of each set-point, the law's own history and per segment "
-              "'input at a bound, then the trim') over input histories within the bounds for one "
-              "that keeps the tracked states inside the band over every settled window (the last "
-              "tracking_window seconds before each set-point change and before t_f), "
-              "non-anticipative (for each change, a branch that shares the history before it and "
-              "holds the previous set-point over the later windows); the best history is "
-              "re-simulated with the loop's integrator: reachable (witness) when every branch is "
-              "inside the band, otherwise no_witness_found (local search: evidence, not a proof)"
-            : "for each holdable run that did not track: from the law's state at the last "
-              "set-point "
-              "change before the tracking window, a local search (NLopt SLSQP from the best 'input "
-              "at a "
-              "bound, then the trim' histories) over input histories within the bounds for one "
-              "that "
-              "keeps the tracked states inside the band over the window; the best history is "
-              "re-simulated with the loop's integrator: reachable (witness) when inside the band, "
-              "otherwise no_witness_found (local search: evidence, not a proof)";
+    const char* last_step =
+        "for each holdable run that did not track: from the law's state at the last set-point "
+        "change before the tracking window, a local search (NLopt SLSQP from the best 'input at a "
+        "bound, then the trim' histories) over input histories within the bounds for one that "
+        "keeps the tracked states inside the band over the window; the best history is "
+        "re-simulated with the loop's integrator: reachable (witness) when inside the band, "
+        "otherwise no_witness_found (local search: evidence, not a proof)";
+    const char* rest =
+        "for each holdable run that did not track: from rest at the trim of the set-point before "
+        "the last set-point change before the tracking window (not_applicable when that trim "
+        "needs an input beyond its bounds), a local search (NLopt SLSQP from the best of the law "
+        "started at that rest and the 'input at a bound, then the trim' histories) over input "
+        "histories within the bounds for one that keeps the tracked states inside the band over "
+        "the window; the best history is re-simulated with the loop's integrator: reachable "
+        "(witness) when inside the band, otherwise no_witness_found (local search: evidence, not "
+        "a proof)";
+    const char* start =
+        "for each holdable run that did not track: from t = 0, a local search (NLopt SLSQP from "
+        "the best of the trim of each set-point, the law's own history and per segment 'input at "
+        "a bound, then the trim') over input histories within the bounds for one that keeps the "
+        "tracked states inside the band over every settled window (the last tracking_window "
+        "seconds before each set-point change and before t_f), non-anticipative (for each "
+        "change, a branch that shares the history before it and holds the previous set-point over "
+        "the later windows); the best history is re-simulated with the loop's integrator: "
+        "reachable (witness) when every branch is inside the band, otherwise no_witness_found "
+        "(local search: evidence, not a proof)";
+    w["rule"] = o.witness.from == WitnessFrom::kStart  ? start
+                : o.witness.from == WitnessFrom::kRest ? rest
+                                                       : last_step;
     j["witness"] = w;
   }
   j["mean_mse"] = Number(sum.mean_mse);

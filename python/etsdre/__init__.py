@@ -388,13 +388,14 @@ def _progress(who, progress):
 
 
 def montecarlo(scenario, overrides=None, *, runs=100, spread=0.5, seed=1, threads=0,
-               common_factor=(), witness_runs=16, witness_evaluations=150, source=None,
-               base_dir=None, progress=None):
+               common_factor=(), witness_runs=16, witness_evaluations=150,
+               witness_from="last_step", source=None, base_dir=None, progress=None):
     """Robustness runs, as ``etsdre montecarlo``: the design keeps the nominal parameters, each
     plant draws every parameter uniformly in [(1 - spread) p, (1 + spread) p]; run i uses seed
     SplitMix64(seed + i). common_factor: groups drawn with one factor, e.g. [["W", "B0"]] or
     ["W,B0"]. threads 0: all cores. witness_runs, witness_evaluations: the transient check of
-    the holdable misses, as --witness-runs and --witness-evaluations (0 runs: none). progress:
+    the holdable misses, as --witness-runs and --witness-evaluations (0 runs: none);
+    witness_from: where its search begins, as --witness-from ("last_step", "rest" or "start"). progress:
     progress(phase, done, total) (docs/python.md, "Progress"). Returns a MonteCarloResult."""
     progress = _progress("montecarlo", progress)
     groups = [g if isinstance(g, str) else ",".join(g) for g in common_factor]
@@ -404,7 +405,8 @@ def montecarlo(scenario, overrides=None, *, runs=100, spread=0.5, seed=1, thread
         *_scenario(scenario, overrides, source, base_dir), _int("montecarlo", "runs", runs),
         _real("montecarlo", "spread", spread), int(seed), _int("montecarlo", "threads", threads),
         groups, _int("montecarlo", "witness_runs", witness_runs),
-        _int("montecarlo", "witness_evaluations", witness_evaluations), progress))
+        _int("montecarlo", "witness_evaluations", witness_evaluations), str(witness_from),
+        progress))
 
 
 def tune(scenario, overrides=None, *, threads=None, check=True, source=None, base_dir=None,

@@ -292,9 +292,13 @@ py::dict MonteCarlo(const std::string& kind, const std::string& value, const std
                     const std::vector<std::string>& sets, const std::string& base_dir, int runs,
                     double spread, std::uint64_t seed, int threads,
                     const std::vector<std::string>& common_factor, int witness_runs,
-                    int witness_evaluations, py::object progress_fn) {
+                    int witness_evaluations, const std::string& witness_from,
+                    py::object progress_fn) {
   Progress progress(std::move(progress_fn));
   MonteCarloOptions mc;
+  if (!ParseWitnessFrom(witness_from, &mc.witness.from))
+    throw InputError("montecarlo: witness_from: expected last_step, rest or start, got " +
+                     witness_from);
   mc.witness_runs = witness_runs;
   mc.witness.max_evaluations = witness_evaluations;
   mc.runs = runs;
@@ -529,7 +533,7 @@ PYBIND11_MODULE(_etsdre, m) {
   m.def("simulate", &Simulate, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a);
   m.def("montecarlo", &MonteCarlo, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a,
         "runs"_a, "spread"_a, "seed"_a, "threads"_a, "common_factor"_a, "witness_runs"_a,
-        "witness_evaluations"_a, "progress"_a);
+        "witness_evaluations"_a, "witness_from"_a, "progress"_a);
   m.def("tune", &Tune, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a, "threads"_a,
         "progress"_a);
   m.def("roa", &Roa, "kind"_a, "value"_a, "source"_a, "sets"_a, "base_dir"_a, "progress"_a);

@@ -278,6 +278,8 @@ def test_montecarlo_matches_cli(tmp_path):
         etsdre.montecarlo(ROV, runs=2, common_factor=[["W", "X"]])
     with pytest.raises(etsdre.InputError, match="runs"):
         etsdre.montecarlo(ROV, runs=0)
+    with pytest.raises(etsdre.InputError, match="witness_from: expected last_step, rest or start"):
+        etsdre.montecarlo(ROV, runs=2, witness_from="later")
 
 
 def test_roa_matches_cli(tmp_path):
