@@ -18,6 +18,14 @@ set(ETSDRE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for every 
 # Library modules compiled without the sanitizers and the fuzzer's coverage, e.g. "riccati;control"
 # (CI's fuzz stage: the readers instrumented, the numerical kernels under them plain -O1).
 set(ETSDRE_SANITIZE_EXCEPT "" CACHE STRING "Library modules (models, riccati, ...) built without sanitizers")
+# Library modules taken from another build of the same source instead of compiled: the shared
+# library libetsdre_<module>.so of ETSDRE_IMPORT_FROM (a build directory). CI's sanitizer stage
+# instruments some modules and takes the others from the Release build (docs/architecture.md).
+set(ETSDRE_IMPORT_MODULES "" CACHE STRING "Library modules (models, riccati, ...) taken from ETSDRE_IMPORT_FROM")
+set(ETSDRE_IMPORT_FROM "" CACHE PATH "Build directory of the same source that ETSDRE_IMPORT_MODULES come from")
+if(ETSDRE_IMPORT_MODULES AND NOT IS_DIRECTORY "${ETSDRE_IMPORT_FROM}")
+  message(FATAL_ERROR "ETSDRE_IMPORT_MODULES needs ETSDRE_IMPORT_FROM, a build directory")
+endif()
 # OFF: the GoogleTest programs' own files (tests/*_test.cc, test_utilities.cc) are compiled without
 # the sanitizers and linked with their runtime, so the libraries and the command line they drive
 # are checked and the test code is not (docs/architecture.md, "Sanitizers and fuzzing").
@@ -144,7 +152,10 @@ endif()
 
 # ---- install / export: find_package(etsdre) for outside projects and model plugins ----
 include(CMakePackageConfigHelpers)
-install(EXPORT etsdreTargets NAMESPACE etsdre:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
+# (A build with imported modules has no package of its own to install.)
+if(NOT ETSDRE_IMPORT_MODULES)
+  install(EXPORT etsdreTargets NAMESPACE etsdre:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
+endif()
 configure_package_config_file(cmake/etsdreConfig.cmake.in
   ${CMAKE_BINARY_DIR}/etsdreConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/etsdre)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/etsdreConfigVersion.cmake COMPATIBILITY SameMajorVersion)

@@ -5,6 +5,23 @@
 # benchmarks reach them; users do not).
 function(etsdre_add_module)
   cmake_parse_arguments(M "" "NAME;DIR" "DEPS;PRIVATE_DEPS" ${ARGN})
+  if(M_NAME IN_LIST ETSDRE_IMPORT_MODULES)
+    # Not compiled here: the shared library of the same module in ETSDRE_IMPORT_FROM, a build of
+    # the same source (CI's sanitizer stage takes the modules it does not instrument from the
+    # Release build).
+    file(RELATIVE_PATH rel ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+    set(lib ${ETSDRE_IMPORT_FROM}/${rel}/libetsdre_${M_NAME}.so)
+    if(NOT EXISTS ${lib})
+      message(FATAL_ERROR "ETSDRE_IMPORT_MODULES: ${lib} does not exist (build ${M_NAME} in "
+                          "ETSDRE_IMPORT_FROM=${ETSDRE_IMPORT_FROM} first)")
+    endif()
+    add_library(etsdre_${M_NAME} SHARED IMPORTED GLOBAL)
+    set_target_properties(etsdre_${M_NAME} PROPERTIES IMPORTED_LOCATION ${lib}
+      INTERFACE_INCLUDE_DIRECTORIES ${ETSDRE_BUILD_INCLUDE})
+    target_link_libraries(etsdre_${M_NAME} INTERFACE ${M_DEPS})
+    add_library(etsdre::${M_NAME} ALIAS etsdre_${M_NAME})
+    return()
+  endif()
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${M_DIR}/*.cc)
   file(GLOB_RECURSE hdrs CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/${M_DIR} ${CMAKE_SOURCE_DIR}/${M_DIR}/*.h)
   if(NOT srcs)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package etsdre needs, then configures and builds it.
 # Usage: scripts/setup.sh [--no-build] [--sanitizers] [BUILD_DIR]   (default build dir: build)
+# Environment: ETSDRE_BUILD_BENCHMARKS=OFF builds without the Google Benchmark programs.
 # --sanitizers adds clang 14 and its runtimes (AddressSanitizer, UndefinedBehaviorSanitizer,
 # libFuzzer; llvm-14 for llvm-symbolizer) for scripts/sanitize.sh.
 set -euo pipefail
@@ -63,6 +64,8 @@ for pair in blas:libblas.so.3 lapack:liblapack.so.3; do
 done
 
 if [ "$build" -eq 1 ]; then
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release
+  # ETSDRE_BUILD_BENCHMARKS=OFF (CI's .ci/run) leaves out the benchmark programs, which no test runs.
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release \
+    "-DETSDRE_BUILD_BENCHMARKS=${ETSDRE_BUILD_BENCHMARKS:-ON}"
   cmake --build "$dir" -j "$(nproc)"
 fi

@@ -7,7 +7,7 @@
 #   tuning     parameter search (NLopt, Ipopt), Pareto fronts
 etsdre_add_module(NAME common DIR synthesis/common
   DEPS etsdre::models Threads::Threads)
-if(ETSDRE_MPI)
+if(ETSDRE_MPI AND NOT "common" IN_LIST ETSDRE_IMPORT_MODULES)
   target_compile_definitions(etsdre_common PRIVATE ETSDRE_HAVE_MPI)
   target_link_libraries(etsdre_common PRIVATE MPI::MPI_C)
 endif()

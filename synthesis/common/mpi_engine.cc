@@ -9,6 +9,11 @@
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
+// Every call goes to the profiling names (PMPI_*), which only the MPI library defines. Debian's
+// sequential MUMPS (under IPOPT) exports dummy MPI_Init, MPI_Comm_rank and MPI_Finalize, and the
+// dynamic loader binds a plain MPI_* call to whichever library it meets first: in a build whose
+// libraries list MUMPS before libmpi (clang, which links without --as-needed) every rank read
+// rank 0 of an n-rank world, ran every job and waited for workers that never reported.
 
 #include <algorithm>
 #include <atomic>
@@ -51,7 +56,7 @@ constexpr auto kPoll = std::chrono::microseconds(200);
 // Waits for a request by polling, so that the waiting thread sleeps instead of spinning.
 void Wait(MPI_Request* r) {
   for (int flag = 0;;) {
-    MPI_Test(r, &flag, MPI_STATUS_IGNORE);
+    PMPI_Test(r, &flag, MPI_STATUS_IGNORE);
     if (flag) return;
     std::this_thread::sleep_for(kPoll);
   }
@@ -61,13 +66,13 @@ void Wait(MPI_Request* r) {
 void BroadcastBytes(std::string& bytes) {
   unsigned long long n = bytes.size();
   MPI_Request r;
-  MPI_Ibcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD, &r);
+  PMPI_Ibcast(&n, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD, &r);
   Wait(&r);
   bytes.resize(n);
   constexpr unsigned long long kPiece = 1ULL << 30;
   for (unsigned long long at = 0; at < n; at += kPiece) {
     const int len = static_cast<int>(std::min(kPiece, n - at));
-    MPI_Ibcast(bytes.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD, &r);
+    PMPI_Ibcast(bytes.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD, &r);
     Wait(&r);
   }
 }
@@ -84,13 +89,13 @@ bool MpiBuilt() { return true; }
 
 MpiBatchEngine::MpiBatchEngine() {
   int initialized = 0;
-  MPI_Initialized(&initialized);
+  PMPI_Initialized(&initialized);
   if (!initialized) {
     int provided = 0;
-    MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+    PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
   }
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  PMPI_Comm_size(MPI_COMM_WORLD, &size_);
 }
 
 MpiBatchEngine::~MpiBatchEngine() {
@@ -100,8 +105,8 @@ MpiBatchEngine::~MpiBatchEngine() {
                  "received, %ld bytes broadcast\n",
                  size_, batches_, chunks_, messages_, bytes_received_, bytes_broadcast_);
   int finalized = 0;
-  MPI_Finalized(&finalized);
-  if (!finalized) MPI_Finalize();
+  PMPI_Finalized(&finalized);
+  if (!finalized) PMPI_Finalize();
 }
 
 std::string MpiBatchEngine::description() const {
@@ -109,13 +114,13 @@ std::string MpiBatchEngine::description() const {
 }
 
 void MpiBatchEngine::Abort(int code) {
-  MPI_Abort(MPI_COMM_WORLD, code);
+  PMPI_Abort(MPI_COMM_WORLD, code);
   std::exit(code);
 }
 
 void MpiBatchEngine::Broadcast(int* v) {
   MPI_Request r;
-  MPI_Ibcast(v, 1, MPI_INT, 0, MPI_COMM_WORLD, &r);
+  PMPI_Ibcast(v, 1, MPI_INT, 0, MPI_COMM_WORLD, &r);
   Wait(&r);
 }
 
@@ -178,17 +183,17 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
   for (int active = size_ - 1; active > 0;) {
     int flag = 0;
     MPI_Status st;
-    MPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
+    PMPI_Iprobe(MPI_ANY_SOURCE, kTagResult, MPI_COMM_WORLD, &flag, &st);
     if (!flag) {
       report();
       std::this_thread::sleep_for(kPoll);
       continue;
     }
     int count = 0;
-    MPI_Get_count(&st, MPI_BYTE, &count);
+    PMPI_Get_count(&st, MPI_BYTE, &count);
     std::string buf(count, '\0');
-    MPI_Recv(buf.data(), count, MPI_BYTE, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD,
-             MPI_STATUS_IGNORE);
+    PMPI_Recv(buf.data(), count, MPI_BYTE, st.MPI_SOURCE, kTagResult, MPI_COMM_WORLD,
+              MPI_STATUS_IGNORE);
     ++messages_;
     bytes_received_ += count;
     ByteReader r(buf, b.name + ": message from rank " + std::to_string(st.MPI_SOURCE));
@@ -220,7 +225,7 @@ void MpiBatchEngine::RunRoot(const Batch& b) {
     } else {
       --active;
     }
-    MPI_Send(reply, 2, MPI_INT, st.MPI_SOURCE, kTagChunk, MPI_COMM_WORLD);
+    PMPI_Send(reply, 2, MPI_INT, st.MPI_SOURCE, kTagChunk, MPI_COMM_WORLD);
     ++messages_;
   }
   while (running.load() > 0) {
@@ -241,11 +246,11 @@ void MpiBatchEngine::RunWorker(const Batch& b) {
   w.Put(threads);
   for (;;) {
     MPI_Request req;
-    MPI_Isend(w.bytes().data(), static_cast<int>(w.bytes().size()), MPI_BYTE, 0, kTagResult,
-              MPI_COMM_WORLD, &req);
+    PMPI_Isend(w.bytes().data(), static_cast<int>(w.bytes().size()), MPI_BYTE, 0, kTagResult,
+               MPI_COMM_WORLD, &req);
     Wait(&req);
     int reply[2];
-    MPI_Irecv(reply, 2, MPI_INT, 0, kTagChunk, MPI_COMM_WORLD, &req);
+    PMPI_Irecv(reply, 2, MPI_INT, 0, kTagChunk, MPI_COMM_WORLD, &req);
     Wait(&req);
     messages_ += 2;
     if (reply[0] < 0) break;

@@ -80,6 +80,12 @@ if grep -q '^ETSDRE_MPI:BOOL=ON' "$BUILD/CMakeCache.txt" 2>/dev/null && command 
   mpi=1
   MPI_BASE=(mpirun --oversubscribe)
   if [ "$(id -u)" = 0 ]; then MPI_BASE=(mpirun --allow-run-as-root --oversubscribe); fi
+  # Under AddressSanitizer (scripts/sanitize.sh): MPI_Finalize unloads OpenMPI's components, so
+  # the leak report at exit names no module for their allocations unless the ranks record full
+  # stacks, through libmpi, libopen-pal, libopen-rte or libevent (tests/lsan_suppressions.txt).
+  if [ -n "${ASAN_OPTIONS:-}" ]; then
+    MPI_BASE=(env "ASAN_OPTIONS=$ASAN_OPTIONS:fast_unwind_on_malloc=0" "${MPI_BASE[@]}")
+  fi
   MPIRUN=("${MPI_BASE[@]}" -np 3)
 fi
 
