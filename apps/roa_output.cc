@@ -161,6 +161,21 @@ nlohmann::json RoaJson(const RoaProblem& p, const RoaReport& r) {
     cand["terms"] = terms;
     cand["degree"] = poly->degree();
   }
+  if (const auto* lifted = dynamic_cast<const LiftedPolynomialLyapunov*>(p.V.get())) {
+    // V(x) = P(z), z = [x; sin x_j; 2 sin^2(x_j / 2)]: P's terms in z.
+    nlohmann::json terms = nlohmann::json::array();
+    for (const auto& t : lifted->polynomial().terms())
+      terms.push_back({{"coefficient", Number(t.coefficient)}, {"exponents", t.exponents}});
+    std::vector<std::string> z = p.names;
+    for (int j : lifted->trig()) {
+      z.push_back("sin(" + p.names[j] + ")");
+      z.push_back("2 sin^2(" + p.names[j] + " / 2)");
+    }
+    cand["lifted"] = {{"form", "V(x) = P(z), z = [x; sin x_j; 2 sin^2(x_j / 2)] (1 - cos x_j)"},
+                      {"variables", z},
+                      {"terms", terms},
+                      {"degree", lifted->polynomial().degree()}};
+  }
   cand["quadratic_part"] = Mat(p.V->QuadraticPart());
   if (p.fit) {
     const LyapunovFitResult& f = *p.fit;

@@ -280,6 +280,35 @@ TEST(certificate, EnclosuresContainPointValuesOfEveryModel) {
   }
 }
 
+// On 200 boxes in [-4, 4]^2 (half of them of width 1e-6, the others up to `width`), the
+// enclosures of V, grad V and Hess V by Vi contain the point values of V at 20 points each.
+void ExpectEnclosesPointValues(const LyapunovCandidate& V, const IntervalCandidate& Vi,
+                               std::uint64_t seed, double width) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  Interval ge[2], He[4];
+  Eigen::Vector2d x, grad;
+  Eigen::Matrix2d H;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double w = trial % 2 ? 1e-6 : width * u(rng);
+    const double a = -4 + (8 - w) * u(rng), b = -4 + (8 - w) * u(rng);
+    const Box X = MakeBox({{a, a + w}, {b, b + w}});
+    const Interval ve = Vi.Value(X);
+    Vi.Gradient(X, ge);
+    Vi.Hessian(X, He);
+    for (int k = 0; k < 20; ++k) {
+      x << std::min(a + w * u(rng), X[0].upper()), std::min(b + w * u(rng), X[1].upper());
+      V.Gradient(x, grad);
+      V.Hessian(x, H);
+      ASSERT_TRUE(Contains(ve, V.Value(x))) << x.transpose();
+      for (int i = 0; i < 2; ++i) {
+        ASSERT_TRUE(Contains(ge[i], grad[i])) << x.transpose();
+        for (int j = 0; j < 2; ++j) ASSERT_TRUE(Contains(He[2 * i + j], H(i, j)));
+      }
+    }
+  }
+}
+
 // The degree-8 fitted V of scenarios/roa/vanderpol-reversed-fitted-degree4.yaml (m(x) of degree
 // 1..4; a smaller fit here): its interval enclosures of V, grad V and Hess V contain the point
 // values, the certified level lies below min V on the true boundary (the limit cycle, computed
@@ -295,29 +324,7 @@ TEST(certificate, DegreeFourFitIsEnclosedAndItsCertificateCanFail) {
   ASSERT_NE(V, nullptr);
   ASSERT_EQ(V->degree(), 8);
   const PolynomialIntervalCandidate Vi(*V);
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0, 1);
-  Interval ge[2], He[4];
-  Eigen::Vector2d x, grad;
-  Eigen::Matrix2d H;
-  for (int trial = 0; trial < 200; ++trial) {
-    const double w = trial % 2 ? 1e-6 : 1.5 * u(rng);
-    const double a = -4 + (8 - w) * u(rng), b = -4 + (8 - w) * u(rng);
-    const Box X = MakeBox({{a, a + w}, {b, b + w}});
-    const Interval ve = Vi.Value(X);
-    Vi.Gradient(X, ge);
-    Vi.Hessian(X, He);
-    for (int k = 0; k < 20; ++k) {
-      x << std::min(a + w * u(rng), X[0].upper()), std::min(b + w * u(rng), X[1].upper());
-      V->Gradient(x, grad);
-      V->Hessian(x, H);
-      ASSERT_TRUE(Contains(ve, V->Value(x))) << x.transpose();
-      for (int i = 0; i < 2; ++i) {
-        ASSERT_TRUE(Contains(ge[i], grad[i])) << x.transpose();
-        for (int j = 0; j < 2; ++j) ASSERT_TRUE(Contains(He[2 * i + j], H(i, j)));
-      }
-    }
-  }
+  ExpectEnclosesPointValues(*V, Vi, 11, 1.5);
   const LevelSetResult l = FindLevelSet(*p.field, *V, p.spec.level_set);
   ASSERT_EQ(l.status, LevelSetStatus::kOk) << l.message;
   const auto g = MakeModelIntervalField(*p.model);
@@ -366,6 +373,90 @@ TEST(certificate, TranscendentalEnclosuresContainLongDoubleValues) {
   const Interval zero = Interval(0.0) * Interval(3.0) + Interval(0.0);
   EXPECT_EQ(zero.lower(), 0.0);
   EXPECT_EQ(zero.upper(), 0.0);
+}
+
+// V's Value (and with `gradient` its Gradient) only: the other derivatives are the base
+// class's central differences.
+class Differenced final : public LyapunovCandidate {
+ public:
+  Differenced(const LyapunovCandidate& v, bool gradient) : v_(v), gradient_(gradient) {}
+  int dim() const override { return v_.dim(); }
+  std::string kind() const override { return "differenced"; }
+  double Value(const VecRef& x) const override { return v_.Value(x); }
+  void Gradient(const VecRef& x, VecOut g) const override {
+    if (gradient_)
+      v_.Gradient(x, g);
+    else
+      LyapunovCandidate::Gradient(x, g);
+  }
+
+ private:
+  const LyapunovCandidate& v_;
+  bool gradient_;
+};
+
+// V(x) = P(z), z = [x1, x2, sin x1, 2 sin^2(x1 / 2)], P with random coefficients of degree 2..4:
+// the chain-rule gradient and Hessian agree with central differences of V, and the interval
+// extension (LiftedIntervalCandidate) contains V, grad V and Hess V at points of every box.
+TEST(certificate, LiftedCandidateIsEnclosedAndItsDerivativesAreExact) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<PolynomialTerm> terms;
+  for (const auto& e : MonomialExponents(4, 2, 4)) terms.push_back({2 * u(rng) - 1, e});
+  const LiftedPolynomialLyapunov V(2, {0}, PolynomialLyapunov(4, terms, "fitted"));
+  const LiftedIntervalCandidate Vi(V);
+  ExpectEnclosesPointValues(V, Vi, 5, 2.0);
+  // Derivatives against central differences (an independent check of the chain rule): the
+  // base class's Gradient differences Value, its Hessian differences the exact Gradient.
+  const Differenced by_value(V, false), by_gradient(V, true);
+  Eigen::Vector2d x, grad, grad_fd;
+  Eigen::Matrix2d H, H_fd;
+  for (int trial = 0; trial < 200; ++trial) {
+    x << -4 + 8 * u(rng), -4 + 8 * u(rng);
+    V.Gradient(x, grad);
+    V.Hessian(x, H);
+    by_value.Gradient(x, grad_fd);
+    by_gradient.Hessian(x, H_fd);
+    const double scale = 1 + std::abs(V.Value(x)) + grad.norm() + H.norm();
+    EXPECT_LT((grad - grad_fd).norm(), 1e-6 * scale) << x.transpose();
+    EXPECT_LT((H - H_fd).norm(), 1e-5 * scale) << x.transpose();
+  }
+  Interval ge[2];
+  // z(0) = 0 exactly, so V(0) = 0 and grad V(0) = 0 exactly in the interval arithmetic too.
+  const Box zero = MakeBox({{0, 0}, {0, 0}});
+  Vi.Gradient(zero, ge);
+  EXPECT_EQ(Vi.Value(zero).upper(), 0.0);
+  EXPECT_EQ(ge[0].upper(), 0.0);
+  EXPECT_EQ(ge[0].lower(), 0.0);
+}
+
+// V = sin^2 x on x' = -x + x^3 (lifted: P(z) = z_2^2): Vdot = sin(2x) (x^3 - x) < 0 on
+// 0 < |x| < 1 and > 0 on 1 < |x| < pi / 2, so c* = sin^2(1) exactly ({V <= c} ∩ [-2, 2] is one
+// interval below sin^2 2). The certificate proves 0.99 c* and refuses 1.01 c* with a
+// counterexample, and a negated gradient enclosure is caught.
+TEST(certificate, LiftedSineSquaredOnTheCubicSystemMeetsTheExactLevel) {
+  Cubic s;
+  ASSERT_TRUE(s.g);
+  const LiftedPolynomialLyapunov V(1, {0}, PolynomialLyapunov(3, {{1.0, {0, 2, 0}}}, "fitted"));
+  const LiftedIntervalCandidate Vi(V);
+  const Box domain = MakeBox({{-2, 2}});
+  const double c_star = std::pow(std::sin(1.0), 2);
+  const BallProof ball = ProveBall(*s.g, Vi, 0.5);
+  ASSERT_TRUE(ball.proven) << ball.reason;
+  const LevelAttempt below = CertifyLevel(*s.g, Vi, 0.99 * c_star, domain, 0.5, TestOptions());
+  EXPECT_EQ(below.verdict, CertificateVerdict::kCertified) << below.reason;
+  const LevelAttempt above = CertifyLevel(*s.g, Vi, 1.01 * c_star, domain, 0.5, TestOptions());
+  EXPECT_EQ(above.verdict, CertificateVerdict::kRefuted) << above.reason;
+  ASSERT_EQ(above.counterexample.size(), 1u);
+  const double x = above.counterexample[0];
+  EXPECT_LE(std::pow(std::sin(x), 2), 1.01 * c_star);
+  EXPECT_GE(std::sin(2 * x) * (x * x * x - x), 0.0);
+  const RoaCertificate r = CertifyRegion(*s.g, Vi, 1.2 * c_star, domain, TestOptions());
+  EXPECT_LE(r.certified_c, c_star);
+  EXPECT_GE(r.certified_c, 0.99 * c_star);
+  const WrongGradient bad(Vi);
+  EXPECT_EQ(CertifyLevel(*s.g, bad, 0.5 * c_star, domain, 0.5, TestOptions()).verdict,
+            CertificateVerdict::kInconsistent);
 }
 
 }  // namespace

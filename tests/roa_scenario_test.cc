@@ -49,6 +49,14 @@ TEST(roa_scenario, StrictValidation) {
   ExpectError("{fit: {rounds: -1}}", "key 'roa.fit.rounds'");
   ExpectError("{fit: {boundary_band: 1}}",
               "key 'roa.fit.boundary_band': expected a number in (0, 1)");
+  ExpectError("{fit: {trig_coordinates: [x3]}}",
+              "key 'roa.fit.trig_coordinates[0]': unknown coordinate 'x3'");
+  ExpectError("{fit: {trig_coordinates: [x1, 0]}}",
+              "key 'roa.fit.trig_coordinates[1]': expected each coordinate once");
+  ExpectError("{fit: {trig_coordinates: x1}}",
+              "key 'roa.fit.trig_coordinates': expected a list of coordinates");
+  ExpectError("{fit: {threads: 0}}", "key 'roa.fit.threads'");
+  ExpectError("{fit: {linear_solver: lu}}", "key 'roa.fit.linear_solver': expected one of");
   ExpectError("{slices: [[x1, x3]]}", "key 'roa.slices[0]': unknown coordinate 'x3'");
   ExpectError("{slices: [[x1, x1]]}", "key 'roa.slices[0]': expected two different");
   ExpectError("{certificate: {split: random}}", "key 'roa.certificate.split': expected one of");

@@ -1,5 +1,6 @@
 #include "etsdre/verify/roa/interval_field.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "etsdre/models/autodiff_model.h"
@@ -121,22 +122,37 @@ std::unique_ptr<IntervalField> MakeIntervalField(const VectorField& field, std::
 }
 
 PolynomialIntervalCandidate::PolynomialIntervalCandidate(const PolynomialLyapunov& V)
-    : n_(V.dim()), terms_(V.terms()) {}
+    : n_(V.dim()), terms_(V.terms()) {
+  for (const auto& t : terms_)
+    for (int e : t.exponents) max_exponent_ = std::max(max_exponent_, e);
+}
 
-Interval PolynomialIntervalCandidate::Monomial(const Box& x, const std::vector<int>& e) const {
+std::vector<Interval> PolynomialIntervalCandidate::Powers(const Box& x) const {
+  // pw[i * (d + 1) + e] = x_i^e by Boost's pow (tight for even e), each computed once per box.
+  const int d = max_exponent_;
+  std::vector<Interval> pw(n_ * (d + 1), Interval(1.0));
+  for (int i = 0; i < n_; ++i)
+    for (int e = 1; e <= d; ++e) pw[i * (d + 1) + e] = e == 1 ? x[i] : boost::numeric::pow(x[i], e);
+  return pw;
+}
+
+Interval PolynomialIntervalCandidate::Monomial(const std::vector<Interval>& pw,
+                                               const std::vector<int>& e) const {
   Interval r(1.0);
   for (int i = 0; i < n_; ++i)
-    if (e[i] > 0) r *= e[i] == 1 ? x[i] : boost::numeric::pow(x[i], e[i]);
+    if (e[i] > 0) r *= pw[i * (max_exponent_ + 1) + e[i]];
   return r;
 }
 
 Interval PolynomialIntervalCandidate::Value(const Box& x) const {
+  const std::vector<Interval> pw = Powers(x);
   Interval v(0.0);
-  for (const auto& t : terms_) v += Interval(t.coefficient) * Monomial(x, t.exponents);
+  for (const auto& t : terms_) v += Interval(t.coefficient) * Monomial(pw, t.exponents);
   return v;
 }
 
 void PolynomialIntervalCandidate::Gradient(const Box& x, Interval* g) const {
+  const std::vector<Interval> pw = Powers(x);
   for (int i = 0; i < n_; ++i) g[i] = Interval(0.0);
   std::vector<int> e;
   for (const auto& t : terms_)
@@ -144,11 +160,12 @@ void PolynomialIntervalCandidate::Gradient(const Box& x, Interval* g) const {
       if (t.exponents[i] == 0) continue;
       e = t.exponents;
       const double k = e[i]--;
-      g[i] += Interval(t.coefficient) * k * Monomial(x, e);
+      g[i] += Interval(t.coefficient) * k * Monomial(pw, e);
     }
 }
 
 void PolynomialIntervalCandidate::Hessian(const Box& x, Interval* H) const {
+  const std::vector<Interval> pw = Powers(x);
   for (int i = 0; i < n_ * n_; ++i) H[i] = Interval(0.0);
   std::vector<int> e;
   for (const auto& t : terms_)
@@ -159,10 +176,61 @@ void PolynomialIntervalCandidate::Hessian(const Box& x, Interval* H) const {
         if (e[i] < 0) continue;
         k *= e[j]--;
         if (e[j] < 0 || k == 0) continue;
-        const Interval h = Interval(t.coefficient) * k * Monomial(x, e);
+        const Interval h = Interval(t.coefficient) * k * Monomial(pw, e);
         H[i * n_ + j] += h;
         if (j != i) H[j * n_ + i] += h;
       }
+}
+
+LiftedIntervalCandidate::LiftedIntervalCandidate(const LiftedPolynomialLyapunov& V)
+    : n_(V.dim()), trig_(V.trig()), P_(V.polynomial()) {}
+
+Box LiftedIntervalCandidate::Lift(const Box& x) const {
+  Box z(x.begin(), x.end());
+  for (int j : trig_) {
+    const Interval h = IntervalSin(x[j] * 0.5);
+    z.push_back(IntervalSin(x[j]));
+    z.push_back(boost::numeric::square(h) * 2.0);
+  }
+  return z;
+}
+
+Interval LiftedIntervalCandidate::Value(const Box& x) const { return P_.Value(Lift(x)); }
+
+void LiftedIntervalCandidate::Gradient(const Box& x, Interval* g) const {
+  const Box z = Lift(x);
+  std::vector<Interval> gz(z.size());
+  P_.Gradient(z, gz.data());
+  for (int i = 0; i < n_; ++i) g[i] = gz[i];
+  for (size_t a = 0; a < trig_.size(); ++a) {
+    const int j = trig_[a];
+    g[j] += gz[n_ + 2 * a] * IntervalCos(x[j]) + gz[n_ + 2 * a + 1] * IntervalSin(x[j]);
+  }
+}
+
+void LiftedIntervalCandidate::Hessian(const Box& x, Interval* H) const {
+  const Box z = Lift(x);
+  const int m = static_cast<int>(z.size());
+  std::vector<Interval> gz(m), Hz(m * m);
+  P_.Gradient(z, gz.data());
+  P_.Hessian(z, Hz.data());
+  // D = dz/dx: row i < n is e_i; row n + 2a is cos(x_j) e_j, row n + 2a + 1 is sin(x_j) e_j.
+  std::vector<int> col(m);
+  std::vector<Interval> d(m, Interval(1.0));
+  for (int i = 0; i < n_; ++i) col[i] = i;
+  for (size_t a = 0; a < trig_.size(); ++a) {
+    const int j = trig_[a];
+    col[n_ + 2 * a] = col[n_ + 2 * a + 1] = j;
+    d[n_ + 2 * a] = IntervalCos(x[j]);
+    d[n_ + 2 * a + 1] = IntervalSin(x[j]);
+  }
+  for (int i = 0; i < n_ * n_; ++i) H[i] = Interval(0.0);
+  for (int p = 0; p < m; ++p)
+    for (int q = 0; q < m; ++q) H[col[p] * n_ + col[q]] += d[p] * Hz[p * m + q] * d[q];
+  for (size_t a = 0; a < trig_.size(); ++a) {
+    const int j = trig_[a];
+    H[j * n_ + j] += -gz[n_ + 2 * a] * IntervalSin(x[j]) + gz[n_ + 2 * a + 1] * IntervalCos(x[j]);
+  }
 }
 
 }  // namespace etsdre

@@ -86,10 +86,31 @@ class PolynomialIntervalCandidate final : public IntervalCandidate {
   void Hessian(const Box& x, Interval* H) const override;
 
  private:
-  // prod_i x_i^{e_i} with e possibly reduced by derivatives (coefficient factor returned in c).
-  Interval Monomial(const Box& x, const std::vector<int>& e) const;
+  // x_i^e for e = 0..max_exponent_ (Boost's pow), row i at i * (max_exponent_ + 1).
+  std::vector<Interval> Powers(const Box& x) const;
+  // prod_i x_i^{e_i} from the table of powers.
+  Interval Monomial(const std::vector<Interval>& pw, const std::vector<int>& e) const;
   int n_;
   std::vector<PolynomialTerm> terms_;
+  int max_exponent_ = 0;
+};
+
+/// Interval extension of a LiftedPolynomialLyapunov: P and its derivatives over the box
+/// Z = [X; sin X_j; 2 sin^2(X_j / 2)] (each lifted variable enclosed on its own, so Z contains
+/// z(x) for every x in X), then the chain rule with [cos X_j], [sin X_j].
+class LiftedIntervalCandidate final : public IntervalCandidate {
+ public:
+  explicit LiftedIntervalCandidate(const LiftedPolynomialLyapunov& V);
+  int dim() const override { return n_; }
+  Interval Value(const Box& x) const override;
+  void Gradient(const Box& x, Interval* g) const override;
+  void Hessian(const Box& x, Interval* H) const override;
+
+ private:
+  Box Lift(const Box& x) const;
+  int n_;
+  std::vector<int> trig_;
+  PolynomialIntervalCandidate P_;
 };
 
 }  // namespace etsdre

@@ -226,6 +226,75 @@ void PolynomialLyapunov::Hessian(const VecRef& x, MatOut H) const {
     }
 }
 
+LiftedPolynomialLyapunov::LiftedPolynomialLyapunov(int n, std::vector<int> trig,
+                                                   PolynomialLyapunov P)
+    : n_(n), trig_(std::move(trig)), P_(std::move(P)) {
+  if (P_.dim() != n_ + 2 * static_cast<int>(trig_.size()))
+    throw std::invalid_argument("LiftedPolynomialLyapunov: P must have n + 2 len(trig) variables");
+  for (size_t a = 0; a < trig_.size(); ++a) {
+    if (trig_[a] < 0 || trig_[a] >= n_)
+      throw std::invalid_argument("LiftedPolynomialLyapunov: trig index out of range");
+    for (size_t b = 0; b < a; ++b)
+      if (trig_[a] == trig_[b])
+        throw std::invalid_argument("LiftedPolynomialLyapunov: repeated trig index");
+  }
+}
+
+Eigen::VectorXd LiftedPolynomialLyapunov::Lift(const VecRef& x) const {
+  const int t = static_cast<int>(trig_.size());
+  Eigen::VectorXd z(n_ + 2 * t);
+  z.head(n_) = x;
+  for (int a = 0; a < t; ++a) {
+    const double h = std::sin(0.5 * x[trig_[a]]);
+    z[n_ + 2 * a] = std::sin(x[trig_[a]]);
+    z[n_ + 2 * a + 1] = 2 * h * h;
+  }
+  return z;
+}
+
+double LiftedPolynomialLyapunov::Value(const VecRef& x) const { return P_.Value(Lift(x)); }
+
+void LiftedPolynomialLyapunov::Gradient(const VecRef& x, VecOut g) const {
+  const Eigen::VectorXd z = Lift(x);
+  Eigen::VectorXd gz(z.size());
+  P_.Gradient(z, gz);
+  g = gz.head(n_);
+  for (size_t a = 0; a < trig_.size(); ++a) {
+    const int j = trig_[a];
+    g[j] += gz[n_ + 2 * a] * std::cos(x[j]) + gz[n_ + 2 * a + 1] * std::sin(x[j]);
+  }
+}
+
+void LiftedPolynomialLyapunov::Hessian(const VecRef& x, MatOut H) const {
+  const Eigen::VectorXd z = Lift(x);
+  const int m = static_cast<int>(z.size());
+  Eigen::VectorXd gz(m);
+  Eigen::MatrixXd Hz(m, m);
+  P_.Gradient(z, gz);
+  P_.Hessian(z, Hz);
+  // dz/dx (m x n) and the second derivatives of the trig variables.
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(m, n_);
+  D.topRows(n_).setIdentity();
+  for (size_t a = 0; a < trig_.size(); ++a) {
+    const int j = trig_[a];
+    D(n_ + 2 * a, j) = std::cos(x[j]);
+    D(n_ + 2 * a + 1, j) = std::sin(x[j]);
+  }
+  H = D.transpose() * Hz * D;
+  for (size_t a = 0; a < trig_.size(); ++a) {
+    const int j = trig_[a];
+    H(j, j) += -gz[n_ + 2 * a] * std::sin(x[j]) + gz[n_ + 2 * a + 1] * std::cos(x[j]);
+  }
+}
+
+std::unique_ptr<LyapunovCandidate> CloneFittedCandidate(const LyapunovCandidate& V) {
+  if (const auto* p = dynamic_cast<const PolynomialLyapunov*>(&V))
+    return std::make_unique<PolynomialLyapunov>(*p);
+  if (const auto* l = dynamic_cast<const LiftedPolynomialLyapunov*>(&V))
+    return std::make_unique<LiftedPolynomialLyapunov>(*l);
+  throw std::invalid_argument("CloneFittedCandidate: not a fitted candidate (" + V.kind() + ")");
+}
+
 double StateDependentLyapunov::Value(const VecRef& x) const {
   Eigen::MatrixXd P(n_, n_);
   if (!p_of_x_(x, &P)) return kNaN;

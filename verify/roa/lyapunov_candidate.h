@@ -129,6 +129,35 @@ class PolynomialLyapunov final : public LyapunovCandidate {
   Eigen::MatrixXd P_;
 };
 
+/// V(x) = P(z(x)): a polynomial P in the lifted variables z = [x; sin x_j; 2 sin^2(x_j / 2)]
+/// (j over `trig`, in order; 2 sin^2(x / 2) = 1 - cos x). z(0) = 0, so P without constant or
+/// linear terms gives V(0) = 0 and grad V(0) = 0. Exact value, gradient and Hessian by the
+/// chain rule (dz/dx_j: cos x_j and sin x_j; d2z/dx_j2: -sin x_j and cos x_j).
+class LiftedPolynomialLyapunov final : public LyapunovCandidate {
+ public:
+  /// @throws std::invalid_argument when P's dimension is not n + 2 len(trig) or an index of
+  ///         `trig` is out of range or repeated.
+  LiftedPolynomialLyapunov(int n, std::vector<int> trig, PolynomialLyapunov P);
+  int dim() const override { return n_; }
+  std::string kind() const override { return P_.kind(); }
+  double Value(const VecRef& x) const override;
+  void Gradient(const VecRef& x, VecOut g) const override;
+  void Hessian(const VecRef& x, MatOut H) const override;
+  bool exact_derivatives() const override { return true; }
+  /// z(x).
+  Eigen::VectorXd Lift(const VecRef& x) const;
+  const PolynomialLyapunov& polynomial() const { return P_; }
+  const std::vector<int>& trig() const { return trig_; }
+
+ private:
+  int n_;
+  std::vector<int> trig_;
+  PolynomialLyapunov P_;
+};
+
+/// A copy of a fitted V (PolynomialLyapunov or LiftedPolynomialLyapunov).
+std::unique_ptr<LyapunovCandidate> CloneFittedCandidate(const LyapunovCandidate& V);
+
 /// A state-dependent quadratic form V(x) = x^T P(x) x, with P(x) computed per evaluation by
 /// `p_of_x` (which returns false where no admissible P exists: V is then NaN). Derivatives by
 /// central differences. Used for the paper's V(X) = X^T P(X) X.

@@ -16,17 +16,43 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// m(x) and its time derivative along g: dm = (dm/dx) g.
-void Monomials(const std::vector<std::vector<int>>& mon, const VecRef& x, const VecRef& g,
-               Eigen::VectorXd* m, Eigen::VectorXd* dm) {
+// The variables of m: x, or z = [x; sin x_j; 2 sin^2(x_j / 2)] (LiftedPolynomialLyapunov), and
+// their time derivatives along g (cos x_j g_j and sin x_j g_j for the lifted ones).
+void LiftedVariables(const std::vector<int>& trig, const VecRef& x, const VecRef& g,
+                     Eigen::VectorXd* z, Eigen::VectorXd* dz) {
+  const int n = static_cast<int>(x.size()), t = static_cast<int>(trig.size());
+  z->resize(n + 2 * t);
+  dz->resize(n + 2 * t);
+  z->head(n) = x;
+  dz->head(n) = g;
+  for (int a = 0; a < t; ++a) {
+    const int j = trig[a];
+    const double h = std::sin(0.5 * x[j]);
+    (*z)[n + 2 * a] = std::sin(x[j]);
+    (*z)[n + 2 * a + 1] = 2 * h * h;
+    (*dz)[n + 2 * a] = std::cos(x[j]) * g[j];
+    (*dz)[n + 2 * a + 1] = std::sin(x[j]) * g[j];
+  }
+}
+
+// m(x) and its time derivative along g: dm = (dm/dz) dz/dt.
+void Monomials(const std::vector<std::vector<int>>& mon, const std::vector<int>& trig,
+               const VecRef& x, const VecRef& g, Eigen::VectorXd* m, Eigen::VectorXd* dm) {
   const int k = static_cast<int>(mon.size());
   m->resize(k);
   dm->resize(k);
+  Eigen::VectorXd z, dz;
+  if (trig.empty()) {
+    z = x;
+    dz = g;
+  } else {
+    LiftedVariables(trig, x, g, &z, &dz);
+  }
   for (int a = 0; a < k; ++a) {
-    (*m)[a] = EvaluateMonomial(x, mon[a]);
+    (*m)[a] = EvaluateMonomial(z, mon[a]);
     double d = 0;
-    for (int i = 0; i < x.size(); ++i)
-      if (mon[a][i] > 0) d += EvaluateMonomial(x, mon[a], i) * g[i];
+    for (int i = 0; i < z.size(); ++i)
+      if (mon[a][i] > 0) d += EvaluateMonomial(z, mon[a], i) * dz[i];
     (*dm)[a] = d;
   }
 }
@@ -156,9 +182,14 @@ bool LyapunovFitOptions::IsValid(std::string* error) const {
   if (!(hinge_smoothing > 0)) return fail("hinge_smoothing: expected > 0");
   if (max_iterations < 1) return fail("max_iterations: expected >= 1");
   if (linear_solver != "auto" && linear_solver != "dense_qr" &&
-      linear_solver != "sparse_normal_cholesky")
-    return fail("linear_solver: expected auto, dense_qr or sparse_normal_cholesky");
+      linear_solver != "dense_normal_cholesky" && linear_solver != "sparse_normal_cholesky")
+    return fail(
+        "linear_solver: expected auto, dense_qr, dense_normal_cholesky or sparse_normal_cholesky");
   if (threads < 1) return fail("threads: expected >= 1");
+  for (size_t a = 0; a < trig_coordinates.size(); ++a)
+    for (size_t b = 0; b < a; ++b)
+      if (trig_coordinates[a] == trig_coordinates[b])
+        return fail("trig_coordinates: expected distinct coordinates");
   return true;
 }
 
@@ -231,7 +262,10 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
       (P0_in.size() ? P0_in : Eigen::MatrixXd::Identity(n, n)) / (zubov ? o.zubov_scale : 1.0);
   LyapunovFitResult res;
   res.delta = o.delta;
-  res.monomials = MonomialExponents(n, 1, o.degree);
+  for (int j : o.trig_coordinates)
+    if (j < 0 || j >= n) throw std::invalid_argument("FitLyapunov: trig coordinate out of range");
+  const int nz = n + 2 * static_cast<int>(o.trig_coordinates.size());
+  res.monomials = MonomialExponents(nz, 1, o.degree);
   const int k = static_cast<int>(res.monomials.size());
   // Initial L: chol(P0 - delta I)^T on the linear monomials (the first n), zero elsewhere.
   res.L = Eigen::MatrixXd::Zero(k, k);
@@ -255,7 +289,7 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   Eigen::VectorXd g(n), m, dm;
   for (const auto& x : data.decrease_states) {
     if (!field.Eval(x, g)) continue;
-    Monomials(res.monomials, x, g, &m, &dm);
+    Monomials(res.monomials, o.trig_coordinates, x, g, &m, &dm);
     problem.AddResidualBlock(new DecreaseResidual(m, dm, x.squaredNorm(), x.dot(g), o), nullptr,
                              blocks);
     ++res.residuals;
@@ -263,7 +297,7 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   for (size_t i = 0; i < data.cost_states.size(); ++i) {
     const Eigen::VectorXd& x = data.cost_states[i];
     g.setZero();
-    Monomials(res.monomials, x, g, &m, &dm);
+    Monomials(res.monomials, o.trig_coordinates, x, g, &m, &dm);
     const double J = data.costs[i];
     const double target = zubov ? -std::expm1(-J / o.zubov_scale) : J;
     const double weight = zubov ? o.cost_weight : o.cost_weight / J;
@@ -275,7 +309,7 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   if (outside_level > 0 && o.outside_weight > 0)
     for (const Eigen::VectorXd& x : data.outside_states) {
       g.setZero();
-      Monomials(res.monomials, x, g, &m, &dm);
+      Monomials(res.monomials, o.trig_coordinates, x, g, &m, &dm);
       problem.AddResidualBlock(new OutsideResidual(m, x.squaredNorm(), outside_level, o), nullptr,
                                blocks);
       ++res.residuals;
@@ -291,9 +325,14 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   const bool sparse = o.linear_solver == "sparse_normal_cholesky" ||
                       (o.linear_solver == "auto" && entries > o.sparse_threshold &&
                        ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE));
-  so.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
+  const bool normal = o.linear_solver == "dense_normal_cholesky";
+  so.linear_solver_type = sparse   ? ceres::SPARSE_NORMAL_CHOLESKY
+                          : normal ? ceres::DENSE_NORMAL_CHOLESKY
+                                   : ceres::DENSE_QR;
   if (sparse) so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  res.linear_solver = sparse ? "sparse_normal_cholesky (SuiteSparse)" : "dense_qr";
+  res.linear_solver = sparse   ? "sparse_normal_cholesky (SuiteSparse)"
+                      : normal ? "dense_normal_cholesky"
+                               : "dense_qr";
   so.max_num_iterations = o.max_iterations;
   so.num_threads = o.threads;
   so.function_tolerance = 1e-10;
@@ -308,21 +347,25 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
   res.success = summary.IsSolutionUsable();
   res.message = summary.message;
   for (int j = 0; j < k; ++j) res.L.row(j) = rows[j].transpose();
-  // Expand V = m^T (L^T L) m + delta |x|^2 into polynomial terms.
+  // Expand V = m^T (L^T L) m + delta |x|^2 into polynomial terms (in z when lifted).
   const Eigen::MatrixXd S = res.L.transpose() * res.L;
   std::vector<PolynomialTerm> terms;
   for (int a = 0; a < k; ++a)
     for (int b = 0; b < k; ++b) {
-      std::vector<int> e(n);
-      for (int i = 0; i < n; ++i) e[i] = res.monomials[a][i] + res.monomials[b][i];
+      std::vector<int> e(nz);
+      for (int i = 0; i < nz; ++i) e[i] = res.monomials[a][i] + res.monomials[b][i];
       terms.push_back({S(a, b), e});
     }
   for (int i = 0; i < n; ++i) {
-    std::vector<int> e(n, 0);
+    std::vector<int> e(nz, 0);
     e[i] = 2;
     terms.push_back({o.delta, e});
   }
-  res.V = std::make_unique<PolynomialLyapunov>(n, std::move(terms), "fitted");
+  PolynomialLyapunov poly(nz, std::move(terms), "fitted");
+  if (o.trig_coordinates.empty())
+    res.V = std::make_unique<PolynomialLyapunov>(std::move(poly));
+  else
+    res.V = std::make_unique<LiftedPolynomialLyapunov>(n, o.trig_coordinates, std::move(poly));
   res.seconds = Seconds(t0);
   return res;
 }

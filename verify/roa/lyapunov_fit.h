@@ -27,7 +27,8 @@
 //
 //   FitData data = SimulateFitData(field, initial_states, {});        // trajectories
 //   LyapunovFitResult fit = FitLyapunov(field, data, P0, {});
-//   // fit.V (a PolynomialLyapunov), fit.summary, CheckFit(*fit.V, field, held_out, eps)
+//   // fit.V (a PolynomialLyapunov or LiftedPolynomialLyapunov), fit.summary, CheckFit(*fit.V,
+//   field, held_out, eps)
 #pragma once
 
 #include <Eigen/Core>
@@ -67,6 +68,9 @@ struct LyapunovFitOptions {
   /// auto picks sparse_normal_cholesky above this many Jacobian entries.
   long sparse_threshold = 2000000;
   int threads = 1;
+  /// Coordinates j whose sin x_j and 2 sin^2(x_j / 2) join x as variables of m (empty: m is a
+  /// polynomial in x; else V is a LiftedPolynomialLyapunov, m the monomials in z).
+  std::vector<int> trig_coordinates;
   bool IsValid(std::string* error) const;
 };
 
@@ -102,8 +106,9 @@ FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::Vecto
 struct LyapunovFitResult {
   bool success = false;
   std::string message;
-  std::unique_ptr<PolynomialLyapunov> V;
-  std::vector<std::vector<int>> monomials;  ///< exponents of m(x)
+  /// PolynomialLyapunov, or LiftedPolynomialLyapunov with trig_coordinates.
+  std::unique_ptr<LyapunovCandidate> V;
+  std::vector<std::vector<int>> monomials;  ///< exponents of m(x) (of m(z) when lifted)
   Eigen::MatrixXd L;
   double delta = 0;
   std::string linear_solver;  ///< the one used

@@ -141,7 +141,7 @@ void FitRounds(RoaProblem& p, FitData& data, const FitDataOptions& fd, const Eig
       LyapunovFitResult& b = *best;
       b = LyapunovFitResult{cur.success,
                             cur.message,
-                            std::make_unique<PolynomialLyapunov>(*cur.V),
+                            CloneFittedCandidate(*cur.V),
                             cur.monomials,
                             cur.L,
                             cur.delta,
@@ -574,18 +574,23 @@ RoaCertificate CertifyProblem(const RoaProblem& p, double c_upper,
   std::string why;
   const auto g = MakeIntervalField(*p.field, &why);
   const auto* poly = dynamic_cast<const PolynomialLyapunov*>(p.V.get());
-  if (g && !poly)
+  const auto* lifted = dynamic_cast<const LiftedPolynomialLyapunov*>(p.V.get());
+  if (g && !poly && !lifted)
     why = "V (" + p.V->kind() + ") is not a polynomial: it has no interval extension here";
-  if (!g || !poly) {
+  if (!g || (!poly && !lifted)) {
     c.reason = why;
     return c;
   }
-  const PolynomialIntervalCandidate vi(*poly);
+  std::unique_ptr<IntervalCandidate> vi;
+  if (poly)
+    vi = std::make_unique<PolynomialIntervalCandidate>(*poly);
+  else
+    vi = std::make_unique<LiftedIntervalCandidate>(*lifted);
   std::vector<double> lo, hi;
   DomainBox(p.spec.level_set, p.field->dim(), &lo, &hi);
   Box domain;
   for (size_t i = 0; i < lo.size(); ++i) domain.emplace_back(lo[i], hi[i]);
-  return CertifyRegion(*g, vi, c_upper, domain, p.spec.certificate, progress, join);
+  return CertifyRegion(*g, *vi, c_upper, domain, p.spec.certificate, progress, join);
 }
 
 RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,

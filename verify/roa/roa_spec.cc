@@ -47,7 +47,8 @@ const FieldTable<RoaSpec>& FitFields() {
       IntField<S>("max_iterations", ETSDRE_ROA(int, fit.max_iterations), 1, 100000,
                   "Ceres iterations"),
       ChoiceField<S>("linear_solver", ETSDRE_ROA(std::string, fit.linear_solver),
-                     {"auto", "dense_qr", "sparse_normal_cholesky"}, "Ceres linear solver"),
+                     {"auto", "dense_qr", "dense_normal_cholesky", "sparse_normal_cholesky"},
+                     "Ceres linear solver"),
       IntField<S>("samples", ETSDRE_ROA(int, fit_samples), 1, 1000000, "training initial states"),
       IntField<S>("held_out", ETSDRE_ROA(int, fit_held_out), 1, 1000000, "held-out states"),
       NumberField<S>(
@@ -85,6 +86,9 @@ const FieldTable<RoaSpec>& FitTargetFields() {
           "boundary_band", ETSDRE_ROA(double, fit_boundary_band),
           [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)",
           "band |V - c*| <= band c* of the added states"),
+      WrittenIf(
+          IntField<S>("threads", ETSDRE_ROA(int, fit.threads), 1, 1024, "Ceres threads of the fit"),
+          [](const S& r) { return r.fit.threads != 1; }),
   };
   return t;
 }
@@ -219,6 +223,7 @@ std::vector<std::string> RoaKeys() {
                                    "roa.Q",
                                    "roa.P",
                                    "roa.terms",
+                                   "roa.fit.trig_coordinates",
                                    "roa.reference_time",
                                    "roa.slices",
                                    "roa.true_region_grid",
@@ -305,6 +310,16 @@ RoaSpec ParseRoaSpec(const YAML::Node& roa, int n, const std::vector<std::string
   StrictYamlMap fit(top.Get("fit"), "roa.fit", source);
   ReadFields(FitFields(), fit, r);
   ReadFields(FitTargetFields(), fit, r);
+  if (const YAML::Node tc = fit.Get("trig_coordinates")) {
+    if (!tc.IsSequence()) fit.FailAt("trig_coordinates", "expected a list of coordinates");
+    for (size_t i = 0; i < tc.size(); ++i) {
+      const std::string key = "trig_coordinates[" + std::to_string(i) + "]";
+      const int j = CoordinateIndex(tc[i], names, fit, key);
+      for (int k : r.fit.trig_coordinates)
+        if (k == j) fit.FailAt(key, "expected each coordinate once");
+      r.fit.trig_coordinates.push_back(j);
+    }
+  }
   fit.Finish();
 
   StrictYamlMap ls(top.Get("level_set"), "roa.level_set", source);
@@ -380,6 +395,7 @@ YAML::Node RoaSpecToYaml(const RoaSpec& r, const std::vector<std::string>& names
     const YAML::Node extra = FieldsToYaml(FitTargetFields(), r);
     if (YAML::Dump(extra) != YAML::Dump(FieldsToYaml(FitTargetFields(), RoaSpec{})))
       for (const auto& kv : extra) y["fit"][kv.first] = kv.second;
+    for (int j : r.fit.trig_coordinates) y["fit"]["trig_coordinates"].push_back(names[j]);
   }
   y["level_set"] = FieldsToYaml(LevelSetFields(), r);
   y["certificate"] = FieldsToYaml(CertificateFields(), r);
