@@ -36,7 +36,7 @@ TEST(lyapunov_fit, PositiveDefiniteAndDecreasingOnHeldOutSamples) {
   ASSERT_TRUE(fit.success) << fit.message;
   ASSERT_TRUE(fit.V);
   EXPECT_LT(fit.final_cost, fit.initial_cost);
-  EXPECT_EQ(fit.V->degree(), 4);
+  EXPECT_EQ(dynamic_cast<const PolynomialLyapunov&>(*fit.V).degree(), 4);
   // Positive definite by construction: V >= delta |x|^2, quadratic part positive definite.
   const Eigen::VectorXd eig =
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(fit.V->QuadraticPart()).eigenvalues();
@@ -156,6 +156,56 @@ TEST(lyapunov_fit, ZubovTargetRecoversTheClosedFormOfTheCubicSystem) {
   o.target = "cost_to_go";
   const LyapunovFitResult ctg = FitLyapunov(field, d, Eigen::MatrixXd::Constant(1, 1, 0.5), o);
   EXPECT_GT(ctg.final_cost, 100 * fit.final_cost);
+  // With sin/cos features (m = [x, sin x, 2 sin^2(x / 2)]) x^2 is still in the span: the fit
+  // is a LiftedPolynomialLyapunov, at least as good as the polynomial one, and again V(1) = 1.
+  o.target = "zubov";
+  o.trig_coordinates = {0};
+  const LyapunovFitResult lifted = FitLyapunov(field, d, Eigen::MatrixXd::Constant(1, 1, 0.5), o);
+  ASSERT_TRUE(lifted.success) << lifted.message;
+  ASSERT_NE(dynamic_cast<const LiftedPolynomialLyapunov*>(lifted.V.get()), nullptr);
+  EXPECT_EQ(lifted.parameters, 9);
+  EXPECT_LE(lifted.final_cost, fit.final_cost * (1 + 1e-6));
+  EXPECT_NEAR(lifted.V->Value(one), 1.0, 2e-3);
+  EXPECT_EQ(lifted.V->Value(Eigen::VectorXd::Zero(1)), 0.0);
+}
+
+// The decrease residuals of a fit with sin/cos features use dm/dt through z = [x, sin x,
+// 2 sin^2(x / 2)]: Ceres's initial cost at a given L0 equals 0.5 sum r^2 with r the smoothed hinge
+// of (Vdot + eps V) / x^2 + margin, Vdot from the LiftedPolynomialLyapunov's own chain rule.
+TEST(lyapunov_fit, LiftedDecreaseResidualsUseTheChainRule) {
+  const std::unique_ptr<Model> model = CreateModel("cubic_1d");
+  const ModelVectorField field(*model);
+  FitData d;
+  for (double x : {-1.3, -0.8, -0.3, 0.2, 0.7, 1.1, 1.6})
+    d.decrease_states.push_back(Eigen::VectorXd::Constant(1, x));
+  LyapunovFitOptions o;
+  o.degree = 1;
+  o.trig_coordinates = {0};
+  o.max_iterations = 1;
+  Eigen::MatrixXd L0(3, 3);
+  L0 << 0.3, 1.2, -0.7, 0.1, -0.4, 0.9, 0.5, 0.2, 0.6;
+  const LyapunovFitResult fit = FitLyapunov(field, d, {}, o, L0);
+  std::vector<PolynomialTerm> terms;
+  const Eigen::MatrixXd S = L0.transpose() * L0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      std::vector<int> e(3, 0);
+      ++e[a];
+      ++e[b];
+      terms.push_back({S(a, b), e});
+    }
+  terms.push_back({o.delta, {2, 0, 0}});
+  const LiftedPolynomialLyapunov V0(1, {0}, PolynomialLyapunov(3, terms, "fitted"));
+  double cost = 0;
+  for (const Eigen::VectorXd& x : d.decrease_states) {
+    const double r2 = x.squaredNorm();
+    const double s =
+        (LyapunovDerivative(V0, field, x) + o.decrease_rate * V0.Value(x)) / r2 + o.margin;
+    const double r = 0.5 * (s + std::sqrt(s * s + o.hinge_smoothing * o.hinge_smoothing));
+    cost += 0.5 * r * r;
+  }
+  EXPECT_NEAR(fit.initial_cost, cost, 1e-12 * (1 + cost));
+  EXPECT_GT(cost, 1e-3);  // the check is not vacuous: some hinges are active at L0
 }
 
 // fit.outside_level: the cost_to_go target ignores the outside states unless asked; with the
