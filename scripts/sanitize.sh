@@ -133,12 +133,21 @@ for t in $(ls -S "$release"/tests/*_test); do
   case $(basename "$t") in riccati_alloc_test | model_no_alloc_test) continue ;; esac
   programs+=("$t")
 done
+# The five cases that take over 20 s each here (202 s of the 349 s of all cases on a clean
+# clone): they rerun the region-of-attraction pipeline (roa is a Release module here) over many
+# trajectories and fits; scripts/sanitize.sh (the full tree) runs them.
+declare -A ci_skip=(
+  [roa_volume_test]=roa_volume.SampledVolumeOfTheUnitBallIsWithinItsStandardError:roa_volume.RunRoaReportsCertifiedAndSampledVolumesInThreeDimensions
+  [roa_scenario_test]=roa_scenario.FitRoundsKeepTheLargestLevelAndItIsCertified:roa_scenario.BenchmarkQuadraticLevelsAreCertifiedWithinTheGap:roa_scenario.ShippedRoaScenariosGiveTheExpectedLevels
+)
 mkdir -p "$san/gtest"
 for t in "${programs[@]}"; do
   while [ "$(jobs -rp | wc -l)" -ge "$(nproc)" ]; do wait -n || true; done
   n=$(basename "$t")
+  filter=()
+  [ -z "${ci_skip[$n]:-}" ] || filter=("--gtest_filter=-${ci_skip[$n]}")
   (cd "$release/tests" && ASAN_OPTIONS=$release_asan LD_LIBRARY_PATH=$libpath \
-     LD_PRELOAD=$runtime timeout 1800 "$t" \
+     LD_PRELOAD=$runtime timeout 1800 "$t" "${filter[@]}" \
      >"$san/gtest/$n.log" 2>&1; echo $? >"$san/gtest/$n.rc") &
 done
 wait
