@@ -8,7 +8,7 @@
 # not; SANITIZE_TESTS=ON instruments the test files too (about twice their compile time).
 # clang 14 and its runtimes come from `scripts/setup.sh --no-build --sanitizers`, which this
 # script runs first. Tests left out: docs/architecture.md, "Sanitizers and fuzzing".
-# Usage: scripts/sanitize.sh [--all | --ci] [BUILD_DIR] [ctest arguments...]
+# Usage: scripts/sanitize.sh [--all | --ci | --ci-fuzz] [BUILD_DIR] [ctest arguments...]
 #   (default BUILD_DIR: build-sanitize; with --ci: build-sanitize-ci)
 # Without --all, of the command-line scripts only those that feed bad and hostile input run; the
 # others mostly rerun library code the GoogleTest suites cover.
@@ -21,6 +21,8 @@
 # sanitizers' runtime against them and runs the hostile-input scripts on it; then each harness for
 # FUZZ_SECONDS (default 30), two at a time.
 # What that checks and what it leaves out, with the CPU seconds: docs/architecture.md.
+# --ci-fuzz is --ci's fallback when CI's first stage ran long: the harnesses and the modules they
+# link only, then the fuzzing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # Never here: the byte comparison with the Release goldens (-O1 need not reproduce them) and the
@@ -30,10 +32,12 @@ slow='|simulate_cli|tune_cli|roa_cli|plots_cli|progress_cli|batch_engines|suite_
 # The scripts that feed bad and hostile input (the default set, and CI's).
 hostile=(hostile_input hostile_plots care_cli outputs_cli hold_bound_cli)
 mode=default
+fuzz_only=0
 dir=build-sanitize
 case "${1:-}" in
   --all) mode=all; slow=''; shift ;;
   --ci) mode=ci; dir=build-sanitize-ci; shift ;;
+  --ci-fuzz) mode=ci; fuzz_only=1; dir=build-sanitize-ci; shift ;;
 esac
 if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then
   dir=$1
@@ -95,6 +99,12 @@ san=$(realpath "$dir")
 IFS=';' read -ra imported <<<"$imports"
 for m in "${imported[@]}"; do find "$san" -name "libetsdre_$m.so" -delete; done
 phase=$SECONDS
+status=0
+if [ "$fuzz_only" = 1 ]; then
+  # --ci-fuzz: the harnesses and the modules they link only, then the fuzzing.
+  cmake --build "$dir" -j "$(nproc)" --target "${fuzzers[@]}"
+  echo "sanitize.sh --ci-fuzz: the build took $((SECONDS - phase)) s"
+else
 cmake --build "$dir" -j "$(nproc)" --target "${modules[@]/#/etsdre_}" "${fuzzers[@]}"
 echo "sanitize.sh --ci: the build took $((SECONDS - phase)) s"
 libpath=$san/models:$san/synthesis:$san/verify:$san/benchmarks/paper
@@ -199,6 +209,7 @@ for s in "${hostile[@]}"; do
 done
 
 echo "sanitize.sh --ci: the hostile-input scripts took $((SECONDS - phase)) s"
+fi
 
 # One harness per core; tests/fuzz/run.sh exits 1 on any finding.
 export FUZZ_TIMEOUT=${FUZZ_TIMEOUT:-60}
