@@ -40,16 +40,12 @@ const char* ToString(WitnessFrom f) {
 }
 
 bool ParseWitnessFrom(const std::string& text, WitnessFrom* f) {
-  if (text == "last_step") {
-    *f = WitnessFrom::kLastStep;
-  } else if (text == "rest") {
-    *f = WitnessFrom::kRest;
-  } else if (text == "start") {
-    *f = WitnessFrom::kStart;
-  } else {
-    return false;
-  }
-  return true;
+  for (WitnessFrom k : {WitnessFrom::kLastStep, WitnessFrom::kRest, WitnessFrom::kStart})
+    if (text == ToString(k)) {
+      *f = k;
+      return true;
+    }
+  return false;
 }
 
 const char* ToString(WitnessVerdict v) {
