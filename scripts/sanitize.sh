@@ -115,7 +115,6 @@ runtime=$(clang++-14 -print-file-name=libclang_rt.asan-x86_64.so)
 # neighbours in the program. So those programs run without the global-buffer checks
 # (report_globals=0); heap, stack, use-after-free, leak and UBSan checks stay on.
 release_asan=$ASAN_OPTIONS:report_globals=0
-status=0
 
 # The Release test programs must load each instrumented module they use from here (their RUNPATH
 # names the Release tree; LD_LIBRARY_PATH comes first).
