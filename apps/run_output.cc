@@ -107,6 +107,8 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
     j["message_size"] = r.message_size;
     j["payload"] = r.payload();
   }
+  // Only with packet_plan: stops, so that the summaries of `sdre` runs stay as they were.
+  if (b.spec.controller.packet_plan == PacketPlan::kStops) j["stops_plans"] = r.stops_plans;
   j["tracked_at_end"] = r.tracked_at_end;
   j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);
   j["seconds"] = r.seconds;

@@ -1,7 +1,8 @@
 // One closed-loop run of the paper's ROV scenario (225 samples, T = 0.2 s, t_f = 45 s):
 // event-triggered (sigma = 0.35) and periodic, with and without trajectory rows; and the
 // offset-free event-triggered run (scenarios/rov-offset-free.yaml) with each actuator hold
-// (controller.hold: zoh, generator, packet), without rows.
+// (controller.hold: zoh, generator, packet), without rows; the zoh and packet runs also with
+// controller.packet_plan: stops (stops_plan.h) beside the default plan, for the ratio in one run.
 // Targets: at most 5 ms per paper run (issue 3), 3 ms per offset-free event run (issue 12) on
 // the 2-core CI machine.
 //   build/benchmarks/closed_loop_benchmark --benchmark_repetitions=5
@@ -40,9 +41,12 @@ void BM_PaperPeriodicRows(benchmark::State& s) { Run(s, {"controller.trigger=per
 void BM_PaperPeriodicNoRows(benchmark::State& s) {
   Run(s, {"controller.trigger=periodic", "simulation.output_dt=0"});
 }
-void OffsetFree(benchmark::State& s, const char* hold, bool reference = false) {
-  Run(s, {std::string("controller.hold=") + hold, "simulation.output_dt=0"}, "rov-offset-free.yaml",
-      reference);
+void OffsetFree(benchmark::State& s, const char* hold, bool reference = false,
+                const char* plan = "sdre") {
+  Run(s,
+      {std::string("controller.hold=") + hold, "simulation.output_dt=0",
+       std::string("controller.packet_plan=") + plan},
+      "rov-offset-free.yaml", reference);
 }
 void BM_OffsetFreeEventZoh(benchmark::State& s) { OffsetFree(s, "zoh"); }
 void BM_OffsetFreeEventGenerator(benchmark::State& s) { OffsetFree(s, "generator"); }
@@ -52,6 +56,10 @@ void BM_OffsetFreeEventPacket(benchmark::State& s) { OffsetFree(s, "packet"); }
 void BM_OffsetFreeEventZohReference(benchmark::State& s) { OffsetFree(s, "zoh", true); }
 void BM_OffsetFreeEventGeneratorReference(benchmark::State& s) { OffsetFree(s, "generator", true); }
 void BM_OffsetFreeEventPacketReference(benchmark::State& s) { OffsetFree(s, "packet", true); }
+void BM_OffsetFreeEventZohStopsPlan(benchmark::State& s) { OffsetFree(s, "zoh", false, "stops"); }
+void BM_OffsetFreeEventPacketStopsPlan(benchmark::State& s) {
+  OffsetFree(s, "packet", false, "stops");
+}
 BENCHMARK(BM_PaperEventRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperEventNoRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperPeriodicRows)->Unit(benchmark::kMillisecond);
@@ -62,6 +70,8 @@ BENCHMARK(BM_OffsetFreeEventPacket)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventZohReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventGeneratorReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventPacketReference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventZohStopsPlan)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventPacketStopsPlan)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace etsdre

@@ -86,6 +86,8 @@ const char* ToString(PacketLaw p) {
   return p == PacketLaw::kFrozenGain ? "frozen_gain" : "resolved";
 }
 
+const char* ToString(PacketPlan p) { return p == PacketPlan::kSdre ? "sdre" : "stops"; }
+
 bool ControllerOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
@@ -101,6 +103,12 @@ bool ControllerOptions::IsValid(std::string* error) const {
     return fail(
         "hold: generator and packet need offset_free none or disturbance_model (the "
         "actuator's model copy has no integrator states)");
+  if (packet_plan == PacketPlan::kStops) {
+    if (hold == HoldKind::kGenerator)
+      return fail("packet_plan: stops needs hold zoh or packet (the generator plans itself)");
+    if (plan_horizon < 1 || (hold == HoldKind::kPacket && plan_horizon < packet_length))
+      return fail("plan_horizon: expected an integer >= 1 and >= packet_length");
+  }
   if (rate_limit == RateLimit::kStops &&
       (!(rate_limit_interval > 0) || !std::isfinite(rate_limit_interval)))
     return fail("rate_limit: stops needs a positive sampling time (rate_limit_interval)");

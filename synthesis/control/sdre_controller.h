@@ -101,12 +101,18 @@ enum class PacketLaw {
   kFrozenGain,  ///< "frozen_gain": K of the transmitting sample
   kResolved,    ///< "resolved": the SDRE solved again at each predicted state
 };
+/// How a message's commands are planned (hold: packet and zoh; stops_plan.h).
+enum class PacketPlan {
+  kSdre,   ///< "sdre": the candidate (zoh) or the packet_law prediction (packet)
+  kStops,  ///< "stops": the horizon plan (P) of stops_plan.h when a stop is active in it
+};
 const char* ToString(TriggerMode m);
 const char* ToString(HoldKind h);
 /// Parses a ToString(HoldKind) word; false when unknown.
 bool ParseHoldKind(const std::string& word, HoldKind* h);
 const char* ToString(HoldModel h);
 const char* ToString(PacketLaw p);
+const char* ToString(PacketPlan p);
 const char* ToString(InfeasiblePolicy p);
 const char* ToString(SampleAction a);
 const char* ToString(OffsetFree o);
@@ -142,6 +148,10 @@ struct ControllerOptions {
   HoldModel hold_model = HoldModel::kNonlinear;
   /// The law along a packet's prediction (hold = kPacket).
   PacketLaw packet_law = PacketLaw::kResolved;
+  /// How a message is planned (hold zoh or packet; kStops needs input augmentation), and the
+  /// horizon H of the plan (P) in samples (>= packet_length with a packet).
+  PacketPlan packet_plan = PacketPlan::kSdre;
+  int plan_horizon = 50;
   /// kIntegral needs a TrackingForm with integral_states. Q_I = integral_weight I weighs the
   /// integrators (scenario key controller.integral_weight); anti_windup as above.
   double integral_weight = 1.0;

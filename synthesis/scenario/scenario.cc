@@ -114,6 +114,8 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
   co.packet_length = c.packet_length;
   co.hold_model = c.hold_model == "nonlinear" ? HoldModel::kNonlinear : HoldModel::kFrozenLinear;
   co.packet_law = c.packet_law == "frozen_gain" ? PacketLaw::kFrozenGain : PacketLaw::kResolved;
+  co.packet_plan = c.packet_plan == "stops" ? PacketPlan::kStops : PacketPlan::kSdre;
+  co.plan_horizon = c.plan_horizon;
   co.gamma = c.gamma;
   return co;
 }

@@ -712,6 +712,13 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
       WrittenIf(ChoiceField<S, C>("rate_limit", &S::rate_limit, {"none", "stops"},
                                   "the fin-rate command at the actuator's stops (augment)"),
                 [](const S& s) { return s.rate_limit != "none"; }),
+      // Written only when not `sdre`, so that resolved scenarios of `sdre` stay as they were.
+      WrittenIf(ChoiceField<S, C>("packet_plan", &S::packet_plan, {"sdre", "stops"},
+                                  "how a message's commands are planned (augment)"),
+                [](const S& s) { return s.packet_plan != "sdre"; }),
+      WrittenIf(IntField<S, C>("plan_horizon", &S::plan_horizon, 1, 1000,
+                               "samples of the stops plan (packet_plan: stops)"),
+                [](const S& s) { return s.packet_plan != "sdre"; }),
   };
   return t;
 }
@@ -849,6 +856,20 @@ void ResolveClosedLoop(StrictYamlMap& top, Scenario& s) {
     cr.Fail("controller.rate_limit",
             "expected none with saturation: none (stops clamps the actuator's rate command, "
             "which only input augmentation has)");
+  if (spec.controller.packet_plan == "stops") {
+    if (spec.controller.saturation != "augment")
+      cr.Fail("controller.packet_plan",
+              "expected sdre with saturation: none (stops plans the actuator position between its "
+              "stops, which only input augmentation has)");
+    if (spec.controller.hold == "generator")
+      cr.Fail("controller.packet_plan",
+              "expected sdre with hold: generator (stops plans the "
+              "commands of a zoh or packet message)");
+    if (spec.controller.hold == "packet" &&
+        spec.controller.plan_horizon < spec.controller.packet_length)
+      cr.Fail("controller.plan_horizon", "expected an integer >= packet_length (" +
+                                             std::to_string(spec.controller.packet_length) + ")");
+  }
   ResolveSimulation(top, spec);
   const ControllerSpec& c = spec.controller;
   if (c.trigger_rule == "dynamic") {
@@ -980,7 +1001,8 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
          offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain &&
          hold == o.hold && packet_length == o.packet_length && hold_model == o.hold_model &&
          packet_law == o.packet_law && integral_weight == o.integral_weight &&
-         anti_windup == o.anti_windup && rate_limit == o.rate_limit;
+         anti_windup == o.anti_windup && rate_limit == o.rate_limit &&
+         packet_plan == o.packet_plan && plan_horizon == o.plan_horizon;
 }
 
 bool ScenarioSpec::operator==(const ScenarioSpec& o) const {

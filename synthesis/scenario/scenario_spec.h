@@ -88,6 +88,8 @@ struct ControllerSpec {
   double integral_weight = 1.0;             ///< Q_I of the integrators (integral)
   std::string anti_windup = "conditional";  ///< conditional | none (integral)
   std::string rate_limit = "none";          ///< none | stops (augment)
+  std::string packet_plan = "sdre";         ///< sdre | stops (augment; zoh or packet)
+  int plan_horizon = 50;                    ///< samples of the stops plan (packet_plan: stops)
   bool operator==(const ControllerSpec& o) const;
 };
 

@@ -134,6 +134,9 @@ ActuatorHold::ActuatorHold(const LoopSpec& spec, const TrackingForm& form)
   zd_buf_.setZero(form.nr());
   K1_buf_.setZero(m_, na_);
   K2_buf_.setZero(m_, nd_);
+  if (options_.packet_plan == PacketPlan::kStops)
+    stops_planner_ = std::make_unique<StopsPlanner>(
+        form, spec.Qa, spec.R, spec.simulation.sampling_time, options_.plan_horizon);
   switch (options_.hold) {
     case HoldKind::kZoh:
       message_size_ = m_;
@@ -167,6 +170,16 @@ void ActuatorHold::Compose(const SdreHinfController& ctrl, const VecRef& x, cons
   const int nr = static_cast<int>(zd.size());
   z_buf_.head(nr) = zd;
   if (nd_ > nr) z_buf_.tail(nd_ - nr) = ctrl.disturbance_estimate();
+  // The stops plan (P) when a stop is active in it (stops_plan.h), else the SDRE's commands.
+  if (stops_planner_ && options_.hold != HoldKind::kGenerator) {
+    u_buf_ = u;
+    if (stops_planner_->Plan(ctrl.error(), z_buf_, u_buf_, ctrl.P11(), ctrl.P12())) {
+      const int N = options_.hold == HoldKind::kPacket ? options_.packet_length : 1;
+      for (int k = 0; k < N; ++k) message.segment(k * m_, m_) = stops_planner_->rates().col(k);
+      ++stops_plans_;
+      return;
+    }
+  }
   switch (options_.hold) {
     case HoldKind::kZoh:
       message = ctrl.candidate();

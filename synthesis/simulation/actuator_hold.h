@@ -42,6 +42,7 @@
 
 #include "etsdre/synthesis/control/sdre_controller.h"
 #include "etsdre/synthesis/control/small_products.h"
+#include "etsdre/synthesis/control/stops_plan.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/simulation/dop853.h"
 #include "etsdre/synthesis/simulation/integrator.h"
@@ -117,6 +118,8 @@ class ActuatorHold {
   const Eigen::VectorXd& command() const { return command_; }
   /// False once a model copy's integration failed (the command is then held).
   bool ok() const { return ok_; }
+  /// Messages whose commands came from the stops plan (packet_plan: stops, a stop active).
+  int stops_plans() const { return stops_plans_; }
 
  private:
   const LoopSpec& spec_;
@@ -134,6 +137,9 @@ class ActuatorHold {
   int packet_index_ = 0;
   Eigen::VectorXd x_buf_, u_buf_, z_buf_, zd_buf_;
   Eigen::MatrixXd K1_buf_, K2_buf_;
+  // packet_plan: stops
+  std::unique_ptr<StopsPlanner> stops_planner_;
+  int stops_plans_ = 0;
   bool ok_ = true;
 };
 

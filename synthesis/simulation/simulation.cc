@@ -600,6 +600,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
     if (!r.infeasible.empty()) os << ", " << r.infeasible.size() << " infeasible SDRE samples";
     r.message = os.str();
   }
+  r.stops_plans = hold.stops_plans();
   r.rhs_evaluations = dp.evaluations();
   r.integrator_steps = dp.accepted_steps();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -104,6 +104,9 @@ struct RunResult {
   /// Numbers per message (the hold's payload, actuator_hold.h: zoh m, generator
   /// n + nd + m (na + nd), packet m packet_length). Every transmission is one message.
   int message_size = 0;
+  /// Messages whose commands came from the stops plan (controller.packet_plan: stops with a stop
+  /// active in it; stops_plan.h); 0 otherwise.
+  int stops_plans = 0;
   /// Messages sent (one per transmission).
   int messages() const { return transmissions; }
   /// Numbers the messages carried in total.
