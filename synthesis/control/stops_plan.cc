@@ -138,42 +138,48 @@ bool StopsPlanner::Plan(const Eigen::VectorXd& e, const Eigen::VectorXd& z,
   const Eigen::MatrixXd TQ = T_ * Qa_;
   Eigen::MatrixXd WS(ns, m * H);
   for (int i = 1; i <= H; ++i) {
-    next.noalias() = Phi * Sv;
-    Sv = next;
-    Sv.middleCols((i - 1) * m, m) += G;
+    // Only the first c = i m columns of Sv are nonzero (s_i depends on v_0 .. v_{i-1}).
+    const int c = i * m;
+    next.leftCols(c - m).noalias() = Phi * Sv.leftCols(c - m);
+    Sv.leftCols(c - m) = next.leftCols(c - m);
+    Sv.middleCols(c - m, m) = G;
     sn.noalias() = Phi * sf;
     sf = sn;
     // s_i^T W_i s_i: T Qa on e for i < H; [[P11, P12], [P12^T, 0]] at i = H.
-    WS.setZero();
-    Eigen::VectorXd wf = Eigen::VectorXd::Zero(ns);
+    const auto Se = Sv.topRows(na).leftCols(c);
     if (i < H) {
-      WS.topRows(na).noalias() = TQ * Sv.topRows(na);
-      wf.head(na).noalias() = TQ * sf.head(na);
+      WS.topRows(na).leftCols(c).noalias() = TQ * Se;
+      Hv.topLeftCorner(c, c).noalias() += Se.transpose() * WS.topRows(na).leftCols(c);
+      fv.head(c).noalias() += Se.transpose() * (TQ * sf.head(na));
     } else {
-      WS.topRows(na).noalias() = P11 * Sv.topRows(na);
-      WS.topRows(na).noalias() += P12 * Sv.bottomRows(nd);
-      WS.bottomRows(nd).noalias() = P12.transpose() * Sv.topRows(na);
+      const auto Sz = Sv.bottomRows(nd).leftCols(c);
+      WS.leftCols(c).setZero();
+      WS.topRows(na).leftCols(c).noalias() = P11 * Se;
+      WS.topRows(na).leftCols(c).noalias() += P12 * Sz;
+      WS.bottomRows(nd).leftCols(c).noalias() = P12.transpose() * Se;
+      Eigen::VectorXd wf(ns);
       wf.head(na).noalias() = P11 * sf.head(na);
       wf.head(na).noalias() += P12 * sf.tail(nd);
       wf.tail(nd).noalias() = P12.transpose() * sf.head(na);
+      Hv.noalias() += Sv.transpose() * WS;
+      fv.noalias() += Sv.transpose() * wf;
     }
-    Hv.noalias() += Sv.transpose() * WS;
-    fv.noalias() += Sv.transpose() * wf;
   }
   for (int i = 0; i < H; ++i) Hv.block(i * m, i * m, m, m) += T_ * R_;
   Hv = (0.5 * (Hv + Hv.transpose())).eval();
-  // v = Dm y + v0 with y = (u_1 .. u_H): v_0 = (u_1 - u_0) / T, v_i = (u_{i+1} - u_i) / T.
-  Eigen::MatrixXd Dm = Eigen::MatrixXd::Zero(m * H, m * H);
-  for (int i = 0; i < H; ++i)
-    for (int j = 0; j < m; ++j) {
-      Dm(i * m + j, i * m + j) = 1.0 / T_;
-      if (i > 0) Dm(i * m + j, (i - 1) * m + j) = -1.0 / T_;
-    }
+  // v = Dm y + v0 with y = (u_1 .. u_H): v_0 = (u_1 - u_0) / T, v_i = (u_{i+1} - u_i) / T, so
+  // Dm = (I - S) / T with S the shift by one block; Dm^T X = (X - S^T X) / T row blocks.
+  const auto DmT = [&](const Eigen::MatrixXd& X) {
+    Eigen::MatrixXd Y = X / T_;
+    if (H > 1) Y.topRows(m * (H - 1)) -= X.bottomRows(m * (H - 1)) / T_;
+    return Y;
+  };
   Eigen::VectorXd v0 = Eigen::VectorXd::Zero(m * H);
   v0.head(m) = -u / T_;
-  A_ = Dm.transpose() * Hv * Dm;
+  const Eigen::MatrixXd HvDm = DmT(Hv).transpose();  // Hv symmetric: Hv Dm = (Dm^T Hv)^T
+  A_ = DmT(HvDm);
   A_ = (0.5 * (A_ + A_.transpose())).eval();
-  b_ = Dm.transpose() * (Hv * v0 + fv);
+  b_ = DmT(Hv * v0 + fv);
   if (!A_.allFinite() || !b_.allFinite()) return false;
   Eigen::VectorXd lo(m * H), hi(m * H);
   for (int i = 0; i < H; ++i)
