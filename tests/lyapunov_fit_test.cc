@@ -65,17 +65,75 @@ TEST(lyapunov_fit, PositiveDefiniteAndDecreasingOnHeldOutSamples) {
   EXPECT_GT(inside, 500);
 }
 
+// The default fit of `train` from V0 with `solver` on `threads` threads.
+LyapunovFitResult FitWith(const VdpFit& f, const FitData& train, const std::string& solver,
+                          int threads = 1) {
+  LyapunovFitOptions o;
+  o.linear_solver = solver;
+  o.threads = threads;
+  return FitLyapunov(f.field, train, *f.V0->quadratic_form(), o);
+}
+
 TEST(lyapunov_fit, SparseNormalCholeskyAgreesWithDenseQr) {
   VdpFit f;
   const FitData train = f.Data(5, 150);
-  LyapunovFitOptions o;
-  o.linear_solver = "dense_qr";
-  const LyapunovFitResult a = FitLyapunov(f.field, train, *f.V0->quadratic_form(), o);
-  o.linear_solver = "sparse_normal_cholesky";
-  const LyapunovFitResult b = FitLyapunov(f.field, train, *f.V0->quadratic_form(), o);
+  const LyapunovFitResult a = FitWith(f, train, "dense_qr");
+  const LyapunovFitResult b = FitWith(f, train, "sparse_normal_cholesky");
   ASSERT_TRUE(a.success && b.success);
   EXPECT_NE(b.linear_solver.find("sparse_normal_cholesky"), std::string::npos);
   EXPECT_NEAR(a.final_cost, b.final_cost, 1e-6 * (1 + a.final_cost));
+}
+
+// The Levenberg-Marquardt of lyapunov_fit.cc on the normal equations (parallel_normal_cholesky)
+// reaches the least-squares minimum Ceres reaches (same cost; its J^T r vanishes there, checked
+// by central differences of the cost), and its result does not depend on the thread count (the
+// rows of J are summed in fixed chunks of 2048 rows: 2314 residuals give two).
+TEST(lyapunov_fit, ParallelNormalCholeskyAgreesWithCeres) {
+  VdpFit f;
+  const FitData train = f.Data(5, 300);
+  const LyapunovFitResult a = FitWith(f, train, "dense_qr");
+  const LyapunovFitResult b = FitWith(f, train, "parallel_normal_cholesky");
+  const LyapunovFitResult c = FitWith(f, train, "parallel_normal_cholesky", 2);
+  ASSERT_TRUE(a.success && b.success && c.success) << b.message;
+  ASSERT_GT(b.residuals, 2048);
+  EXPECT_EQ(b.linear_solver, "parallel_normal_cholesky");
+  EXPECT_NE(b.ceres_report.find("Termination: CONVERGENCE"), std::string::npos) << b.ceres_report;
+  EXPECT_DOUBLE_EQ(b.initial_cost, a.initial_cost);
+  EXPECT_LT(b.final_cost, 0.9 * b.initial_cost);
+  EXPECT_NEAR(b.final_cost, a.final_cost, 1e-6 * a.final_cost);
+  EXPECT_EQ(b.L, c.L);  // bit for bit
+  EXPECT_EQ(b.final_cost, c.final_cost);
+  // Stationary: the cost along L + h E_ij changes by O(h^2) only, for every entry of L.
+  LyapunovFitOptions one;
+  one.linear_solver = "parallel_normal_cholesky";
+  one.max_iterations = 1;
+  auto cost_at = [&](const Eigen::MatrixXd& L) {
+    return FitLyapunov(f.field, train, {}, one, L).initial_cost;
+  };
+  const double h = 1e-6;
+  for (int i = 0; i < b.L.rows(); ++i)
+    for (int j = 0; j < b.L.cols(); ++j) {
+      Eigen::MatrixXd up = b.L, down = b.L;
+      up(i, j) += h;
+      down(i, j) -= h;
+      EXPECT_NEAR((cost_at(up) - cost_at(down)) / (2 * h), 0.0, 1e-4 * (1 + b.final_cost))
+          << i << ", " << j;
+    }
+}
+
+TEST(lyapunov_fit, TrainingTrajectoriesDoNotDependOnTheThreadCount) {
+  VdpFit f;
+  const std::vector<Eigen::VectorXd> x0 = SampleSublevelSet(*f.V0, 3 * f.c0, 200, 7);
+  FitDataOptions o;
+  const FitData a = SimulateFitData(f.field, x0, o);
+  o.threads = 2;
+  const FitData b = SimulateFitData(f.field, x0, o);
+  EXPECT_EQ(a.trajectories, 200);
+  EXPECT_LT(a.converged, 200);  // some leave the region from {V0 <= 3 c0*}
+  EXPECT_EQ(a.converged, b.converged);
+  EXPECT_EQ(a.decrease_states, b.decrease_states);
+  EXPECT_EQ(a.cost_states, b.cost_states);
+  EXPECT_EQ(a.costs, b.costs);
 }
 
 // xdot = A x (Hurwitz): the maximal Lyapunov function for phi = |x|^2 is J = x^T P x with

@@ -5,8 +5,11 @@
 #include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 
+#include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
@@ -162,6 +165,165 @@ class OutsideResidual final : public ceres::CostFunction {
   const LyapunovFitOptions& o_;
 };
 
+// Levenberg-Marquardt in the form of Ceres's trust-region minimizer (TrustRegionMinimizer with
+// LevenbergMarquardtStrategy and Ceres's default options: Jacobi scaling from the first
+// Jacobian, radius 1e4, LM diagonal clamped to [1e-6, 1e32], step accepted at a relative
+// decrease above 1e-3, the same function, gradient and parameter tolerances), run on the same
+// cost functions without a ceres::Problem: the rows of J, J^T J and J^T r are computed in fixed
+// chunks of rows on `threads` threads and summed in chunk order, so the result does not depend on
+// the thread count; a rejected step reuses J^T J (only the k^2 x k^2 Cholesky is redone).
+struct NormalLmResult {
+  int iterations = 0;
+  double initial_cost = 0, final_cost = 0;
+  bool usable = false;
+  std::string termination, message;
+};
+
+class NormalEquationsLm {
+ public:
+  NormalEquationsLm(const std::vector<std::unique_ptr<ceres::CostFunction>>& f, int k, int threads)
+      : f_(f),
+        k_(k),
+        p_(k * k),
+        m_(static_cast<int>(f.size())),
+        threads_(threads),
+        chunks_((m_ + kChunk - 1) / kChunk),
+        r_(m_),
+        Jt_(p_, m_),
+        H_(chunks_),
+        g_(chunks_) {}
+
+  NormalLmResult Solve(Eigen::VectorXd* x, const LyapunovFitOptions& o) {
+    NormalLmResult res;
+    const double kMinDiagonal = 1e-6, kMaxDiagonal = 1e32, kMaxRadius = 1e16, kMinRadius = 1e-32,
+                 kMinRelativeDecrease = 1e-3;
+    double radius = 1e4, decrease_factor = 2;
+    const double ftol = 1e-10, gtol = 1e-12, ptol = 1e-12;
+    double cost = 0;
+    if (!Evaluate(*x, true, &cost)) {
+      res.termination = "FAILURE";
+      res.message = "residuals or Jacobian not finite at the initial point";
+      return res;
+    }
+    res.initial_cost = res.final_cost = cost;
+    res.usable = true;
+    // Jacobi scaling s_j = 1 / (1 + |J e_j|), fixed at the first Jacobian.
+    const Eigen::VectorXd scale = (1.0 + H.diagonal().array().sqrt()).inverse().matrix();
+    Eigen::MatrixXd Hs;
+    Eigen::VectorXd gs, diagonal;
+    auto scaled = [&] {
+      Hs = scale.asDiagonal() * H.selfadjointView<Eigen::Lower>().toDenseMatrix() *
+           scale.asDiagonal();
+      gs = scale.cwiseProduct(g);
+      diagonal = Hs.diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal);
+    };
+    scaled();
+    if (g.cwiseAbs().maxCoeff() <= gtol) return Done(&res, cost, "CONVERGENCE", "gradient");
+    int invalid = 0;
+    for (int it = 0; it < o.max_iterations; ++it) {
+      res.iterations = it + 1;
+      Eigen::MatrixXd A = Hs;
+      A.diagonal() += diagonal / radius;
+      Eigen::LLT<Eigen::MatrixXd> llt(A);
+      Eigen::VectorXd step;
+      double model_change = -1;
+      if (llt.info() == Eigen::Success) {
+        step = -llt.solve(gs);
+        model_change = -(gs.dot(step) + 0.5 * step.dot(Hs * step));
+      }
+      if (!(model_change > 0) || !step.allFinite()) {
+        if (++invalid > 5) return Done(&res, cost, "FAILURE", "too many invalid steps");
+        radius /= decrease_factor;
+        decrease_factor *= 2;
+        continue;
+      }
+      invalid = 0;
+      const Eigen::VectorXd delta = scale.cwiseProduct(step);
+      const Eigen::VectorXd candidate = *x + delta;
+      if (delta.norm() <= ptol * (x->norm() + ptol))
+        return Done(&res, cost, "CONVERGENCE", "parameter");
+      double new_cost = std::numeric_limits<double>::infinity();
+      if (!Evaluate(candidate, false, &new_cost))
+        new_cost = std::numeric_limits<double>::infinity();
+      const double change = cost - new_cost;
+      if (std::abs(change) <= ftol * cost) return Done(&res, cost, "CONVERGENCE", "function");
+      const double rho = change / model_change;
+      if (rho > kMinRelativeDecrease) {
+        *x = candidate;
+        cost = new_cost;
+        if (!Evaluate(*x, true, &cost))
+          return Done(&res, cost, "FAILURE", "Jacobian not finite at an accepted point");
+        scaled();
+        radius = std::min(kMaxRadius, radius / std::max(1.0 / 3.0, 1 - std::pow(2 * rho - 1, 3)));
+        decrease_factor = 2;
+        if (g.cwiseAbs().maxCoeff() <= gtol) return Done(&res, cost, "CONVERGENCE", "gradient");
+      } else {
+        radius /= decrease_factor;
+        decrease_factor *= 2;
+        if (radius < kMinRadius) return Done(&res, cost, "CONVERGENCE", "trust region radius");
+      }
+    }
+    return Done(&res, cost, "NO_CONVERGENCE", "maximum number of iterations");
+  }
+
+  Eigen::MatrixXd H;  ///< lower triangle of J^T J at the current point
+  Eigen::VectorXd g;  ///< J^T r
+
+ private:
+  static constexpr int kChunk = 2048;
+
+  static NormalLmResult& Done(NormalLmResult* r, double cost, const char* termination,
+                              const std::string& why) {
+    r->final_cost = cost;
+    r->termination = termination;
+    r->message = why + " tolerance reached";
+    if (why == "maximum number of iterations" || std::string(termination) == "FAILURE")
+      r->message = why;
+    return *r;
+  }
+
+  // r (and with `jacobian` also J, H = J^T J, g = J^T r) at x; false if anything is not finite.
+  bool Evaluate(const Eigen::VectorXd& x, bool jacobian, double* cost) {
+    std::vector<char> ok(chunks_, 1);
+    ParallelFor(chunks_, threads_, [&](int c) {
+      const int begin = c * kChunk, end = std::min(m_, begin + kChunk);
+      std::vector<const double*> rows(k_);
+      std::vector<double*> blocks(k_);
+      for (int j = 0; j < k_; ++j) rows[j] = x.data() + j * k_;
+      for (int i = begin; i < end; ++i) {
+        for (int j = 0; j < k_; ++j) blocks[j] = Jt_.col(i).data() + j * k_;
+        if (!f_[i]->Evaluate(rows.data(), &r_[i], jacobian ? blocks.data() : nullptr) ||
+            !std::isfinite(r_[i]))
+          ok[c] = 0;
+      }
+      if (!jacobian || !ok[c]) return;
+      const auto Jc = Jt_.middleCols(begin, end - begin);
+      H_[c].setZero(p_, p_);
+      H_[c].selfadjointView<Eigen::Lower>().rankUpdate(Jc);
+      g_[c].noalias() = Jc * r_.segment(begin, end - begin);
+      if (!H_[c].allFinite()) ok[c] = 0;
+    });
+    for (char c : ok)
+      if (!c) return false;
+    *cost = 0.5 * r_.squaredNorm();
+    if (!jacobian) return true;
+    H = H_[0];
+    g = g_[0];
+    for (int c = 1; c < chunks_; ++c) {
+      H += H_[c];
+      g += g_[c];
+    }
+    return true;
+  }
+
+  const std::vector<std::unique_ptr<ceres::CostFunction>>& f_;
+  const int k_, p_, m_, threads_, chunks_;
+  Eigen::VectorXd r_;
+  Eigen::MatrixXd Jt_;  ///< column i: the gradient of residual i (rows of L in order)
+  std::vector<Eigen::MatrixXd> H_;
+  std::vector<Eigen::VectorXd> g_;
+};
+
 }  // namespace
 
 bool LyapunovFitOptions::IsValid(std::string* error) const {
@@ -182,9 +344,11 @@ bool LyapunovFitOptions::IsValid(std::string* error) const {
   if (!(hinge_smoothing > 0)) return fail("hinge_smoothing: expected > 0");
   if (max_iterations < 1) return fail("max_iterations: expected >= 1");
   if (linear_solver != "auto" && linear_solver != "dense_qr" &&
-      linear_solver != "dense_normal_cholesky" && linear_solver != "sparse_normal_cholesky")
+      linear_solver != "dense_normal_cholesky" && linear_solver != "sparse_normal_cholesky" &&
+      linear_solver != "parallel_normal_cholesky")
     return fail(
-        "linear_solver: expected auto, dense_qr, dense_normal_cholesky or sparse_normal_cholesky");
+        "linear_solver: expected auto, dense_qr, dense_normal_cholesky, sparse_normal_cholesky or "
+        "parallel_normal_cholesky");
   if (threads < 1) return fail("threads: expected >= 1");
   for (size_t a = 0; a < trig_coordinates.size(); ++a)
     for (size_t b = 0; b < a; ++b)
@@ -196,7 +360,6 @@ bool LyapunovFitOptions::IsValid(std::string* error) const {
 FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::VectorXd>& initial,
                         const FitDataOptions& o) {
   const int n = field.dim();
-  FitData data;
   // Augmented state [x; integral of |x|^2].
   auto rhs = [&](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
     Eigen::VectorXd g(n);
@@ -205,11 +368,14 @@ FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::Vecto
     dy[n] = y.head(n).squaredNorm();
   };
   const double dt = o.horizon / o.points_per_trajectory;
-  for (const Eigen::VectorXd& x0 : initial) {
+  // One FitData per trajectory (on o.threads threads), appended in order.
+  std::vector<FitData> one(initial.size());
+  ParallelFor(static_cast<int>(initial.size()), o.threads, [&](int t) {
+    FitData& data = one[t];
     ++data.trajectories;
     DormandPrince dp(n + 1, {.rtol = 1e-9, .atol = 1e-12});
     Eigen::VectorXd y(n + 1);
-    y << x0, 0.0;
+    y << initial[t], 0.0;
     std::vector<Eigen::VectorXd> pts;
     std::vector<double> acc;
     bool ok = true;
@@ -228,7 +394,7 @@ FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::Vecto
             in = in && x[i] >= o.box_lower[i] && x[i] <= o.box_upper[i];
           if (in) data.outside_states.push_back(x);
         }
-      continue;
+      return;
     }
     ++data.converged;
     // Cost-to-go from each kept point: total - accumulated so far (the tail beyond the horizon is
@@ -241,7 +407,9 @@ FitData SimulateFitData(const VectorField& field, const std::vector<Eigen::Vecto
         data.costs.push_back(J);
       }
     }
-  }
+  });
+  FitData data;
+  for (const FitData& d : one) AppendFitData(&data, d);
   return data;
 }
 
@@ -279,20 +447,13 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
                                   std::to_string(k));
     res.L = L0;
   }
-  // Ceres sees L row by row (row-major blocks).
-  std::vector<Eigen::VectorXd> rows(k);
-  for (int j = 0; j < k; ++j) rows[j] = res.L.row(j).transpose();
-  ceres::Problem::Options po;
-  ceres::Problem problem(po);
-  std::vector<double*> blocks;
-  for (auto& r : rows) blocks.push_back(r.data());
+  // The residuals, in order: decrease, cost-to-go, outside.
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   Eigen::VectorXd g(n), m, dm;
   for (const auto& x : data.decrease_states) {
     if (!field.Eval(x, g)) continue;
     Monomials(res.monomials, o.trig_coordinates, x, g, &m, &dm);
-    problem.AddResidualBlock(new DecreaseResidual(m, dm, x.squaredNorm(), x.dot(g), o), nullptr,
-                             blocks);
-    ++res.residuals;
+    costs.push_back(std::make_unique<DecreaseResidual>(m, dm, x.squaredNorm(), x.dot(g), o));
   }
   for (size_t i = 0; i < data.cost_states.size(); ++i) {
     const Eigen::VectorXd& x = data.cost_states[i];
@@ -301,51 +462,74 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
     const double J = data.costs[i];
     const double target = zubov ? -std::expm1(-J / o.zubov_scale) : J;
     const double weight = zubov ? o.cost_weight : o.cost_weight / J;
-    problem.AddResidualBlock(new CostToGoResidual(m, x.squaredNorm(), target, weight, o), nullptr,
-                             blocks);
-    ++res.residuals;
+    costs.push_back(std::make_unique<CostToGoResidual>(m, x.squaredNorm(), target, weight, o));
   }
   const double outside_level = zubov ? 1.0 : o.outside_level;
   if (outside_level > 0 && o.outside_weight > 0)
     for (const Eigen::VectorXd& x : data.outside_states) {
       g.setZero();
       Monomials(res.monomials, o.trig_coordinates, x, g, &m, &dm);
-      problem.AddResidualBlock(new OutsideResidual(m, x.squaredNorm(), outside_level, o), nullptr,
-                               blocks);
-      ++res.residuals;
+      costs.push_back(std::make_unique<OutsideResidual>(m, x.squaredNorm(), outside_level, o));
     }
+  res.residuals = static_cast<int>(costs.size());
   res.parameters = k * k;
   if (res.residuals == 0) {
     res.message = "no training data (no converged trajectory)";
     res.seconds = Seconds(t0);
     return res;
   }
-  ceres::Solver::Options so;
-  const long entries = static_cast<long>(res.residuals) * res.parameters;
-  const bool sparse = o.linear_solver == "sparse_normal_cholesky" ||
-                      (o.linear_solver == "auto" && entries > o.sparse_threshold &&
-                       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE));
-  const bool normal = o.linear_solver == "dense_normal_cholesky";
-  so.linear_solver_type = sparse   ? ceres::SPARSE_NORMAL_CHOLESKY
-                          : normal ? ceres::DENSE_NORMAL_CHOLESKY
-                                   : ceres::DENSE_QR;
-  if (sparse) so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  res.linear_solver = sparse   ? "sparse_normal_cholesky (SuiteSparse)"
-                      : normal ? "dense_normal_cholesky"
-                               : "dense_qr";
-  so.max_num_iterations = o.max_iterations;
-  so.num_threads = o.threads;
-  so.function_tolerance = 1e-10;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  res.ceres_report = summary.BriefReport();
-  res.initial_cost = summary.initial_cost;
-  res.final_cost = summary.final_cost;
-  res.success = summary.IsSolutionUsable();
-  res.message = summary.message;
+  // L row by row (row-major blocks), as Ceres sees it.
+  std::vector<Eigen::VectorXd> rows(k);
+  for (int j = 0; j < k; ++j) rows[j] = res.L.row(j).transpose();
+  if (o.linear_solver == "parallel_normal_cholesky") {
+    Eigen::VectorXd x(k * k);
+    for (int j = 0; j < k; ++j) x.segment(j * k, k) = rows[j];
+    NormalEquationsLm lm(costs, k, o.threads);
+    const NormalLmResult r = lm.Solve(&x, o);
+    for (int j = 0; j < k; ++j) rows[j] = x.segment(j * k, k);
+    res.linear_solver = "parallel_normal_cholesky";
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "Levenberg-Marquardt on the normal equations (%d threads): Iterations: %d, "
+                  "Initial cost: %e, Final cost: %e, Termination: %s",
+                  o.threads, r.iterations, r.initial_cost, r.final_cost, r.termination.c_str());
+    res.ceres_report = buf;
+    res.initial_cost = r.initial_cost;
+    res.final_cost = r.final_cost;
+    res.success = r.usable;
+    res.message = r.message;
+  } else {
+    ceres::Problem problem;
+    std::vector<double*> blocks;
+    for (auto& r : rows) blocks.push_back(r.data());
+    for (auto& c : costs) problem.AddResidualBlock(c.release(), nullptr, blocks);
+    ceres::Solver::Options so;
+    const long entries = static_cast<long>(res.residuals) * res.parameters;
+    const bool sparse = o.linear_solver == "sparse_normal_cholesky" ||
+                        (o.linear_solver == "auto" && entries > o.sparse_threshold &&
+                         ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE));
+    const bool normal = o.linear_solver == "dense_normal_cholesky";
+    so.linear_solver_type = sparse   ? ceres::SPARSE_NORMAL_CHOLESKY
+                            : normal ? ceres::DENSE_NORMAL_CHOLESKY
+                                     : ceres::DENSE_QR;
+    if (sparse) so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    res.linear_solver = sparse   ? "sparse_normal_cholesky (SuiteSparse)"
+                        : normal ? "dense_normal_cholesky"
+                                 : "dense_qr";
+    so.max_num_iterations = o.max_iterations;
+    so.num_threads = o.threads;
+    so.function_tolerance = 1e-10;
+    so.gradient_tolerance = 1e-12;
+    so.parameter_tolerance = 1e-12;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    res.ceres_report = summary.BriefReport();
+    res.initial_cost = summary.initial_cost;
+    res.final_cost = summary.final_cost;
+    res.success = summary.IsSolutionUsable();
+    res.message = summary.message;
+  }
   for (int j = 0; j < k; ++j) res.L.row(j) = rows[j].transpose();
   // Expand V = m^T (L^T L) m + delta |x|^2 into polynomial terms (in z when lifted).
   const Eigen::MatrixXd S = res.L.transpose() * res.L;

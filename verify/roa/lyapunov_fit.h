@@ -97,6 +97,8 @@ struct FitDataOptions {
   /// Keep the states of non-converging trajectories (inside the box, when given) as outside_states.
   bool keep_outside = false;
   std::vector<double> box_lower, box_upper;
+  /// Trajectories simulated in parallel (the data do not depend on it).
+  int threads = 1;
 };
 
 /// Simulates `field` from each initial state and keeps the converged trajectories.

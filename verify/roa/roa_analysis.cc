@@ -117,8 +117,8 @@ void FitRounds(RoaProblem& p, FitData& data, const FitDataOptions& fd, const Eig
   const bool component = S.certificate.region == "component";
   auto level_of = [&](const LyapunovCandidate& V) {
     if (!component) return FindLevelSet(*p.field, V, S.level_set);
-    const ComponentLevel cl =
-        FindComponentLevel(V, *p.field, lo, hi, ComponentGridCells(n), S.level_set.r_min);
+    const ComponentLevel cl = FindComponentLevel(V, *p.field, lo, hi, ComponentGridCells(n),
+                                                 S.level_set.r_min, S.fit.threads);
     LevelSetResult l;
     if (cl.found) {
       l.status = LevelSetStatus::kOk;
@@ -160,13 +160,24 @@ void FitRounds(RoaProblem& p, FitData& data, const FitDataOptions& fd, const Eig
     // New initial states: the band around {V = c*} and the minimizer's neighbourhood.
     std::vector<Eigen::VectorXd> xs;
     const std::uint64_t seed = S.fit_seed + 0x2545f4914f6cdd1dULL * (round + 1);
-    for (long i = 0;
-         static_cast<int>(xs.size()) < S.fit_boundary_samples && i < 1000L * S.fit_boundary_samples;
-         ++i) {
-      std::mt19937_64 rng(SplitMix64(seed + i));
-      Eigen::VectorXd x(n);
-      for (int j = 0; j < n; ++j) x[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
-      if (std::abs(cur.V->Value(x) - l.c_star) <= S.fit_boundary_band * l.c_star) xs.push_back(x);
+    // Draw i is state i from SplitMix64(seed + i), kept when in the band; the draws are tested in
+    // batches on fit.threads threads and taken in order (the same states as one by one).
+    const long draws = 1000L * S.fit_boundary_samples, batch = 4096;
+    for (long b = 0; static_cast<int>(xs.size()) < S.fit_boundary_samples && b < draws;
+         b += batch) {
+      const int count = static_cast<int>(std::min(batch, draws - b));
+      std::vector<Eigen::VectorXd> draw(count);
+      std::vector<char> in_band(count, 0);
+      ParallelFor(count, S.fit.threads, [&](int q) {
+        std::mt19937_64 rng(SplitMix64(seed + b + q));
+        Eigen::VectorXd x(n);
+        for (int j = 0; j < n; ++j)
+          x[j] = std::uniform_real_distribution<double>(lo[j], hi[j])(rng);
+        in_band[q] = std::abs(cur.V->Value(x) - l.c_star) <= S.fit_boundary_band * l.c_star;
+        draw[q] = std::move(x);
+      });
+      for (int q = 0; q < count && static_cast<int>(xs.size()) < S.fit_boundary_samples; ++q)
+        if (in_band[q]) xs.push_back(draw[q]);
     }
     std::mt19937_64 rng(SplitMix64(seed ^ 0x9e3779b97f4a7c15ULL));
     std::normal_distribution<double> N01;
@@ -246,6 +257,7 @@ RoaProblem BuildRoaProblem(const Scenario& s) {
   if (kind == "fitted") {
     std::vector<Eigen::VectorXd> train, held;
     FitDataOptions fd = p.spec.fit_data;
+    fd.threads = p.spec.fit.threads;
     if (p.spec.fit_sampling == "domain") {
       // Training states uniform in the domain box; non-converging ones kept as outside states.
       std::vector<double> lo, hi;
@@ -490,7 +502,7 @@ int ComponentGridCells(int n) { return n <= 2 ? 400 : VolumeGridCells(n); }
 
 ComponentLevel FindComponentLevel(const LyapunovCandidate& V, const VectorField& g,
                                   const std::vector<double>& lo, const std::vector<double>& hi,
-                                  int cells_per_axis, double r_min) {
+                                  int cells_per_axis, double r_min, int threads) {
   const int n = static_cast<int>(lo.size()), N = cells_per_axis;
   ComponentLevel r;
   r.cells_per_axis = N;
@@ -512,13 +524,19 @@ ComponentLevel FindComponentLevel(const LyapunovCandidate& V, const VectorField&
   long origin = 0;
   for (int k = 0; k < n; ++k)
     origin += std::clamp(static_cast<int>(-lo[k] / h[k]), 0, N - 1) * stride[k];
+  // V at every cell centre (the flood reaches every cell), in slabs on `threads` threads.
+  std::vector<double> value(cells);
+  const long slab = std::max<long>(1, cells / 64);
+  ParallelFor(static_cast<int>((cells + slab - 1) / slab), threads, [&](int b) {
+    for (long i = b * slab; i < std::min(cells, (b + 1) * slab); ++i) value[i] = V.Value(centre(i));
+  });
   // Minimax flood (Dijkstra on the largest V along the path) over every cell.
   using Item = std::pair<double, long>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
   r.join.assign(cells, std::numeric_limits<double>::infinity());
   std::vector<char> seen(cells, 0);
   seen[origin] = 1;
-  queue.push({V.Value(centre(origin)), origin});
+  queue.push({value[origin], origin});
   while (!queue.empty()) {
     const auto [key, i] = queue.top();
     queue.pop();
@@ -544,7 +562,7 @@ ComponentLevel FindComponentLevel(const LyapunovCandidate& V, const VectorField&
         const long j = i + step * stride[k];
         if (seen[j]) continue;
         seen[j] = 1;
-        const double v = V.Value(centre(j));
+        const double v = value[j];
         queue.push({std::max(key, std::isnan(v) ? std::numeric_limits<double>::infinity() : v), j});
       }
     }
@@ -605,8 +623,8 @@ RoaReport RunRoa(RoaProblem& p, const std::function<void(int, int)>& progress,
     const int n = p.field->dim();
     std::vector<double> lo, hi;
     DomainBox(p.spec.level_set, n, &lo, &hi);
-    r.component_level =
-        FindComponentLevel(*p.V, *p.field, lo, hi, ComponentGridCells(n), p.spec.level_set.r_min);
+    r.component_level = FindComponentLevel(*p.V, *p.field, lo, hi, ComponentGridCells(n),
+                                           p.spec.level_set.r_min, p.spec.certificate.threads);
     const ComponentLevel& cl = r.component_level;
     // The optimized c* bounds the component's level too when its minimizer joins the origin's
     // component (on the grid, its cell within 1 % of c*): then it is the tighter upper end.

@@ -124,10 +124,10 @@ struct ComponentLevel {
 };
 
 /// ComponentLevel on `cells_per_axis`^n cells of [lo, hi]; cells within `r_min` of 0 do not
-/// stop it.
+/// stop it. V at the cell centres is evaluated on `threads` threads (same result for any count).
 ComponentLevel FindComponentLevel(const LyapunovCandidate& V, const VectorField& g,
                                   const std::vector<double>& lo, const std::vector<double>& hi,
-                                  int cells_per_axis, double r_min);
+                                  int cells_per_axis, double r_min, int threads = 1);
 
 struct RoaReport {
   LevelSetResult level;
