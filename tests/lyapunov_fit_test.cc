@@ -121,6 +121,27 @@ TEST(lyapunov_fit, ParallelNormalCholeskyAgreesWithCeres) {
     }
 }
 
+// The normal equations' kernel: the AVX2 and the portable path give the same bits, and both
+// equal G G^T (Eigen) to rounding on and below the diagonal, over a column range and added to H.
+TEST(lyapunov_fit, GramKernelIsTheLowerTriangleOfGGt) {
+  const int p = 24, m = 700;  // columns 7 .. 639: three of the kernel's 256-column blocks
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> N01;
+  Eigen::MatrixXd G(p, m), H0(p, p);
+  for (int i = 0; i < G.size(); ++i) G.data()[i] = N01(rng);
+  for (int i = 0; i < H0.size(); ++i) H0.data()[i] = N01(rng);
+  Eigen::MatrixXd fast = H0, portable = H0;
+  GramLowerFma(G.data(), p, 7, 640, fast.data());
+  GramLowerFma(G.data(), p, 7, 640, portable.data(), true);
+  const Eigen::MatrixXd exact = H0 + G.middleCols(7, 633) * G.middleCols(7, 633).transpose();
+  for (int b = 0; b < p; ++b)
+    for (int a = b; a < p; ++a) {
+      EXPECT_EQ(fast(a, b), portable(a, b)) << a << ", " << b;
+      EXPECT_NEAR(fast(a, b), exact(a, b), 1e-11 * 633) << a << ", " << b;
+    }
+  EXPECT_EQ(fast(0, p - 1), H0(0, p - 1));  // far above the diagonal: untouched
+}
+
 TEST(lyapunov_fit, TrainingTrajectoriesDoNotDependOnTheThreadCount) {
   VdpFit f;
   const std::vector<Eigen::VectorXd> x0 = SampleSublevelSet(*f.V0, 3 * f.c0, 200, 7);

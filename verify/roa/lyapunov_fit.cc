@@ -2,12 +2,18 @@
 
 #include <ceres/ceres.h>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/simulation/integrator.h"
@@ -165,6 +171,70 @@ class OutsideResidual final : public ceres::CostFunction {
   const LyapunovFitOptions& o_;
 };
 
+// H += the lower triangle (8 x 4 tiles on and below the diagonal; entries just above it too) of
+// G G^T, G = columns [begin, end) of the p x m column-major matrix at `g` (leading dimension p,
+// p a multiple of 8), H p x p column-major. Every entry is one fused multiply-add chain over the
+// columns in order, h = fma(G(a, i), G(b, i), h), so the AVX2 kernel and the portable one give
+// the same bits.
+void GramPortable(const double* g, int p, int begin, int end, double* H) {
+  for (int a0 = 0; a0 < p; a0 += 8)
+    for (int b0 = 0; b0 < a0 + 8; b0 += 4)
+      for (int b = b0; b < b0 + 4; ++b)
+        for (int a = a0; a < a0 + 8; ++a) {
+          double h = H[static_cast<long>(b) * p + a];
+          for (int i = begin; i < end; ++i)
+            h = std::fma(g[static_cast<long>(i) * p + a], g[static_cast<long>(i) * p + b], h);
+          H[static_cast<long>(b) * p + a] = h;
+        }
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define ETSDRE_GRAM_AVX2 1
+__attribute__((target("avx2,fma"))) void GramAvx2(const double* g, int p, int begin, int end,
+                                                  double* H) {
+  // Blocks of columns packed by 8-row panels (panel t: rows 8t .. 8t + 7 of each column in turn),
+  // so that an 8 x 4 tile streams its x panel (reused from L1 over the tiles of a row of tiles)
+  // and its y panel contiguously.
+  constexpr int kBlock = 256;
+  std::vector<double> pack(static_cast<size_t>(p) * kBlock);
+  for (int i0 = begin; i0 < end; i0 += kBlock) {
+    const int nb = std::min(end, i0 + kBlock) - i0;
+    for (int i = 0; i < nb; ++i) {
+      const double* col = g + static_cast<long>(i0 + i) * p;
+      for (int t = 0; t < p / 8; ++t) {
+        double* dst = pack.data() + (static_cast<long>(t) * nb + i) * 8;
+        _mm256_storeu_pd(dst, _mm256_loadu_pd(col + 8 * t));
+        _mm256_storeu_pd(dst + 4, _mm256_loadu_pd(col + 8 * t + 4));
+      }
+    }
+    for (int a0 = 0; a0 < p; a0 += 8) {
+      const double* X = pack.data() + static_cast<long>(a0 / 8) * nb * 8;
+      for (int b0 = 0; b0 < a0 + 8; b0 += 4) {
+        const double* Y = pack.data() + static_cast<long>(b0 / 8) * nb * 8 + b0 % 8;
+        double* h = H + static_cast<long>(b0) * p + a0;
+        __m256d c[4][2];
+        for (int q = 0; q < 4; ++q) {
+          c[q][0] = _mm256_loadu_pd(h + q * p);
+          c[q][1] = _mm256_loadu_pd(h + q * p + 4);
+        }
+        for (int i = 0; i < nb; ++i) {
+          const __m256d x0 = _mm256_loadu_pd(X + 8 * i), x1 = _mm256_loadu_pd(X + 8 * i + 4);
+          for (int q = 0; q < 4; ++q) {
+            const __m256d y = _mm256_broadcast_sd(Y + 8 * i + q);
+            c[q][0] = _mm256_fmadd_pd(x0, y, c[q][0]);
+            c[q][1] = _mm256_fmadd_pd(x1, y, c[q][1]);
+          }
+        }
+        for (int q = 0; q < 4; ++q) {
+          _mm256_storeu_pd(h + q * p, c[q][0]);
+          _mm256_storeu_pd(h + q * p + 4, c[q][1]);
+        }
+      }
+    }
+  }
+}
+#endif
+
 // Levenberg-Marquardt in the form of Ceres's trust-region minimizer (TrustRegionMinimizer with
 // LevenbergMarquardtStrategy and Ceres's default options: Jacobi scaling from the first
 // Jacobian, radius 1e4, LM diagonal clamped to [1e-6, 1e32], step accepted at a relative
@@ -187,9 +257,10 @@ class NormalEquationsLm {
         p_(k * k),
         m_(static_cast<int>(f.size())),
         threads_(threads),
+        pad_((p_ + 7) / 8 * 8),
         chunks_((m_ + kChunk - 1) / kChunk),
         r_(m_),
-        Jt_(p_, m_),
+        Jt_(Eigen::MatrixXd::Zero(pad_, m_)),
         H_(chunks_),
         g_(chunks_) {}
 
@@ -297,10 +368,10 @@ class NormalEquationsLm {
           ok[c] = 0;
       }
       if (!jacobian || !ok[c]) return;
-      const auto Jc = Jt_.middleCols(begin, end - begin);
-      H_[c].setZero(p_, p_);
-      H_[c].selfadjointView<Eigen::Lower>().rankUpdate(Jc);
-      g_[c].noalias() = Jc * r_.segment(begin, end - begin);
+      Eigen::MatrixXd Hc = Eigen::MatrixXd::Zero(pad_, pad_);
+      GramLowerFma(Jt_.data(), pad_, begin, end, Hc.data());
+      H_[c] = Hc.topLeftCorner(p_, p_);
+      g_[c].noalias() = Jt_.block(0, begin, p_, end - begin) * r_.segment(begin, end - begin);
       if (!H_[c].allFinite()) ok[c] = 0;
     });
     for (char c : ok)
@@ -317,14 +388,23 @@ class NormalEquationsLm {
   }
 
   const std::vector<std::unique_ptr<ceres::CostFunction>>& f_;
-  const int k_, p_, m_, threads_, chunks_;
+  const int k_, p_, m_, threads_, pad_, chunks_;
   Eigen::VectorXd r_;
-  Eigen::MatrixXd Jt_;  ///< column i: the gradient of residual i (rows of L in order)
+  /// Column i: the gradient of residual i (rows of L in order), rows p_ .. pad_ zero.
+  Eigen::MatrixXd Jt_;
   std::vector<Eigen::MatrixXd> H_;
   std::vector<Eigen::VectorXd> g_;
 };
 
 }  // namespace
+
+void GramLowerFma(const double* g, int p, int begin, int end, double* H, bool portable) {
+#ifdef ETSDRE_GRAM_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (avx2 && !portable) return GramAvx2(g, p, begin, end, H);
+#endif
+  GramPortable(g, p, begin, end, H);
+}
 
 bool LyapunovFitOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& w) {

@@ -63,10 +63,14 @@ struct LyapunovFitOptions {
   /// Smoothing width of the hinge.
   double hinge_smoothing = 1e-3;
   int max_iterations = 200;
-  /// auto | dense_qr | sparse_normal_cholesky.
+  /// auto | dense_qr | dense_normal_cholesky | sparse_normal_cholesky (Ceres) |
+  /// parallel_normal_cholesky (Ceres's Levenberg-Marquardt trust region on the same cost
+  /// functions, run here on the dense normal equations: J^T J and J^T r in fixed chunks of 2048
+  /// rows on `threads` threads, summed in chunk order, so the result does not depend on `threads`).
   std::string linear_solver = "auto";
   /// auto picks sparse_normal_cholesky above this many Jacobian entries.
   long sparse_threshold = 2000000;
+  /// Ceres's num_threads, or the threads of parallel_normal_cholesky.
   int threads = 1;
   /// Coordinates j whose sin x_j and 2 sin^2(x_j / 2) join x as variables of m (empty: m is a
   /// polynomial in x; else V is a LiftedPolynomialLyapunov, m the monomials in z).
@@ -129,6 +133,12 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
 
 /// Appends b's states to a (the counts add).
 void AppendFitData(FitData* a, const FitData& b);
+
+/// H += G G^T on and below the diagonal (in 8 x 4 tiles, so a few entries above it too), G the
+/// columns [begin, end) of the p x m column-major matrix at g (p a multiple of 8), H p x p
+/// column-major: each entry one fused multiply-add chain over the columns in order. AVX2 when
+/// the CPU has it and `portable` is false, else scalar std::fma: the same bits either way.
+void GramLowerFma(const double* g, int p, int begin, int end, double* H, bool portable = false);
 
 /// Decrease and positivity of a candidate on a set of states.
 struct FitCheck {

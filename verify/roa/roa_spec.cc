@@ -49,7 +49,7 @@ const FieldTable<RoaSpec>& FitFields() {
       ChoiceField<S>("linear_solver", ETSDRE_ROA(std::string, fit.linear_solver),
                      {"auto", "dense_qr", "dense_normal_cholesky", "sparse_normal_cholesky",
                       "parallel_normal_cholesky"},
-                     "Ceres linear solver"),
+                     "linear solver of the fit's Levenberg-Marquardt"),
       IntField<S>("samples", ETSDRE_ROA(int, fit_samples), 1, 1000000, "training initial states"),
       IntField<S>("held_out", ETSDRE_ROA(int, fit_held_out), 1, 1000000, "held-out states"),
       NumberField<S>(
@@ -87,9 +87,9 @@ const FieldTable<RoaSpec>& FitTargetFields() {
           "boundary_band", ETSDRE_ROA(double, fit_boundary_band),
           [](double v) { return v > 0 && v < 1; }, "a number in (0, 1)",
           "band |V - c*| <= band c* of the added states"),
-      WrittenIf(
-          IntField<S>("threads", ETSDRE_ROA(int, fit.threads), 1, 1024, "Ceres threads of the fit"),
-          [](const S& r) { return r.fit.threads != 1; }),
+      WrittenIf(IntField<S>("threads", ETSDRE_ROA(int, fit.threads), 1, 1024,
+                            "threads of the fit and its training runs"),
+                [](const S& r) { return r.fit.threads != 1; }),
   };
   return t;
 }
