@@ -347,6 +347,7 @@ class NormalEquationsLm {
                               const std::string& why) {
     r->final_cost = cost;
     r->termination = termination;
+    r->usable = r->termination != "FAILURE";  // as Ceres's IsSolutionUsable
     r->message = why + " tolerance reached";
     if (why == "maximum number of iterations" || std::string(termination) == "FAILURE")
       r->message = why;
