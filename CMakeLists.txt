@@ -36,9 +36,21 @@ option(ETSDRE_SANITIZE_TESTS "With ETSDRE_SANITIZE: instrument the test programs
 option(ETSDRE_BUILD_FUZZERS "Build the libFuzzer harnesses in tests/fuzz (clang)" OFF)
 set(ETSDRE_FUZZ_COVERAGE "models;scenario" CACHE STRING
   "Library modules compiled with the fuzzer's coverage (-fsanitize=fuzzer-no-link) when ETSDRE_BUILD_FUZZERS=ON")
-# Precompiled headers (cmake/EtsdrePch.cmake): off by default (ccache, the usual developer
-# launcher, does not cache a file compiled with a precompiled header).
+# Precompiled headers (cmake/EtsdrePch.cmake): off by default (a precompiled header changes gcc's
+# inlining decisions in the libraries, and ccache caches such files only with the sloppiness set
+# below).
 option(ETSDRE_PCH "Precompiled headers for the libraries, the command line and the tests" OFF)
+# The test programs' precompiled header alone (CI's Release build): the libraries and the command
+# line are compiled exactly as without it (a precompiled header changes gcc's inlining decisions
+# in the libraries' code, not its results: docs/architecture.md, "Continuous integration").
+option(ETSDRE_TESTS_PCH "Precompiled header for the test programs only (implied by ETSDRE_PCH)" OFF)
+# The test programs' own files (tests/*_test.cc, tests/test_utilities.cc) in a Release build: -O1
+# instead of the build type's -O3. Their compile time is mostly the optimizer working on the
+# Eigen and Riccati templates they instantiate (tests/small_dense_test.cc: 70.7 -> 49.2 CPU s);
+# the libraries, the command line and the Python module keep -O3 (docs/architecture.md,
+# "Continuous integration"). Empty: the build type's flags.
+set(ETSDRE_TESTS_RELEASE_OPT "-O1" CACHE STRING
+  "Optimization flag of the test programs' own files in Release builds (empty: the build type's)")
 if(ETSDRE_SANITIZE)
   add_compile_options(-fsanitize=${ETSDRE_SANITIZE} -fno-omit-frame-pointer
     -fno-sanitize-recover=all)
@@ -102,6 +114,19 @@ configure_file(cmake/version.h.in ${ETSDRE_BUILD_INCLUDE}/etsdre/version.h @ONLY
 set(ETSDRE_WARNINGS -Wall -Wextra -Wno-unused-parameter)
 if(ETSDRE_PCH)
   list(APPEND ETSDRE_WARNINGS -Winvalid-pch)  # a precompiled header the compiler cannot use
+endif()
+# ccache caches a file compiled with a precompiled header only with these sloppinesses (it cannot
+# see the macros and time macros a .gch holds, and the .gch is always newer than the compile's
+# start): the launcher of the targets that take a precompiled header (all with ETSDRE_PCH, the
+# test programs with ETSDRE_TESTS_PCH: tests/CMakeLists.txt).
+set(ETSDRE_PCH_LAUNCHER ${CMAKE_CXX_COMPILER_LAUNCHER})
+if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "(^|/)ccache$")
+  set(ETSDRE_PCH_LAUNCHER env
+    CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+    ${CMAKE_CXX_COMPILER_LAUNCHER})
+endif()
+if(ETSDRE_PCH)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${ETSDRE_PCH_LAUNCHER})
 endif()
 include(cmake/EtsdrePch.cmake)
 include(cmake/EtsdreHelpers.cmake)

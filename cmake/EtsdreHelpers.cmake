@@ -48,7 +48,13 @@ function(etsdre_add_module)
   endif()
   target_compile_features(etsdre_${M_NAME} PUBLIC cxx_std_20)
   target_link_libraries(etsdre_${M_NAME} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
-  etsdre_precompile_module(etsdre_${M_NAME})
+  if((ETSDRE_SANITIZE AND M_NAME IN_LIST ETSDRE_SANITIZE_EXCEPT) OR
+     (ETSDRE_BUILD_FUZZERS AND M_NAME IN_LIST ETSDRE_FUZZ_COVERAGE))
+    # Its own precompiled header: clang refuses one built with other -fsanitize flags.
+    etsdre_precompile(etsdre_${M_NAME})
+  else()
+    etsdre_precompile_module(etsdre_${M_NAME})
+  endif()
   install(TARGETS etsdre_${M_NAME} EXPORT etsdreTargets
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

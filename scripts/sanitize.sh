@@ -13,7 +13,8 @@
 # Without --all, of the command-line scripts only those that feed bad and hostile input run; the
 # others mostly rerun library code the GoogleTest suites cover.
 # --ci is CI's stage (.ci/run), after scripts/test.sh: it builds the library modules and the four
-# fuzz harnesses sanitized (clang 14, -O2), except riccati, control and roa, which it takes from
+# fuzz harnesses sanitized (clang 14, SANITIZE_OPT, default -O2; with the precompiled headers of
+# ETSDRE_PCH unless SANITIZE_PCH=OFF; Ninja when installed), except riccati, control and roa, which it takes from
 # the Release build (RELEASE_DIR, default build; ETSDRE_IMPORT_MODULES), and no test programs and
 # no command line of its own. It then runs the Release build's GoogleTest programs on those
 # libraries (LD_LIBRARY_PATH, the sanitizers' runtime in LD_PRELOAD), every case but the two
@@ -83,13 +84,15 @@ fi
 # from the Release build (ETSDRE_IMPORT_MODULES): instrumented they cost about 460 CPU s more to
 # compile, past CI's budget (docs/architecture.md, "Continuous integration").
 imports=${SANITIZE_IMPORTS-riccati;control;roa}
-flags="-O2 -gline-tables-only -DNDEBUG"
-cmake -S . -B "$dir" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 \
+flags="${SANITIZE_OPT:--O2} -gline-tables-only -DNDEBUG"
+generator=()
+if [ ! -f "$dir/CMakeCache.txt" ] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
+cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14 \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$flags" \
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$flags" -DETSDRE_SANITIZE=address,undefined \
   -DETSDRE_SANITIZE_EXCEPT= "-DETSDRE_IMPORT_MODULES=$imports" "-DETSDRE_IMPORT_FROM=$release" \
   -DETSDRE_BUILD_FUZZERS=ON -DETSDRE_BUILD_TESTS=OFF -DETSDRE_BUILD_BENCHMARKS=OFF \
-  -DETSDRE_PYTHON=OFF
+  -DETSDRE_PYTHON=OFF "-DETSDRE_PCH=${SANITIZE_PCH:-ON}"
 modules=()
 for m in models common riccati control simulation scenario tuning montecarlo roa paper; do
   case ";$imports;" in *";$m;"*) ;; *) modules+=("$m") ;; esac
@@ -173,7 +176,15 @@ done
 # (as the test programs' files are in the default build: apps/ itself is not instrumented) on the
 # sanitized libraries, so that gnuplot and the other programs it starts run without the runtime.
 mkdir -p "$san/apps"
-read -ra link <"$release/apps/CMakeFiles/etsdre.dir/link.txt"
+# The Release build's link line of apps/etsdre: Makefiles keep it in link.txt (paths relative to
+# apps/), Ninja gives it as the last command for the target (paths relative to the build tree).
+if [ -f "$release/apps/CMakeFiles/etsdre.dir/link.txt" ]; then
+  read -ra link <"$release/apps/CMakeFiles/etsdre.dir/link.txt"
+  link_dir=$release/apps
+else
+  read -ra link <<<"$(ninja -C "$release" -t commands apps/etsdre | tail -n 1)"
+  link_dir=$release
+fi
 objs=() libs=()
 seen_out=0
 for ((i = 0; i < ${#link[@]}; i++)); do
@@ -182,10 +193,10 @@ for ((i = 0; i < ${#link[@]}; i++)); do
   if [ $seen_out = 0 ]; then
     case $a in *.o) objs+=("$a") ;; esac
   else
-    case $a in -Wl,-rpath,*) ;; *) libs+=("$a") ;; esac
+    case $a in -Wl,-rpath,* | '&&' | :) ;; *) libs+=("$a") ;; esac
   fi
 done
-(cd "$release/apps" && clang++-14 -fsanitize=address,undefined "${objs[@]}" -o "$san/apps/etsdre" \
+(cd "$link_dir" && clang++-14 -fsanitize=address,undefined "${objs[@]}" -o "$san/apps/etsdre" \
   "-Wl,-rpath,$libpath:$release/models:$release/synthesis:$release/verify:$release/benchmarks/paper" \
   "${libs[@]}")
 echo "sanitize.sh --ci: the GoogleTest programs took $((SECONDS - phase)) s"

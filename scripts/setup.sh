@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # Installs every Debian package etsdre needs, then configures and builds it.
 # Usage: scripts/setup.sh [--no-build] [--sanitizers] [BUILD_DIR]   (default build dir: build)
-# Environment: ETSDRE_BUILD_BENCHMARKS=OFF builds without the Google Benchmark programs.
+# Environment: ETSDRE_BUILD_BENCHMARKS=OFF builds without the Google Benchmark programs;
+# ETSDRE_TESTS_PCH=ON with the test programs' precompiled header (CI's .ci/run; docs/architecture.md).
+# A new build directory gets the Ninja generator (ninja-build), which compiles a target's files
+# while the libraries it links are still being built.
 # --sanitizers adds clang 14 and its runtimes (AddressSanitizer, UndefinedBehaviorSanitizer,
 # libFuzzer; llvm-14 for llvm-symbolizer) for scripts/sanitize.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PACKAGES=(
-  build-essential cmake pkg-config gfortran
+  build-essential cmake ninja-build pkg-config gfortran
   libeigen3-dev liblapack-dev libblas-dev liblapacke-dev
   coinor-libipopt-dev libnlopt-dev libnlopt-cxx-dev
   libceres-dev libsuitesparse-dev libgoogle-glog-dev libgflags-dev
@@ -65,7 +68,9 @@ done
 
 if [ "$build" -eq 1 ]; then
   # ETSDRE_BUILD_BENCHMARKS=OFF (CI's .ci/run) leaves out the benchmark programs, which no test runs.
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release \
-    "-DETSDRE_BUILD_BENCHMARKS=${ETSDRE_BUILD_BENCHMARKS:-ON}"
+  generator=()
+  if [ ! -f "$dir/CMakeCache.txt" ] && command -v ninja >/dev/null; then generator=(-G Ninja); fi
+  cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release \
+    "-DETSDRE_BUILD_BENCHMARKS=${ETSDRE_BUILD_BENCHMARKS:-ON}" "-DETSDRE_TESTS_PCH=${ETSDRE_TESTS_PCH:-OFF}"
   cmake --build "$dir" -j "$(nproc)"
 fi
