@@ -24,6 +24,11 @@
 # What that checks and what it leaves out, with the CPU seconds: docs/architecture.md.
 # --ci-fuzz is --ci's fallback when CI's first stage ran long: the harnesses and the modules they
 # link only, then the fuzzing.
+# ETSDRE_CI_END (epoch seconds, set by .ci/run from CI's budget): --ci and --ci-fuzz end by then.
+# A GoogleTest program is started only while ETSDRE_CI_RESERVE seconds (default 150: the
+# hostile-input scripts, the fuzzing and one program's run) remain; the programs not started are
+# listed as NOT RUN; the hostile scripts run if 60 s remain, and each harness fuzzes for at most
+# half of what is left (at least 5 s, or not at all). Unset: everything runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # Never here: the byte comparison with the Release goldens (-O1 need not reproduce them) and the
@@ -55,6 +60,9 @@ if command -v llvm-symbolizer-14 >/dev/null; then
   export ASAN_SYMBOLIZER_PATH=$(command -v llvm-symbolizer-14)
 fi
 fuzzers=(scenario_fuzz set_override_fuzz care_json_fuzz plugin_descriptor_fuzz)
+ci_end=${ETSDRE_CI_END:-0}
+# Seconds left before ETSDRE_CI_END (a large number when it is unset).
+left() { if [ "$ci_end" -gt 0 ]; then echo $((ci_end - $(date +%s))); else echo 1000000; fi; }
 
 if [ "$mode" != ci ]; then
   flags="-O1 -gline-tables-only -DNDEBUG"
@@ -153,9 +161,12 @@ declare -A ci_skip=(
   [roa_scenario_test]=roa_scenario.FitRoundsKeepTheLargestLevelAndItIsCertified:roa_scenario.BenchmarkQuadraticLevelsAreCertifiedWithinTheGap:roa_scenario.ShippedRoaScenariosGiveTheExpectedLevels
 )
 mkdir -p "$san/gtest"
+rm -f "$san/gtest/"*.rc
+not_run=()
 for t in "${programs[@]}"; do
   while [ "$(jobs -rp | wc -l)" -ge "$(nproc)" ]; do wait -n || true; done
   n=$(basename "$t")
+  if [ "$(left)" -lt "${ETSDRE_CI_RESERVE:-150}" ]; then not_run+=("$n"); continue; fi
   filter=()
   [ -z "${ci_skip[$n]:-}" ] || filter=("--gtest_filter=-${ci_skip[$n]}")
   (cd "$release/tests" && ASAN_OPTIONS=$release_asan LD_LIBRARY_PATH=$libpath \
@@ -165,6 +176,7 @@ done
 wait
 for t in "${programs[@]}"; do
   n=$(basename "$t")
+  [ -f "$san/gtest/$n.rc" ] || continue
   if [ "$(cat "$san/gtest/$n.rc")" = 0 ]; then
     echo "  passed: $n ($(grep -m1 -o '[0-9]* tests\? from [0-9]* test suites\? ran' "$san/gtest/$n.log"))"
   else
@@ -199,7 +211,14 @@ done
 (cd "$link_dir" && clang++-14 -fsanitize=address,undefined "${objs[@]}" -o "$san/apps/etsdre" \
   "-Wl,-rpath,$libpath:$release/models:$release/synthesis:$release/verify:$release/benchmarks/paper" \
   "${libs[@]}")
+if [ ${#not_run[@]} -gt 0 ]; then
+  echo "  NOT RUN (CI's time budget, ETSDRE_CI_END): ${not_run[*]}; run them with scripts/sanitize.sh --ci"
+fi
 echo "sanitize.sh --ci: the GoogleTest programs took $((SECONDS - phase)) s"
+if [ "$(left)" -lt 60 ]; then
+  echo "sanitize.sh --ci: NOT RUN (CI's time budget, ETSDRE_CI_END): the hostile-input scripts (${hostile[*]})"
+  hostile=()
+fi
 echo "sanitize.sh --ci: the hostile-input scripts on $san/apps/etsdre"
 phase=$SECONDS
 # As many at a time as there are cores; each leaves its exit status in $san/$s.rc.
@@ -221,12 +240,21 @@ done
 echo "sanitize.sh --ci: the hostile-input scripts took $((SECONDS - phase)) s"
 fi
 
-# One harness per core; tests/fuzz/run.sh exits 1 on any finding.
+# One harness per core; tests/fuzz/run.sh exits 1 on any finding. Two rounds of two harnesses.
 export FUZZ_TIMEOUT=${FUZZ_TIMEOUT:-60}
+fuzz_seconds=${FUZZ_SECONDS:-30}
+budget=$((($(left) - 20) / 2))
+[ "$budget" -ge "$fuzz_seconds" ] || fuzz_seconds=$budget
+if [ "$fuzz_seconds" -lt 5 ]; then
+  echo "sanitize.sh: NOT RUN (CI's time budget, ETSDRE_CI_END): the fuzzing"
+  exit $status
+fi
+[ "$fuzz_seconds" = "${FUZZ_SECONDS:-30}" ] ||
+  echo "sanitize.sh: each harness fuzzes $fuzz_seconds s (CI's time budget, ETSDRE_CI_END)"
 for pair in "${fuzzers[0]} ${fuzzers[1]}" "${fuzzers[2]} ${fuzzers[3]}"; do
   pids=()
   for h in $pair; do
-    bash tests/fuzz/run.sh . "$dir" "${FUZZ_SECONDS:-30}" "$h" &
+    bash tests/fuzz/run.sh . "$dir" "$fuzz_seconds" "$h" &
     pids+=($!)
   done
   for p in "${pids[@]}"; do wait "$p" || status=1; done
