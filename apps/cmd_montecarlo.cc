@@ -18,7 +18,7 @@ Action RegisterMontecarlo(CLI::App& app) {
   struct Opts {
     std::string scenario, out;
     std::vector<std::string> sets, groups;
-    std::string witness_from = "last_step";
+    std::string witness_from = ToString(WitnessFrom::kLastStep);
     MonteCarloOptions mc;
     bool progress = false;
   };
@@ -63,7 +63,9 @@ Action RegisterMontecarlo(CLI::App& app) {
                   "last set-point change before the window), rest (from rest at the trim of the "
                   "set-point before it) or start (from t = 0 over every settled window, "
                   "non-anticipative)")
-      ->check(CLI::IsMember({"last_step", "rest", "start"}))
+      ->check(CLI::IsMember(std::vector<std::string>{ToString(WitnessFrom::kLastStep),
+                                                     ToString(WitnessFrom::kRest),
+                                                     ToString(WitnessFrom::kStart)}))
       ->capture_default_str();
   sub->add_option("--set", o->sets, "Override a scenario key")->type_name("KEY=VALUE");
   sub->add_option("--out", o->out, "Output folder");

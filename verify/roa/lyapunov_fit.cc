@@ -21,6 +21,10 @@
 namespace etsdre {
 namespace {
 
+// The fit's stopping tolerances, for Ceres's solver and for NormalEquationsLm alike.
+constexpr double kFunctionTolerance = 1e-10, kGradientTolerance = 1e-12,
+                 kParameterTolerance = 1e-12;
+
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -269,7 +273,7 @@ class NormalEquationsLm {
     const double kMinDiagonal = 1e-6, kMaxDiagonal = 1e32, kMaxRadius = 1e16, kMinRadius = 1e-32,
                  kMinRelativeDecrease = 1e-3;
     double radius = 1e4, decrease_factor = 2;
-    const double ftol = 1e-10, gtol = 1e-12, ptol = 1e-12;
+    const double ftol = kFunctionTolerance, gtol = kGradientTolerance, ptol = kParameterTolerance;
     double cost = 0;
     if (!Evaluate(*x, true, &cost)) {
       res.termination = "FAILURE";
@@ -289,7 +293,8 @@ class NormalEquationsLm {
       diagonal = Hs.diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal);
     };
     scaled();
-    if (g.cwiseAbs().maxCoeff() <= gtol) return Done(&res, cost, "CONVERGENCE", "gradient");
+    if (g.cwiseAbs().maxCoeff() <= gtol)
+      return Done(&res, cost, "CONVERGENCE", "gradient tolerance reached");
     int invalid = 0;
     for (int it = 0; it < o.max_iterations; ++it) {
       res.iterations = it + 1;
@@ -312,12 +317,13 @@ class NormalEquationsLm {
       const Eigen::VectorXd delta = scale.cwiseProduct(step);
       const Eigen::VectorXd candidate = *x + delta;
       if (delta.norm() <= ptol * (x->norm() + ptol))
-        return Done(&res, cost, "CONVERGENCE", "parameter");
+        return Done(&res, cost, "CONVERGENCE", "parameter tolerance reached");
       double new_cost = std::numeric_limits<double>::infinity();
       if (!Evaluate(candidate, false, &new_cost))
         new_cost = std::numeric_limits<double>::infinity();
       const double change = cost - new_cost;
-      if (std::abs(change) <= ftol * cost) return Done(&res, cost, "CONVERGENCE", "function");
+      if (std::abs(change) <= ftol * cost)
+        return Done(&res, cost, "CONVERGENCE", "function tolerance reached");
       const double rho = change / model_change;
       if (rho > kMinRelativeDecrease) {
         *x = candidate;
@@ -327,11 +333,13 @@ class NormalEquationsLm {
         scaled();
         radius = std::min(kMaxRadius, radius / std::max(1.0 / 3.0, 1 - std::pow(2 * rho - 1, 3)));
         decrease_factor = 2;
-        if (g.cwiseAbs().maxCoeff() <= gtol) return Done(&res, cost, "CONVERGENCE", "gradient");
+        if (g.cwiseAbs().maxCoeff() <= gtol)
+          return Done(&res, cost, "CONVERGENCE", "gradient tolerance reached");
       } else {
         radius /= decrease_factor;
         decrease_factor *= 2;
-        if (radius < kMinRadius) return Done(&res, cost, "CONVERGENCE", "trust region radius");
+        if (radius < kMinRadius)
+          return Done(&res, cost, "CONVERGENCE", "trust region radius tolerance reached");
       }
     }
     return Done(&res, cost, "NO_CONVERGENCE", "maximum number of iterations");
@@ -344,13 +352,11 @@ class NormalEquationsLm {
   static constexpr int kChunk = 2048;
 
   static NormalLmResult& Done(NormalLmResult* r, double cost, const char* termination,
-                              const std::string& why) {
+                              const char* message) {
     r->final_cost = cost;
     r->termination = termination;
     r->usable = r->termination != "FAILURE";  // as Ceres's IsSolutionUsable
-    r->message = why + " tolerance reached";
-    if (why == "maximum number of iterations" || std::string(termination) == "FAILURE")
-      r->message = why;
+    r->message = message;
     return *r;
   }
 
@@ -599,9 +605,9 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
                                  : "dense_qr";
     so.max_num_iterations = o.max_iterations;
     so.num_threads = o.threads;
-    so.function_tolerance = 1e-10;
-    so.gradient_tolerance = 1e-12;
-    so.parameter_tolerance = 1e-12;
+    so.function_tolerance = kFunctionTolerance;
+    so.gradient_tolerance = kGradientTolerance;
+    so.parameter_tolerance = kParameterTolerance;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
