@@ -9,6 +9,7 @@
 #include <regex>
 #include <set>
 
+#include "etsdre/synthesis/common/parallel.h"
 #include "etsdre/synthesis/tuning/tune_spec.h"
 #include "etsdre/verify/roa/roa_analysis.h"
 #include "test_utilities.h"
@@ -204,6 +205,36 @@ TEST(scenario, TuneKeyTableRoundTrips) {
   }
   EXPECT_GE(TuneKeys().size(), 20u);
   EXPECT_GE(RoaKeys().size(), 40u);
+}
+
+// A copied spec shares no YAML with its source: assigning a copy's kept section leaves the
+// source's as it was (yaml-cpp's Node assignment writes through to a shared node), and threads
+// writing the text of copies of one spec (what the tuner does) all get the same text.
+TEST(scenario, CopiedSpecsShareNoYaml) {
+  const Scenario s = LoadScenario(testing::SourcePath("scenarios/rov-tune.yaml"));
+  ASSERT_TRUE(s.spec.tune.IsMap());
+  const std::string before = ScenarioToYaml(s.spec);
+  ScenarioSpec copy = s.spec;
+  copy.tune = YAML::Node();
+  copy.roa = YAML::Load("{levels: 3}");
+  EXPECT_FALSE(copy.tune.IsMap());
+  EXPECT_TRUE(s.spec.tune.IsMap());
+  EXPECT_FALSE(s.spec.roa.IsMap());
+  ScenarioSpec other;
+  other = s.spec;
+  other.tune["seed"] = 99;
+  EXPECT_EQ(ScenarioToYaml(s.spec), before);
+  EXPECT_EQ(s.resolved["tune"]["seed"].IsDefined(), s.spec.tune["seed"].IsDefined());
+
+  std::vector<std::string> texts(64);
+  ParallelFor(64, 2, [&](int i) {
+    ScenarioSpec c = s.spec;
+    if (i % 2) c.tune = YAML::Node();
+    texts[i] = ScenarioToYaml(c);
+  });
+  for (int i = 0; i < 64; i += 2) EXPECT_EQ(texts[i], before) << i;
+  EXPECT_EQ(ScenarioToYaml(s.spec), before);
+  EXPECT_TRUE(s.spec.tune.IsMap());
 }
 
 // Every key docs/scenarios.md documents (first column of its key table) is in the key table.

@@ -267,9 +267,9 @@ TEST(stops_plan, Draw179MissesWithThePlanAndTracksWithItsInputMatrixKnown) {
   EXPECT_FALSE(planned.tracked_at_end);
   EXPECT_GT(planned.max_tracking_error_window, 1.0);  // the saturated cycle remains
   // The design model given the draw's fin coefficients and inertias (b1 = M^-1 v^2 [Z_vv; M_vv]):
-  for (const std::string& k :
+  for (const char* k :
        {"M_vv=-4.434340375", "Z_vv=-4.537858753", "m=44.82399821", "I_yy=2.231972039"})
-    sets.push_back("model.parameters." + k);
+    sets.push_back(std::string("model.parameters.") + k);
   const RunResult known = RunRobust(sets);
   ASSERT_EQ(known.status, RunStatus::kOk) << known.message;
   EXPECT_TRUE(known.tracked_at_end);

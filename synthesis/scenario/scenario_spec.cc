@@ -750,7 +750,7 @@ const FieldTable<SimulationSpec>& SimulationFields() {
 
 const char* const kKeptSections[] = {"tune", "roa", "montecarlo"};
 
-YAML::Node* KeptSection(ScenarioSpec& s, const std::string& k) {
+YamlValue* KeptSection(ScenarioSpec& s, const std::string& k) {
   return k == "tune" ? &s.tune : k == "roa" ? &s.roa : &s.montecarlo;
 }
 
@@ -807,7 +807,7 @@ void ResolveKeptSections(StrictYamlMap& top, ScenarioSpec& spec) {
     if (top.Has(k)) {
       const YAML::Node sec = top.Get(k);
       if (!sec.IsMap()) top.Fail(k, "expected a mapping");
-      *KeptSection(spec, k) = YAML::Clone(sec);
+      *KeptSection(spec, k) = sec;  // YamlValue clones
     }
 }
 
@@ -961,7 +961,9 @@ YAML::Node SpecToYaml(const ScenarioSpec& spec) {
   }
   for (const char* k : kKeptSections) {
     const YAML::Node& sec = *KeptSection(const_cast<ScenarioSpec&>(spec), k);
-    if (sec.IsMap()) out[k] = sec;
+    // A clone: grafting the spec's own node would merge its memory holder into out's (a write
+    // to the spec, a race when threads write one spec's scenario text).
+    if (sec.IsMap()) out[k] = YAML::Clone(sec);
   }
   return out;
 }

@@ -22,6 +22,30 @@
 
 namespace etsdre {
 
+/// A YAML subtree with value semantics. yaml-cpp's Node is a handle: copies share the tree, and
+/// assigning to a Node writes through to the shared node and moves the other side's memory
+/// holder, so two threads copying one spec and assigning a section race on the scenario's own
+/// tree. This type copies and assigns by YAML::Clone; reading it is reading a Node.
+class YamlValue : public YAML::Node {
+ public:
+  YamlValue() = default;
+  YamlValue(const YAML::Node& n) : YAML::Node(YAML::Clone(n)) {}  // NOLINT: implicit by design
+  YamlValue(const YamlValue& o) : YAML::Node(YAML::Clone(o)) {}
+  YamlValue(YamlValue&&) noexcept = default;
+  YamlValue& operator=(const YAML::Node& n) {
+    reset(YAML::Clone(n));
+    return *this;
+  }
+  YamlValue& operator=(const YamlValue& o) {
+    if (this != &o) reset(YAML::Clone(o));
+    return *this;
+  }
+  YamlValue& operator=(YamlValue&& o) noexcept {
+    reset(o);
+    return *this;
+  }
+};
+
 /// name -> value pairs in the model's order (parameters, factorization weights).
 using NamedValues = std::vector<std::pair<std::string, double>>;
 
@@ -116,8 +140,8 @@ struct ScenarioSpec {
   ControllerSpec controller;
   SimulationSpec simulation;
   /// Sections validated by their own subcommands (ParseTuneSpec, ParseRoaSpec), kept as given;
-  /// not a mapping (null) when absent.
-  YAML::Node tune, roa, montecarlo;
+  /// not a mapping (null) when absent. Deep copies (YamlValue): a copied spec shares nothing.
+  YamlValue tune, roa, montecarlo;
   bool operator==(const ScenarioSpec& o) const;
 };
 
