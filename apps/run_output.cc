@@ -109,6 +109,13 @@ nlohmann::json SummaryJson(const Scenario& s, const BuiltLoop& b, const RunResul
   }
   // Only with packet_plan: stops, so that the summaries of `sdre` runs stay as they were.
   if (b.spec.controller.packet_plan == PacketPlan::kStops) j["stops_plans"] = r.stops_plans;
+  // Only with input_gain_estimate: scalar: theta_hat at the last sample, and its range.
+  if (!r.input_gain_estimates.empty()) {
+    const auto [lo, hi] =
+        std::minmax_element(r.input_gain_estimates.begin(), r.input_gain_estimates.end());
+    j["input_gain_estimate"] = Number(r.input_gain_estimates.back());
+    j["input_gain_estimate_range"] = {Number(*lo), Number(*hi)};
+  }
   j["tracked_at_end"] = r.tracked_at_end;
   j["max_tracking_error_last_window"] = Number(r.max_tracking_error_window);
   j["seconds"] = r.seconds;
@@ -139,6 +146,8 @@ std::string SamplesCsv(const RunResult& r) {
   for (const std::string& name : r.integrator_names) os << ",integral_" << name;
   const bool rule = !r.trigger_records.empty();  // trigger_rule other than static
   if (rule) os << ",trigger_decrease,trigger_nu,trigger_v,trigger_v_held,trigger_v_candidate";
+  const bool theta = !r.input_gain_estimates.empty();  // input_gain_estimate: scalar
+  if (theta) os << ",theta_hat";
   os << "\n";
   for (size_t i = 0; i < r.sample_time.size(); ++i) {
     os << Csv(r.sample_time[i]) << "," << Csv(r.eta[i]) << "," << int(r.transmitted[i]);
@@ -151,6 +160,7 @@ std::string SamplesCsv(const RunResult& r) {
       for (double v : {tr.decrease, tr.nu, tr.v, tr.v_held, tr.v_candidate})
         os << "," << (std::isfinite(v) ? Csv(v) : "nan");
     }
+    if (theta) os << "," << Csv(r.input_gain_estimates[i]);
     os << "\n";
   }
   return os.str();

@@ -2,7 +2,8 @@
 // event-triggered (sigma = 0.35) and periodic, with and without trajectory rows; and the
 // offset-free event-triggered run (scenarios/rov-offset-free.yaml) with each actuator hold
 // (controller.hold: zoh, generator, packet), without rows; the zoh and packet runs also with
-// controller.packet_plan: stops (stops_plan.h) beside the default plan, for the ratio in one run.
+// controller.packet_plan: stops (stops_plan.h) beside the default plan, for the ratio in one run;
+// and scenarios/rov-robust-packet.yaml with and without controller.input_gain_estimate: scalar.
 // Targets: at most 5 ms per paper run (issue 3), 3 ms per offset-free event run (issue 12) on
 // the 2-core CI machine.
 //   build/benchmarks/closed_loop_benchmark --benchmark_repetitions=5
@@ -60,6 +61,14 @@ void BM_OffsetFreeEventZohStopsPlan(benchmark::State& s) { OffsetFree(s, "zoh", 
 void BM_OffsetFreeEventPacketStopsPlan(benchmark::State& s) {
   OffsetFree(s, "packet", false, "stops");
 }
+// The robust packet design (scenarios/rov-robust-packet.yaml) without and with the estimate of
+// the input effectiveness (controller.input_gain_estimate: scalar), for the ratio in one run.
+void Robust(benchmark::State& s, const char* gain) {
+  Run(s, {"simulation.output_dt=0", std::string("controller.input_gain_estimate=") + gain},
+      "rov-robust-packet.yaml");
+}
+void BM_RobustPacket(benchmark::State& s) { Robust(s, "none"); }
+void BM_RobustPacketInputGain(benchmark::State& s) { Robust(s, "scalar"); }
 BENCHMARK(BM_PaperEventRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperEventNoRows)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PaperPeriodicRows)->Unit(benchmark::kMillisecond);
@@ -72,6 +81,8 @@ BENCHMARK(BM_OffsetFreeEventGeneratorReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventPacketReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventZohStopsPlan)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventPacketStopsPlan)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RobustPacket)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RobustPacketInputGain)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace etsdre

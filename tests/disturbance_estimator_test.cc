@@ -19,6 +19,7 @@
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/simulation/integrator.h"
+#include "rov_test_plants.h"
 #include "test_utilities.h"
 
 namespace etsdre {
@@ -26,34 +27,12 @@ namespace {
 
 constexpr double kT = 0.2;
 
-/// The ROV plant [x; u] with the fin rate held and an external constant w, integrated tightly.
-class HeldPlant {
- public:
-  HeldPlant(const Model& plant, Eigen::VectorXd w) : plant_(plant), w_(std::move(w)), dp_(5, {}) {
-    y_ << 0.5, 0, -1, 0, 0;  // the paper's X(0)
-  }
-  void Step(double rate) {
-    dp_.Integrate(
-        [&](double, const Eigen::VectorXd& y, Eigen::VectorXd& dy) {
-          Eigen::VectorXd f(4);
-          Eigen::MatrixXd b1(4, 1), b2(4, 2);
-          plant_.Drift(y.head(4), f);
-          plant_.InputMatrix(y.head(4), b1);
-          plant_.DisturbanceMatrix(y.head(4), b2);
-          dy.head(4) = f + b1 * Saturate(y(4), plant_.input_bounds()[0]) + b2 * w_;
-          dy(4) = rate;
-        },
-        0.0, kT, y_);
-  }
-  Eigen::VectorXd x() const { return y_.head(4); }
-  Eigen::VectorXd u() const { return y_.tail(1); }
-
- private:
-  const Model& plant_;
-  Eigen::VectorXd w_;
-  DormandPrince dp_;
-  Eigen::VectorXd y_ = Eigen::VectorXd(5);
-};
+/// The paper's X(0) with the fin at 0.
+Eigen::VectorXd PaperStart() {
+  Eigen::VectorXd y(5);
+  y << 0.5, 0, -1, 0, 0;
+  return y;
+}
 
 Eigen::VectorXd W0(const Model& m) {
   Eigen::VectorXd w0(m.num_disturbances());
@@ -82,7 +61,7 @@ std::vector<double> Errors(const Model& design, HeldPlant& plant, Target&& targe
 
 TEST(disturbance_estimator, NominalPlantKeepsTheDesignDisturbance) {
   const std::unique_ptr<Model> rov = CreateModel("rov");
-  HeldPlant plant(*rov, Eigen::VectorXd::Zero(2));
+  HeldPlant plant(*rov, Eigen::VectorXd::Zero(2), PaperStart(), kT);
   const Eigen::VectorXd w0 = W0(*rov);
   const std::vector<double> err = Errors(
       *rov, plant, [&](const auto&) { return w0; }, 0.5, 20);
@@ -95,7 +74,7 @@ TEST(disturbance_estimator, ConvergesToAnotherConstantDisturbance) {
   const std::unique_ptr<Model> rov = CreateModel("rov");
   const Eigen::VectorXd w = 0.3 * W0(*rov);
   for (double gain : {1.0, 0.5}) {
-    HeldPlant plant(*rov, w);
+    HeldPlant plant(*rov, w, PaperStart(), kT);
     const Eigen::VectorXd target = W0(*rov) + w;
     const std::vector<double> err = Errors(
         *rov, plant, [&](const auto&) { return target; }, gain, 15);
@@ -124,7 +103,7 @@ TEST(disturbance_estimator, ConvergesToAPlantWithOtherWeight) {
   ParameterSet p = rov->parameters();
   p.Set("W", 1.1 * p.Get("W"));
   const std::unique_ptr<Model> heavy = rov->WithParameters(p);
-  HeldPlant plant(*heavy, Eigen::VectorXd::Zero(2));
+  HeldPlant plant(*heavy, Eigen::VectorXd::Zero(2), PaperStart(), kT);
   const Eigen::VectorXd w0 = W0(*rov);
   const auto d_eq = [&](const Eigen::VectorXd& x) {
     Eigen::VectorXd fp(4), fd(4);

@@ -21,6 +21,7 @@
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/scenario/scenario.h"
 #include "etsdre/synthesis/simulation/simulation.h"
+#include "rov_test_plants.h"
 #include "test_utilities.h"
 
 namespace etsdre {
@@ -229,35 +230,6 @@ TEST(stops_plan, NoStopActiveInAnyPlanIsTodaysPacketBitForBit) {
 
 // Draw 179 of `etsdre montecarlo scenarios/rov-robust-packet.yaml --runs 200 --spread 0.5
 // --seed 1` (its runs.csv row; trim fin -39.29 deg, inside the stops).
-std::vector<std::string> Draw179(const std::string& section) {
-  const std::vector<std::pair<const char*, const char*>> p = {{"M_qdot", "-7.240952259"},
-                                                              {"M_wdot", "-1.009529511"},
-                                                              {"M_qabsq", "-227.3275607"},
-                                                              {"M_wabsw", "3.319745854"},
-                                                              {"M_vq", "-2.118446094"},
-                                                              {"M_vw", "30.20428871"},
-                                                              {"Z_qdot", "-1.289948611"},
-                                                              {"Z_wdot", "-37.3114071"},
-                                                              {"Z_qabsq", "-0.363425552"},
-                                                              {"Z_wabsw", "-104.6348326"},
-                                                              {"Z_vq", "-4.585850727"},
-                                                              {"Z_vw", "-16.01148491"},
-                                                              {"M_vv", "-4.434340375"},
-                                                              {"Z_vv", "-4.537858753"},
-                                                              {"x_G", "0"},
-                                                              {"z_G", "0.0227492065"},
-                                                              {"x_B", "0"},
-                                                              {"z_B", "0"},
-                                                              {"W", "341.1935119"},
-                                                              {"B0", "365.2977424"},
-                                                              {"m", "44.82399821"},
-                                                              {"I_yy", "2.231972039"},
-                                                              {"v", "2"}};
-  std::vector<std::string> sets;
-  for (const auto& [k, v] : p) sets.push_back(section + ".parameters." + k + "=" + v);
-  return sets;
-}
-
 TEST(stops_plan, Draw179MissesWithThePlanAndTracksWithItsInputMatrixKnown) {
   std::vector<std::string> sets = Draw179("plant");
   sets.push_back("controller.packet_plan=stops");

@@ -263,6 +263,7 @@ py::dict RunArrays(const RunResult& r) {
   s["commands"] = Eigen::MatrixXd(r.commands.transpose());
   if (r.disturbance_estimates.size())
     s["d_hat"] = Eigen::MatrixXd(r.disturbance_estimates.transpose());
+  if (!r.input_gain_estimates.empty()) s["theta_hat"] = vec(r.input_gain_estimates);
   if (r.integrator_states.size()) {
     s["integrator_states"] = Eigen::MatrixXd(r.integrator_states.transpose());
     s["integrator_names"] = r.integrator_names;

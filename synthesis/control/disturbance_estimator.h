@@ -37,6 +37,36 @@
 // computations' estimates agree to |S^+| times the tolerance (tests/disturbance_estimator_test.cc
 // checks the shipped offset-free scenarios against the reference computation).
 //
+// The input effectiveness theta (controller.input_gain_estimate: scalar). The design model is
+// then an InputGainModel (input_gain_model.h): x' = f(x) + theta b1(x) sat(u) + b2(x) d, theta
+// an unknown scalar near 1 (the fins' effectiveness against the design's b1), estimated beside
+// d_hat. With both estimates taken at sample i - 1 the prediction error is, to first order,
+//     x(t_i) - x_hat(t_i) = S (d - d_hat_{i-1}) + S_th,i (theta - theta_hat_{i-1}),
+//     S_th,i = (int_0^T e^{J s} ds) b1(x(t_{i-1})) u_bar_i,
+// u_bar_i the mean of sat(u) over the interval (the held command, or, augmented, the mean of sat
+// of the position's ramp u_{i-1} + s u~, in closed form). In d units: r_i = S^+ (x - x_hat)
+// (the correction of the d update above) and g_i = S^+ S_th,i. The d update (gain L) keeps
+// running; it absorbs a theta error as d, so its own error is d - d_hat_i = a_i + D_i (theta -
+// theta_hat),
+//     D_i = D_{i-1} - L psi_i,      psi_i = D_{i-1} + g_i,       r_i = a_{i-1} + psi_i dtheta,
+// (a_i the part not due to theta: (1 - L)^i of the initial error and the other model errors),
+// D_0 = -g_1: the first interval cannot tell d from theta (psi_1 = 0, d_hat takes it all).
+// psi_i is the regressor of theta: with L = 1, psi_i = g_i - g_{i-1}, the change of sat(u)'s
+// d-equivalent between intervals. theta is estimated by recursive least squares with
+// forgetting lambda and a bounded covariance (P_0 = p_max):
+//     P^- = min(P_{i-1} / lambda, p_max),   k = P^- psi / (1 + P^- |psi|^2),
+//     theta_hat_i = clamp(theta_hat_{i-1} + k^T r_i, lower, upper),   P_i = P^- / (1 + P^-
+//     |psi|^2),
+// then d_hat_i += D_i (theta_hat_i - theta_hat_{i-1}) (the d error's share of the theta change:
+// with L = 1 this keeps the model's prediction at the last interval's input unchanged) and the
+// InputGainModel is set to theta_hat_i for the law and the next prediction.
+// Without excitation (sat(u) constant, L = 1: psi = 0) k = 0: theta_hat is kept exactly, and P
+// is bounded by p_max, so a later excitation does not meet a covariance blown up by the
+// forgetting. The projection keeps theta_hat in [lower, upper]. No convergence guarantee for the
+// nonlinear loop: for a plant that differs from the design only by d and theta, with the
+// linearization exact and psi persistently exciting, theta_hat -> theta (the least-squares
+// fixed point); other model errors that correlate with sat(u) move theta_hat too.
+//
 // Update() does not allocate after its first call, except in the reference computation (Eigen's
 // MatrixFunctions exponential).
 #pragma once
@@ -48,11 +78,26 @@
 
 #include "etsdre/models/model.h"
 #include "etsdre/synthesis/control/hold_analysis.h"
+#include "etsdre/synthesis/control/input_gain_model.h"
 #include "etsdre/synthesis/control/small_products.h"
 #include "etsdre/synthesis/simulation/dop853.h"
 #include "etsdre/synthesis/simulation/integrator.h"
 
 namespace etsdre {
+
+/// The estimate of the input effectiveness theta (above).
+struct InputGainEstimatorOptions {
+  /// controller.input_gain_estimate: none (false) | scalar (true).
+  bool enabled = false;
+  /// Forgetting factor lambda in (0, 1] (controller.input_gain_forgetting).
+  double forgetting = 0.98;
+  /// Projection interval of theta_hat, 0 < lower <= 1 <= upper (controller.input_gain_bounds).
+  double lower = 0.5;
+  double upper = 2.0;
+  /// p_max > 0, the initial and largest covariance of theta_hat, in the inverse square of the
+  /// disturbance's units (controller.input_gain_covariance).
+  double covariance = 100.0;
+};
 
 struct DisturbanceEstimatorOptions {
   /// Correction gain L in (0, 1] (scenario key controller.disturbance_observer_gain).
@@ -64,6 +109,7 @@ struct DisturbanceEstimatorOptions {
   /// Van Loan exponential for S at every sample (the tests and closed_loop_benchmark compare
   /// the default against it; not a scenario key).
   bool reference_computation = false;
+  InputGainEstimatorOptions input_gain{};
   bool IsValid(std::string* error) const;
 };
 
@@ -71,10 +117,13 @@ class DisturbanceEstimator {
  public:
   /// `design` must outlive the estimator; `augmented` as in TrackingForm; T the sampling time.
   /// Throws std::invalid_argument for a model without disturbance channels or bad options.
+  /// With options.input_gain.enabled `gain_model` is required: the design model (so `design` is
+  /// *gain_model), whose theta the estimator sets.
   DisturbanceEstimator(const Model& design, bool augmented, double sampling_time,
-                       const DisturbanceEstimatorOptions& options = {});
+                       const DisturbanceEstimatorOptions& options = {},
+                       InputGainModel* gain_model = nullptr);
 
-  /// Back to d_hat = w0 with no previous sample.
+  /// Back to d_hat = w0 (and theta_hat = 1, P = p_max, D = 0) with no previous sample.
   void Reset();
   /// Sample at the measured plant state x and actuator position u (used when augmented): the
   /// first call after construction or Reset() keeps d_hat = w0, later ones predict from the
@@ -85,6 +134,9 @@ class DisturbanceEstimator {
   void Hold(const VecRef& command) { held_ = command; }
 
   const Eigen::VectorXd& estimate() const { return d_hat_; }
+  /// theta_hat (1 without input_gain) and its covariance P.
+  double input_gain() const { return theta_; }
+  double input_gain_covariance() const { return P_; }
   /// The last prediction x_hat(t_i) (plant states) and its sensitivity S (n x q).
   Eigen::VectorXd predicted() const { return y_.head(n_); }
   const Eigen::MatrixXd& sensitivity() const { return S_; }
@@ -93,6 +145,7 @@ class DisturbanceEstimator {
  private:
   void Rhs(const Eigen::VectorXd& y, Eigen::VectorXd& dy);
   void Sensitivity(const VecRef& x);
+  void UpdateInputGain();
 
   const Model& model_;
   const bool augmented_;
@@ -106,6 +159,13 @@ class DisturbanceEstimator {
   Eigen::VectorXd w0_, d_hat_, held_, y_, y_prev_, fx_, applied_, dd_, corr_;
   Eigen::MatrixXd b2_, J_, S_, StS_;
   HeldResponseWork work_;
+  // input_gain
+  InputGainModel* const gain_model_;
+  double theta_ = 1.0, P_ = 0;
+  bool first_prediction_ = true;
+  Eigen::VectorXd D_, g_, psi_;
+  Eigen::MatrixXd b1_, bth_, Sth_;
+  HeldResponseWork work_th_;
   Eigen::LDLT<Eigen::MatrixXd> normal_;
   bool have_previous_ = false;
   bool ok_ = true;

@@ -110,6 +110,11 @@ ControllerOptions ControllerOf(const ControllerSpec& c) {
   co.anti_windup = c.anti_windup == "none" ? AntiWindup::kNone : AntiWindup::kConditional;
   co.rate_limit = c.rate_limit == "stops" ? RateLimit::kStops : RateLimit::kNone;
   co.disturbance_estimator.gain = c.disturbance_observer_gain;
+  co.disturbance_estimator.input_gain.enabled = c.input_gain_estimate == "scalar";
+  co.disturbance_estimator.input_gain.forgetting = c.input_gain_forgetting;
+  co.disturbance_estimator.input_gain.lower = c.input_gain_lower;
+  co.disturbance_estimator.input_gain.upper = c.input_gain_upper;
+  co.disturbance_estimator.input_gain.covariance = c.input_gain_covariance;
   ParseHoldKind(c.hold, &co.hold);  // the table admits only its words
   co.packet_length = c.packet_length;
   co.hold_model = c.hold_model == "nonlinear" ? HoldModel::kNonlinear : HoldModel::kFrozenLinear;

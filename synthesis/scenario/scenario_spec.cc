@@ -687,6 +687,31 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
                     [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
                     "gain L of the disturbance estimator"),
                 [](const S& s) { return s.offset_free == "disturbance_model"; }),
+      // Written only when not `none`, so that resolved scenarios of `none` stay as they were.
+      WrittenIf(
+          ChoiceField<S, C>("input_gain_estimate", &S::input_gain_estimate, {"none", "scalar"},
+                            "online estimate theta of the input effectiveness"),
+          [](const S& s) { return s.input_gain_estimate != "none"; }),
+      WrittenIf(NumberField<S, C>(
+                    "input_gain_forgetting", &S::input_gain_forgetting,
+                    [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
+                    "forgetting factor lambda of the theta estimate"),
+                [](const S& s) { return s.input_gain_estimate != "none"; }),
+      WrittenIf(
+          NumberField<S, C>(
+              "input_gain_lower", &S::input_gain_lower, [](double v) { return v > 0 && v <= 1; },
+              "a number in (0, 1]", "lower end of theta's projection interval"),
+          [](const S& s) { return s.input_gain_estimate != "none"; }),
+      WrittenIf(NumberField<S, C>(
+                    "input_gain_upper", &S::input_gain_upper,
+                    [](double v) { return v >= 1 && std::isfinite(v); }, "a finite number >= 1",
+                    "upper end of theta's projection interval"),
+                [](const S& s) { return s.input_gain_estimate != "none"; }),
+      WrittenIf(NumberField<S, C>(
+                    "input_gain_covariance", &S::input_gain_covariance,
+                    [](double v) { return v > 0 && std::isfinite(v); }, "a positive finite number",
+                    "initial and largest covariance p_max of the theta estimate"),
+                [](const S& s) { return s.input_gain_estimate != "none"; }),
       // Written only when not `zoh`, so that resolved scenarios of `zoh` stay as they were.
       WrittenIf(ChoiceField<S, C>("hold", &S::hold, {"zoh", "generator", "packet"},
                                   "what the actuator applies between transmissions"),
@@ -856,6 +881,15 @@ void ResolveClosedLoop(StrictYamlMap& top, Scenario& s) {
     cr.Fail("controller.rate_limit",
             "expected none with saturation: none (stops clamps the actuator's rate command, "
             "which only input augmentation has)");
+  if (spec.controller.input_gain_estimate != "none") {
+    if (spec.controller.offset_free != "disturbance_model")
+      cr.Fail("controller.input_gain_estimate",
+              "expected none without offset_free: disturbance_model (theta is estimated beside "
+              "d_hat from the same prediction)");
+    if (spec.controller.hold == "generator")
+      cr.Fail("controller.input_gain_estimate",
+              "expected none with hold: generator (the actuator's model copy is not sent theta)");
+  }
   if (spec.controller.packet_plan == "stops") {
     if (spec.controller.saturation != "augment")
       cr.Fail("controller.packet_plan",
@@ -1001,7 +1035,11 @@ bool ControllerSpec::operator==(const ControllerSpec& o) const {
          trigger_rate == o.trigger_rate && trigger_theta == o.trigger_theta &&
          on_infeasible == o.on_infeasible && report_gamma_star == o.report_gamma_star &&
          offset_free == o.offset_free && disturbance_observer_gain == o.disturbance_observer_gain &&
-         hold == o.hold && packet_length == o.packet_length && hold_model == o.hold_model &&
+         input_gain_estimate == o.input_gain_estimate &&
+         input_gain_forgetting == o.input_gain_forgetting &&
+         input_gain_lower == o.input_gain_lower && input_gain_upper == o.input_gain_upper &&
+         input_gain_covariance == o.input_gain_covariance && hold == o.hold &&
+         packet_length == o.packet_length && hold_model == o.hold_model &&
          packet_law == o.packet_law && integral_weight == o.integral_weight &&
          anti_windup == o.anti_windup && rate_limit == o.rate_limit &&
          packet_plan == o.packet_plan && plan_horizon == o.plan_horizon;

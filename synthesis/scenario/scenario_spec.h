@@ -103,17 +103,22 @@ struct ControllerSpec {
   double trigger_theta = 1;             ///< theta >= (e^{lambda T} - 1) / lambda of dynamic
   std::string on_infeasible = "fail";   ///< fail | hold | raise_gamma
   bool report_gamma_star = false;
-  std::string offset_free = "none";         ///< none | disturbance_model | integral
-  double disturbance_observer_gain = 0.5;   ///< L in (0, 1] of the estimator
-  std::string hold = "zoh";                 ///< zoh | generator | packet
-  int packet_length = 10;                   ///< commands per packet (hold: packet)
-  std::string hold_model = "nonlinear";     ///< nonlinear | frozen_linear
-  std::string packet_law = "resolved";      ///< resolved | frozen_gain
-  double integral_weight = 1.0;             ///< Q_I of the integrators (integral)
-  std::string anti_windup = "conditional";  ///< conditional | none (integral)
-  std::string rate_limit = "none";          ///< none | stops (augment)
-  std::string packet_plan = "sdre";         ///< sdre | stops (augment; zoh or packet)
-  int plan_horizon = 50;                    ///< samples of the stops plan (packet_plan: stops)
+  std::string offset_free = "none";          ///< none | disturbance_model | integral
+  double disturbance_observer_gain = 0.5;    ///< L in (0, 1] of the estimator
+  std::string input_gain_estimate = "none";  ///< none | scalar (disturbance_model)
+  double input_gain_forgetting = 0.98;       ///< lambda in (0, 1] of the theta estimate
+  double input_gain_lower = 0.5;             ///< projection interval of theta, lower in (0, 1]
+  double input_gain_upper = 2.0;             ///< and upper >= 1
+  double input_gain_covariance = 100;        ///< p_max > 0 of the theta estimate
+  std::string hold = "zoh";                  ///< zoh | generator | packet
+  int packet_length = 10;                    ///< commands per packet (hold: packet)
+  std::string hold_model = "nonlinear";      ///< nonlinear | frozen_linear
+  std::string packet_law = "resolved";       ///< resolved | frozen_gain
+  double integral_weight = 1.0;              ///< Q_I of the integrators (integral)
+  std::string anti_windup = "conditional";   ///< conditional | none (integral)
+  std::string rate_limit = "none";           ///< none | stops (augment)
+  std::string packet_plan = "sdre";          ///< sdre | stops (augment; zoh or packet)
+  int plan_horizon = 50;                     ///< samples of the stops plan (packet_plan: stops)
   bool operator==(const ControllerSpec& o) const;
 };
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "etsdre/synthesis/control/disturbance_estimator.h"
+#include "etsdre/synthesis/control/input_gain_model.h"
 #include "etsdre/synthesis/control/small_products.h"
 #include "etsdre/synthesis/control/tracking_form.h"
 #include "etsdre/synthesis/simulation/actuator_hold.h"
@@ -415,10 +416,25 @@ ControllerOptions ControllerOptionsOf(const LoopSpec& spec) {
   return co;
 }
 
-RunResult RunClosedLoop(const LoopSpec& spec) {
+RunResult RunClosedLoop(const LoopSpec& loop_spec) {
   const auto start = std::chrono::steady_clock::now();
   RunResult r;
-  ValidateLoopSpec(spec);
+  ValidateLoopSpec(loop_spec);
+  // controller.input_gain_estimate: the law, the holds and the estimator see the design model
+  // through an InputGainModel whose theta the estimator sets (disturbance_estimator.h).
+  const bool input_gain = loop_spec.controller.offset_free == OffsetFree::kDisturbanceModel &&
+                          loop_spec.controller.disturbance_estimator.input_gain.enabled;
+  if (input_gain && loop_spec.controller.hold == HoldKind::kGenerator)
+    throw std::invalid_argument(
+        "loop: the input gain estimate is not sent to a generator hold (hold: zoh or packet)");
+  std::optional<InputGainModel> gain_model;
+  LoopSpec gain_spec;
+  if (input_gain) {
+    gain_model.emplace(*loop_spec.design);
+    gain_spec = loop_spec;
+    gain_spec.design = &*gain_model;
+  }
+  const LoopSpec& spec = input_gain ? gain_spec : loop_spec;
   const Model& plant = *spec.plant;
   const SimulationOptions& so = spec.simulation;
   const bool aug = spec.augment_input;
@@ -432,7 +448,8 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   const LoopLayout L(n, m, plant.num_disturbances(), form.nr(), aug);
   std::optional<DisturbanceEstimator> estimator;
   if (offset_free)
-    estimator.emplace(*spec.design, aug, so.sampling_time, spec.controller.disturbance_estimator);
+    estimator.emplace(*spec.design, aug, so.sampling_time, spec.controller.disturbance_estimator,
+                      input_gain ? &*gain_model : nullptr);
   const Eigen::MatrixXd R = spec.R;
 
   // The ODE state y (LoopLayout). Between breakpoints (samples, reference jumps, t_f) the
@@ -478,6 +495,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
   r.transmitted.reserve(samples);
   r.candidates.setZero(m, samples);
   if (offset_free) r.disturbance_estimates.setZero(form.q(), samples);
+  if (input_gain) r.input_gain_estimates.reserve(samples);
   r.commands.setZero(m, samples);
   r.message_size = hold.message_size();
   const bool record_rule = spec.controller.trigger_rule.rule != TriggerRule::kStatic;
@@ -519,6 +537,7 @@ RunResult RunClosedLoop(const LoopSpec& spec) {
       if (estimator) {
         ctrl.SetDisturbanceEstimate(estimator->Update(x, u_act));
         r.disturbance_estimates.col(i) = estimator->estimate();
+        if (input_gain) r.input_gain_estimates.push_back(estimator->input_gain());
       }
       const SampleDecision d =
           ctrl.Sample(t, x, u_act, y.segment(L.iz, L.nd), actuator.held, /*first=*/i == 0);

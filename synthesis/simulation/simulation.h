@@ -139,6 +139,9 @@ struct RunResult {
   /// q x samples, the estimate d_hat the controller used at each sample (controller.offset_free
   /// != none; 0 x 0 otherwise).
   Eigen::MatrixXd disturbance_estimates;
+  /// The input effectiveness theta_hat the controller used at each sample
+  /// (controller.input_gain_estimate: scalar; empty otherwise).
+  std::vector<double> input_gain_estimates;
   /// What the trigger rule computed at each sample (D_i, nu_i, V_e, the predictions;
   /// event_trigger.h), when controller.trigger_rule is not static (empty otherwise).
   std::vector<TriggerRecord> trigger_records;
