@@ -3,7 +3,8 @@
 // offset-free event-triggered run (scenarios/rov-offset-free.yaml) with each actuator hold
 // (controller.hold: zoh, generator, packet), without rows; the zoh and packet runs also with
 // controller.packet_plan: stops (stops_plan.h) beside the default plan, for the ratio in one run;
-// and scenarios/rov-robust-packet.yaml with and without controller.input_gain_estimate: scalar.
+// the offset-free zoh run and scenarios/rov-robust-packet.yaml with controller.input_gain_estimate:
+// scalar beside the default.
 // Targets: at most 5 ms per paper run (issue 3), 3 ms per offset-free event run (issue 12) on
 // the 2-core CI machine.
 //   build/benchmarks/closed_loop_benchmark --benchmark_repetitions=5
@@ -67,6 +68,10 @@ void Robust(benchmark::State& s, const char* gain) {
   Run(s, {"simulation.output_dt=0", std::string("controller.input_gain_estimate=") + gain},
       "rov-robust-packet.yaml");
 }
+void BM_OffsetFreeEventZohInputGain(benchmark::State& s) {
+  Run(s, {"controller.hold=zoh", "simulation.output_dt=0", "controller.input_gain_estimate=scalar"},
+      "rov-offset-free.yaml");
+}
 void BM_RobustPacket(benchmark::State& s) { Robust(s, "none"); }
 void BM_RobustPacketInputGain(benchmark::State& s) { Robust(s, "scalar"); }
 BENCHMARK(BM_PaperEventRows)->Unit(benchmark::kMillisecond);
@@ -81,6 +86,7 @@ BENCHMARK(BM_OffsetFreeEventGeneratorReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventPacketReference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventZohStopsPlan)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OffsetFreeEventPacketStopsPlan)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OffsetFreeEventZohInputGain)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RobustPacket)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RobustPacketInputGain)->Unit(benchmark::kMillisecond);
 
