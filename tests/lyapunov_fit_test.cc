@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -287,6 +288,35 @@ TEST(lyapunov_fit, LiftedDecreaseResidualsUseTheChainRule) {
   EXPECT_GT(cost, 1e-3);  // the check is not vacuous: some hinges are active at L0
 }
 
+// The smallest (largest) fitted V over `states`.
+double MinV(const LyapunovFitResult& f, const std::vector<Eigen::VectorXd>& states) {
+  double m = std::numeric_limits<double>::infinity();
+  for (const auto& x : states) m = std::min(m, f.V->Value(x));
+  return m;
+}
+double MaxV(const LyapunovFitResult& f, const std::vector<Eigen::VectorXd>& states) {
+  double m = -std::numeric_limits<double>::infinity();
+  for (const auto& x : states) m = std::max(m, f.V->Value(x));
+  return m;
+}
+
+// The fit of the cubic system's data with options `o`, then again with `hinge` applied to the
+// options (given the first fit): the floor or the ceiling tests below.
+struct HingeFits {
+  LyapunovFitResult plain, hinged;
+};
+HingeFits FitWithHinge(const ModelVectorField& field, const FitData& d, LyapunovFitOptions& o,
+                       const std::function<void(const LyapunovFitResult&)>& hinge) {
+  const Eigen::MatrixXd P0 = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  HingeFits f;
+  f.plain = FitLyapunov(field, d, P0, o);
+  EXPECT_TRUE(f.plain.success) << f.plain.message;
+  hinge(f.plain);
+  f.hinged = FitLyapunov(field, d, P0, o);
+  EXPECT_TRUE(f.hinged.success) << f.hinged.message;
+  return f;
+}
+
 // fit.outside_level: the cost_to_go target ignores the outside states unless asked; with the
 // floor c_out the fitted V exceeds (nearly) c_out on every one of them, and the states inside are
 // still fitted (V below c_out near 0).
@@ -298,21 +328,78 @@ TEST(lyapunov_fit, OutsideLevelKeepsVAboveItWhereTrajectoriesDiverge) {
   LyapunovFitOptions o;
   o.degree = 2;
   const Eigen::MatrixXd P0 = Eigen::MatrixXd::Constant(1, 1, 0.5);
-  auto min_outside = [&](const LyapunovFitResult& f) {
-    double m = std::numeric_limits<double>::infinity();
-    for (const auto& x : d.outside_states) m = std::min(m, f.V->Value(x));
-    return m;
-  };
-  const LyapunovFitResult plain = FitLyapunov(field, d, P0, o);
-  ASSERT_TRUE(plain.success) << plain.message;
-  o.outside_level = 2 * min_outside(plain);
-  o.outside_weight = 10;
-  const LyapunovFitResult floor = FitLyapunov(field, d, P0, o);
-  ASSERT_TRUE(floor.success) << floor.message;
+  const auto [plain, floor] = FitWithHinge(field, d, o, [&](const LyapunovFitResult& f) {
+    o.outside_level = 2 * MinV(f, d.outside_states);
+    o.outside_weight = 10;
+  });
   EXPECT_EQ(floor.residuals, plain.residuals + static_cast<int>(d.outside_states.size()));
-  EXPECT_GT(min_outside(floor), 0.95 * o.outside_level);
+  EXPECT_GT(MinV(floor, d.outside_states), 0.95 * o.outside_level);
   EXPECT_LT(floor.V->Value(Eigen::VectorXd::Constant(1, 0.5)), 0.5 * o.outside_level);
   o.outside_level = -1;
+  EXPECT_THROW(FitLyapunov(field, d, P0, o), std::invalid_argument);
+}
+
+// fit.inside_level: the mirrored hinge inside_weight max(0, V / c_in - 1) on the states of
+// converging trajectories. At a given L0 the cost is the closed form of the hinges (the cost-to-go
+// weight is taken to ~0, so that only the decrease and the ceiling residuals count); the fitted V
+// stays (nearly) below c_in on every converging state, where the plain fit exceeds it; and the
+// fit is stationary (central differences of the cost along every entry of L: a wrong Jacobian
+// of the new residual would leave the minimizer elsewhere).
+TEST(lyapunov_fit, InsideLevelKeepsVBelowItWhereTrajectoriesConverge) {
+  const std::unique_ptr<Model> model = CreateModel("cubic_1d");
+  const ModelVectorField field(*model);
+  const FitData d = CubicFitData(field);
+  ASSERT_GT(d.decrease_states.size(), 50u);
+  const Eigen::MatrixXd P0 = Eigen::MatrixXd::Constant(1, 1, 0.5);
+  LyapunovFitOptions o;
+  o.degree = 2;
+  o.linear_solver = "parallel_normal_cholesky";  // its own LM: the Jacobian of the new residual
+  const auto [plain, ceiling] = FitWithHinge(field, d, o, [&](const LyapunovFitResult& f) {
+    o.inside_level = 0.5 * MaxV(f, d.decrease_states);
+    o.inside_weight = 10;
+  });
+  EXPECT_EQ(ceiling.residuals, plain.residuals + static_cast<int>(d.decrease_states.size()));
+  EXPECT_LT(MaxV(ceiling, d.decrease_states), 1.05 * o.inside_level);
+  EXPECT_GT(MaxV(plain, d.decrease_states), 1.9 * o.inside_level);  // the ceiling is not vacuous
+  LyapunovFitOptions one = o;
+  one.max_iterations = 1;
+  auto cost_at = [&](const Eigen::MatrixXd& L) {
+    return FitLyapunov(field, d, P0, one, L).initial_cost;
+  };
+  // Central differences of the cost: at the plain fit's L (where the ceiling is violated) and at
+  // the ceiling fit's solution, which must be stationary relative to the former.
+  auto gradient = [&](const Eigen::MatrixXd& L) {
+    const double h = 1e-6;
+    Eigen::MatrixXd g(L.rows(), L.cols());
+    for (int i = 0; i < L.rows(); ++i)
+      for (int j = 0; j < L.cols(); ++j) {
+        Eigen::MatrixXd up = L, down = L;
+        up(i, j) += h;
+        down(i, j) -= h;
+        g(i, j) = (cost_at(up) - cost_at(down)) / (2 * h);
+      }
+    return g;
+  };
+  const double g_plain = gradient(plain.L).cwiseAbs().maxCoeff();
+  EXPECT_GT(g_plain, 0.1);
+  EXPECT_LT(gradient(ceiling.L).cwiseAbs().maxCoeff(), 1e-3 * g_plain);
+  // The closed form at L0 = [1.5, 0.2]: V = (1.5 x + 0.2 x^2)^2 + delta x^2, Vdot = V'(x) f(x).
+  one.cost_weight = 1e-300;
+  Eigen::MatrixXd L0 = Eigen::MatrixXd::Zero(2, 2);
+  L0(0, 0) = 1.5;
+  L0(0, 1) = 0.2;
+  double cost = 0;
+  auto hinge = [&](double s) { return 0.5 * (s + std::hypot(s, one.hinge_smoothing)); };
+  for (const Eigen::VectorXd& x : d.decrease_states) {
+    const double y = x[0], p = 1.5 * y + 0.2 * y * y;
+    const double V = p * p + one.delta * y * y, dV = 2 * p * (1.5 + 0.4 * y) + 2 * one.delta * y;
+    const double r_dec =
+        hinge((dV * (-y + y * y * y) + one.decrease_rate * V) / (y * y) + one.margin);
+    const double r_in = one.inside_weight * hinge(V / one.inside_level - 1);
+    cost += 0.5 * (r_dec * r_dec + r_in * r_in);
+  }
+  EXPECT_NEAR(FitLyapunov(field, d, P0, one, L0).initial_cost, cost, 1e-9 * (1 + cost));
+  o.inside_level = -1;
   EXPECT_THROW(FitLyapunov(field, d, P0, o), std::invalid_argument);
 }
 

@@ -46,6 +46,7 @@ TEST(roa_scenario, StrictValidation) {
   ExpectError("{fit: {sampling: grid}}", "key 'roa.fit.sampling': expected one of");
   ExpectError("{fit: {zubov_scale: 0}}", "key 'roa.fit.zubov_scale': expected a positive number");
   ExpectError("{fit: {outside_level: -1}}", "key 'roa.fit.outside_level': expected a number >= 0");
+  ExpectError("{fit: {inside_level: -1}}", "key 'roa.fit.inside_level': expected a number >= 0");
   ExpectError("{fit: {rounds: -1}}", "key 'roa.fit.rounds'");
   ExpectError("{fit: {boundary_band: 1}}",
               "key 'roa.fit.boundary_band': expected a number in (0, 1)");

@@ -145,12 +145,15 @@ class CostToGoResidual final : public ceres::CostFunction {
   const LyapunovFitOptions& o_;
 };
 
-/// w_out * smoothed hinge of 1 - V(x) / level: V >= level at a state whose trajectory does not
-/// converge (level 1 for the Zubov target, outside_level for the cost-to-go target).
-class OutsideResidual final : public ceres::CostFunction {
+/// w * smoothed hinge of sigma (1 - V(x) / level). sigma = +1, a floor: V >= level at a state
+/// whose trajectory does not converge (level 1 for the Zubov target, outside_level for the
+/// cost-to-go target, w = outside_weight). sigma = -1, a ceiling: V <= level at a state whose
+/// trajectory converges (inside_level, w = inside_weight).
+class LevelHingeResidual final : public ceres::CostFunction {
  public:
-  OutsideResidual(Eigen::VectorXd m, double r2, double level, const LyapunovFitOptions& o)
-      : m_(std::move(m)), r2_(r2), level_(level), o_(o) {
+  LevelHingeResidual(Eigen::VectorXd m, double r2, double level, double weight, double sigma,
+                     const LyapunovFitOptions& o)
+      : m_(std::move(m)), r2_(r2), level_(level), w_(weight), sigma_(sigma), o_(o) {
     set_num_residuals(1);
     for (int j = 0; j < m_.size(); ++j) mutable_parameter_block_sizes()->push_back(m_.size());
   }
@@ -158,20 +161,21 @@ class OutsideResidual final : public ceres::CostFunction {
     const int k = static_cast<int>(m_.size());
     Eigen::VectorXd a(k), b(k);
     RowProducts(rows, m_, m_, &a, &b);
-    const double s = 1 - (a.squaredNorm() + o_.delta * r2_) / level_, tau = o_.hinge_smoothing;
-    const double root = std::sqrt(s * s + tau * tau), w = o_.outside_weight;
-    r[0] = w * 0.5 * (s + root);
+    const double s = sigma_ * (1 - (a.squaredNorm() + o_.delta * r2_) / level_),
+                 tau = o_.hinge_smoothing;
+    const double root = std::sqrt(s * s + tau * tau);
+    r[0] = w_ * 0.5 * (s + root);
     if (J) {
-      const double dr_ds = w * 0.5 * (1 + s / root);
+      const double dr_ds = w_ * 0.5 * (1 + s / root);
       for (int j = 0; j < k; ++j)
-        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = -dr_ds * 2 * a[j] * m_ / level_;
+        if (J[j]) Eigen::Map<Eigen::VectorXd>(J[j], k) = -sigma_ * dr_ds * 2 * a[j] * m_ / level_;
     }
     return true;
   }
 
  private:
   Eigen::VectorXd m_;
-  double r2_, level_;
+  double r2_, level_, w_, sigma_;
   const LyapunovFitOptions& o_;
 };
 
@@ -424,6 +428,8 @@ bool LyapunovFitOptions::IsValid(std::string* error) const {
   if (!(zubov_scale > 0)) return fail("zubov_scale: expected > 0");
   if (!(outside_weight >= 0)) return fail("outside_weight: expected >= 0");
   if (!(outside_level >= 0)) return fail("outside_level: expected >= 0");
+  if (!(inside_weight >= 0)) return fail("inside_weight: expected >= 0");
+  if (!(inside_level >= 0)) return fail("inside_level: expected >= 0");
   if (!(delta > 0)) return fail("delta: expected > 0");
   if (!(decrease_rate >= 0)) return fail("decrease_rate: expected >= 0");
   if (!(margin >= 0)) return fail("margin: expected >= 0");
@@ -534,7 +540,7 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
                                   std::to_string(k));
     res.L = L0;
   }
-  // The residuals, in order: decrease, cost-to-go, outside.
+  // The residuals, in order: decrease, cost-to-go, outside (floor), inside (ceiling).
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   Eigen::VectorXd g(n), m, dm;
   for (const auto& x : data.decrease_states) {
@@ -556,7 +562,15 @@ LyapunovFitResult FitLyapunov(const VectorField& field, const FitData& data,
     for (const Eigen::VectorXd& x : data.outside_states) {
       g.setZero();
       Monomials(res.monomials, o.trig_coordinates, x, g, &m, &dm);
-      costs.push_back(std::make_unique<OutsideResidual>(m, x.squaredNorm(), outside_level, o));
+      costs.push_back(std::make_unique<LevelHingeResidual>(m, x.squaredNorm(), outside_level,
+                                                           o.outside_weight, 1.0, o));
+    }
+  if (o.inside_level > 0 && o.inside_weight > 0)
+    for (const Eigen::VectorXd& x : data.decrease_states) {
+      g.setZero();
+      Monomials(res.monomials, o.trig_coordinates, x, g, &m, &dm);
+      costs.push_back(std::make_unique<LevelHingeResidual>(m, x.squaredNorm(), o.inside_level,
+                                                           o.inside_weight, -1.0, o));
     }
   res.residuals = static_cast<int>(costs.size());
   res.parameters = k * k;

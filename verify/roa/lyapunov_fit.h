@@ -18,7 +18,9 @@
 //     trajectories do not converge (FitData::outside_states) get the smoothed hinge
 //     w_out max(0, 1 - V(x)) (V >= 1 outside the region), so the level sets of V near 1
 //     approach the true boundary. With target cost_to_go and outside_level > 0 the same hinge,
-//     w_out max(0, 1 - V(x) / outside_level), keeps V above that level outside the region.
+//     w_out max(0, 1 - V(x) / outside_level), keeps V above that level outside the region, and
+//     with inside_level > 0 the mirrored hinge w_in max(0, V(x) / inside_level - 1) keeps V
+//     below that level on the states of converging trajectories.
 // With k^2 parameters in k blocks and one residual per sample the Jacobian is dense in L; large
 // fits (residuals x parameters above a threshold) use SPARSE_NORMAL_CHOLESKY (SuiteSparse
 // CHOLMOD), which forms the k^2 x k^2 normal equations instead of a QR of the full Jacobian.
@@ -52,6 +54,13 @@ struct LyapunovFitOptions {
   double outside_weight = 1.0;
   /// Target cost_to_go: the level V should exceed on non-converging states (0: no such term).
   double outside_level = 0.0;
+  /// The level V should stay below on the states of converging trajectories
+  /// (FitData::decrease_states): the smoothed hinge inside_weight max(0, V / inside_level - 1)
+  /// (0: no such term). With outside_level above it, {V <= inside_level} is fitted to the
+  /// simulated region, whatever the cost-to-go does near its boundary.
+  double inside_level = 0.0;
+  /// Weight of the inside_level hinge.
+  double inside_weight = 1.0;
   /// V = |L m|^2 + delta |x|^2.
   double delta = 1e-3;
   /// eps of Vdot <= -eps V.
