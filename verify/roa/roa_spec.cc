@@ -65,6 +65,8 @@ const FieldTable<RoaSpec>& FitFields() {
   return t;
 }
 
+bool InsideAsked(const RoaSpec& r) { return r.fit.inside_level > 0 || r.fit.inside_weight != 1; }
+
 // roa.fit keys of the boundary-reaching fit (written to the resolved section only when one of
 // them differs from its default, so that the resolved section of other fits stays as it is).
 const FieldTable<RoaSpec>& FitTargetFields() {
@@ -78,11 +80,14 @@ const FieldTable<RoaSpec>& FitTargetFields() {
                      "a number >= 0", "weight of V >= 1 on non-converging states"),
       NumberField<S>("outside_level", ETSDRE_ROA(double, fit.outside_level), kNonNegative,
                      "a number >= 0", "cost_to_go: V >= level on non-converging states (0: off)"),
-      NumberField<S>("inside_weight", ETSDRE_ROA(double, fit.inside_weight), kNonNegative,
-                     "a number >= 0", "weight of V <= inside_level on converging states"),
-      NumberField<S>("inside_level", ETSDRE_ROA(double, fit.inside_level), kNonNegative,
-                     "a number >= 0",
-                     "V <= level on the states of converging trajectories (0: off)"),
+      // Written only when the ceiling is asked for (the resolved section of other fits stays).
+      WrittenIf(NumberField<S>("inside_weight", ETSDRE_ROA(double, fit.inside_weight), kNonNegative,
+                               "a number >= 0", "weight of V <= inside_level on converging states"),
+                InsideAsked),
+      WrittenIf(NumberField<S>("inside_level", ETSDRE_ROA(double, fit.inside_level), kNonNegative,
+                               "a number >= 0",
+                               "V <= level on the states of converging trajectories (0: off)"),
+                InsideAsked),
       ChoiceField<S>("sampling", ETSDRE_ROA(std::string, fit_sampling), {"sublevel", "domain"},
                      "training initial states"),
       IntField<S>("rounds", ETSDRE_ROA(int, fit_rounds), 0, 100, "fit / level alternations"),
