@@ -10,6 +10,8 @@
 # script runs first. Tests left out: docs/architecture.md, "Sanitizers and fuzzing".
 # Usage: scripts/sanitize.sh [--all | --ci | --ci-fuzz] [BUILD_DIR] [ctest arguments...]
 #   (default BUILD_DIR: build-sanitize; with --ci: build-sanitize-ci)
+#        scripts/sanitize.sh --thread [BUILD_DIR]: the ThreadSanitizer audit, scripts/tsan.sh
+#   (default BUILD_DIR: build-tsan)
 # Without --all, of the command-line scripts only those that feed bad and hostile input run; the
 # others mostly rerun library code the GoogleTest suites cover.
 # --ci is CI's stage (.ci/run), after scripts/test.sh: it builds the library modules and the four
@@ -44,6 +46,7 @@ case "${1:-}" in
   --all) mode=all; slow=''; shift ;;
   --ci) mode=ci; dir=build-sanitize-ci; shift ;;
   --ci-fuzz) mode=ci; fuzz_only=1; dir=build-sanitize-ci; shift ;;
+  --thread) shift; exec scripts/tsan.sh "$@" ;;
 esac
 if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then
   dir=$1
