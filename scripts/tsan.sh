@@ -10,10 +10,12 @@
 # tests/tsan_suppressions.txt. What it covers and the result: docs/architecture.md, "Data races".
 # Usage: scripts/tsan.sh [BUILD_DIR]   (default build-tsan; also scripts/sanitize.sh --thread)
 # Environment: TSAN_PROGRAMS (the test programs, default below), TSAN_CLI=0 skips the command
-# line, TSAN_JOBS (default 1) programs at a time.
+# line.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${1:-build-tsan}
+mkdir -p "$dir"
+dir=$(realpath "$dir")
 # The programs whose cases run ParallelFor / RunBatch / fit.threads: the pool and the batch
 # layer, the copied specs, the Monte Carlo and its witness, the tuner, the certificate, the
 # level-set search, the fit, the validation, RunRoa and the paper's reproduction.
@@ -52,12 +54,12 @@ nice -n 10 cmake --build "$dir" -j 2 --target etsdre "${programs[@]}"
 echo "tsan.sh: the build took $((SECONDS - phase)) s"
 
 status=0
-# run NAME COMMAND...: one run, its log in $dir/tsan-logs/NAME.log; a report or a failure is
-# shown and makes the script fail.
+# run NAME DIR COMMAND...: one run in DIR, its log in $dir/tsan-logs/NAME.log; a report or a
+# failure is shown and makes the script fail.
 run() {
-  local name=$1 start=$SECONDS rc=0
-  shift
-  nice -n 10 "$@" >"$dir/tsan-logs/$name.log" 2>&1 || rc=$?
+  local name=$1 wd=$2 start=$SECONDS rc=0
+  shift 2
+  (cd "$wd" && nice -n 10 "$@") >"$dir/tsan-logs/$name.log" 2>&1 || rc=$?
   if [ "$rc" = 0 ] && ! grep -q 'WARNING: ThreadSanitizer' "$dir/tsan-logs/$name.log"; then
     echo "  passed: $name ($((SECONDS - start)) s)"
   else
@@ -67,35 +69,34 @@ run() {
     status=1
   fi
 }
-echo "tsan.sh: the GoogleTest programs"
+echo "tsan.sh: the GoogleTest programs, one at a time"
 phase=$SECONDS
-for p in "${programs[@]}"; do
-  while [ "$(jobs -rp | wc -l)" -ge "${TSAN_JOBS:-1}" ]; do wait -n || true; done
-  (cd "$dir/tests" && run "$p" "./$p") &
-done
-wait
+for p in "${programs[@]}"; do run "$p" "$dir/tests" "./$p"; done
 echo "tsan.sh: the GoogleTest programs took $((SECONDS - phase)) s"
 
 if [ "${TSAN_CLI:-1}" != 0 ]; then
   echo "tsan.sh: the command line, --threads 2"
   phase=$SECONDS
-  exe=$(realpath "$dir/apps/etsdre")
+  exe=$dir/apps/etsdre
+  src=$PWD
   out=$(realpath "$dir")/tsan-out
   rm -rf "$out"
   mkdir -p "$out"
   mc=(montecarlo scenarios/rov-paper.yaml --runs 6 --set simulation.t_final=20 --threads 2
       --witness-runs 3 --witness-evaluations 20 --witness-starts 2)
   for from in last_step rest start; do
-    run "montecarlo-$from" "$exe" "${mc[@]}" --witness-from "$from" --out "$out/mc-$from"
+    run "montecarlo-$from" "$src" "$exe" "${mc[@]}" --witness-from "$from" --out "$out/mc-$from"
   done
-  run montecarlo-progress "$exe" "${mc[@]}" --progress --out "$out/mc-progress"
+  run montecarlo-progress "$src" "$exe" "${mc[@]}" --progress --out "$out/mc-progress"
+  # A plant given as formulas: every run's parameter variant shares the compiled tapes.
+  run montecarlo-expr "$src" "$exe" "${mc[@]/rov-paper.yaml/rov-expr.yaml}" --out "$out/mc-expr"
   tune=(tune scenarios/rov-tune.yaml --threads 2 --progress --set tune.search.explore=8
         --set tune.search.local_evaluations=4 --set tune.search.rounds=1 --set tune.front.points=3
         --set tune.front.min_rate=0.3 --set simulation.t_final=20
         --set "reference=[{state: z, type: steps, initial: -1.5, steps: [{t: 8, by: -1}]}]")
-  run tune-nlopt "$exe" "${tune[@]}" --out "$out/tune-nlopt"
+  run tune-nlopt "$src" "$exe" "${tune[@]}" --out "$out/tune-nlopt"
   # IPOPT's batches of finite-difference points (tune.ipopt), run from inside its callbacks.
-  run tune-ipopt "$exe" "${tune[@]}" --set tune.search.method=ipopt \
+  run tune-ipopt "$src" "$exe" "${tune[@]}" --set tune.search.method=ipopt \
     --set tune.search.local_evaluations=8 --out "$out/tune-ipopt"
   # The fitted candidate on fit.threads 2 with each linear solver (the chunked normal equations
   # of NormalEquationsLm, Ceres's own threads), then one round of refitting on the origin's
@@ -105,20 +106,20 @@ if [ "${TSAN_CLI:-1}" != 0 ]; then
        --set roa.fit.samples=60 --set roa.fit.held_out=60 --set roa.fit.threads=2
        --set roa.validation.samples_at_c_star=40 --set roa.validation.samples_per_level=20
        --set roa.validation.bisection_steps=2 --set roa.validation.final_samples=40)
-  for solver in parallel_normal_cholesky dense_normal_cholesky; do
-    run "roa-$solver" "$exe" "${roa[@]}" --set "roa.fit.linear_solver=$solver" \
+  for solver in parallel_normal_cholesky dense_normal_cholesky sparse_normal_cholesky; do
+    run "roa-$solver" "$src" "$exe" "${roa[@]}" --set "roa.fit.linear_solver=$solver" \
       --out "$out/roa-$solver"
   done
-  run roa-rounds "$exe" "${roa[@]}" --set roa.fit.linear_solver=parallel_normal_cholesky \
+  run roa-rounds "$src" "$exe" "${roa[@]}" --set roa.fit.linear_solver=parallel_normal_cholesky \
     --set roa.fit.rounds=1 --set roa.fit.boundary_samples=40 \
     --set roa.certificate.region=component --out "$out/roa-rounds"
-  run reproduce-paper "$exe" reproduce-paper --runs 2 --threads 2 --progress --out "$out/paper"
+  run reproduce-paper "$src" "$exe" reproduce-paper --runs 2 --threads 2 --progress --out "$out/paper"
   # The MPI engine: 2 ranks x 2 threads (rank 0's workers and its receiving thread).
   if grep -q '^ETSDRE_MPI:BOOL=ON' "$dir/CMakeCache.txt" && command -v mpirun >/dev/null; then
     mpi=(mpirun --oversubscribe -x TSAN_OPTIONS -np 2)
     [ "$(id -u)" != 0 ] || mpi=(mpirun --allow-run-as-root --oversubscribe -x TSAN_OPTIONS -np 2)
-    run montecarlo-mpi timeout 600 "${mpi[@]}" "$exe" "${mc[@]}" --out "$out/mc-mpi"
-    run tune-mpi timeout 600 "${mpi[@]}" "$exe" "${tune[@]}" --out "$out/tune-mpi"
+    run montecarlo-mpi "$src" timeout 600 "${mpi[@]}" "$exe" "${mc[@]}" --out "$out/mc-mpi"
+    run tune-mpi "$src" timeout 600 "${mpi[@]}" "$exe" "${tune[@]}" --out "$out/tune-mpi"
   fi
   echo "tsan.sh: the command line took $((SECONDS - phase)) s"
 fi
