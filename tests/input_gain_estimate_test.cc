@@ -143,6 +143,18 @@ TEST(input_gain_estimate, InputGainModelScalesOnlyTheInputMatrix) {
   const std::unique_ptr<Model> other = m.WithParameters(rov->parameters());
   other->InputMatrix(x, b1s);
   EXPECT_EQ((b1s - 0.6 * b1).cwiseAbs().maxCoeff(), 0.0);
+  // A base without the fused form (the ROV as formulas): the three calls, the same sum.
+  const Scenario expr = LoadScenario(SourcePath("scenarios/rov-expr.yaml"));
+  ASSERT_EQ(dynamic_cast<const FusedDynamics*>(expr.design.get()), nullptr);
+  InputGainModel me(*expr.design);
+  me.set_gain(0.6);
+  expr.design->Drift(x, f);
+  expr.design->InputMatrix(x, b1);
+  expr.design->DisturbanceMatrix(x, b2);
+  me.EvaluateDynamics(x.data(), u.data(), w.data(), out.data());
+  EXPECT_LT((out - (f + 0.6 * b1 * u + b2 * w)).cwiseAbs().maxCoeff(), 1e-14);
+  me.EvaluateDynamics(x.data(), u.data(), nullptr, out.data());
+  EXPECT_LT((out - (f + 0.6 * b1 * u)).cwiseAbs().maxCoeff(), 1e-14);
 }
 
 RunResult RunRobust(std::vector<std::string> sets) {

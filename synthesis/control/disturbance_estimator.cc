@@ -41,7 +41,8 @@ bool DisturbanceEstimatorOptions::IsValid(std::string* error) const {
       return fail("input_gain_forgetting: expected a number in (0, 1]");
     if (!(input_gain.lower > 0 && input_gain.lower <= 1 && input_gain.upper >= 1 &&
           std::isfinite(input_gain.upper)))
-      return fail("input_gain_bounds: expected [lower, upper] with 0 < lower <= 1 <= upper");
+      return fail(
+          "input_gain_lower, input_gain_upper: expected 0 < lower <= 1 <= upper, upper finite");
     if (!(input_gain.covariance > 0) || !std::isfinite(input_gain.covariance))
       return fail("input_gain_covariance: expected a positive number");
   }

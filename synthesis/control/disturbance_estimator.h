@@ -91,7 +91,8 @@ struct InputGainEstimatorOptions {
   bool enabled = false;
   /// Forgetting factor lambda in (0, 1] (controller.input_gain_forgetting).
   double forgetting = 0.98;
-  /// Projection interval of theta_hat, 0 < lower <= 1 <= upper (controller.input_gain_bounds).
+  /// Projection interval of theta_hat, 0 < lower <= 1 <= upper (controller.input_gain_lower,
+  /// input_gain_upper).
   double lower = 0.5;
   double upper = 2.0;
   /// p_max > 0, the initial and largest covariance of theta_hat, in the inverse square of the

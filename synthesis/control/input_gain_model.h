@@ -18,6 +18,7 @@
 
 #include "etsdre/models/fused_dynamics.h"
 #include "etsdre/models/model.h"
+#include "etsdre/synthesis/control/small_products.h"
 
 namespace etsdre {
 
@@ -58,17 +59,16 @@ class InputGainModel final : public Model, public FusedDynamics {
   }
   int num_factorizations() const override { return base_.num_factorizations(); }
   void Sdc(int k, const VecRef& x, MatOut F) const override { base_.Sdc(k, x, F); }
-  /// f(x) + b1(x) (theta u) + b2(x) w (the base's fused form when it has one).
+  /// f(x) + b1(x) (theta u) + b2(x) w: the base's PlantRhs (its fused form when it has one).
   void EvaluateDynamics(const double* x, const double* u, const double* w,
                         double* out) const override;
 
  private:
   std::unique_ptr<Model> owned_;
   const Model& base_;
-  const FusedDynamics* const fused_;
+  mutable PlantRhs rhs_;
   double theta_ = 1.0;
-  mutable Eigen::VectorXd u_, fx_;
-  mutable Eigen::MatrixXd b1_, b2_;
+  mutable Eigen::VectorXd u_;
 };
 
 }  // namespace etsdre

@@ -634,6 +634,9 @@ void WriteGamma(const ControllerSpec& s, YAML::Node& o) {
     o["gamma"] = s.gamma;
 }
 
+// The estimate's keys are written only when it is asked for (resolved scenarios of `none` stay).
+bool InputGainAsked(const ControllerSpec& s) { return s.input_gain_estimate != "none"; }
+
 // saturation comes first: it decides the design state, which the reference needs.
 const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
   using S = ControllerSpec;
@@ -687,31 +690,30 @@ const FieldTable<ControllerSpec, ControllerContext>& ControllerFields() {
                     [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
                     "gain L of the disturbance estimator"),
                 [](const S& s) { return s.offset_free == "disturbance_model"; }),
-      // Written only when not `none`, so that resolved scenarios of `none` stay as they were.
       WrittenIf(
           ChoiceField<S, C>("input_gain_estimate", &S::input_gain_estimate, {"none", "scalar"},
                             "online estimate theta of the input effectiveness"),
-          [](const S& s) { return s.input_gain_estimate != "none"; }),
+          InputGainAsked),
       WrittenIf(NumberField<S, C>(
                     "input_gain_forgetting", &S::input_gain_forgetting,
                     [](double v) { return v > 0 && v <= 1; }, "a number in (0, 1]",
                     "forgetting factor lambda of the theta estimate"),
-                [](const S& s) { return s.input_gain_estimate != "none"; }),
+                InputGainAsked),
       WrittenIf(
           NumberField<S, C>(
               "input_gain_lower", &S::input_gain_lower, [](double v) { return v > 0 && v <= 1; },
               "a number in (0, 1]", "lower end of theta's projection interval"),
-          [](const S& s) { return s.input_gain_estimate != "none"; }),
+          InputGainAsked),
       WrittenIf(NumberField<S, C>(
                     "input_gain_upper", &S::input_gain_upper,
                     [](double v) { return v >= 1 && std::isfinite(v); }, "a finite number >= 1",
                     "upper end of theta's projection interval"),
-                [](const S& s) { return s.input_gain_estimate != "none"; }),
+                InputGainAsked),
       WrittenIf(NumberField<S, C>(
                     "input_gain_covariance", &S::input_gain_covariance,
                     [](double v) { return v > 0 && std::isfinite(v); }, "a positive finite number",
                     "initial and largest covariance p_max of the theta estimate"),
-                [](const S& s) { return s.input_gain_estimate != "none"; }),
+                InputGainAsked),
       // Written only when not `zoh`, so that resolved scenarios of `zoh` stay as they were.
       WrittenIf(ChoiceField<S, C>("hold", &S::hold, {"zoh", "generator", "packet"},
                                   "what the actuator applies between transmissions"),
